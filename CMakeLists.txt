@@ -1,0 +1,67 @@
+cmake_minimum_required(VERSION 3.25)
+project(vdwsph VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VDWSPH_WERROR "Treat warnings as errors" OFF)
+option(VDWSPH_BUILD_TESTS "Build the Boost.Test suite" ON)
+
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode cvode nvecserial)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP COMPONENTS CXX)
+
+# Library sources are every .cpp under src/ (one file, one job); apps/ holds the driver.
+file(GLOB_RECURSE VDWSPH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+add_library(vdwsph_lib ${VDWSPH_SOURCES})
+add_library(vdwsph::vdwsph ALIAS vdwsph_lib)
+set_target_properties(vdwsph_lib PROPERTIES OUTPUT_NAME vdwsph EXPORT_NAME vdwsph)
+target_include_directories(vdwsph_lib PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_include_directories(vdwsph_lib SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(vdwsph_lib
+  PUBLIC Eigen3::Eigen SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial
+  PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(vdwsph_lib PUBLIC OpenMP::OpenMP_CXX)
+endif()
+set(VDWSPH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
+if(VDWSPH_WERROR)
+  list(APPEND VDWSPH_WARNINGS -Werror)
+endif()
+target_compile_options(vdwsph_lib PRIVATE ${VDWSPH_WARNINGS})
+target_compile_definitions(vdwsph_lib PUBLIC
+  VDWSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(vdwsph apps/main.cpp)
+target_link_libraries(vdwsph PRIVATE vdwsph_lib CLI11::CLI11)
+target_compile_options(vdwsph PRIVATE ${VDWSPH_WARNINGS})
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS vdwsph_lib vdwsph EXPORT vdwsphTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/vdwsph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT vdwsphTargets NAMESPACE vdwsph:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vdwsph)
+configure_package_config_file(cmake/vdwsphConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/vdwsphConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vdwsph)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/vdwsphConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/vdwsphConfig.cmake ${PROJECT_BINARY_DIR}/vdwsphConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vdwsph)
+
+if(VDWSPH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

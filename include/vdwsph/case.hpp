@@ -1,0 +1,71 @@
+// A scene: the case file (TOML) turned into a validated, typed configuration.
+//
+// Every key has an explicit default (cases/README.md documents meaning and unit). Unknown keys,
+// wrong types and out-of-range values raise CaseError, whose message names the file, line, key,
+// the value given and what is allowed. `--set section.key=value` overrides use the same checks.
+#pragma once
+
+#include "vdwsph/model.hpp"
+
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vdw {
+
+class CaseError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LatticeSpec {
+  int nx = 30, ny = 30;
+  double spacing = 0.78; // Δx = Δy
+  double jitter = 0.0;   // uniform displacement, fraction of the spacing (0: regular lattice)
+  std::uint64_t seed = 1;
+};
+
+struct TimeSpec {
+  std::string integrator = "verlet-pc";
+  double dt = 0.005;
+  double t_end = 300.0;
+};
+
+struct OutputSpec {
+  double snapshot_every = 10.0;
+  double diagnostics_every = 0.5;
+  bool splash = true;
+  bool analyze = true; // analyze the last snapshot at the end of `vdwsph run`
+  bool plots = true;
+};
+
+struct Case {
+  std::filesystem::path file;
+  std::string name = "drop";
+  std::string description;
+  Model model;
+  double mass = 0.8; // particle mass m (all particles equal)
+  double T0 = 0.5;   // initial temperature
+  LatticeSpec lattice;
+  TimeSpec time;
+  OutputSpec output;
+  // Every key with its effective value, "section.key" -> TOML text; echoed into every output.
+  std::map<std::string, std::string> echo;
+
+  double initial_density() const { return mass / (lattice.spacing * lattice.spacing); }
+};
+
+// Parses `file`, applies `overrides` ("section.key=value"; a bare word is taken as a string),
+// validates, and returns the case. Throws CaseError.
+Case load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+// The same from TOML text (the name is used in messages).
+Case parse_case(const std::string& toml_text, const std::string& source_name,
+                const std::vector<std::string>& overrides = {});
+
+// The effective case as TOML text (all keys, defaults included).
+std::string to_toml(const Case& c);
+
+} // namespace vdw

@@ -1,0 +1,40 @@
+// The physical model of one scene: constants and which terms are on. Built from a case file;
+// the right-hand side reads nothing else. A term that is off is not computed.
+#pragma once
+
+#include "vdwsph/box.hpp"
+#include "vdwsph/eos.hpp"
+
+namespace vdw {
+
+struct AdkeParameters {
+  bool enabled = true;
+  double k = 0.9;           // Eq. 23 scale factor
+  double epsilon = 0.6;     // Eq. 23 sensitivity, 0 <= epsilon <= 1
+  double lambda_min = 0.0;  // optional floor on lambda_i (0: none)
+  double lambda_max = 1e30; // user cap on lambda_i; the box cap L/(2 H0) always applies as well
+};
+
+struct Model {
+  PeriodicBox box{};
+  VanDerWaals eos{};
+  double h0 = 3.12; // short smoothing length at t = 0 (support radius of Lucy's kernel)
+  double H0 = 6.24; // long range for cohesion and the Korteweg tensor
+  AdkeParameters adke{};
+
+  double eta = 1.0;   // shear viscosity, Eq. 4
+  double zeta = 0.1;  // bulk viscosity, Eq. 4
+  double kappa = 5.0; // heat conductivity, Eq. 5
+  double K = 0.1;     // gradient energy coefficient, Eq. 6
+
+  bool viscosity = true;
+  bool conduction = true;
+  bool korteweg = true;
+  bool cohesion = true;
+  bool energy = true;        // false: isothermal at T_isothermal, no energy equation in the state
+  double T_isothermal = 0.5; // used only when energy == false
+
+  bool needs_long_range() const { return cohesion || korteweg; }
+};
+
+} // namespace vdw

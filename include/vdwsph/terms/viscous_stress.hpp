@@ -1,0 +1,24 @@
+// Reduced stress T' = T - alpha rho^2 I = -p_rep I + viscous (paper Eq. 4 with the cohesive
+// pressure moved to the long range, Eq. 11):
+//
+//   T'  = -p_rep I + eta (grad v + grad v^t) + (zeta - (2/d) eta)(div v) I,   d = 2
+//   p_rep = rho kB T / (1 - beta rho)                                          (Eq. 7)
+#pragma once
+
+namespace vdw {
+
+struct SymmetricTensor {
+  double xx = 0.0, xy = 0.0, yy = 0.0;
+};
+
+struct ViscousStress {
+  double eta, zeta;
+
+  SymmetricTensor operator()(double p_rep, double gxx, double gxy, double gyx, double gyy) const {
+    const double div = gxx + gyy;
+    const double bulk = (zeta - eta) * div; // zeta - (2/d) eta with d = 2
+    return {-p_rep + 2.0 * eta * gxx + bulk, eta * (gxy + gyx), -p_rep + 2.0 * eta * gyy + bulk};
+  }
+};
+
+} // namespace vdw

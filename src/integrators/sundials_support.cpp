@@ -1,0 +1,24 @@
+#include "vdwsph/integrators/sundials_support.hpp"
+
+namespace vdw {
+
+void check_sundials(int flag, const char* call, const char* (*flag_name)(long)) {
+  if (flag >= 0)
+    return;
+  std::string msg = std::string(call) + " failed: ";
+  msg += flag_name ? flag_name(flag) : "flag";
+  msg += " (" + std::to_string(flag) + ")";
+  throw SundialsError(msg);
+}
+
+SundialsContext::SundialsContext() { check_sundials(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create"); }
+SundialsContext::~SundialsContext() { SUNContext_Free(&ctx_); }
+
+SerialVector::SerialVector(long length, const SundialsContext& ctx)
+    : v_(N_VNew_Serial(length, ctx.get())) {
+  if (!v_)
+    throw SundialsError("N_VNew_Serial(" + std::to_string(length) + ") failed");
+}
+SerialVector::~SerialVector() { N_VDestroy(v_); }
+
+} // namespace vdw

@@ -1,0 +1,166 @@
+#include "vdwsph/simulation.hpp"
+
+#include "vdwsph/initial_conditions.hpp"
+#include "vdwsph/integrators/verlet_pc.hpp"
+#include "vdwsph/io/atomic_file.hpp"
+#include "vdwsph/io/diagnostics_csv.hpp"
+#include "vdwsph/io/h5part.hpp"
+#include "vdwsph/io/splash_ascii.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+namespace vdw {
+
+namespace fs = std::filesystem;
+
+Snapshot make_snapshot(SphRhs& rhs, std::span<const double> y, double t, std::int64_t step,
+                       const Case& c) {
+  rhs.update_fields(y.data());
+  const auto& f = rhs.fields();
+  const auto& m = rhs.model();
+  const ConstStateView s(y.data(), rhs.layout());
+  const auto n = static_cast<std::size_t>(rhs.layout().n);
+  Snapshot out;
+  out.time = t;
+  out.step = step;
+  out.box_length = m.box.L;
+  out.case_echo = c.echo;
+  for (auto* v : {&out.x, &out.y, &out.vx, &out.vy, &out.u})
+    v->resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    out.x[i] = m.box.wrap(s.x[k]);
+    out.y[i] = m.box.wrap(s.y[k]);
+    out.vx[i] = s.vx[k];
+    out.vy[i] = s.vy[k];
+    out.u[i] = m.energy ? s.u[k] : m.eos.internal_energy(f.rho_long[i], f.T[i]);
+  }
+  out.rho = f.rho;
+  out.rho_long = f.rho_long;
+  out.T = f.T;
+  out.h = f.h;
+  out.H = f.H;
+  out.mass.assign(rhs.mass().begin(), rhs.mass().end());
+  out.p.resize(n);
+  const double alpha = m.cohesion ? m.eos.alpha : 0.0;
+  for (std::size_t i = 0; i < n; ++i) // the full vdW pressure at the local density (Eq. 7)
+    out.p[i] = f.p_rep[i] - alpha * f.rho[i] * f.rho[i];
+  return out;
+}
+
+Scene build_scene(const Case& c) {
+  auto init = square_lattice(c);
+  Scene s;
+  s.rhs = std::make_unique<SphRhs>(c.model, init.mass);
+  s.rhs->set_uniform_temperature(init.y.data(), c.T0);
+  s.integrator = std::make_unique<VerletPC>(*s.rhs, init.y, 0.0, c.time.dt);
+  return s;
+}
+
+void prepare_output_folder(const fs::path& dir, bool force) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir))
+      throw CaseError("output folder '" + dir.string() + "' exists and is not a folder");
+    if (!fs::is_empty(dir) && !force)
+      throw CaseError("output folder '" + dir.string() +
+                      "' exists and is not empty; nothing was written. Use --force to write into "
+                      "it, or choose another folder with -o");
+  } else if (!fs::create_directories(dir, ec) || ec) {
+    throw CaseError("cannot create output folder '" + dir.string() + "': " + ec.message());
+  }
+  const fs::path probe = dir / ".vdwsph_write_test";
+  try {
+    io::write_text_atomically(probe, "ok\n");
+  } catch (const std::exception& e) {
+    throw CaseError("output folder '" + dir.string() + "' is not writable: " + e.what());
+  }
+  fs::remove(probe, ec);
+}
+
+namespace {
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0)
+    return "?";
+  const auto t = static_cast<long>(std::lround(s));
+  std::ostringstream o;
+  if (t >= 3600)
+    o << t / 3600 << "h" << std::setw(2) << std::setfill('0') << (t % 3600) / 60 << "m";
+  else if (t >= 60)
+    o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
+  else
+    o << t << "s";
+  return o.str();
+}
+
+} // namespace
+
+RunSummary run_case(const Case& c, const RunOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  prepare_output_folder(opt.out_dir, opt.force);
+  io::write_text_atomically(opt.out_dir / "case.toml", to_toml(c));
+
+  Scene scene = build_scene(c);
+  auto& integ = *scene.integrator;
+  auto& rhs = *scene.rhs;
+  io::DiagnosticsCsv diagnostics(opt.out_dir);
+
+  RunSummary sum;
+  const double dt = c.time.dt;
+  const auto every = [&](double interval) {
+    return std::max<std::int64_t>(1, std::llround(interval / dt));
+  };
+  const std::int64_t n_end = std::llround(c.time.t_end / dt);
+  const std::int64_t snap_every = every(c.output.snapshot_every);
+  const std::int64_t diag_every = every(c.output.diagnostics_every);
+
+  auto write_outputs = [&](std::int64_t step, bool snapshot) {
+    Snapshot snap = make_snapshot(rhs, integ.state(), integ.time(), step, c);
+    diagnostics.append(io::compute_diagnostics(snap));
+    if (!snapshot)
+      return;
+    const fs::path file = opt.out_dir / io::snapshot_file_name(sum.snapshots);
+    io::write_h5part(file, snap, sum.snapshots);
+    if (c.output.splash)
+      io::write_splash_ascii(fs::path(file).replace_extension(".ascii"), snap);
+    sum.last_snapshot = file;
+    ++sum.snapshots;
+  };
+
+  const auto start = Clock::now();
+  auto last_report = start;
+  std::int64_t step = 0;
+  write_outputs(0, true);
+  while (step < n_end) {
+    const std::int64_t next = std::min({n_end, (step / diag_every + 1) * diag_every});
+    integ.advance(static_cast<double>(next) * dt);
+    step = next;
+    write_outputs(step, step % snap_every == 0 || step == n_end);
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - last_report).count();
+    if (opt.log && (since >= opt.progress_interval_seconds || step == n_end)) {
+      const double wall = std::chrono::duration<double>(now - start).count();
+      const double rate = static_cast<double>(step) / std::max(wall, 1e-9);
+      *opt.log << "t = " << std::fixed << std::setprecision(3) << integ.time() << " / "
+               << c.time.t_end << "  (" << std::setprecision(1)
+               << 100.0 * static_cast<double>(step) / static_cast<double>(n_end) << "%)  "
+               << std::setprecision(0) << rate << " steps/s  elapsed "
+               << format_duration(wall) << "  ETA "
+               << format_duration(static_cast<double>(n_end - step) / rate) << std::endl;
+      *opt.log << std::defaultfloat;
+      last_report = now;
+    }
+  }
+  sum.t_end = integ.time();
+  sum.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  sum.stats = integ.stats();
+  return sum;
+}
+
+} // namespace vdw

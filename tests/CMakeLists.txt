@@ -1,0 +1,13 @@
+find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
+
+# Every tests/test_*.cpp is one Boost.Test executable and one ctest entry (label "unit").
+# Files named tests/verify_*.cpp are slow verification (label "verification", not run by default).
+file(GLOB VDWSPH_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${VDWSPH_UNIT_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE vdwsph_lib Boost::unit_test_framework)
+  target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 600)
+endforeach()
