@@ -17,10 +17,6 @@ namespace vdw {
 
 namespace {
 
-template <class M> std::span<const double> span_of(const M& m) {
-  return {m.data(), static_cast<std::size_t>(m.size())};
-}
-
 [[noreturn]] void fault(std::size_t i, const char* quantity, double value, const char* allowed) {
   std::ostringstream msg;
   msg << "particle " << i << ": " << quantity << " = " << value << " (" << allowed << ")";
@@ -34,16 +30,26 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
       mass_(std::move(mass)) {
   fields_.resize(mass_.size());
   radius_.resize(mass_.size());
+  x_wrapped_.resize(mass_.size());
+  y_wrapped_.resize(mass_.size());
 }
 
 void SphRhs::find_neighbors_and_density(const ConstStateView& s) {
-  const auto x = span_of(s.x), y = span_of(s.y);
   const std::size_t n = mass_.size();
   auto& f = fields_;
+  // The state keeps continuous (unwrapped) trajectories; the neighbor search works on copies
+  // wrapped into the box.
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    x_wrapped_[i] = model_.box.wrap(s.x[k]);
+    y_wrapped_[i] = model_.box.wrap(s.y[k]);
+  }
+  const std::span<const double> x = x_wrapped_, y = y_wrapped_;
 
   // Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24).
   grid_.build(model_.box, x, y, model_.h0);
   std::fill(radius_.begin(), radius_.end(), model_.h0);
+  grid_.set_radii(radius_);
   build_neighbor_list(model_.box, grid_, x, y, radius_, pilot_pairs_);
   const double h0 = model_.h0;
   gather_pairs<double>(
@@ -64,6 +70,7 @@ void SphRhs::find_neighbors_and_density(const ConstStateView& s) {
   }
 
   // Final pairs reach max(h_ij, H_ij); the short-range terms skip pairs beyond h_ij.
+  grid_.set_radii(radius_);
   build_neighbor_list(model_.box, grid_, x, y, radius_, pairs_);
   struct Rho {
     double rho = 0.0, rho_long = 0.0;

@@ -214,12 +214,13 @@ double lekner_y(double tau) {
   const double t = tau / tau_c;
   // Starts: near T_c, x = x_c (1 -+ 2 sqrt(1 - t)) and x = 1/(3 +- 2y) give y ~ 3 sqrt(1 - t);
   // for T -> 0, tau ~ 1/(2y).
-  const double y0 = t > 0.5 ? 3.0 * std::sqrt(1.0 - t) : 0.5 / tau;
+  // Kept > 0 so that the bracket search below can grow it even when t rounds to 1.
+  const double y0 = std::fmax(t > 0.5 ? 3.0 * std::sqrt(1.0 - t) : 0.5 / tau, 1e-9);
   auto g = [tau](double y) { return lekner(y).tau - tau; };
   double ya = y0, yb = y0;
   while (g(ya) <= 0.0) {
     if (ya < 1e-12) // tau equals tau_c to round-off: the scaling is exact there
-      return y0 > 0.0 ? y0 : ya;
+      return y0;
     ya *= 0.25;
   }
   while (g(yb) >= 0.0) {

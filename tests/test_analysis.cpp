@@ -118,7 +118,8 @@ constexpr double kRadiusDiffTol = 0.025;
 
 BOOST_AUTO_TEST_CASE(exact_equimolar_radius_matches_closed_form) {
   // ∫_{-∞}^{∞} (R0 + w u)^2 sech^2(u) du / 2 = R0^2 + w^2 pi^2 / 12 (∫ u^2 sech^2 u du = pi^2/6);
-  // the lower limit r = 0 cuts off a tail ~ (R0/w)^2 e^{-2 R0/w} ~ 1e-5 relative.
+  // the lower limit r = 0 (u = -R0/w = -8) cuts off ∫ 2 e^{2u} (R0 + w u)^2 du, where the square
+  // vanishes at the cut: ~ w^2 e^{-16} / R0^2 ~ 1e-9 relative.
   const DropSpec d;
   const double closed =
       std::sqrt(d.R0 * d.R0 + std::numbers::pi * std::numbers::pi * d.w * d.w / 12.0);
@@ -167,7 +168,7 @@ BOOST_AUTO_TEST_CASE(profile_shells_cover_the_box_and_hold_the_bulk_values) {
   BOOST_TEST(std::abs(static_cast<double>(total) - std::numbers::pi / 4.0 * 14400.0) < 400.0);
   BOOST_TEST(a.profile[10].r_mid == 5.25);
   // Shell at r = 5.25: tanh tail (rho_l - rho_v) e^{-2 (R0 - r)/w} ≈ 2e-4, plus the spread over the
-  // shell (same order). Shell at r = 20.25: tail (rho_l - rho_v) e^{-2 (20 - 12)/1.5} ≈ 8e-5.
+  // shell (same order). Shell at r = 20.25: tail (rho_l - rho_v) e^{-2 (20 - 12)/1.5} ≈ 4e-5.
   BOOST_TEST(std::abs(a.profile[10].rho - d.rho_l) < 1e-3);
   BOOST_TEST(std::abs(a.profile[40].rho - d.rho_v) < 1e-4);
   // p noise is uniform ±1e-3; a shell mean is within that bound.
@@ -445,6 +446,19 @@ BOOST_AUTO_TEST_CASE(plots_write_png_files) {
     BOOST_TEST(std::filesystem::exists(stem.replace_extension(".dat")), stem.string());
   }
   BOOST_CHECK_THROW(plot_particles(s, dir, "bad name;rm"), std::invalid_argument);
+
+  // Absent vapor and a supercritical liquid leave NaNs in the analysis; the scripts must still run.
+  DropSpec dry;
+  dry.rho_v = 0.0;
+  dry.r_cut = dry.R0 + 6.0 * dry.w;
+  const DropAnalysis b = analyze_drop(make_drop(dry), th);
+  DropSpec hot;
+  hot.T_l = hot.T_v = 1.3;
+  const DropAnalysis c = analyze_drop(make_drop(hot), th);
+  BOOST_TEST(is_png(plot_profiles(b, dir, "profiles_dry")));
+  BOOST_TEST(is_png(plot_phase_diagram(b, th, dir, "phase_dry")));
+  BOOST_TEST(is_png(plot_profiles(c, dir, "profiles_hot")));
+  BOOST_TEST(is_png(plot_phase_diagram(c, th, dir, "phase_hot")));
 }
 
 BOOST_AUTO_TEST_CASE(missing_gnuplot_is_a_clear_error_and_keeps_the_script) {

@@ -58,9 +58,9 @@ struct ScratchDir {
 };
 
 std::vector<std::vector<double> Snapshot::*> all_fields() {
-  return {&Snapshot::x,   &Snapshot::y, &Snapshot::vx, &Snapshot::vy, &Snapshot::rho,
-          &Snapshot::rho_long, &Snapshot::T, &Snapshot::p, &Snapshot::u, &Snapshot::h,
-          &Snapshot::H, &Snapshot::mass};
+  return {&Snapshot::x,   &Snapshot::y,        &Snapshot::vx, &Snapshot::vy,
+          &Snapshot::rho, &Snapshot::rho_long, &Snapshot::T,  &Snapshot::p,
+          &Snapshot::u,   &Snapshot::h,        &Snapshot::H,  &Snapshot::mass};
 }
 
 // Random doubles over many binades plus values whose bits a lossy path would change:
@@ -74,9 +74,9 @@ Snapshot random_snapshot(std::size_t n, std::uint64_t seed) {
   s.step = static_cast<std::int64_t>(rng() >> 1);
   s.box_length = 1.0 + std::abs(mant(rng)) * 50.0;
   for (auto field : all_fields()) {
-    auto& v = s.*field;
+    auto &v = s.*field;
     v.resize(n);
-    for (double& d : v) {
+    for (double &d : v) {
       d = std::ldexp(mant(rng), expo(rng));
     }
   }
@@ -99,31 +99,31 @@ Snapshot random_snapshot(std::size_t n, std::uint64_t seed) {
   return s;
 }
 
-bool bitwise_equal(const std::vector<double>& a, const std::vector<double>& b) {
+bool bitwise_equal(const std::vector<double> &a, const std::vector<double> &b) {
   return a.size() == b.size() &&
          (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
 bool bitwise_equal(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-std::string slurp(const fs::path& p) {
+std::string slurp(const fs::path &p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
 
-std::vector<std::string> files_in(const fs::path& dir) {
+std::vector<std::string> files_in(const fs::path &dir) {
   std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) {
+  for (const auto &e : fs::directory_iterator(dir)) {
     names.push_back(e.path().filename().string());
   }
   std::sort(names.begin(), names.end());
   return names;
 }
 
-bool any_tmp_in(const fs::path& dir) {
-  for (const auto& name : files_in(dir)) {
+bool any_tmp_in(const fs::path &dir) {
+  for (const auto &name : files_in(dir)) {
     if (name.size() >= 4 && name.compare(name.size() - 4, 4, ".tmp") == 0) {
       return true;
     }
@@ -146,8 +146,8 @@ std::vector<std::string> links_of(hid_t group) {
   return names;
 }
 
-herr_t push_name(hid_t, const char* name, const H5A_info_t*, void* out) {
-  static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+herr_t push_name(hid_t, const char *name, const H5A_info_t *, void *out) {
+  static_cast<std::vector<std::string> *>(out)->emplace_back(name);
   return 0;
 }
 
@@ -159,7 +159,7 @@ std::vector<std::string> attributes_of(hid_t loc) {
   return names;
 }
 
-template <class T> T scalar_attribute(hid_t loc, const char* name, hid_t mem_type) {
+template <class T> T scalar_attribute(hid_t loc, const char *name, hid_t mem_type) {
   const hid_t a = H5Aopen(loc, name, H5P_DEFAULT);
   BOOST_REQUIRE_MESSAGE(a >= 0, "attribute " << name);
   const hid_t space = H5Aget_space(a);
@@ -179,7 +179,7 @@ struct DatasetInfo {
   bool native_int64 = false;
 };
 
-DatasetInfo dataset_info(hid_t group, const char* name) {
+DatasetInfo dataset_info(hid_t group, const char *name) {
   DatasetInfo info;
   const hid_t ds = H5Dopen2(group, name, H5P_DEFAULT);
   BOOST_REQUIRE_MESSAGE(ds >= 0, "dataset " << name);
@@ -189,8 +189,8 @@ DatasetInfo dataset_info(hid_t group, const char* name) {
   const hid_t type = H5Dget_type(ds);
   const hid_t native = H5Tget_native_type(type, H5T_DIR_DEFAULT);
   info.native_double = H5Tequal(native, H5T_NATIVE_DOUBLE) > 0;
-  info.native_int64 = H5Tget_class(type) == H5T_INTEGER && H5Tget_size(type) == 8 &&
-                      H5Tget_sign(type) == H5T_SGN_2;
+  info.native_int64 =
+      H5Tget_class(type) == H5T_INTEGER && H5Tget_size(type) == 8 && H5Tget_sign(type) == H5T_SGN_2;
   H5Tclose(native);
   H5Tclose(type);
   H5Sclose(space);
@@ -198,7 +198,7 @@ DatasetInfo dataset_info(hid_t group, const char* name) {
   return info;
 }
 
-template <class T> std::vector<T> read_dataset(hid_t group, const char* name, hid_t mem_type) {
+template <class T> std::vector<T> read_dataset(hid_t group, const char *name, hid_t mem_type) {
   const hid_t ds = H5Dopen2(group, name, H5P_DEFAULT);
   BOOST_REQUIRE(ds >= 0);
   const hid_t space = H5Dget_space(ds);
@@ -212,7 +212,7 @@ template <class T> std::vector<T> read_dataset(hid_t group, const char* name, hi
 }
 
 // Runs `f` with file descriptor 2 sent to a file and returns what was written there.
-template <class F> std::string capture_stderr(const fs::path& sink, F&& f) {
+template <class F> std::string capture_stderr(const fs::path &sink, F &&f) {
   std::fflush(stderr);
   const int saved = ::dup(2);
   const int fd = ::open(sink.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
@@ -233,13 +233,13 @@ template <class F> std::string capture_stderr(const fs::path& sink, F&& f) {
 }
 
 // Checks that `f` throws std::runtime_error whose message contains every one of `parts`.
-template <class F> void expect_runtime_error(F&& f, const std::vector<std::string>& parts) {
+template <class F> void expect_runtime_error(F &&f, const std::vector<std::string> &parts) {
   try {
     f();
     BOOST_ERROR("no exception thrown");
-  } catch (const std::runtime_error& e) {
+  } catch (const std::runtime_error &e) {
     const std::string msg = e.what();
-    for (const auto& part : parts) {
+    for (const auto &part : parts) {
       BOOST_TEST(msg.find(part) != std::string::npos, "'" << msg << "' lacks '" << part << "'");
     }
   }
@@ -264,7 +264,7 @@ BOOST_AUTO_TEST_CASE(h5part_round_trip_is_bitwise) {
     BOOST_TEST(bitwise_equal(r.*field, s.*field));
   }
   BOOST_TEST(r.case_echo.size() == s.case_echo.size());
-  for (const auto& [key, value] : s.case_echo) {
+  for (const auto &[key, value] : s.case_echo) {
     BOOST_REQUIRE_MESSAGE(r.case_echo.count(key) == 1, "case_echo key " << key);
     BOOST_TEST(r.case_echo.at(key) == value, "case_echo value of " << key);
   }
@@ -312,13 +312,13 @@ BOOST_AUTO_TEST_CASE(h5part_layout_is_what_paraview_reads) {
   BOOST_TEST(bitwise_equal(scalar_attribute<double>(g, "TimeValue", H5T_NATIVE_DOUBLE), s.time));
   BOOST_TEST(scalar_attribute<std::int64_t>(g, "Step", H5T_NATIVE_INT64) == 42);
 
-  const std::vector<std::string> doubles = {"H",  "T",  "h",   "mass", "p",  "rho", "rho_long",
-                                            "u",  "vx", "vy",  "vz",   "x",  "y",   "z"};
+  const std::vector<std::string> doubles = {"H", "T",  "h",  "mass", "p", "rho", "rho_long",
+                                            "u", "vx", "vy", "vz",   "x", "y",   "z"};
   std::vector<std::string> expected = doubles;
   expected.push_back("id");
   std::sort(expected.begin(), expected.end());
   BOOST_TEST(links_of(g) == expected);
-  for (const auto& name : doubles) {
+  for (const auto &name : doubles) {
     const DatasetInfo info = dataset_info(g, name.c_str());
     BOOST_TEST(info.rank == 1, name);
     BOOST_TEST(info.length == n, name);
@@ -332,14 +332,14 @@ BOOST_AUTO_TEST_CASE(h5part_layout_is_what_paraview_reads) {
   for (std::size_t i = 0; i < n; ++i) {
     BOOST_TEST(ids[i] == static_cast<std::int64_t>(i));
   }
-  for (const char* zero : {"z", "vz"}) {
+  for (const char *zero : {"z", "vz"}) {
     const auto v = read_dataset<double>(g, zero, H5T_NATIVE_DOUBLE);
     BOOST_TEST(std::all_of(v.begin(), v.end(), [](double d) { return d == 0.0; }), zero);
   }
   BOOST_TEST(bitwise_equal(read_dataset<double>(g, "rho_long", H5T_NATIVE_DOUBLE), s.rho_long));
 
   std::vector<std::string> root_expected = {"box_length", "step", "time", "vdwsph_version"};
-  for (const auto& [key, value] : s.case_echo) {
+  for (const auto &[key, value] : s.case_echo) {
     root_expected.push_back(key);
   }
   std::sort(root_expected.begin(), root_expected.end());
@@ -396,7 +396,7 @@ BOOST_AUTO_TEST_CASE(series_file_links_every_snapshot_in_index_order) {
   fs::current_path(cwd);
 
   // Removing every snapshot and refreshing removes the series file too.
-  for (const auto& p : vdw::io::list_snapshots(dir.path)) {
+  for (const auto &p : vdw::io::list_snapshots(dir.path)) {
     fs::remove(p);
   }
   vdw::io::refresh_snapshot_series(dir.path);
@@ -405,14 +405,14 @@ BOOST_AUTO_TEST_CASE(series_file_links_every_snapshot_in_index_order) {
 
 BOOST_AUTO_TEST_CASE(list_snapshots_sorts_by_numeric_index) {
   ScratchDir dir;
-  for (const char* name : {"snap_000010.h5part", "snap_1000000.h5part", "snap_000002.h5part",
+  for (const char *name : {"snap_000010.h5part", "snap_1000000.h5part", "snap_000002.h5part",
                            "snap_000000.h5part", "snap_00012.h5part", "snapshots.h5part",
                            "snap_000003.h5part.tmp", "snap_000004.txt", "notes.txt"}) {
     std::ofstream(dir.path / name) << "x";
   }
   fs::create_directory(dir.path / "snap_000005.h5part"); // a folder is not a snapshot
   std::vector<std::string> got;
-  for (const auto& p : vdw::io::list_snapshots(dir.path)) {
+  for (const auto &p : vdw::io::list_snapshots(dir.path)) {
     BOOST_TEST(p.parent_path() == dir.path);
     got.push_back(p.filename().string());
   }
@@ -483,7 +483,7 @@ BOOST_AUTO_TEST_CASE(write_rejects_inconsistent_snapshots) {
   try {
     vdw::io::write_h5part(dir.path / "bad.h5part", s, 0);
     BOOST_ERROR("no exception for a short rho_long");
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::invalid_argument &e) {
     BOOST_TEST(std::string(e.what()).find("rho_long") != std::string::npos);
   }
   Snapshot t = random_snapshot(4, 2);
@@ -577,7 +577,7 @@ BOOST_AUTO_TEST_CASE(splash_ascii_has_header_and_one_row_per_particle) {
              "# [ x ] [ y ] [ vx ] [ vy ] [ mass ] [ h ] [ rho ] [ T ] [ p ] [ u ]");
   const std::string all_header = [&] {
     std::string a;
-    for (const auto& h : header) {
+    for (const auto &h : header) {
       a += h + "\n";
     }
     return a;
@@ -586,8 +586,8 @@ BOOST_AUTO_TEST_CASE(splash_ascii_has_header_and_one_row_per_particle) {
   BOOST_TEST(all_header.find("# box_length: ") != std::string::npos);
 
   BOOST_REQUIRE(rows.size() == n);
-  const std::vector<const std::vector<double>*> cols = {&s.x, &s.y,   &s.vx, &s.vy, &s.mass,
-                                                        &s.h, &s.rho, &s.T,  &s.p,  &s.u};
+  const std::vector<const std::vector<double> *> cols = {&s.x, &s.y,   &s.vx, &s.vy, &s.mass,
+                                                         &s.h, &s.rho, &s.T,  &s.p,  &s.u};
   for (std::size_t i = 0; i < n; ++i) {
     BOOST_REQUIRE(rows[i].size() == 10U);
     for (std::size_t c = 0; c < cols.size(); ++c) {
@@ -628,8 +628,8 @@ BOOST_AUTO_TEST_CASE(diagnostics_of_three_particles) {
   BOOST_TEST(r.E_kinetic == 6.75);
   BOOST_TEST(r.E_internal == 2.0); // 1.5 - 0.5 + 1
   BOOST_TEST(r.E_total == 8.75);
-  BOOST_TEST(r.Px == 1.0); // 1 + 1 - 1
-  BOOST_TEST(r.Py == 0.0); // 0 - 2 + 2
+  BOOST_TEST(r.Px == 1.0);     // 1 + 1 - 1
+  BOOST_TEST(r.Py == 0.0);     // 0 - 2 + 2
   BOOST_TEST(r.T_mean == 2.0); // (1 + 4 + 2) / 3.5
   BOOST_TEST(r.T_min == 1.0);
   BOOST_TEST(r.T_max == 4.0);

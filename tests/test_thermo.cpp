@@ -388,7 +388,15 @@ BOOST_AUTO_TEST_CASE(subcritical_only_functions_throw_domain_error) {
       BOOST_CHECK_THROW(th.binodal_newton(T), std::domain_error);
       BOOST_CHECK_THROW(th.latent_heat(T), std::domain_error);
     }
-    BOOST_CHECK_NO_THROW(th.binodal(std::nextafter(Tc, 0.0)));
+    // Within a few ulps of T_c the solvers must still return (no spinning on a zero bracket).
+    double T = Tc;
+    for (int k = 0; k < 4; ++k) {
+      T = std::nextafter(T, 0.0);
+      const vdw::CoexistencePoint b = th.binodal(T);
+      BOOST_TEST(std::fabs(b.rho_liquid - b.rho_vapor) <= 1e-6 * e.rho_critical());
+      BOOST_CHECK_NO_THROW(th.binodal_newton(T));
+      BOOST_CHECK_NO_THROW(th.spinodal(T));
+    }
   }
 }
 

@@ -14,6 +14,11 @@ struct PeriodicBox {
   double L = 60.0;
 
   double min_image(double d) const { return d - L * std::nearbyint(d / L); }
+  // The same for |d| < L (both points wrapped into the box): one compare, no rounding.
+  double min_image_near(double d) const {
+    const double half = 0.5 * L;
+    return d > half ? d - L : (d < -half ? d + L : d);
+  }
   double wrap(double x) const {
     double w = std::fmod(x, L);
     if (w < 0.0)

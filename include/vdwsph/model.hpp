@@ -5,6 +5,8 @@
 #include "vdwsph/box.hpp"
 #include "vdwsph/eos.hpp"
 
+#include <limits>
+
 namespace vdw {
 
 struct AdkeParameters {
@@ -12,7 +14,7 @@ struct AdkeParameters {
   double k = 0.9;           // Eq. 23 scale factor
   double epsilon = 0.6;     // Eq. 23 sensitivity, 0 <= epsilon <= 1
   double lambda_min = 0.0;  // optional floor on lambda_i (0: none)
-  double lambda_max = 1e30; // user cap on lambda_i; the box cap L/(2 H0) always applies as well
+  double lambda_max = std::numeric_limits<double>::infinity(); // user cap; the box cap L/(2 H0) applies too
 };
 
 struct Model {

@@ -9,6 +9,8 @@
 
 #include "vdwsph/box.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -20,6 +22,8 @@ struct NeighborList {
   std::vector<std::int64_t> offsets;
   std::vector<std::int32_t> j;
   std::vector<double> dx, dy, r;
+  // Scratch of the parallel build: one block of rows per thread, kept to avoid reallocation.
+  std::vector<NeighborList> per_thread;
 
   std::size_t rows() const { return offsets.empty() ? 0 : offsets.size() - 1; }
   std::size_t pairs() const { return j.size(); }
@@ -31,9 +35,14 @@ public:
   void build(const PeriodicBox& box, std::span<const double> x, std::span<const double> y,
              double min_cell);
 
-  // Calls f(j) once for every particle j in the cells that can hold a particle within `radius`
-  // of (xi, yi). Never visits a cell twice, even when the radius spans the whole box.
-  template <class F> void for_each_candidate(double xi, double yi, double radius, F&& f) const;
+  // Records each cell's largest support radius, for pruning in for_each_candidate.
+  void set_radii(std::span<const double> radius);
+
+  // Calls f(j) once for every particle j in the cells that can hold a partner of a particle at
+  // (xi, yi) (wrapped) with support r_i: a cell is visited when its nearest point is closer than
+  // (r_i + r_cell)/2, r_cell being the largest radius in it (set_radii). Never visits a cell twice,
+  // even when the radius spans the whole box.
+  template <class F> void for_each_candidate(double xi, double yi, double r_i, F&& f) const;
 
   int cells_per_side() const { return nc_; }
 
@@ -43,11 +52,16 @@ private:
   double cell_ = 0.0;
   std::vector<std::int32_t> start_; // nc^2 + 1 offsets into members_
   std::vector<std::int32_t> members_;
+  std::vector<double> cell_radius_; // largest support radius in each cell
+  double max_radius_ = 0.0;
+  std::vector<std::int32_t> cell_index_; // scratch, kept to avoid allocation per build
   int cell_of(double w) const;
 };
 
 // Fills `out` with all pairs with r_ij < (R_i + R_j)/2 using the grid. R_i must not exceed
 // box.max_cutoff(). `radius` has one entry per particle.
+// x, y must be wrapped into [0, L) (PeriodicBox::wrap); the grid must have been built from them
+// and given the radii.
 void build_neighbor_list(const PeriodicBox& box, const CellGrid& grid, std::span<const double> x,
                          std::span<const double> y, std::span<const double> radius,
                          NeighborList& out);
@@ -58,18 +72,31 @@ void build_neighbor_list_brute_force(const PeriodicBox& box, std::span<const dou
                                      NeighborList& out);
 
 template <class F>
-void CellGrid::for_each_candidate(double xi, double yi, double radius, F&& f) const {
-  const int reach = static_cast<int>(std::ceil(radius / cell_));
-  const int cx = cell_of(box_.wrap(xi));
-  const int cy = cell_of(box_.wrap(yi));
+void CellGrid::for_each_candidate(double xi, double yi, double r_i, F&& f) const {
+  const int reach = static_cast<int>(std::ceil(0.5 * (r_i + max_radius_) / cell_));
+  const int cx = cell_of(xi), cy = cell_of(yi);
+  const double fx = xi - cx * cell_, fy = yi - cy * cell_; // position inside its cell
   const bool all = 2 * reach + 1 >= nc_;
-  const int lo = all ? 0 : -reach;
-  const int hi = all ? nc_ - 1 : reach;
+  const int lo = all ? -(nc_ / 2) : -reach;
+  const int hi = all ? lo + nc_ - 1 : reach;
+  auto gap1 = [this](int o, double frac) { // distance from the point to a cell o cells away
+    return o > 0 ? o * cell_ - frac : (o < 0 ? frac - (o + 1) * cell_ : 0.0);
+  };
+  // When the search wraps the whole box, a cell is also reached the other way round.
+  auto gap = [&](int o, double frac) {
+    return all ? std::min({gap1(o, frac), gap1(o + nc_, frac), gap1(o - nc_, frac)})
+               : gap1(o, frac);
+  };
   for (int oy = lo; oy <= hi; ++oy) {
-    const int gy = all ? oy : (cy + oy + nc_) % nc_;
+    const int gy = ((cy + oy) % nc_ + nc_) % nc_;
+    const double gap_y = gap(oy, fy);
     for (int ox = lo; ox <= hi; ++ox) {
-      const int gx = all ? ox : (cx + ox + nc_) % nc_;
+      const int gx = ((cx + ox) % nc_ + nc_) % nc_;
       const int c = gy * nc_ + gx;
+      const double gap_x = gap(ox, fx);
+      const double reach_c = 0.5 * (r_i + cell_radius_[static_cast<std::size_t>(c)]);
+      if (gap_x * gap_x + gap_y * gap_y >= reach_c * reach_c)
+        continue;
       for (std::int32_t k = start_[c]; k < start_[c + 1]; ++k)
         f(members_[k]);
     }

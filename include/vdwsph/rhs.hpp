@@ -57,7 +57,7 @@ private:
   DerivedFields fields_;
   CellGrid grid_;
   NeighborList pilot_pairs_, pairs_;
-  std::vector<double> radius_;
+  std::vector<double> radius_, x_wrapped_, y_wrapped_;
   std::int64_t evaluations_ = 0;
 
   void find_neighbors_and_density(const ConstStateView& s);

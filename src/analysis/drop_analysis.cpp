@@ -287,16 +287,23 @@ DropAnalysis analyze_drop(const Snapshot &snap, const Thermodynamics &thermo,
     a.liquid = liquid_average(a.r_liquid);
     a.R_equimolar = equimolar(a.liquid.rho);
   } else {
+    // The particle set changes in steps, so the map r_liquid -> R could in principle cycle; after
+    // the iteration cap the last radius is used, with the averages recomputed to match it.
     a.r_liquid = r_min_count;
-    for (int it = 0; it < 50; ++it) {
+    bool settled = false;
+    for (int it = 0; it < 50 && !settled; ++it) {
       a.liquid = liquid_average(a.r_liquid);
       a.R_equimolar = equimolar(a.liquid.rho);
       if (!std::isfinite(a.R_equimolar))
         break;
       const double next = std::max(opt.liquid_radius_fraction * a.R_equimolar, r_min_count);
-      if (std::abs(next - a.r_liquid) <= 1e-12 * L)
-        break;
-      a.r_liquid = next;
+      settled = std::abs(next - a.r_liquid) <= 1e-12 * L;
+      if (!settled)
+        a.r_liquid = next;
+    }
+    if (!settled && std::isfinite(a.R_equimolar)) {
+      a.liquid = liquid_average(a.r_liquid);
+      a.R_equimolar = equimolar(a.liquid.rho);
     }
   }
   if (a.liquid.count == 0)

@@ -366,12 +366,12 @@ fs::path plot_phase_diagram(const DropAnalysis &a, const Thermodynamics &thermo,
   // Error bars are standard errors; gnuplot draws NaN errors as none, so use 0 there.
   auto err = [](const std::string &col) { return "(valid(" + col + ") ? $" + col + " : 0)"; };
   std::ostringstream s;
-  s << preamble(name, 950, 750) << "set xrange [0:" << g17(eos.rho_max()) << "]\n"
+  s << preamble(name, 950, 780) << "set xrange [0:" << g17(eos.rho_max()) << "]\n"
     << "set yrange [" << g17(0.9 * T_lo) << ":" << g17(T_top) << "]\n"
     << "set xlabel 'density ρ (reduced units)'\nset ylabel 'temperature T (reduced units)'\n"
     << "set title 'van der Waals phase diagram (k_B = " << g4(eos.kB) << ", α = " << g4(eos.alpha)
     << ", β = " << g4(eos.beta) << ") and the drop at t = " << g4(a.time) << "'\n"
-    << "set key top right box opaque\n"
+    << "set key at graph 0.44, graph 0.02 center bottom box opaque samplen 3\n"
     << "plot '" << name << ".dat' index 0 using 1:2 with lines lw 2 lc rgb '#1f77b4' "
     << "title 'binodal (Maxwell construction)', \\\n"
     << "     '' index 1 using 1:2 with lines lw 2 dt 2 lc rgb '#ff7f0e' title 'spinodal', \\\n"

@@ -33,7 +33,7 @@ private:
   double c_ = 0.0;
 };
 
-void append_number(std::string& out, double v) {
+void append_number(std::string &out, double v) {
   char buf[40];
   const int len = std::snprintf(buf, sizeof buf, "%.17g", v);
   out.append(buf, static_cast<std::size_t>(len));
@@ -41,12 +41,17 @@ void append_number(std::string& out, double v) {
 
 } // namespace
 
-DiagnosticsRow compute_diagnostics(const Snapshot& s) {
+DiagnosticsRow compute_diagnostics(const Snapshot &s) {
   const std::size_t n = s.x.size();
-  const std::array<std::pair<const char*, const std::vector<double>*>, 7> fields = {
-      {{"vx", &s.vx}, {"vy", &s.vy}, {"mass", &s.mass}, {"u", &s.u}, {"rho", &s.rho},
-       {"T", &s.T}, {"h", &s.h}}};
-  for (const auto& [name, v] : fields) {
+  const std::array<std::pair<const char *, const std::vector<double> *>, 7> fields = {
+      {{"vx", &s.vx},
+       {"vy", &s.vy},
+       {"mass", &s.mass},
+       {"u", &s.u},
+       {"rho", &s.rho},
+       {"T", &s.T},
+       {"h", &s.h}}};
+  for (const auto &[name, v] : fields) {
     if (v->size() != n) {
       throw std::invalid_argument("compute_diagnostics: Snapshot field '" + std::string(name) +
                                   "' has " + std::to_string(v->size()) + " entries but 'x' has " +
@@ -85,13 +90,13 @@ DiagnosticsRow compute_diagnostics(const Snapshot& s) {
   return r;
 }
 
-const std::string& diagnostics_csv_header() {
+const std::string &diagnostics_csv_header() {
   static const std::string header =
       "t,step,E_kinetic,E_internal,E_total,Px,Py,rho_min,rho_max,T_mean,T_min,T_max,h_min,h_max";
   return header;
 }
 
-DiagnosticsCsv::DiagnosticsCsv(const std::filesystem::path& dir, Mode mode)
+DiagnosticsCsv::DiagnosticsCsv(const std::filesystem::path &dir, Mode mode)
     : path_(dir / "diagnostics.csv") {
   bool write_header = true;
   if (mode == Mode::Append) {
@@ -102,8 +107,8 @@ DiagnosticsCsv::DiagnosticsCsv(const std::filesystem::path& dir, Mode mode)
       std::getline(in, first);
       if (first != diagnostics_csv_header()) {
         throw std::runtime_error("DiagnosticsCsv: '" + path_.string() +
-                                 "' starts with a different header ('" + first +
-                                 "'); expected '" + diagnostics_csv_header() + "'");
+                                 "' starts with a different header ('" + first + "'); expected '" +
+                                 diagnostics_csv_header() + "'");
       }
       write_header = false;
     }
@@ -121,7 +126,7 @@ DiagnosticsCsv::DiagnosticsCsv(const std::filesystem::path& dir, Mode mode)
   }
 }
 
-void DiagnosticsCsv::append(const DiagnosticsRow& r) {
+void DiagnosticsCsv::append(const DiagnosticsRow &r) {
   std::string line;
   line.reserve(14 * 26);
   const std::array<double, 12> values = {r.E_kinetic, r.E_internal, r.E_total, r.Px,

@@ -20,10 +20,10 @@ namespace vdw::io {
 
 namespace {
 
-constexpr const char* kVersion = "0.1.0";
-constexpr const char* kStepGroup = "Step#0";
-constexpr std::array<const char*, 4> kReservedRootAttributes = {"box_length", "time", "step",
-                                                                "vdwsph_version"};
+constexpr const char *kVersion = "0.1.0";
+constexpr const char *kStepGroup = "Step#0";
+constexpr std::array<const char *, 4> kReservedRootAttributes = {"box_length", "time", "step",
+                                                                 "vdwsph_version"};
 
 // Owns one hid_t and closes it with the matching H5?close on every path out of a scope.
 class Handle {
@@ -31,11 +31,11 @@ public:
   using Closer = herr_t (*)(hid_t);
   Handle() = default;
   Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  Handle(const Handle&) = delete;
-  Handle& operator=(const Handle&) = delete;
-  Handle(Handle&& other) noexcept
+  Handle(const Handle &) = delete;
+  Handle &operator=(const Handle &) = delete;
+  Handle(Handle &&other) noexcept
       : id_(std::exchange(other.id_, H5I_INVALID_HID)), closer_(other.closer_) {}
-  Handle& operator=(Handle&& other) noexcept {
+  Handle &operator=(Handle &&other) noexcept {
     if (this != &other) {
       close();
       id_ = std::exchange(other.id_, H5I_INVALID_HID);
@@ -70,21 +70,21 @@ public:
     H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   }
-  QuietHdf5(const QuietHdf5&) = delete;
-  QuietHdf5& operator=(const QuietHdf5&) = delete;
+  QuietHdf5(const QuietHdf5 &) = delete;
+  QuietHdf5 &operator=(const QuietHdf5 &) = delete;
   ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
 
 private:
   H5E_auto2_t func_ = nullptr;
-  void* data_ = nullptr;
+  void *data_ = nullptr;
 };
 
-[[noreturn]] void fail(const std::filesystem::path& file, const std::string& what) {
+[[noreturn]] void fail(const std::filesystem::path &file, const std::string &what) {
   throw std::runtime_error("H5Part file '" + file.string() + "': " + what);
 }
 
 struct Field {
-  const char* name;
+  const char *name;
   std::vector<double> Snapshot::*member;
 };
 
@@ -102,7 +102,7 @@ const std::array<Field, 12> kFields = {{{"x", &Snapshot::x},
                                         {"H", &Snapshot::H},
                                         {"mass", &Snapshot::mass}}};
 
-bool is_reserved_root_attribute(const std::string& name) {
+bool is_reserved_root_attribute(const std::string &name) {
   return std::find(kReservedRootAttributes.begin(), kReservedRootAttributes.end(), name) !=
          kReservedRootAttributes.end();
 }
@@ -110,12 +110,12 @@ bool is_reserved_root_attribute(const std::string& name) {
 // ---------------------------------------------------------------------------------------------
 // writing
 
-void write_dataset(const std::filesystem::path& file, hid_t group, const char* name,
-                   hid_t file_type, hid_t mem_type, const void* data, hsize_t n) {
+void write_dataset(const std::filesystem::path &file, hid_t group, const char *name,
+                   hid_t file_type, hid_t mem_type, const void *data, hsize_t n) {
   Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
   if (!space.valid()) {
-    fail(file, std::string("cannot create the dataspace of dataset '") + kStepGroup + "/" + name +
-                   "'");
+    fail(file,
+         std::string("cannot create the dataspace of dataset '") + kStepGroup + "/" + name + "'");
   }
   Handle ds(H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
             H5Dclose);
@@ -128,17 +128,19 @@ void write_dataset(const std::filesystem::path& file, hid_t group, const char* n
   }
 }
 
-void write_scalar_attribute(const std::filesystem::path& file, hid_t loc, const char* where,
-                            const char* name, hid_t file_type, hid_t mem_type, const void* value) {
+void write_scalar_attribute(const std::filesystem::path &file, hid_t loc, const char *where,
+                            const char *name, hid_t file_type, hid_t mem_type, const void *value) {
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   Handle attr(H5Acreate2(loc, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   if (!space.valid() || !attr.valid() || H5Awrite(attr.get(), mem_type, value) < 0) {
-    fail(file, std::string("cannot write attribute '") + name + "' on " + where);
+    // The classic file format keeps attributes in the object header: at most 64 KiB each.
+    fail(file, std::string("cannot write attribute '") + name + "' on " + where +
+                   " (an attribute holds at most 64 KiB)");
   }
 }
 
-void write_string_attribute(const std::filesystem::path& file, hid_t loc, const char* where,
-                            const std::string& name, const std::string& value) {
+void write_string_attribute(const std::filesystem::path &file, hid_t loc, const char *where,
+                            const std::string &name, const std::string &value) {
   // Fixed-length, NUL-terminated, UTF-8: what h5dump and h5py show as a plain string.
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   if (!type.valid() || H5Tset_size(type.get(), value.size() + 1) < 0 ||
@@ -149,13 +151,13 @@ void write_string_attribute(const std::filesystem::path& file, hid_t loc, const 
   write_scalar_attribute(file, loc, where, name.c_str(), type.get(), type.get(), value.c_str());
 }
 
-void validate(const Snapshot& s, std::int64_t index) {
+void validate(const Snapshot &s, std::int64_t index) {
   if (index < 0) {
     throw std::invalid_argument("write_h5part: output index " + std::to_string(index) +
                                 " is negative; it must be >= 0");
   }
   const std::size_t n = s.x.size();
-  for (const Field& f : kFields) {
+  for (const Field &f : kFields) {
     const std::size_t m = (s.*(f.member)).size();
     if (m != n) {
       throw std::invalid_argument("write_h5part: Snapshot field '" + std::string(f.name) +
@@ -163,7 +165,7 @@ void validate(const Snapshot& s, std::int64_t index) {
                                   std::to_string(n) + "; all per-particle fields must be equal");
     }
   }
-  for (const auto& [key, value] : s.case_echo) {
+  for (const auto &[key, value] : s.case_echo) {
     if (key.empty()) {
       throw std::invalid_argument("write_h5part: case_echo has an empty key; HDF5 attribute "
                                   "names must be non-empty");
@@ -180,22 +182,21 @@ void validate(const Snapshot& s, std::int64_t index) {
   }
 }
 
-void write_snapshot_file(const std::filesystem::path& target, const std::filesystem::path& tmp,
-                         const Snapshot& s, std::int64_t index) {
+void write_snapshot_file(const std::filesystem::path &target, const std::filesystem::path &tmp,
+                         const Snapshot &s, std::int64_t index) {
   Handle fid(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!fid.valid()) {
     fail(target, "cannot create temporary file '" + tmp.string() + "'");
   }
   {
     const hid_t root = fid.get();
-    const char* where = "the file root";
+    const char *where = "the file root";
     write_scalar_attribute(target, root, where, "box_length", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
                            &s.box_length);
-    write_scalar_attribute(target, root, where, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                           &s.time);
+    write_scalar_attribute(target, root, where, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &s.time);
     write_scalar_attribute(target, root, where, "step", H5T_STD_I64LE, H5T_NATIVE_INT64, &s.step);
     write_string_attribute(target, root, where, "vdwsph_version", kVersion);
-    for (const auto& [key, value] : s.case_echo) {
+    for (const auto &[key, value] : s.case_echo) {
       write_string_attribute(target, root, where, key, value);
     }
 
@@ -216,7 +217,7 @@ void write_snapshot_file(const std::filesystem::path& target, const std::filesys
     for (std::size_t i = 0; i < n; ++i) {
       ids[i] = static_cast<std::int64_t>(i);
     }
-    auto put = [&](const char* name, const double* data) {
+    auto put = [&](const char *name, const double *data) {
       write_dataset(target, group.get(), name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, data, n);
     };
     put("x", s.x.data());
@@ -225,7 +226,7 @@ void write_snapshot_file(const std::filesystem::path& target, const std::filesys
     put("vx", s.vx.data());
     put("vy", s.vy.data());
     put("vz", zeros.data());
-    for (const Field& f : kFields) {
+    for (const Field &f : kFields) {
       const std::string name = f.name;
       if (name != "x" && name != "y" && name != "vx" && name != "vy") {
         put(f.name, (s.*(f.member)).data());
@@ -241,7 +242,7 @@ void write_snapshot_file(const std::filesystem::path& target, const std::filesys
 // ---------------------------------------------------------------------------------------------
 // reading
 
-std::vector<std::string> link_names(const std::filesystem::path& file, hid_t group) {
+std::vector<std::string> link_names(const std::filesystem::path &file, hid_t group) {
   H5G_info_t info;
   if (H5Gget_info(group, &info) < 0) {
     fail(file, "cannot list the root group");
@@ -262,16 +263,16 @@ std::vector<std::string> link_names(const std::filesystem::path& file, hid_t gro
   return names;
 }
 
-herr_t collect_attribute_name(hid_t, const char* name, const H5A_info_t*, void* out) noexcept {
+herr_t collect_attribute_name(hid_t, const char *name, const H5A_info_t *, void *out) noexcept {
   try {
-    static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+    static_cast<std::vector<std::string> *>(out)->emplace_back(name);
     return 0;
   } catch (...) {
     return -1; // exceptions must not unwind through HDF5's C frames
   }
 }
 
-std::vector<std::string> attribute_names(const std::filesystem::path& file, hid_t loc) {
+std::vector<std::string> attribute_names(const std::filesystem::path &file, hid_t loc) {
   std::vector<std::string> names;
   hsize_t idx = 0;
   if (H5Aiterate2(loc, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_attribute_name, &names) < 0) {
@@ -280,8 +281,8 @@ std::vector<std::string> attribute_names(const std::filesystem::path& file, hid_
   return names;
 }
 
-Handle open_attribute(const std::filesystem::path& file, hid_t loc, const std::string& where,
-                      const char* name) {
+Handle open_attribute(const std::filesystem::path &file, hid_t loc, const std::string &where,
+                      const char *name) {
   if (H5Aexists(loc, name) <= 0) {
     fail(file, "missing attribute '" + std::string(name) + "' on " + where);
   }
@@ -294,8 +295,8 @@ Handle open_attribute(const std::filesystem::path& file, hid_t loc, const std::s
 }
 
 template <class T>
-T read_scalar_attribute(const std::filesystem::path& file, hid_t loc, const std::string& where,
-                        const char* name, hid_t mem_type, H5T_class_t expected_class) {
+T read_scalar_attribute(const std::filesystem::path &file, hid_t loc, const std::string &where,
+                        const char *name, hid_t mem_type, H5T_class_t expected_class) {
   Handle attr = open_attribute(file, loc, where, name);
   Handle type(H5Aget_type(attr.get()), H5Tclose);
   if (!type.valid() || H5Tget_class(type.get()) != expected_class) {
@@ -308,20 +309,18 @@ T read_scalar_attribute(const std::filesystem::path& file, hid_t loc, const std:
   return value;
 }
 
-std::string read_string_attribute(const std::filesystem::path& file, hid_t loc,
-                                  const std::string& where, const std::string& name) {
+std::string read_string_attribute(const std::filesystem::path &file, hid_t loc,
+                                  const std::string &where, const std::string &name) {
   Handle attr = open_attribute(file, loc, where, name.c_str());
   Handle type(H5Aget_type(attr.get()), H5Tclose);
-  const auto bad = [&] {
-    fail(file, "cannot read string attribute '" + name + "' on " + where);
-  };
+  const auto bad = [&] { fail(file, "cannot read string attribute '" + name + "' on " + where); };
   if (!type.valid()) {
     bad();
   }
   if (H5Tis_variable_str(type.get()) > 0) {
     // Written by other tools (h5py's default); read as a C string the library allocates.
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
-    char* p = nullptr;
+    char *p = nullptr;
     if (!mem.valid() || H5Tset_size(mem.get(), H5T_VARIABLE) < 0 ||
         H5Tset_cset(mem.get(), H5Tget_cset(type.get())) < 0 ||
         H5Aread(attr.get(), mem.get(), &p) < 0) {
@@ -345,9 +344,8 @@ std::string read_string_attribute(const std::filesystem::path& file, hid_t loc,
 
 // Opens `<group>/<name>`, checks it is 1-D of length `expected` (or sets `expected` when it is
 // negative) and of class `cls`.
-Handle open_dataset(const std::filesystem::path& file, hid_t group, const std::string& group_name,
-                    const char* name, H5T_class_t cls, long long& expected,
-                    const char* length_of) {
+Handle open_dataset(const std::filesystem::path &file, hid_t group, const std::string &group_name,
+                    const char *name, H5T_class_t cls, long long &expected, const char *length_of) {
   const std::string path = group_name + "/" + name;
   if (H5Lexists(group, name, H5P_DEFAULT) <= 0) {
     fail(file, "missing dataset '" + path + "'");
@@ -376,9 +374,9 @@ Handle open_dataset(const std::filesystem::path& file, hid_t group, const std::s
   return ds;
 }
 
-std::vector<double> read_doubles(const std::filesystem::path& file, hid_t group,
-                                 const std::string& group_name, const char* name,
-                                 long long& expected) {
+std::vector<double> read_doubles(const std::filesystem::path &file, hid_t group,
+                                 const std::string &group_name, const char *name,
+                                 long long &expected) {
   Handle ds = open_dataset(file, group, group_name, name, H5T_FLOAT, expected, "x");
   std::vector<double> values(static_cast<std::size_t>(expected));
   if (!values.empty() &&
@@ -388,12 +386,20 @@ std::vector<double> read_doubles(const std::filesystem::path& file, hid_t group,
   return values;
 }
 
-const std::regex& snapshot_name_pattern() {
+bool is_hdf5(const std::filesystem::path &file) {
+#if H5_VERSION_GE(1, 12, 0)
+  return H5Fis_accessible(file.c_str(), H5P_DEFAULT) > 0; // H5Fis_hdf5 is deprecated from 1.12
+#else
+  return H5Fis_hdf5(file.c_str()) > 0;
+#endif
+}
+
+const std::regex &snapshot_name_pattern() {
   static const std::regex re(R"(snap_([0-9]{6,})\.h5part)");
   return re;
 }
 
-bool parse_snapshot_index(const std::string& filename, std::int64_t& index) {
+bool parse_snapshot_index(const std::string &filename, std::int64_t &index) {
   std::smatch m;
   if (!std::regex_match(filename, m, snapshot_name_pattern())) {
     return false;
@@ -417,7 +423,7 @@ std::string snapshot_file_name(std::int64_t index) {
   return buf;
 }
 
-void write_h5part(const std::filesystem::path& file, const Snapshot& s, std::int64_t index) {
+void write_h5part(const std::filesystem::path &file, const Snapshot &s, std::int64_t index) {
   validate(s, index);
   const QuietHdf5 quiet;
   const std::filesystem::path tmp = temporary_path_for(file);
@@ -437,13 +443,13 @@ void write_h5part(const std::filesystem::path& file, const Snapshot& s, std::int
   }
 }
 
-Snapshot read_h5part(const std::filesystem::path& file) {
+Snapshot read_h5part(const std::filesystem::path &file) {
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) {
     fail(file, "no such file");
   }
   const QuietHdf5 quiet;
-  if (std::filesystem::is_directory(file, ec) || H5Fis_hdf5(file.c_str()) <= 0) {
+  if (std::filesystem::is_directory(file, ec) || !is_hdf5(file)) {
     fail(file, "not an HDF5 file");
   }
   Handle fid(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
@@ -453,7 +459,7 @@ Snapshot read_h5part(const std::filesystem::path& file) {
   const hid_t root = fid.get();
 
   std::vector<std::string> steps;
-  for (std::string& name : link_names(file, root)) {
+  for (std::string &name : link_names(file, root)) {
     if (name.rfind("Step#", 0) == 0) {
       steps.push_back(std::move(name));
     }
@@ -462,7 +468,7 @@ Snapshot read_h5part(const std::filesystem::path& file) {
     fail(file, "expected exactly one 'Step#' group, found " + std::to_string(steps.size()) +
                    (steps.size() > 1 ? " (a series file? read one snap_*.h5part instead)" : ""));
   }
-  const std::string& group_name = steps.front();
+  const std::string &group_name = steps.front();
   Handle group(H5Gopen2(root, group_name.c_str(), H5P_DEFAULT), H5Gclose);
   if (!group.valid()) {
     fail(file, "cannot open group '" + group_name + "'");
@@ -473,9 +479,9 @@ Snapshot read_h5part(const std::filesystem::path& file) {
   s.time = read_scalar_attribute<double>(file, root, rwhere, "time", H5T_NATIVE_DOUBLE, H5T_FLOAT);
   s.step = read_scalar_attribute<std::int64_t>(file, root, rwhere, "step", H5T_NATIVE_INT64,
                                                H5T_INTEGER);
-  s.box_length = read_scalar_attribute<double>(file, root, rwhere, "box_length",
-                                               H5T_NATIVE_DOUBLE, H5T_FLOAT);
-  for (const std::string& name : attribute_names(file, root)) {
+  s.box_length =
+      read_scalar_attribute<double>(file, root, rwhere, "box_length", H5T_NATIVE_DOUBLE, H5T_FLOAT);
+  for (const std::string &name : attribute_names(file, root)) {
     if (is_reserved_root_attribute(name)) {
       continue;
     }
@@ -487,17 +493,17 @@ Snapshot read_h5part(const std::filesystem::path& file) {
   }
 
   long long n = -1;
-  for (const Field& f : kFields) {
+  for (const Field &f : kFields) {
     s.*(f.member) = read_doubles(file, group.get(), group_name, f.name, n);
   }
-  for (const char* extra : {"z", "vz"}) {
+  for (const char *extra : {"z", "vz"}) {
     open_dataset(file, group.get(), group_name, extra, H5T_FLOAT, n, "x");
   }
   open_dataset(file, group.get(), group_name, "id", H5T_INTEGER, n, "x");
   return s;
 }
 
-std::vector<std::filesystem::path> list_snapshots(const std::filesystem::path& dir) {
+std::vector<std::filesystem::path> list_snapshots(const std::filesystem::path &dir) {
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) {
     throw std::runtime_error("list_snapshots: '" + dir.string() + "' is not a folder");
@@ -508,22 +514,23 @@ std::vector<std::filesystem::path> list_snapshots(const std::filesystem::path& d
     throw std::runtime_error("list_snapshots: cannot read folder '" + dir.string() +
                              "': " + ec.message());
   }
-  for (const auto& entry : it) {
+  for (const auto &entry : it) {
     std::int64_t index = 0;
-    if (entry.is_regular_file(ec) && parse_snapshot_index(entry.path().filename().string(), index)) {
+    if (entry.is_regular_file(ec) &&
+        parse_snapshot_index(entry.path().filename().string(), index)) {
       found.emplace_back(index, entry.path());
     }
   }
   std::sort(found.begin(), found.end());
   std::vector<std::filesystem::path> paths;
   paths.reserve(found.size());
-  for (auto& [index, path] : found) {
+  for (auto &[index, path] : found) {
     paths.push_back(std::move(path));
   }
   return paths;
 }
 
-void refresh_snapshot_series(const std::filesystem::path& dir) {
+void refresh_snapshot_series(const std::filesystem::path &dir) {
   const std::vector<std::filesystem::path> snaps = list_snapshots(dir);
   const std::filesystem::path series = dir / kSnapshotSeriesName;
   if (snaps.empty()) {
@@ -544,10 +551,11 @@ void refresh_snapshot_series(const std::filesystem::path& dir) {
       // output folder can be moved or copied as a whole.
       const std::string target = snaps[k].filename().string();
       const std::string link = "Step#" + std::to_string(k);
-      if (H5Lcreate_external(target.c_str(), kStepGroup, fid.get(), link.c_str(), H5P_DEFAULT,
+      const std::string object = std::string("/") + kStepGroup;
+      if (H5Lcreate_external(target.c_str(), object.c_str(), fid.get(), link.c_str(), H5P_DEFAULT,
                              H5P_DEFAULT) < 0) {
-        fail(series, "cannot create external link '" + link + "' -> '" + target + ":/" +
-                         kStepGroup + "'");
+        fail(series,
+             "cannot create external link '" + link + "' -> '" + target + ":" + object + "'");
       }
     }
     if (H5Fflush(fid.get(), H5F_SCOPE_GLOBAL) < 0 || fid.close() < 0) {

@@ -12,7 +12,7 @@ namespace vdw::io {
 
 namespace {
 
-void append_number(std::string& out, double v) {
+void append_number(std::string &out, double v) {
   char buf[40];
   // %.16e always prints a '.', which SPLASH's time detection needs, and 17 significant digits.
   const int len = std::snprintf(buf, sizeof buf, "%.16e", v);
@@ -21,9 +21,9 @@ void append_number(std::string& out, double v) {
 
 } // namespace
 
-void write_splash_ascii(const std::filesystem::path& file, const Snapshot& s) {
-  const std::array<const std::vector<double>*, 10> cols = {&s.x, &s.y,    &s.vx,  &s.vy, &s.mass,
-                                                           &s.h, &s.rho, &s.T,  &s.p,  &s.u};
+void write_splash_ascii(const std::filesystem::path &file, const Snapshot &s) {
+  const std::array<const std::vector<double> *, 10> cols = {&s.x, &s.y,   &s.vx, &s.vy, &s.mass,
+                                                            &s.h, &s.rho, &s.T,  &s.p,  &s.u};
   const std::size_t n = s.x.size();
   for (std::size_t c = 0; c < cols.size(); ++c) {
     if (cols[c]->size() != n) {
@@ -45,7 +45,7 @@ void write_splash_ascii(const std::filesystem::path& file, const Snapshot& s) {
   out += "# box_length: ";
   append_number(out, s.box_length);
   out += "\n#";
-  for (const char* name : kSplashColumns) {
+  for (const char *name : kSplashColumns) {
     out += " [ ";
     out += name;
     out += " ]";

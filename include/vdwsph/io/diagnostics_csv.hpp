@@ -38,10 +38,10 @@ struct DiagnosticsRow {
 
 // Throws std::invalid_argument when vx, vy, mass, u, rho, T or h differ in length from x (names
 // the field). With no particle the sums are 0 and the extrema and T_mean are NaN.
-DiagnosticsRow compute_diagnostics(const Snapshot& s);
+DiagnosticsRow compute_diagnostics(const Snapshot &s);
 
 // "t,step,E_kinetic,E_internal,E_total,Px,Py,rho_min,rho_max,T_mean,T_min,T_max,h_min,h_max"
-const std::string& diagnostics_csv_header();
+const std::string &diagnostics_csv_header();
 
 // Appends one row per call to `<dir>/diagnostics.csv`, flushed at once so that a plot of a
 // running or killed simulation sees every finished row. Numbers use %.17g (exact doubles).
@@ -53,10 +53,10 @@ public:
 
   // Throws std::runtime_error naming the file when it cannot be opened or, in Append mode, when
   // its first line is not the expected header.
-  explicit DiagnosticsCsv(const std::filesystem::path& dir, Mode mode = Mode::Truncate);
+  explicit DiagnosticsCsv(const std::filesystem::path &dir, Mode mode = Mode::Truncate);
 
-  void append(const DiagnosticsRow& row);
-  const std::filesystem::path& path() const { return path_; }
+  void append(const DiagnosticsRow &row);
+  const std::filesystem::path &path() const { return path_; }
 
 private:
   std::filesystem::path path_;

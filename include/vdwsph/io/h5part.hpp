@@ -31,26 +31,26 @@ namespace vdw::io {
 std::string snapshot_file_name(std::int64_t index);
 
 // Name of the series file that ParaView opens to animate all snapshots of a folder.
-inline constexpr const char* kSnapshotSeriesName = "snapshots.h5part";
+inline constexpr const char *kSnapshotSeriesName = "snapshots.h5part";
 
 // Writes `s` to `file` atomically. When the file name has the form `snap_<digits>.h5part`, the
 // series file `snapshots.h5part` of that folder is then rebuilt from list_snapshots(folder).
 // Throws std::invalid_argument when the arrays of `s` differ in length (names the field), when a
 // case_echo key collides with a reserved root attribute or is empty, or when a key or value
 // contains a NUL byte.
-void write_h5part(const std::filesystem::path& file, const Snapshot& s, std::int64_t index);
+void write_h5part(const std::filesystem::path &file, const Snapshot &s, std::int64_t index);
 
 // Reads back everything write_h5part stores, case_echo included (z, vz and id are checked for
 // length but not returned). The file must hold exactly one group whose name begins "Step#".
-Snapshot read_h5part(const std::filesystem::path& file);
+Snapshot read_h5part(const std::filesystem::path &file);
 
 // The `snap_<digits>.h5part` files in `dir`, sorted by their numeric index. Throws
 // std::runtime_error when `dir` is not a readable folder.
-std::vector<std::filesystem::path> list_snapshots(const std::filesystem::path& dir);
+std::vector<std::filesystem::path> list_snapshots(const std::filesystem::path &dir);
 
 // Rebuilds `<dir>/snapshots.h5part` (external links `Step#k` -> k-th snapshot's `/Step#0`).
 // Removes it when the folder holds no snapshot. Called by write_h5part; public for tools that
 // delete or copy snapshots.
-void refresh_snapshot_series(const std::filesystem::path& dir);
+void refresh_snapshot_series(const std::filesystem::path &dir);
 
 } // namespace vdw::io

@@ -20,12 +20,12 @@
 
 namespace vdw::io {
 
-inline constexpr std::array<const char*, 10> kSplashColumns = {"x",    "y", "vx",  "vy", "mass",
-                                                               "h",    "rho", "T", "p",  "u"};
+inline constexpr std::array<const char *, 10> kSplashColumns = {"x", "y",   "vx", "vy", "mass",
+                                                                "h", "rho", "T",  "p",  "u"};
 
 // Writes the dump atomically (tmp + rename). Throws std::invalid_argument when the arrays of `s`
 // that are written differ in length (names the field), std::runtime_error when the file cannot
 // be written.
-void write_splash_ascii(const std::filesystem::path& file, const Snapshot& s);
+void write_splash_ascii(const std::filesystem::path &file, const Snapshot &s);
 
 } // namespace vdw::io

@@ -1,0 +1,107 @@
+#define BOOST_TEST_MODULE case_file
+#include <boost/test/unit_test.hpp>
+
+#include "vdwsph/case.hpp"
+
+#include <string>
+
+using namespace vdw;
+
+namespace {
+
+const std::string kDefault = std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml";
+
+// Parses `text` and returns the CaseError message ("" when it parsed).
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parse_case(text, "bad.toml", sets);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(default_case_has_the_papers_parameters) {
+  const Case c = load_case(kDefault);
+  const auto& m = c.model;
+  BOOST_TEST(c.lattice.nx * c.lattice.ny == 900);
+  BOOST_TEST(c.lattice.spacing == 0.78);
+  BOOST_TEST(m.box.L == 60.0);
+  BOOST_TEST(m.h0 == 4 * 0.78, boost::test_tools::tolerance(1e-15));
+  BOOST_TEST(m.H0 == 2 * m.h0, boost::test_tools::tolerance(1e-15));
+  BOOST_TEST(m.eos.kB == 1.0);
+  BOOST_TEST(m.eos.alpha == 2.0);
+  BOOST_TEST(m.eos.beta == 0.5);
+  BOOST_TEST(m.eta == 1.0);
+  BOOST_TEST(m.zeta == 0.1);
+  BOOST_TEST(m.kappa == 5.0);
+  BOOST_TEST(m.K == 0.1);
+  BOOST_TEST(m.adke.k == 0.9);
+  BOOST_TEST(m.adke.epsilon == 0.6);
+  BOOST_TEST(c.time.dt == 0.005);
+  BOOST_TEST(c.mass == 0.8);
+  BOOST_TEST(c.T0 == 0.5);
+}
+
+BOOST_AUTO_TEST_CASE(empty_case_gives_the_documented_defaults) {
+  const Case c = parse_case("", "empty.toml");
+  const Case d = load_case(kDefault);
+  BOOST_TEST(c.echo.size() == d.echo.size());
+  for (auto& [k, v] : d.echo)
+    if (k.rfind("case.", 0) != 0)
+      BOOST_TEST(c.echo.at(k) == v, "default of " << k);
+}
+
+BOOST_AUTO_TEST_CASE(overrides_apply_and_are_checked) {
+  const Case c = load_case(kDefault, {"fluid.mass=0.5", "terms.korteweg=false", "time.integrator=verlet-pc"});
+  BOOST_TEST(c.mass == 0.5);
+  BOOST_TEST(!c.model.korteweg);
+  const std::string e = error_of("", {"fluid.mass=-1"});
+  BOOST_TEST(contains(e, "--set"));
+  BOOST_TEST(contains(e, "fluid.mass"));
+  BOOST_TEST(contains(e, "-1"));
+  BOOST_TEST(contains(error_of("", {"nodot=1"}), "section.key=value"));
+}
+
+BOOST_AUTO_TEST_CASE(bad_inputs_name_file_line_key_value_and_what_is_allowed) {
+  struct Bad {
+    std::string text, key, value, allowed;
+  };
+  const std::vector<Bad> bad = {
+      {"[fluid]\nmass = 0.0\n", "fluid.mass", "0.0", "> 0"},
+      {"[fluid]\nmass = \"heavy\"\n", "fluid.mass", "heavy", "a number"},
+      {"[fluid]\nT0 = -0.5\n", "fluid.T0", "-0.5", "> 0"},
+      {"[fluid]\nmass = 1.3\n", "fluid.mass", "1.3", "close packing"},
+      {"[kernel]\nh0 = -1\n", "kernel.h0", "-1", "> 0"},
+      {"[kernel]\nh0 = 3.0\nH0 = 2.0\n", "kernel.H0", "2", ">= kernel.h0"},
+      {"[time]\ndt = 0\n", "time.dt", "0", "> 0"},
+      {"[time]\nintegrator = \"euler\"\n", "time.integrator", "euler", "verlet-pc"},
+      {"[adke]\nepsilon = 1.5\n", "adke.epsilon", "1.5", "[0, 1]"},
+      {"[lattice]\nnx = 100\n", "lattice.nx", "100", "fit in the box"},
+      {"[terms]\nviscosity = 1\n", "terms.viscosity", "1", "boolean"},
+      {"[fluid]\nmas = 0.8\n", "fluid.mas", "", "allowed keys in [fluid]"},
+      {"[fluids]\nmass = 0.8\n", "fluids.mass", "", "allowed sections"},
+  };
+  for (const auto& b : bad) {
+    const std::string e = error_of(b.text);
+    BOOST_TEST_INFO("input: " << b.text << " message: " << e);
+    BOOST_TEST(contains(e, "bad.toml:"));
+    BOOST_TEST(contains(e, b.key));
+    BOOST_TEST(contains(e, b.value));
+    BOOST_TEST(contains(e, b.allowed));
+  }
+  BOOST_TEST(contains(error_of("[fluid\n"), "bad.toml:1"));
+  BOOST_TEST(contains(error_of("[fluid]\n\nmass = 0.0\n"), "bad.toml:3"));
+}
+
+BOOST_AUTO_TEST_CASE(echo_round_trips_through_toml) {
+  const Case c = load_case(kDefault, {"fluid.mass=0.7"});
+  const Case back = parse_case(to_toml(c), "echo.toml");
+  BOOST_TEST((back.echo == c.echo));
+}

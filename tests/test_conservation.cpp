@@ -1,0 +1,167 @@
+#define BOOST_TEST_MODULE conservation
+#include <boost/test/unit_test.hpp>
+
+#include "scene_fixture.hpp"
+
+#include <cmath>
+#include <limits>
+
+using namespace vdw;
+using vdw::test::perturbed_scene;
+
+namespace {
+
+constexpr double eps = std::numeric_limits<double>::epsilon();
+
+std::vector<double> rhs_of(SphRhs& rhs, const std::vector<double>& y) {
+  std::vector<double> ydot(y.size());
+  rhs.evaluate(0.0, y.data(), ydot.data());
+  return ydot;
+}
+
+// Largest pair count in one row: each row sum of that many terms carries at most that many
+// rounding errors of relative size eps (a bound for the tolerances below).
+double max_row(const NeighborList& nl) {
+  std::int64_t m = 0;
+  for (std::size_t i = 0; i < nl.rows(); ++i)
+    m = std::max(m, nl.offsets[i + 1] - nl.offsets[i]);
+  return static_cast<double>(m);
+}
+
+} // namespace
+
+// Every pair force is exactly antisymmetric (same operands from both sides), so the total
+// momentum rate is a sum of +-terms that cancel up to the rounding of the row sums.
+BOOST_AUTO_TEST_CASE(total_momentum_rate_is_zero_to_roundoff) {
+  auto s = perturbed_scene();
+  const auto ydot = rhs_of(s.rhs, s.init.y);
+  const ConstStateView d(ydot.data(), s.rhs.layout());
+  double px = 0, py = 0, scale = 0;
+  for (Eigen::Index i = 0; i < d.vx.size(); ++i) {
+    px += s.init.mass[i] * d.vx[i];
+    py += s.init.mass[i] * d.vy[i];
+    scale += s.init.mass[i] * (std::abs(d.vx[i]) + std::abs(d.vy[i]));
+  }
+  const double tol = max_row(s.rhs.neighbors()) * eps * scale;
+  BOOST_TEST_MESSAGE("sum m a = (" << px << ", " << py << "), scale " << scale << ", tol " << tol);
+  BOOST_TEST(std::abs(px) < tol);
+  BOOST_TEST(std::abs(py) < tol);
+  BOOST_TEST(scale > 1.0); // the forces are not trivially zero
+}
+
+// With the Korteweg stress off (its work is not in Eq. 12), the RHS conserves
+// E = sum m (v^2/2 + U) exactly: the heating terms return what the forces take.
+BOOST_AUTO_TEST_CASE(energy_rate_is_zero_without_korteweg) {
+  auto s = perturbed_scene({"terms.korteweg=false"});
+  const auto ydot = rhs_of(s.rhs, s.init.y);
+  const ConstStateView y(s.init.y.data(), s.rhs.layout()), d(ydot.data(), s.rhs.layout());
+  double dE = 0, scale = 0;
+  for (Eigen::Index i = 0; i < y.x.size(); ++i) {
+    const double kin = y.vx[i] * d.vx[i] + y.vy[i] * d.vy[i];
+    dE += s.init.mass[i] * (kin + d.u[i]);
+    scale += s.init.mass[i] * (std::abs(kin) + std::abs(d.u[i]));
+  }
+  const double tol = max_row(s.rhs.neighbors()) * eps * scale;
+  BOOST_TEST_MESSAGE("dE/dt = " << dE << " against scale " << scale);
+  BOOST_TEST(std::abs(dE) < tol);
+  BOOST_TEST(scale > 1.0);
+}
+
+// With the Korteweg stress on, Eq. 12 leaves its work out: dE/dt = sum m v . a_K != 0.
+// Measured and reported (docs/deviations.md); the test asserts it is the Korteweg power exactly.
+BOOST_AUTO_TEST_CASE(energy_rate_with_korteweg_is_the_korteweg_power) {
+  auto on = perturbed_scene();
+  auto off = perturbed_scene({"terms.korteweg=false"});
+  const auto d_on = rhs_of(on.rhs, on.init.y);
+  const auto d_off = rhs_of(off.rhs, off.init.y);
+  const ConstStateView y(on.init.y.data(), on.rhs.layout());
+  const ConstStateView a(d_on.data(), on.rhs.layout()), b(d_off.data(), off.rhs.layout());
+  double dE = 0, power = 0, scale = 0;
+  for (Eigen::Index i = 0; i < y.x.size(); ++i) {
+    const double m = on.init.mass[i];
+    dE += m * (y.vx[i] * a.vx[i] + y.vy[i] * a.vy[i] + a.u[i]);
+    power += m * (y.vx[i] * (a.vx[i] - b.vx[i]) + y.vy[i] * (a.vy[i] - b.vy[i]));
+    scale += m * (std::abs(y.vx[i] * a.vx[i]) + std::abs(y.vy[i] * a.vy[i]) + std::abs(a.u[i]));
+  }
+  BOOST_TEST_MESSAGE("Korteweg on: dE/dt = " << dE << ", Korteweg power " << power
+                                              << ", |terms| " << scale);
+  BOOST_TEST(std::abs(power) > 1e3 * max_row(on.rhs.neighbors()) * eps * scale); // really missing
+  BOOST_TEST(std::abs(dE - power) < 2 * max_row(on.rhs.neighbors()) * eps * scale);
+}
+
+// Shifting every particle by the same vector, through the periodic boundary, changes nothing but
+// the rounding of positions (|x| <= L, so eps L ~ 1e-14): the RHS agrees to 1e-9 relative, a
+// margin of 1e4 over that rounding amplified by the kernel's slope h |W''|/|W'| ~ 10.
+BOOST_AUTO_TEST_CASE(rhs_invariant_under_periodic_shift) {
+  auto s = perturbed_scene();
+  auto y2 = s.init.y;
+  StateView v(y2.data(), s.rhs.layout());
+  v.x.array() += 37.3;
+  v.y.array() -= 41.9;
+  const auto a = rhs_of(s.rhs, s.init.y);
+  const auto b = rhs_of(s.rhs, y2);
+  double diff = 0, scale = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    diff = std::max(diff, std::abs(a[k] - b[k]));
+    scale = std::max(scale, std::abs(a[k]));
+  }
+  BOOST_TEST(diff < 1e-9 * scale);
+}
+
+// A Galilean boost adds a constant to every velocity: accelerations and heating depend only on
+// velocity differences, so they are unchanged; dx/dt changes by the boost.
+BOOST_AUTO_TEST_CASE(rhs_invariant_under_galilean_boost) {
+  auto s = perturbed_scene();
+  auto y2 = s.init.y;
+  StateView v(y2.data(), s.rhs.layout());
+  v.vx.array() += 0.7;
+  v.vy.array() -= 0.4;
+  const auto a = rhs_of(s.rhs, s.init.y);
+  const auto b = rhs_of(s.rhs, y2);
+  const ConstStateView da(a.data(), s.rhs.layout()), db(b.data(), s.rhs.layout());
+  double scale = std::max(da.vx.cwiseAbs().maxCoeff(), da.u.cwiseAbs().maxCoeff());
+  // Velocity differences are rounded at |v| ~ 1: eps relative, amplified by the row sums.
+  const double tol = 1e-12 * max_row(s.rhs.neighbors()) * scale;
+  BOOST_TEST((da.vx - db.vx).cwiseAbs().maxCoeff() < tol);
+  BOOST_TEST((da.vy - db.vy).cwiseAbs().maxCoeff() < tol);
+  BOOST_TEST((da.u - db.u).cwiseAbs().maxCoeff() < tol);
+  BOOST_TEST(((db.x - da.x).array() - 0.7).abs().maxCoeff() < 4 * eps);
+}
+
+// The RHS is a pure function of (t, y): evaluating twice, with another state in between,
+// gives bitwise the same derivative.
+BOOST_AUTO_TEST_CASE(rhs_is_a_pure_function_of_the_state) {
+  auto s = perturbed_scene();
+  auto other = s.init.y;
+  StateView v(other.data(), s.rhs.layout());
+  v.x.array() += 0.05;
+  const auto a = rhs_of(s.rhs, s.init.y);
+  rhs_of(s.rhs, other);
+  const auto b = rhs_of(s.rhs, s.init.y);
+  BOOST_TEST((a == b));
+}
+
+// An isothermal scene carries no energy block, and a term that is off contributes nothing.
+BOOST_AUTO_TEST_CASE(isothermal_scene_has_no_energy_block) {
+  auto s = perturbed_scene({"terms.energy=false"});
+  BOOST_TEST(s.rhs.layout().blocks() == 4);
+  BOOST_TEST(s.init.y.size() == 4u * 900u);
+  const auto d = rhs_of(s.rhs, s.init.y);
+  for (double T : s.rhs.fields().T)
+    BOOST_TEST_REQUIRE(T == s.c.T0);
+  BOOST_TEST(std::isfinite(d[0]));
+}
+
+// Density summation conserves mass: every particle's density is the sum of the masses around it,
+// so the particle-volume integral sum_i (m_i / rho_i) rho_i is the total mass; and the masses
+// in the state never change (they are not part of it).
+BOOST_AUTO_TEST_CASE(densities_positive_and_mass_fixed) {
+  auto s = perturbed_scene();
+  s.rhs.update_fields(s.init.y.data());
+  for (double r : s.rhs.fields().rho)
+    BOOST_TEST_REQUIRE(r > 0.0);
+  double m = 0;
+  for (double mi : s.rhs.mass())
+    m += mi;
+  BOOST_TEST(m == 900 * 0.8, boost::test_tools::tolerance(1e-14));
+}

@@ -1,0 +1,84 @@
+#define BOOST_TEST_MODULE neighbors
+#include <boost/test/unit_test.hpp>
+
+#include "vdwsph/neighbors.hpp"
+
+#include <algorithm>
+#include <random>
+#include <tuple>
+#include <vector>
+
+using namespace vdw;
+
+namespace {
+
+std::vector<std::vector<std::tuple<int, double, double>>> rows(const NeighborList& nl) {
+  std::vector<std::vector<std::tuple<int, double, double>>> out(nl.rows());
+  for (std::size_t i = 0; i < nl.rows(); ++i) {
+    for (auto k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      out[i].emplace_back(nl.j[uk], nl.dx[uk], nl.dy[uk]);
+    }
+    std::sort(out[i].begin(), out[i].end());
+  }
+  return out;
+}
+
+// Random particles in the box with radii spread over [r_lo, r_hi]: the criterion
+// r < (R_i + R_j)/2 with unequal radii, pairs across the periodic boundary, and (for r_hi near L/2)
+// searches that span the whole box.
+void compare_with_brute_force(double L, std::size_t n, double r_lo, double r_hi, unsigned seed) {
+  const PeriodicBox box{L};
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> pos(0.0, L), rad(r_lo, r_hi);
+  std::vector<double> x(n), y(n), r(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = pos(rng);
+    y[i] = pos(rng);
+    r[i] = rad(rng);
+  }
+  CellGrid grid;
+  grid.build(box, x, y, r_lo);
+  grid.set_radii(r);
+  NeighborList fast, brute;
+  build_neighbor_list(box, grid, x, y, r, fast);
+  build_neighbor_list_brute_force(box, x, y, r, brute);
+  BOOST_TEST(fast.pairs() == brute.pairs());
+  BOOST_TEST((rows(fast) == rows(brute)));
+  // The list is symmetric: j in row i <=> i in row j, with opposite displacement (exactly).
+  const auto rw = rows(fast);
+  for (std::size_t i = 0; i < n; ++i)
+    for (auto& [j, dx, dy] : rw[i]) {
+      const auto& other = rw[static_cast<std::size_t>(j)];
+      const bool found = std::any_of(other.begin(), other.end(), [&](auto& t) {
+        return std::get<0>(t) == static_cast<int>(i) && std::get<1>(t) == -dx && std::get<2>(t) == -dy;
+      });
+      BOOST_TEST_REQUIRE(found);
+    }
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(cell_list_equals_brute_force_uniform_radius) {
+  compare_with_brute_force(60.0, 900, 3.12, 3.12 + 1e-12, 1);
+}
+
+BOOST_AUTO_TEST_CASE(cell_list_equals_brute_force_adaptive_radii) {
+  compare_with_brute_force(60.0, 900, 2.0, 14.0, 2);
+}
+
+BOOST_AUTO_TEST_CASE(cell_list_equals_brute_force_radii_up_to_half_box) {
+  compare_with_brute_force(20.0, 300, 1.0, 10.0, 3);
+}
+
+BOOST_AUTO_TEST_CASE(self_pair_listed_and_radius_checked) {
+  const PeriodicBox box{10.0};
+  std::vector<double> x{1.0}, y{1.0}, r{2.0};
+  NeighborList nl;
+  build_neighbor_list_brute_force(box, x, y, r, nl);
+  BOOST_TEST(nl.pairs() == 1u);
+  BOOST_TEST(nl.j[0] == 0);
+  BOOST_TEST(nl.r[0] == 0.0);
+  std::vector<double> too_big{5.1};
+  BOOST_CHECK_THROW(build_neighbor_list_brute_force(box, x, y, too_big, nl), std::runtime_error);
+}
