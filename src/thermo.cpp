@@ -346,11 +346,23 @@ CoexistencePoint Thermodynamics::binodal_newton(double T) const {
   const double s_lo = P_min > 0.0 ? std::log(P_min) : std::log(std::numeric_limits<double>::min());
   // Start from the middle of the pressure loop near T_c, from Pi ~ e^(-1/tau) at low T.
   const double s0 = P_min > 0.0 ? std::log(0.5 * (P_min + P_max)) : -1.0 / tau;
-  const double s = newton_bracketed(F, s_hi, s_lo, s0);
-  auto [xv, xl] = roots(std::exp(s));
+  // Near T_c, Newton's round-off floor (~eps e^(-3/2), e = 1 - T/T_c: residuals ~eps over a
+  // Jacobian ~e^(3/2)) exceeds the error of the critical expansion of the binodal (see the doc),
+  //   (rho_l -+ rho_v)/(2 rho_c) = 2 sqrt(e)(1 - 13e/50 - 1359e^2/35000), 1 + 2e/5 + 128e^2/875,
+  // which is O(e^(7/2)) < 1e-14 for e < 1e-4. There it is returned as is.
+  const double e = 1.0 - tau / tau_c;
+  if (e < 1e-4) {
+    const double half_gap = 2.0 * std::sqrt(e) * (1.0 - e * (13.0 / 50.0 + 1359.0 / 35000.0 * e));
+    const double diameter = 1.0 + e * (0.4 + 128.0 / 875.0 * e);
+    const double xv = (diameter - half_gap) / 3.0, xl = (diameter + half_gap) / 3.0;
+    return {T, xv / eos_.beta, xl / eos_.beta, p_scale * P_red(xv, tau)};
+  }
+  const auto start = roots(std::exp(newton_bracketed(F, s_hi, s_lo, s0)));
+  double xv = start.first, xl = start.second;
 
   // Newton in (x_v, x_l) on r1 = P(x_v) - P(x_l), r2 = M(x_v) - M(x_l), Jacobian
   // [[a, -b], [a/x_v, -b/x_l]] with a = P'(x_v), b = P'(x_l) (dM/dx = P'/x).
+  const double floor = 16.0 * eps * (std::pow(e, -1.5) + 1.0 / tau);
   double prev = std::numeric_limits<double>::infinity();
   for (int it = 0; it < 50; ++it) {
     const double r1 = P_red(xv, tau) - P_red(xl, tau);
@@ -359,16 +371,23 @@ CoexistencePoint Thermodynamics::binodal_newton(double T) const {
     const double gap = 1.0 / xv - 1.0 / xl;
     double dxv = (r2 - r1 / xl) / (a * gap);
     double dxl = (r2 - r1 / xv) / (b * gap);
-    // Keep each density on its own stable branch.
-    while (!(xv - dxv > 0.0 && xv - dxv < sp.x_low && xl - dxl > sp.x_high && xl - dxl < 1.0)) {
+    if (!std::isfinite(dxv) || !std::isfinite(dxl))
+      break;
+    // Keep each density on its own stable branch (closed: the 1D start may sit on an end).
+    auto inside = [&] {
+      return xv - dxv > 0.0 && xv - dxv <= sp.x_low && xl - dxl >= sp.x_high && xl - dxl < 1.0;
+    };
+    for (int k = 0; k < 60 && !inside(); ++k) {
       dxv *= 0.5;
       dxl *= 0.5;
     }
+    if (!inside()) // no admissible step: the 1D solution is as good as it gets
+      return {T, xv / eos_.beta, xl / eos_.beta, p_scale * P_red(xv, tau)};
     xv -= dxv;
     xl -= dxl;
     const double step = std::fmax(std::fabs(dxv) / xv, std::fabs(dxl) / xl);
-    // Converged, or at the round-off floor (steps stopped shrinking once already tiny).
-    if (step <= 1e-13 || (prev <= 1e-9 && step > 0.5 * prev))
+    // Converged, or at the round-off floor (steps stopped shrinking once near it).
+    if (step <= 1e-13 || (step <= 100.0 * floor && step > 0.5 * prev))
       return {T, xv / eos_.beta, xl / eos_.beta, p_scale * P_red(xv, tau)};
     prev = step;
   }

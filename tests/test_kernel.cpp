@@ -151,26 +151,24 @@ BOOST_AUTO_TEST_CASE(peak_value_is_w0) {
 // (dx/h)^4.5 with an oscillating prefactor (it is not monotonic at every h/dx, which is why the
 // test uses the doubling sequence 2, 4, 8 and compares each step with the previous one).
 BOOST_AUTO_TEST_CASE(lattice_sum_converges_to_one) {
-  {
-    const double dx = 0.78; // the paper's spacing; the relative error depends only on h/dx
-    std::vector<double> err;
-    for (double ratio : {2.0, 4.0, 8.0}) {
-      const double h = ratio * dx;
-      const int reach = static_cast<int>(ratio) + 1;
-      double sum = 0.0;
-      for (int a = -reach; a <= reach; ++a)
-        for (int b = -reach; b <= reach; ++b)
-          sum += dx * dx * LucyKernel::w(std::hypot(a * dx, b * dx), h);
-      err.push_back(std::fabs(sum - 1.0));
-      BOOST_TEST_MESSAGE("dx = " << dx << ", h/dx = " << ratio << ": |sum - 1| = " << err.back());
-      // Round-off of a sum of ~200 positive terms adding up to ~1 is below 1e-13, far under the
-      // quadrature error measured here, so the decrease below is the lattice error itself.
-      BOOST_TEST(err.back() > 1e-12);
-    }
-    BOOST_TEST(err[1] < err[0], "dx = " << dx);
-    BOOST_TEST(err[2] < err[1], "dx = " << dx);
-    // With a (dx/h)^4.5 law each doubling gains a factor ~22; require at least 4 per doubling
-    // (second order), which any consistent quadrature of a C^2 kernel must deliver.
-    BOOST_TEST(err[2] < err[0] / 16.0, "dx = " << dx);
+  const double dx = 0.78; // the paper's spacing; the relative error depends only on h/dx
+  std::vector<double> err;
+  for (double ratio : {2.0, 4.0, 8.0}) {
+    const double h = ratio * dx;
+    const int reach = static_cast<int>(ratio) + 1;
+    double sum = 0.0;
+    for (int a = -reach; a <= reach; ++a)
+      for (int b = -reach; b <= reach; ++b)
+        sum += dx * dx * LucyKernel::w(std::hypot(a * dx, b * dx), h);
+    err.push_back(std::fabs(sum - 1.0));
+    BOOST_TEST_MESSAGE("h/dx = " << ratio << ": |sum - 1| = " << err.back());
+    // Round-off of a sum of ~200 positive terms adding up to ~1 is below 1e-13, far under the
+    // quadrature error measured here, so the decrease below is the lattice error itself.
+    BOOST_TEST(err.back() > 1e-12);
   }
+  BOOST_TEST(err[1] < err[0]);
+  BOOST_TEST(err[2] < err[1]);
+  // With a (dx/h)^4.5 law each doubling gains a factor ~22; require at least 4 per doubling
+  // (second order), which the trapezoidal rule delivers for any C^2 integrand.
+  BOOST_TEST(err[2] < err[0] / 16.0);
 }

@@ -5,14 +5,16 @@
 //   HessianSum       (lap f)_i    = -2 sum_j V_j (f_j - f_i) w_ij                   (Eq. 18, corr.)
 //                    (f_,kl)_i    =    sum_j V_j (f_j - f_i) w_ij (d^kl - 4 n^k n^l) (Eqs. 17, 19)
 //   KortewegTensor   K = K_g (rho lap rho + |grad rho|^2/2) I - K_g grad rho (x) grad rho  (Eq. 6)
+//   ViscousStress    T' = -p I + eta (grad v + grad v^t) + (zeta - eta) div v I      (Eq. 4, d = 2)
 //
 // with x_ij = x_i - x_j, w_ij = W'(r)/r, n = x_ij/r, V_j = m_j/rho_j = dx^2. For a field that is at
 // most quadratic the Taylor expansion f_j - f_i = -f_,a x^a + (1/2) f_,ab x^a x^b is exact, so each
 // SPH sum is EXACTLY a contraction of the derivatives at x_i with discrete lattice moments of
 // particle i's row:
 //
-//   m1^a = sum V x^a w,  M^ab = sum V x^a x^b w (= sum V x^a (grad_i W)^b),  T^abk = sum V x^a x^b x^k w
-//   Q3^akl = sum V x^a n^k n^l w,  Q4^abkl = sum V x^a x^b n^k n^l w.
+//   m1^a = sum V x^a w,   M^ab = sum V x^a x^b w  (= sum V x^a (grad_i W)^b),
+//   T^abk = sum V x^a x^b x^k w,   Q3^akl = sum V x^a n^k n^l w,
+//   Q4^abkl = sum V x^a x^b n^k n^l w.
 //
 // Continuum values (2D, normalized radial W): m1 = T = Q3 = 0, M = -I,
 // Q4 = -(d^ab d^kl + d^ak d^bl + d^al d^bk)/4. Each test computes the moments of the actual rows,
@@ -37,6 +39,7 @@
 #include "vdwsph/terms/gradient.hpp"
 #include "vdwsph/terms/korteweg.hpp"
 #include "vdwsph/terms/laplacian.hpp"
+#include "vdwsph/terms/viscous_stress.hpp"
 
 #include <array>
 #include <cmath>
@@ -109,11 +112,11 @@ Lattice make_lattice(bool jittered) {
   return lat;
 }
 
-const Lattice& regular() {
+const Lattice &regular() {
   static const Lattice lat = make_lattice(false);
   return lat;
 }
-const Lattice& jittered() {
+const Lattice &jittered() {
   static const Lattice lat = make_lattice(true);
   return lat;
 }
@@ -191,13 +194,13 @@ struct Moments {
 };
 
 struct Geometry {
-  const Lattice* lattice;
+  const Lattice *lattice;
   double s;
   NeighborList list;
   std::vector<Moments> moments; // per particle (filled for the tested ones)
 };
 
-Geometry make_geometry(const Lattice& lat, double s) {
+Geometry make_geometry(const Lattice &lat, double s) {
   Geometry g{&lat, s, {}, {}};
   vdw::CellGrid grid;
   grid.build(lat.box, lat.x, lat.y, s);
@@ -206,7 +209,7 @@ Geometry make_geometry(const Lattice& lat, double s) {
   vdw::build_neighbor_list(lat.box, grid, lat.x, lat.y, radius, g.list);
   g.moments.resize(lat.x.size());
   for (std::size_t i : lat.tested) {
-    Moments& m = g.moments[i];
+    Moments &m = g.moments[i];
     for (auto k = g.list.offsets[i]; k < g.list.offsets[i + 1]; ++k) {
       const auto uk = static_cast<std::size_t>(k);
       const double r = g.list.r[uk];
@@ -246,13 +249,13 @@ struct Ops {
   double scale_w = 0.0; // sum V |w| (|f_i| + |f_j|): the same for the Hessian sums
 };
 
-std::vector<Ops> apply(const Geometry& g, const Field& f) {
-  const Lattice& lat = *g.lattice;
+std::vector<Ops> apply(const Geometry &g, const Field &f) {
+  const Lattice &lat = *g.lattice;
   std::vector<Ops> out(lat.x.size());
   const double s = g.s;
   vdw::gather_pairs<Ops>(
       g.list,
-      [&](Ops& acc, const Pair& p) {
+      [&](Ops &acc, const Pair &p) {
         if (p.r >= s || p.r == 0.0) // as in rhs.cpp
           return;
         const double xi = lat.x[p.i] - lat.cx, yi = lat.y[p.i] - lat.cy;
@@ -264,14 +267,15 @@ std::vector<Ops> apply(const Geometry& g, const Field& f) {
         acc.scale_g += volume * std::fabs(LucyKernel::dw_dr(p.r, s)) * mag;
         acc.scale_w += volume * std::fabs(LucyKernel::dw_dr_over_r(p.r, s)) * mag;
       },
-      [&](std::size_t i, const Ops& acc) { out[i] = acc; });
+      [&](std::size_t i, const Ops &acc) { out[i] = acc; });
   return out;
 }
 
 // Round-off of a sum of n terms: at most (n + 10) eps times the sum of the terms' magnitudes (the
 // 10 covers the roundings inside each term), doubled for the predicted value computed from the
 // moments, whose terms have the magnitudes |grad f| sum V|K| r + ||H|| sum V|K| r^2.
-double roundoff(int n, double field_scale, double grad_mag, double hess_mag, const double* abs_sums) {
+double roundoff(int n, double field_scale, double grad_mag, double hess_mag,
+                const double *abs_sums) {
   return 2.0 * (n + 10) * eps * (field_scale + grad_mag * abs_sums[1] + hess_mag * abs_sums[2]);
 }
 
@@ -279,7 +283,7 @@ struct Errors { // per-component results for one particle: value, exact, predict
   double value, exact, predicted, bound, apriori, tol;
 };
 
-void check(const Errors& e, const std::string& what) {
+void check(const Errors &e, const std::string &what) {
   BOOST_TEST_CONTEXT(what) {
     // Exact discrete identity: the operator is the stated contraction of the lattice moments.
     BOOST_TEST(std::fabs(e.value - (e.exact + e.predicted)) <= e.tol);
@@ -291,15 +295,15 @@ void check(const Errors& e, const std::string& what) {
 }
 
 // Gradient of f at particle i: value, exact, predicted error, bounds.
-std::array<Errors, 2> gradient_errors(const Geometry& g, const Ops& op, const Field& f,
+std::array<Errors, 2> gradient_errors(const Geometry &g, const Ops &op, const Field &f,
                                       std::size_t i) {
-  const Lattice& lat = *g.lattice;
-  const Moments& m = g.moments[i];
+  const Lattice &lat = *g.lattice;
+  const Moments &m = g.moments[i];
   const double xi = lat.x[i] - lat.cx, yi = lat.y[i] - lat.cy;
   const auto gf = f.grad(xi, yi);
   const double gnorm = std::hypot(gf[0], gf[1]);
-  const double tol = roundoff(m.n, op.scale_g, std::fabs(gf[0]) + std::fabs(gf[1]),
-                              f.hessian_norm(), m.g_abs);
+  const double tol =
+      roundoff(m.n, op.scale_g, std::fabs(gf[0]) + std::fabs(gf[1]), f.hessian_norm(), m.g_abs);
   const double value[2] = {op.grad.x, op.grad.y};
   std::array<Errors, 2> out{};
   for (int k = 0; k < 2; ++k) {
@@ -321,16 +325,16 @@ std::array<Errors, 2> gradient_errors(const Geometry& g, const Ops& op, const Fi
 }
 
 // lap, xx, xy, yy of f at particle i.
-std::array<Errors, 4> hessian_errors(const Geometry& g, const Ops& op, const Field& f,
+std::array<Errors, 4> hessian_errors(const Geometry &g, const Ops &op, const Field &f,
                                      std::size_t i) {
-  const Lattice& lat = *g.lattice;
-  const Moments& m = g.moments[i];
+  const Lattice &lat = *g.lattice;
+  const Moments &m = g.moments[i];
   const double xi = lat.x[i] - lat.cx, yi = lat.y[i] - lat.cy;
   const auto gf = f.grad(xi, yi);
   const double gnorm = std::hypot(gf[0], gf[1]), hnorm = f.hessian_norm();
   // The Hessian terms carry factors up to 4 (|1 - 4 n n| <= 3, the 4 of Q3/Q4, the 2 of lap).
-  const double tol = 4.0 * roundoff(m.n, op.scale_w, std::fabs(gf[0]) + std::fabs(gf[1]), hnorm,
-                                    m.w_abs);
+  const double tol =
+      4.0 * roundoff(m.n, op.scale_w, std::fabs(gf[0]) + std::fabs(gf[1]), hnorm, m.w_abs);
   double g_m1 = 0.0, H_D = 0.0;
   for (int a = 0; a < 2; ++a) {
     g_m1 += gf[static_cast<std::size_t>(a)] * m.m1[a];
@@ -356,20 +360,22 @@ std::array<Errors, 4> hessian_errors(const Geometry& g, const Ops& op, const Fie
     }
     const double even = d(k, l) * 0.5 * hnorm * m.D_norm() + 2.0 * hnorm * m.Q4d_norm();
     out[static_cast<std::size_t>(c) + 1] = {
-        value[k][l], f.H(k, l), pred,
+        value[k][l],
+        f.H(k, l),
+        pred,
         even + d(k, l) * gnorm * m.m1_norm() + 4.0 * gnorm * m.Q3_norm(),
-        even + d(k, l) * gnorm * m.w_abs[1] + 4.0 * gnorm * m.w_abs[1], tol};
+        even + d(k, l) * gnorm * m.w_abs[1] + 4.0 * gnorm * m.w_abs[1],
+        tol};
   }
   return out;
 }
 
-const char* const hessian_names[4] = {"lap", "xx", "xy", "yy"};
+const char *const hessian_names[4] = {"lap", "xx", "xy", "yy"};
 
-std::vector<const Lattice*> lattices() { return {&regular(), &jittered()}; }
+std::vector<const Lattice *> lattices() { return {&regular(), &jittered()}; }
 
 // Largest |value - exact| over the tested particles, per component.
-template <std::size_t N, class F>
-std::array<double, N> worst(const Geometry& g, F&& errors_of) {
+template <std::size_t N, class F> std::array<double, N> worst(const Geometry &g, F &&errors_of) {
   std::array<double, N> w{};
   for (std::size_t i : g.lattice->tested) {
     const auto e = errors_of(i);
@@ -382,7 +388,7 @@ std::array<double, N> worst(const Geometry& g, F&& errors_of) {
 } // namespace
 
 BOOST_AUTO_TEST_CASE(lattices_are_as_described) {
-  for (const Lattice* lat : lattices()) {
+  for (const Lattice *lat : lattices()) {
     BOOST_TEST(lat->x.size() == static_cast<std::size_t>(n_side * n_side));
     BOOST_TEST(!lat->tested.empty());
     // The supports of the tested particles stay inside the patch: no periodic image is needed.
@@ -396,12 +402,13 @@ BOOST_AUTO_TEST_CASE(lattices_are_as_described) {
 }
 
 // On the regular lattice particle i sits on a symmetry centre: every odd moment cancels pair by
-// pair (to the round-off of the minimum-image differences), and M = mu I by the 90-degree symmetry.
+// pair (the displacements are exact binary fractions, so only the summation rounds), and M = mu I
+// by the 90-degree symmetry.
 BOOST_AUTO_TEST_CASE(regular_lattice_moments_are_symmetric) {
   for (double s : {h_short, H_long}) {
     const Geometry g = make_geometry(regular(), s);
     for (std::size_t i : regular().tested) {
-      const Moments& m = g.moments[i];
+      const Moments &m = g.moments[i];
       const double tol1 = (m.n + 10) * eps * m.w_abs[1], tol3 = (m.n + 10) * eps * m.w_abs[2];
       BOOST_TEST(m.m1_norm() <= tol1);
       BOOST_TEST(m.Q3_norm() <= tol1 * 2.0);
@@ -415,7 +422,7 @@ BOOST_AUTO_TEST_CASE(regular_lattice_moments_are_symmetric) {
 
 // grad (a + b.x) = b; error exactly -b.(M + I), bounded by |b| ||M + I||.
 BOOST_AUTO_TEST_CASE(scalar_gradient_of_linear_field) {
-  for (const Lattice* lat : lattices())
+  for (const Lattice *lat : lattices())
     for (double s : {h_short, H_long}) {
       const Geometry g = make_geometry(*lat, s);
       const auto ops = apply(g, linear_field);
@@ -423,34 +430,32 @@ BOOST_AUTO_TEST_CASE(scalar_gradient_of_linear_field) {
       for (std::size_t i : lat->tested) {
         const auto e = gradient_errors(g, ops[i], linear_field, i);
         for (int k = 0; k < 2; ++k) {
-          check(e[static_cast<std::size_t>(k)],
-                lat->name + ", s = " + std::to_string(s / dx0) + " dx, particle " +
-                    std::to_string(i) + (k ? ", d/dy" : ", d/dx"));
+          check(e[static_cast<std::size_t>(k)], lat->name + ", s = " + std::to_string(s / dx0) +
+                                                    " dx, particle " + std::to_string(i) +
+                                                    (k ? ", d/dy" : ", d/dx"));
           worst_err = std::max(worst_err, std::fabs(e[static_cast<std::size_t>(k)].value -
                                                     e[static_cast<std::size_t>(k)].exact));
           worst_bound = std::max(worst_bound, e[static_cast<std::size_t>(k)].bound);
         }
       }
-      BOOST_TEST_MESSAGE("grad(linear), " << lat->name << ", s/dx = " << s / dx0
-                                          << ": max error " << worst_err << ", max bound "
-                                          << worst_bound);
+      BOOST_TEST_MESSAGE("grad(linear), " << lat->name << ", s/dx = " << s / dx0 << ": max error "
+                                          << worst_err << ", max bound " << worst_bound);
     }
 }
 
 // Quadratic fields: error -grad f.(M + I) + (1/2) H:T (T = 0 on the regular lattice).
 BOOST_AUTO_TEST_CASE(scalar_gradient_of_quadratic_fields) {
-  for (const Lattice* lat : lattices())
+  for (const Lattice *lat : lattices())
     for (double s : {h_short, H_long}) {
       const Geometry g = make_geometry(*lat, s);
-      for (const Field& f : quadratic_fields) {
+      for (const Field &f : quadratic_fields) {
         const auto ops = apply(g, f);
         for (std::size_t i : lat->tested) {
           const auto e = gradient_errors(g, ops[i], f, i);
           for (int k = 0; k < 2; ++k)
-            check(e[static_cast<std::size_t>(k)], lat->name + ", " + f.name +
-                                                      ", s = " + std::to_string(s / dx0) +
-                                                      " dx, particle " + std::to_string(i) +
-                                                      (k ? ", d/dy" : ", d/dx"));
+            check(e[static_cast<std::size_t>(k)],
+                  lat->name + ", " + f.name + ", s = " + std::to_string(s / dx0) +
+                      " dx, particle " + std::to_string(i) + (k ? ", d/dy" : ", d/dx"));
         }
       }
     }
@@ -462,7 +467,7 @@ BOOST_AUTO_TEST_CASE(velocity_gradient_of_linear_field) {
   const double v0[2] = {0.5, -0.25};
   const double A_norm = std::sqrt(0.3 * 0.3 + 0.7 * 0.7 + 1.1 * 1.1 + 0.2 * 0.2);
   auto v = [&](int a, double x, double y) { return v0[a] + A[a][0] * x + A[a][1] * y; };
-  for (const Lattice* lat : lattices())
+  for (const Lattice *lat : lattices())
     for (double s : {h_short, H_long}) {
       const Geometry g = make_geometry(*lat, s);
       struct Acc {
@@ -472,7 +477,7 @@ BOOST_AUTO_TEST_CASE(velocity_gradient_of_linear_field) {
       std::vector<Acc> out(lat->x.size());
       vdw::gather_pairs<Acc>(
           g.list,
-          [&](Acc& acc, const Pair& p) {
+          [&](Acc &acc, const Pair &p) {
             if (p.r >= s || p.r == 0.0)
               return;
             const double xi = lat->x[p.i] - lat->cx, yi = lat->y[p.i] - lat->cy;
@@ -483,9 +488,9 @@ BOOST_AUTO_TEST_CASE(velocity_gradient_of_linear_field) {
                                (A_norm * 2.0) * (std::hypot(xi, yi) + std::hypot(xj, yj));
             acc.scale += volume * std::fabs(LucyKernel::dw_dr(p.r, s)) * mag;
           },
-          [&](std::size_t i, const Acc& acc) { out[i] = acc; });
+          [&](std::size_t i, const Acc &acc) { out[i] = acc; });
       for (std::size_t i : lat->tested) {
-        const Moments& m = g.moments[i];
+        const Moments &m = g.moments[i];
         const double value[2][2] = {{out[i].gv.xx, out[i].gv.xy}, {out[i].gv.yx, out[i].gv.yy}};
         const double tol = 2.0 * (m.n + 10) * eps * (out[i].scale + 2.0 * A_norm * m.g_abs[1]);
         for (int a = 0; a < 2; ++a)
@@ -493,19 +498,39 @@ BOOST_AUTO_TEST_CASE(velocity_gradient_of_linear_field) {
             double pred = 0.0;
             for (int c = 0; c < 2; ++c)
               pred -= A[a][c] * m.D(c, b);
-            const Errors e{value[a][b], A[a][b], pred, A_norm * m.D_norm(), A_norm * m.D_norm(),
-                           tol};
+            const Errors e{value[a][b],         A[a][b], pred, A_norm * m.D_norm(),
+                           A_norm * m.D_norm(), tol};
             check(e, lat->name + ", s = " + std::to_string(s / dx0) + " dx, particle " +
                          std::to_string(i) + ", component " + std::to_string(a) +
                          std::to_string(b));
           }
+        // Reduced stress (Eq. 4, d = 2) on the SPH gradient: T' = -p I + eta (G + G^t) + (zeta -
+        // eta) tr G I. Its error propagates |dG^ab| <= ||A|| ||M + I|| + tol linearly; and its mean
+        // normal stress is exactly -p + zeta div v (the shear part is traceless only for 2/d = 1).
+        const double eta = 1.0, zeta = 0.1, p_rep = 0.8; // the paper's eta, zeta
+        const vdw::ViscousStress visc{eta, zeta};
+        const auto st = visc(p_rep, value[0][0], value[0][1], value[1][0], value[1][1]);
+        const double trA = A[0][0] + A[1][1];
+        const double exact[3] = {-p_rep + 2.0 * eta * A[0][0] + (zeta - eta) * trA,
+                                 eta * (A[0][1] + A[1][0]),
+                                 -p_rep + 2.0 * eta * A[1][1] + (zeta - eta) * trA};
+        const double dG = A_norm * m.D_norm() + tol;
+        const double ro = 8.0 * eps * (p_rep + (2.0 * eta + 2.0 * std::fabs(zeta - eta)) * A_norm);
+        const double dT_diag = 2.0 * eta * dG + 2.0 * std::fabs(zeta - eta) * dG + ro;
+        BOOST_TEST_CONTEXT(lat->name << ", s/dx = " << s / dx0 << ", particle " << i) {
+          BOOST_TEST(std::fabs(st.xx - exact[0]) <= dT_diag);
+          BOOST_TEST(std::fabs(st.xy - exact[1]) <= 2.0 * eta * dG + ro);
+          BOOST_TEST(std::fabs(st.yy - exact[2]) <= dT_diag);
+          const double div = value[0][0] + value[1][1];
+          BOOST_TEST(std::fabs(0.5 * (st.xx + st.yy) - (-p_rep + zeta * div)) <= ro);
+        }
       }
     }
 }
 
 // lap(a + b.x) = 2 b.m1 exactly: round-off on the regular lattice, |2 b.m1| <= 2|b| |m1| jittered.
 BOOST_AUTO_TEST_CASE(laplacian_of_linear_field_vanishes) {
-  for (const Lattice* lat : lattices())
+  for (const Lattice *lat : lattices())
     for (double s : {h_short, H_long}) {
       const Geometry g = make_geometry(*lat, s);
       const auto ops = apply(g, linear_field);
@@ -526,10 +551,10 @@ BOOST_AUTO_TEST_CASE(laplacian_of_linear_field_vanishes) {
 
 // Laplacian and full Hessian of x^2, y^2, x^2 + y^2, xy and a general quadratic.
 BOOST_AUTO_TEST_CASE(hessian_of_quadratic_fields) {
-  for (const Lattice* lat : lattices())
+  for (const Lattice *lat : lattices())
     for (double s : {h_short, H_long}) {
       const Geometry g = make_geometry(*lat, s);
-      for (const Field& f : quadratic_fields) {
+      for (const Field &f : quadratic_fields) {
         const auto ops = apply(g, f);
         for (std::size_t i : lat->tested) {
           const auto e = hessian_errors(g, ops[i], f, i);
@@ -555,10 +580,10 @@ BOOST_AUTO_TEST_CASE(regular_lattice_errors_fall_with_resolution) {
     std::vector<double> err;
   };
   std::vector<Series> series;
-  auto record = [&series](const std::string& name, std::size_t step, double err) {
+  auto record = [&series](const std::string &name, std::size_t step, double err) {
     if (step == 0)
       series.push_back({name, {}});
-    for (auto& s : series)
+    for (auto &s : series)
       if (s.name == name)
         s.err.push_back(err);
   };
@@ -576,24 +601,24 @@ BOOST_AUTO_TEST_CASE(regular_lattice_errors_fall_with_resolution) {
     record("||M + I||", step, d_norm);
     record("||Q4 - Q4c||", step, q4_norm);
     const auto lin = apply(g, linear_field);
-    const auto wl = worst<2>(g, [&](std::size_t i) {
-      return gradient_errors(g, lin[i], linear_field, i);
-    });
+    const auto wl =
+        worst<2>(g, [&](std::size_t i) { return gradient_errors(g, lin[i], linear_field, i); });
     record("grad(linear) x", step, wl[0]);
     record("grad(linear) y", step, wl[1]);
-    for (const auto& fc : significant) {
-      const Field& f = quadratic_fields[static_cast<std::size_t>(fc[0])];
+    for (const auto &fc : significant) {
+      const Field &f = quadratic_fields[static_cast<std::size_t>(fc[0])];
       const auto ops = apply(g, f);
       const auto w = worst<4>(g, [&](std::size_t i) { return hessian_errors(g, ops[i], f, i); });
       record("hessian " + std::string(hessian_names[fc[1]]) + " of " + f.name, step,
              w[static_cast<std::size_t>(fc[1])]);
       if (fc[1] == 0) {
-        const auto wg = worst<2>(g, [&](std::size_t i) { return gradient_errors(g, ops[i], f, i); });
+        const auto wg =
+            worst<2>(g, [&](std::size_t i) { return gradient_errors(g, ops[i], f, i); });
         record("grad(" + f.name + ") |.|", step, std::max(wg[0], wg[1]));
       }
     }
   }
-  for (const auto& s : series) {
+  for (const auto &s : series) {
     BOOST_TEST_MESSAGE(s.name << ": s/dx = 2, 4, 8 -> " << s.err[0] << ", " << s.err[1] << ", "
                               << s.err[2]);
     BOOST_TEST_CONTEXT(s.name) {
@@ -603,36 +628,50 @@ BOOST_AUTO_TEST_CASE(regular_lattice_errors_fall_with_resolution) {
   }
 }
 
-// The paper prints Eq. 18 as (lap rho)_i = +2 sum_j (m_j/rho_j)(rho_j - rho_i)/|x_ij|^2 x_ij.grad_i W.
-// With x_ij = x_i - x_j, x_ij.grad_i W = r W' and the sum is +2 sum V df w = -(HessianSum.lap): it
-// converges to -lap f, with the same derived tolerance as the corrected form.
-BOOST_AUTO_TEST_CASE(printed_eq18_has_the_wrong_sign) {
-  for (const Lattice* lat : lattices())
+// The paper prints, with x_ij = x_i - x_j and V_j = m_j/rho_j,
+//   Eq. 17: f_,kl = sum V df (4 n^k n^l - d^kl) (x_ij.grad_i W)/r^2   (the integral, as a sum)
+//   Eq. 18: lap f = +2 sum V df (x_ij.grad_i W)/r^2
+//   Eq. 19: f_,xy = +4 sum V df (x_ij y_ij/r^2) (x_ij.grad_i W)/r^2
+// Since x_ij.grad_i W = r W', (x_ij.grad_i W)/r^2 = w and each printed sum is exactly minus the
+// corresponding HessianSum component: they converge to -lap f and -f_,kl, with the same derived
+// tolerance as the corrected forms. (They are right for x_ij.grad_i W read as x_ji.grad_i W.)
+BOOST_AUTO_TEST_CASE(printed_eqs_17_to_19_have_the_wrong_sign) {
+  struct Printed {
+    double lap = 0.0, xx = 0.0, xy = 0.0, yy = 0.0;
+  };
+  for (const Lattice *lat : lattices())
     for (double s : {h_short, H_long}) {
       const Geometry g = make_geometry(*lat, s);
-      for (const Field& f : quadratic_fields) {
-        std::vector<double> printed(lat->x.size());
-        vdw::gather_pairs<double>(
+      for (const Field &f : quadratic_fields) {
+        std::vector<Printed> printed(lat->x.size());
+        vdw::gather_pairs<Printed>(
             g.list,
-            [&](double& acc, const Pair& p) {
+            [&](Printed &acc, const Pair &p) {
               if (p.r >= s || p.r == 0.0)
                 return;
               const double xi = lat->x[p.i] - lat->cx, yi = lat->y[p.i] - lat->cy;
               const auto gw = p.grad_w(s);
               const double df = f(xi - p.dx, yi - p.dy) - f(xi, yi);
-              acc += 2.0 * volume * df / (p.r * p.r) * (p.dx * gw.x + p.dy * gw.y);
+              const double r2 = p.r * p.r;
+              const double c = volume * df * (p.dx * gw.x + p.dy * gw.y) / r2;
+              acc.lap += 2.0 * c;
+              acc.xx += c * (4.0 * p.dx * p.dx / r2 - 1.0);
+              acc.xy += 4.0 * c * (p.dx * p.dy / r2);
+              acc.yy += c * (4.0 * p.dy * p.dy / r2 - 1.0);
             },
-            [&](std::size_t i, double acc) { printed[i] = acc; });
+            [&](std::size_t i, const Printed &acc) { printed[i] = acc; });
         const auto ops = apply(g, f);
         for (std::size_t i : lat->tested) {
-          const auto e = hessian_errors(g, ops[i], f, i)[0];
-          BOOST_TEST_CONTEXT(lat->name << ", " << f.name << ", s/dx = " << s / dx0 << ", particle "
-                                       << i) {
-            BOOST_TEST(std::fabs(printed[i] + e.value) <= e.tol);              // = -corrected
-            BOOST_TEST(std::fabs(printed[i] + e.exact) <= e.bound + 2 * e.tol); // -> -lap f
-            if (e.exact != 0.0)
-              BOOST_TEST(std::fabs(printed[i] - e.exact) > std::fabs(e.exact)); // not +lap f
-          }
+          const auto e = hessian_errors(g, ops[i], f, i);
+          const double pv[4] = {printed[i].lap, printed[i].xx, printed[i].xy, printed[i].yy};
+          for (std::size_t c = 0; c < 4; ++c)
+            BOOST_TEST_CONTEXT(lat->name << ", " << f.name << ", s/dx = " << s / dx0
+                                         << ", particle " << i << ", " << hessian_names[c]) {
+              BOOST_TEST(std::fabs(pv[c] + e[c].value) <= e[c].tol); // = -corrected
+              BOOST_TEST(std::fabs(pv[c] + e[c].exact) <= e[c].bound + 2 * e[c].tol); // -> -exact
+              if (e[c].exact != 0.0 && e[c].bound < std::fabs(e[c].exact))
+                BOOST_TEST(std::fabs(pv[c] - e[c].exact) > std::fabs(e[c].exact)); // not +exact
+            }
         }
       }
     }
@@ -640,7 +679,8 @@ BOOST_AUTO_TEST_CASE(printed_eq18_has_the_wrong_sign) {
 
 namespace {
 
-// Linear density rho = rho0 + g.x about the box center; positive over the box (|g| L/sqrt(2) < rho0).
+// Linear density rho = rho0 + g.x about the box center; positive over the box (|g| L/sqrt(2) <
+// rho0).
 const Field linear_density{"linear rho", 0.6, 0.012, -0.008, 0.0, 0.0, 0.0};
 
 // Printed parts of Eqs. 20-22 for a linear density (df = -g.x exactly), V_j = m_j/rho_j:
@@ -658,14 +698,14 @@ struct PrintedKorteweg {
 } // namespace
 
 BOOST_AUTO_TEST_CASE(printed_eq20_to_22_do_not_converge) {
-  const Field& f = linear_density;
+  const Field &f = linear_density;
   const double gx = f.bx, gy = f.by, g2 = gx * gx + gy * gy;
   // Limits of the printed sums and the exact values of the same parts of K (lap rho = 0).
   const double limit_xx = K_g * (g2 + 2.0 * gx * gx) / 4.0, exact_xx = -K_g * gx * gx;
   const double limit_yy = K_g * (g2 + 2.0 * gy * gy) / 4.0, exact_yy = -K_g * gy * gy;
   const double limit_xy = K_g * gx * gy, exact_xy = -K_g * gx * gy;
   const double limit_iso = -0.5 * K_g * g2, exact_iso = 0.5 * K_g * g2;
-  const Lattice& lat = regular();
+  const Lattice &lat = regular();
   std::vector<double> dist_xx, dist_xy, dist_iso;
   for (double ratio : {2.0, 4.0, 8.0}) {
     const double s = ratio * dx0;
@@ -673,7 +713,7 @@ BOOST_AUTO_TEST_CASE(printed_eq20_to_22_do_not_converge) {
     std::vector<PrintedKorteweg> printed(lat.x.size());
     vdw::gather_pairs<PrintedKorteweg>(
         g.list,
-        [&](PrintedKorteweg& acc, const Pair& p) {
+        [&](PrintedKorteweg &acc, const Pair &p) {
           if (p.r >= s || p.r == 0.0)
             return;
           const double xi = lat.x[p.i] - lat.cx, yi = lat.y[p.i] - lat.cy;
@@ -683,15 +723,15 @@ BOOST_AUTO_TEST_CASE(printed_eq20_to_22_do_not_converge) {
           const double m_j = volume * rho_j; // V_j = m_j / rho_j
           acc.gg_xx += -K_g * (m_j / rho_j) * df * df / r2 * p.dx * gw.x;
           acc.gg_yy += -K_g * (m_j / rho_j) * df * df / r2 * p.dy * gw.y;
-          acc.gg_xy +=
-              -2.0 * K_g * (m_j / rho_j) * df * df / r2 * (p.dx * p.dy / r2) * (p.dx * gw.x + p.dy * gw.y);
+          acc.gg_xy += -2.0 * K_g * (m_j / rho_j) * df * df / r2 * (p.dx * p.dy / r2) *
+                       (p.dx * gw.x + p.dy * gw.y);
           acc.iso += 0.5 * K_g * m_j * (rho_j + 2.0 * rho_i - 3.0 * rho_i * rho_i / rho_j) / r2 *
                      (p.dx * gw.x + p.dy * gw.y);
         },
-        [&](std::size_t i, const PrintedKorteweg& acc) { printed[i] = acc; });
+        [&](std::size_t i, const PrintedKorteweg &acc) { printed[i] = acc; });
     double wxx = 0.0, wxy = 0.0, wiso = 0.0;
     for (std::size_t i : lat.tested) {
-      const Moments& m = g.moments[i];
+      const Moments &m = g.moments[i];
       const double gv[2] = {gx, gy};
       double q_xx = 0.0, q_yy = 0.0, q_xy = 0.0, gMg = 0.0, gm1 = gx * m.m1[0] + gy * m.m1[1];
       for (int a = 0; a < 2; ++a)
@@ -708,8 +748,9 @@ BOOST_AUTO_TEST_CASE(printed_eq20_to_22_do_not_converge) {
       const double tol = 2.0 * (m.n + 10) * eps * K_g *
                          (g2 * m.w_abs[2] * 4.0 + 8.0 * rho_max * rho_max * m.w_abs[0]);
       const double bound_gg = K_g * g2 * m.Q4d_norm();
-      const double bound_iso = 0.5 * K_g * g2 * m.D_norm() + 2.0 * K_g * rho_i * std::sqrt(g2) * m.m1_norm();
-      const PrintedKorteweg& pk = printed[i];
+      const double bound_iso =
+          0.5 * K_g * g2 * m.D_norm() + 2.0 * K_g * rho_i * std::sqrt(g2) * m.m1_norm();
+      const PrintedKorteweg &pk = printed[i];
       BOOST_TEST_CONTEXT("s/dx = " << ratio << ", particle " << i) {
         // The printed sums are exactly these moment contractions ...
         BOOST_TEST(std::fabs(pk.gg_xx + K_g * q_xx) <= tol);
@@ -723,14 +764,19 @@ BOOST_AUTO_TEST_CASE(printed_eq20_to_22_do_not_converge) {
         BOOST_TEST(std::fabs(pk.iso - limit_iso) <= bound_iso + tol);
         // ... which are not the exact values: the distance to them does not shrink below the
         // limit's offset minus the (shrinking) moment deviation.
-        BOOST_TEST(std::fabs(pk.gg_xx - exact_xx) >= std::fabs(limit_xx - exact_xx) - bound_gg - tol);
+        BOOST_TEST(std::fabs(pk.gg_xx - exact_xx) >=
+                   std::fabs(limit_xx - exact_xx) - bound_gg - tol);
+        BOOST_TEST(std::fabs(pk.gg_yy - exact_yy) >=
+                   std::fabs(limit_yy - exact_yy) - bound_gg - tol);
         BOOST_TEST(std::fabs(pk.gg_xy - exact_xy) >=
                    std::fabs(limit_xy - exact_xy) - 2.0 * bound_gg - tol);
-        BOOST_TEST(std::fabs(pk.iso - exact_iso) >= std::fabs(limit_iso - exact_iso) - bound_iso - tol);
+        BOOST_TEST(std::fabs(pk.iso - exact_iso) >=
+                   std::fabs(limit_iso - exact_iso) - bound_iso - tol);
         // Summed as printed, K^xx = iso + grad-grad xx -> K (g_x^2 - g_y^2)/4 = -1/2 of the exact
         // K_g (|g|^2/2 - g_x^2).
         const double exact_total = K_g * (0.5 * g2 - gx * gx);
-        BOOST_TEST(std::fabs(pk.iso + pk.gg_xx + 0.5 * exact_total) <= bound_iso + bound_gg + 2 * tol);
+        BOOST_TEST(std::fabs(pk.iso + pk.gg_xx + 0.5 * exact_total) <=
+                   bound_iso + bound_gg + 2 * tol);
       }
       wxx = std::max(wxx, std::fabs(pk.gg_xx - limit_xx));
       wxy = std::max(wxy, std::fabs(pk.gg_xy - limit_xy));
@@ -739,15 +785,14 @@ BOOST_AUTO_TEST_CASE(printed_eq20_to_22_do_not_converge) {
     dist_xx.push_back(wxx);
     dist_xy.push_back(wxy);
     dist_iso.push_back(wiso);
-    BOOST_TEST_MESSAGE("printed Eq. 20-22, s/dx = " << ratio << ": |gg_xx - limit| = " << wxx
-                                                    << ", |gg_xy - limit| = " << wxy
-                                                    << ", |iso - limit| = " << wiso
-                                                    << "; limit - exact: xx " << limit_xx - exact_xx
-                                                    << ", xy " << limit_xy - exact_xy << ", iso "
-                                                    << limit_iso - exact_iso);
+    BOOST_TEST_MESSAGE("printed Eq. 20-22, s/dx = "
+                       << ratio << ": |gg_xx - limit| = " << wxx << ", |gg_xy - limit| = " << wxy
+                       << ", |iso - limit| = " << wiso << "; limit - exact: xx "
+                       << limit_xx - exact_xx << ", xy " << limit_xy - exact_xy << ", iso "
+                       << limit_iso - exact_iso);
   }
   // They converge, to the wrong limits.
-  for (const auto* dist : {&dist_xx, &dist_xy}) {
+  for (const auto *dist : {&dist_xx, &dist_xy}) {
     BOOST_TEST((*dist)[1] < (*dist)[0]);
     BOOST_TEST((*dist)[2] < (*dist)[1]);
   }
@@ -757,14 +802,15 @@ BOOST_AUTO_TEST_CASE(printed_eq20_to_22_do_not_converge) {
 
 // KortewegTensor on the SPH gradient and Laplacian of rho^H-like fields; the tolerance propagates
 // the operator bounds dG (vector) and dL through K = K_g (rho L + |G|^2/2) I - K_g G (x) G:
-//   |d iso| <= K_g (|rho| dL + |g| |dG| + |dG|^2/2),  |dK^kl| <= |d iso| d^kl + K_g (|g^k| + |g^l|) |dG| + K_g |dG|^2.
+//   |d iso| <= K_g (|rho| dL + |g| |dG| + |dG|^2/2),  |dK^kl| <= |d iso| d^kl + K_g (|g^k| + |g^l|)
+//   |dG| + K_g |dG|^2.
 BOOST_AUTO_TEST_CASE(korteweg_tensor_on_sph_derivatives) {
   const Field quadratic_density{"quadratic rho", 0.6, 0.004, -0.003, 0.002, 0.0005, 0.001};
   const vdw::KortewegTensor kort{K_g};
-  for (const Lattice* lat : lattices())
+  for (const Lattice *lat : lattices())
     for (double s : {h_short, H_long}) {
       const Geometry g = make_geometry(*lat, s);
-      for (const Field* f : {&linear_density, &quadratic_density}) {
+      for (const Field *f : {&linear_density, &quadratic_density}) {
         const auto ops = apply(g, *f);
         double worst_rel = 0.0;
         for (std::size_t i : lat->tested) {
@@ -788,10 +834,10 @@ BOOST_AUTO_TEST_CASE(korteweg_tensor_on_sph_derivatives) {
           // Round-off of the tensor algebra on values of size K_g (|rho L| + |G|^2): 8 eps.
           const double scale = K_g * (std::fabs(rho * lap) + gn * gn);
           const double ro = 8.0 * eps * (scale + d_iso);
-          const double bound[3] = {
-              d_iso + 2.0 * K_g * std::fabs(gr[0]) * dG + K_g * dG * dG + ro,
-              K_g * (std::fabs(gr[0]) + std::fabs(gr[1])) * dG + K_g * dG * dG + ro,
-              d_iso + 2.0 * K_g * std::fabs(gr[1]) * dG + K_g * dG * dG + ro};
+          const double bound[3] = {d_iso + 2.0 * K_g * std::fabs(gr[0]) * dG + K_g * dG * dG + ro,
+                                   K_g * (std::fabs(gr[0]) + std::fabs(gr[1])) * dG +
+                                       K_g * dG * dG + ro,
+                                   d_iso + 2.0 * K_g * std::fabs(gr[1]) * dG + K_g * dG * dG + ro};
           for (int c = 0; c < 3; ++c) {
             BOOST_TEST(std::fabs(value[c] - exact[c]) <= bound[c],
                        lat->name << ", " << f->name << ", s/dx = " << s / dx0 << ", particle " << i
@@ -799,8 +845,9 @@ BOOST_AUTO_TEST_CASE(korteweg_tensor_on_sph_derivatives) {
             worst_rel = std::max(worst_rel, std::fabs(value[c] - exact[c]) / scale);
           }
         }
-        BOOST_TEST_MESSAGE("Korteweg(" << f->name << "), " << lat->name << ", s/dx = " << s / dx0
-                                       << ": max error / K_g (|rho lap| + |grad rho|^2) = " << worst_rel);
+        BOOST_TEST_MESSAGE("Korteweg("
+                           << f->name << "), " << lat->name << ", s/dx = " << s / dx0
+                           << ": max error / K_g (|rho lap| + |grad rho|^2) = " << worst_rel);
       }
     }
 }

@@ -205,6 +205,16 @@ BOOST_AUTO_TEST_CASE(binodal_newton_agrees_with_parametric_binodal) {
       BOOST_TEST(rel(b.rho_liquid, a.rho_liquid) <= tol);
       BOOST_TEST(rel(b.p_coex, a.p_coex) <= tol);
     }
+    // Near T_c binodal_newton returns the critical expansion, error O(e^(7/2)); binodal() is
+    // conditioned as eps/sqrt(e) in rho there.
+    for (double epsilon : {5e-5, 1e-6}) {
+      const double T = (1.0 - epsilon) * e.T_critical();
+      const double ep = 1.0 - T / e.T_critical();
+      const vdw::CoexistencePoint a = th.binodal(T), b = th.binodal_newton(T);
+      const double tol = std::pow(ep, 3.5) + 16.0 * eps / std::sqrt(ep);
+      BOOST_TEST(rel(b.rho_vapor, a.rho_vapor) <= tol);
+      BOOST_TEST(rel(b.rho_liquid, a.rho_liquid) <= tol);
+    }
   }
 }
 
@@ -340,13 +350,23 @@ BOOST_AUTO_TEST_CASE(latent_heat_is_entropy_jump_and_obeys_clapeyron) {
         BOOST_TEST(std::fabs(L - e.kB * T *
                                      std::log((1.0 / b.rho_vapor - e.beta) /
                                               (1.0 / b.rho_liquid - e.beta))) <= tol_s);
-        // Clapeyron dp_coex/dT = L / (T (1/rho_v - 1/rho_l)); tolerance from the Richardson
-        // estimate of the difference's truncation error plus its round-off.
+        // Clapeyron dp_coex/dT = L / (T (1/rho_v - 1/rho_l)) against central differences of
+        // p_coex(T) at steps h, h/2, h/4, Richardson-extrapolated once (error O(h^4)). The
+        // tolerance is |R(h/2) - R(h/4)| (15x the estimated O(h^4) error of R(h/4)) plus
+        // round-off: p_coex ∝ e^(-2y) with y ~ 1/(2 tau) carries ~eps/tau^2 relative noise,
+        // divided by the step and amplified ~2x by the extrapolation.
+        const double tau = e.kB * T * e.beta / e.alpha;
         const double h = std::fmin(1e-3 * T, 0.25 * (Tc - T));
-        const auto dp = central_difference([&](double t) { return th.binodal(t).p_coex; }, T, h);
+        auto D = [&](double s) {
+          return (th.binodal(T + s).p_coex - th.binodal(T - s).p_coex) / (2 * s);
+        };
+        const double d1 = D(h), d2 = D(0.5 * h), d4 = D(0.25 * h);
+        const double r2 = (4.0 * d2 - d1) / 3.0, r4 = (4.0 * d4 - d2) / 3.0;
+        const double noise = 16.0 * eps * (1.0 + 1.0 / (tau * tau)) * b.p_coex / (0.25 * h);
+        const double tol = std::fabs(r2 - r4) + 2.0 * noise;
         const double clapeyron = L / (T * (1.0 / b.rho_vapor - 1.0 / b.rho_liquid));
-        BOOST_TEST(std::fabs(dp.value - clapeyron) <= dp.tol);
-        BOOST_TEST(dp.tol <= 1e-4 * clapeyron); // the check is sharp, not vacuous
+        BOOST_TEST(std::fabs(r4 - clapeyron) <= tol);
+        BOOST_TEST(tol <= 1e-8 * clapeyron); // the check is sharp, not vacuous
       }
     }
     // L decreases to 0 at T_c like (1 - T/T_c)^(1/2) (paper Eq. 30): L/(kB T) = 2y, y ~ 3

@@ -59,8 +59,9 @@ public:
   SpinodalPoint spinodal(double T) const;
   CoexistencePoint binodal(double T) const;
   // Direct Maxwell solve: 1D bracketed solve in ln p for a start, then Newton on
-  // (p_v - p_l, mu_v - mu_l) in (rho_v, rho_l) to a relative step of 1e-13.
-  // Loses ~(1 - T/T_c)^(-1/2) digits against binodal() near T_c (ill-conditioned Jacobian).
+  // (p_v - p_l, mu_v - mu_l) in (rho_v, rho_l) to a relative step of 1e-13 or its round-off
+  // floor ~eps (1 - T/T_c)^(-3/2) (the Jacobian vanishes at T_c). For 1 - T/T_c < 1e-4, where that
+  // floor is worse, it returns the critical expansion of the binodal (error O((1-T/T_c)^(7/2))).
   CoexistencePoint binodal_newton(double T) const;
   // L = T (s_v - s_l) = h_v - h_l at coexistence; -> alpha/beta as T -> 0, -> 0 at T_c.
   double latent_heat(double T) const;
