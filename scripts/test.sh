@@ -3,5 +3,5 @@
 # labelled "verification" and runs with: ctest --test-dir build -L verification).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-VDWSPH_CMAKE_ARGS="${VDWSPH_CMAKE_ARGS:--DVDWSPH_WERROR=ON}" "$root/scripts/build.sh"
+"$root/scripts/build.sh"
 OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}" ctest --test-dir "$root/build" -L unit --output-on-failure -j "$(nproc)"

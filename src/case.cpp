@@ -73,7 +73,8 @@ public:
       for (auto&& [key, sub] : *node.as_table()) {
         const std::string path = s + "." + std::string(key.str());
         if (!used_.count(path))
-          throw CaseError(where(source_, &sub) + ": unknown key '" + path + "'" + suggestion(s));
+          throw CaseError((origin_.count(path) ? std::string("--set") : where(source_, &sub)) +
+                          ": unknown key '" + path + "'" + suggestion(s));
       }
     }
   }
