@@ -217,15 +217,19 @@ double lekner_y(double tau) {
   // Kept > 0 so that the bracket search below can grow it even when t rounds to 1.
   const double y0 = std::fmax(t > 0.5 ? 3.0 * std::sqrt(1.0 - t) : 0.5 / tau, 1e-9);
   auto g = [tau](double y) { return lekner(y).tau - tau; };
+  // Bracket search with explicit caps: 4^600 and 2^1100 cover every double start, and a NaN
+  // from g (tau underflowed to 0) fails the comparisons and leaves the loop.
   double ya = y0, yb = y0;
-  while (g(ya) <= 0.0) {
+  for (int k = 0; g(ya) <= 0.0; ++k) {
     if (ya < 1e-12) // tau equals tau_c to round-off: the scaling is exact there
       return y0;
+    if (k == 600)
+      throw std::runtime_error("vdw::Thermodynamics: no binodal parameter for tau = " + num(tau));
     ya *= 0.25;
   }
-  while (g(yb) >= 0.0) {
+  for (int k = 0; g(yb) >= 0.0; ++k) {
     yb *= 2.0;
-    if (!(yb < 1e300))
+    if (!(yb < 1e300) || k == 1100)
       throw std::runtime_error("vdw::Thermodynamics: no binodal parameter for tau = " + num(tau));
   }
   return brent(g, ya, yb);
@@ -323,11 +327,24 @@ double Thermodynamics::latent_heat(double T) const {
 CoexistencePoint Thermodynamics::binodal_newton(double T) const {
   check_subcritical("binodal_newton", T);
   const double tau = eos_.kB * T * eos_.beta / eos_.alpha;
+  const double p_scale = eos_.alpha / (eos_.beta * eos_.beta);
+  // Near T_c, Newton's round-off floor (~eps e^(-3/2), e = 1 - T/T_c: residuals ~eps over a
+  // Jacobian ~e^(3/2)) exceeds the error of the critical expansion of the binodal (see the doc),
+  //   (rho_l -+ rho_v)/(2 rho_c) = 2 sqrt(e)(1 - 13e/50 - 1359e^2/35000), 1 + 2e/5 + 128e^2/875,
+  // which is O(e^(7/2)) < 1e-14 for e < 1e-4. There it is returned as is. The branch is decided
+  // here, before any solve, with a tolerant threshold: within a few ulps of T_c the spinodal gap
+  // is ~sqrt(eps) wide and the solves below would work on a (nearly) empty bracket with a
+  // singular Jacobian. tau < tau_c gives e >= 0 already; fmax only guards against rounding.
+  const double e = std::fmax(1.0 - tau / tau_c, 0.0);
+  if (e < 1e-4) {
+    const double half_gap = 2.0 * std::sqrt(e) * (1.0 - e * (13.0 / 50.0 + 1359.0 / 35000.0 * e));
+    const double diameter = 1.0 + e * (0.4 + 128.0 / 875.0 * e);
+    const double xv = (diameter - half_gap) / 3.0, xl = (diameter + half_gap) / 3.0;
+    return {T, xv / eos_.beta, xl / eos_.beta, p_scale * P_red(xv, tau)};
+  }
+  // From here e >= 1e-4: the spinodal densities x_c -+ sqrt(e tau_c / 2) are >= 0.0077 apart.
   const SpinodalRed sp = spinodal_red(tau);
   const double P_max = spinodal_P(sp.x_low), P_min = spinodal_P(sp.x_high);
-  const double p_scale = eos_.alpha / (eos_.beta * eos_.beta);
-  if (!(sp.x_low < sp.x_high)) // at T_c to round-off
-    return {T, sp.x_low / eos_.beta, sp.x_high / eos_.beta, p_scale * P_max};
 
   // 1D start: for Pi in (max(P_min, 0), P_max) take the outer roots x_v(Pi), x_l(Pi);
   // F(Pi) = M(x_l) - M(x_v) has dF/dPi = 1/x_l - 1/x_v < 0 (Gibbs-Duhem), F -> +inf as
@@ -346,17 +363,6 @@ CoexistencePoint Thermodynamics::binodal_newton(double T) const {
   const double s_lo = P_min > 0.0 ? std::log(P_min) : std::log(std::numeric_limits<double>::min());
   // Start from the middle of the pressure loop near T_c, from Pi ~ e^(-1/tau) at low T.
   const double s0 = P_min > 0.0 ? std::log(0.5 * (P_min + P_max)) : -1.0 / tau;
-  // Near T_c, Newton's round-off floor (~eps e^(-3/2), e = 1 - T/T_c: residuals ~eps over a
-  // Jacobian ~e^(3/2)) exceeds the error of the critical expansion of the binodal (see the doc),
-  //   (rho_l -+ rho_v)/(2 rho_c) = 2 sqrt(e)(1 - 13e/50 - 1359e^2/35000), 1 + 2e/5 + 128e^2/875,
-  // which is O(e^(7/2)) < 1e-14 for e < 1e-4. There it is returned as is.
-  const double e = 1.0 - tau / tau_c;
-  if (e < 1e-4) {
-    const double half_gap = 2.0 * std::sqrt(e) * (1.0 - e * (13.0 / 50.0 + 1359.0 / 35000.0 * e));
-    const double diameter = 1.0 + e * (0.4 + 128.0 / 875.0 * e);
-    const double xv = (diameter - half_gap) / 3.0, xl = (diameter + half_gap) / 3.0;
-    return {T, xv / eos_.beta, xl / eos_.beta, p_scale * P_red(xv, tau)};
-  }
   const auto start = roots(std::exp(newton_bracketed(F, s_hi, s_lo, s0)));
   double xv = start.first, xl = start.second;
 
