@@ -165,3 +165,19 @@ BOOST_AUTO_TEST_CASE(densities_positive_and_mass_fixed) {
     m += mi;
   BOOST_TEST(m == 900 * 0.8, boost::test_tools::tolerance(1e-14));
 }
+
+#ifdef _OPENMP
+#include <omp.h>
+// Rows of the gather loops and blocks of the neighbor build are summed in the same order whatever
+// the number of threads, so the derivative is bitwise the same with 1 and with 3 threads.
+BOOST_AUTO_TEST_CASE(rhs_independent_of_thread_count) {
+  auto s = perturbed_scene();
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto a = rhs_of(s.rhs, s.init.y);
+  omp_set_num_threads(3);
+  const auto b = rhs_of(s.rhs, s.init.y);
+  omp_set_num_threads(saved);
+  BOOST_TEST((a == b));
+}
+#endif
