@@ -7,8 +7,10 @@
 // Exit status: 0 success, 2 bad input (nothing written), 1 a run or analysis that failed.
 #include "vdwsph/analysis/report.hpp"
 #include "vdwsph/case.hpp"
+#include "vdwsph/integrators/butcher_tables.hpp"
 #include "vdwsph/rhs.hpp"
 #include "vdwsph/simulation.hpp"
+#include "vdwsph/studies/studies.hpp"
 #include "vdwsph/thermo.hpp"
 
 #include <CLI/CLI.hpp>
@@ -18,7 +20,7 @@
 namespace {
 
 int run_command(const std::string& case_file, std::string out_dir,
-                const std::vector<std::string>& sets, bool force, bool quiet) {
+                const std::vector<std::string>& sets, bool force, bool quiet, bool json) {
   const vdw::Case c = vdw::load_case(case_file, sets);
   if (out_dir.empty())
     out_dir = "runs/" + c.name;
@@ -28,14 +30,20 @@ int run_command(const std::string& case_file, std::string out_dir,
   opt.log = quiet ? nullptr : &std::cerr;
   std::cerr << "vdwsph run: case '" << c.name << "' (" << case_file << ") -> " << out_dir << "\n";
   const auto summary = vdw::run_case(c, opt);
-  std::cerr << "finished: t = " << summary.t_end << ", " << summary.stats.steps << " steps, "
-            << summary.stats.rhs_evaluations << " RHS evaluations, wall " << summary.wall_seconds
-            << " s (RHS " << summary.stats.rhs_wall_seconds << " s)\n";
+  const auto& st = summary.stats;
+  std::cerr << "finished (" << summary.integrator << "): t = " << summary.t_end << ", "
+            << st.steps << " steps (" << st.rejected_steps << " rejected), "
+            << st.rhs_evaluations << " RHS evaluations, dt min/mean/max " << st.dt_min << " / "
+            << st.dt_mean << " / " << st.dt_max << ", wall " << summary.wall_seconds
+            << " s (RHS " << st.rhs_wall_seconds << " s)\n";
+  nlohmann::json out{{"run", vdw::to_json(summary)}};
   if (c.output.analyze) {
     vdw::ReportOptions ro;
     ro.plots = c.output.plots;
-    vdw::analyze_path(out_dir, ro, &std::cout);
+    out["analysis"] = vdw::analyze_path(out_dir, ro, json ? &std::cerr : &std::cout);
   }
+  if (json)
+    std::cout << out.dump(2) << "\n";
   return 0;
 }
 
@@ -54,6 +62,23 @@ int main(int argc, char** argv) {
   run->add_option("--set", sets, "override a case key: section.key=value (repeatable)");
   run->add_flag("--force", force, "write into an existing non-empty output folder");
   run->add_flag("-q,--quiet", quiet, "no progress lines");
+  bool run_json = false;
+  run->add_flag("--json", run_json, "print run statistics and analysis as JSON on stdout");
+
+  auto* study = app.add_subcommand("study", "integrator studies: convergence, work-precision, stability");
+  std::string study_name, study_case = std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml";
+  std::string study_out;
+  std::vector<std::string> study_sets;
+  bool study_quick = false;
+  study->add_option("name", study_name, "convergence | work-precision | stability")
+      ->required()
+      ->check(CLI::IsMember({"convergence", "work-precision", "stability"}));
+  study->add_option("--case", study_case, "case file of the drop");
+  study->add_option("-o,--output", study_out, "output folder (default studies/<name>)");
+  study->add_option("--set", study_sets, "case key overrides");
+  study->add_flag("--quick", study_quick, "reduced study (small drop, short horizon)");
+
+  auto* integrators = app.add_subcommand("integrators", "list the time integrators and ERK tables");
 
   auto* analyze = app.add_subcommand("analyze", "analyze a run folder (last snapshot) or a snapshot");
   std::string target;
@@ -81,7 +106,38 @@ int main(int argc, char** argv) {
 
   try {
     if (*run)
-      return run_command(case_file, out_dir, sets, force, quiet);
+      return run_command(case_file, out_dir, sets, force, quiet, run_json);
+    if (*study) {
+      vdw::StudyOptions so;
+      so.case_file = study_case;
+      so.sets = study_sets;
+      so.out_dir = study_out.empty() ? "studies/" + study_name : study_out;
+      so.quick = study_quick;
+      so.log = &std::cerr;
+      if (study_name == "convergence")
+        vdw::convergence_study(so);
+      else if (study_name == "work-precision")
+        vdw::work_precision_study(so);
+      else
+        vdw::stability_study(so);
+      return 0;
+    }
+    if (*integrators) {
+      std::cout << "time.integrator = \"verlet-pc\"    velocity Verlet predictor-corrector, order 2, "
+                   "fixed step (the paper's)\n"
+                   "time.integrator = \"erk\"          ARKODE ERKStep; time.erk_table one of:\n";
+      for (const auto& t : vdw::erk_tables())
+        std::printf("    %-32s stages %2d  order %d  embedding %s\n", t.name.c_str(), t.stages,
+                    t.order, t.embedding_order ? std::to_string(t.embedding_order).c_str()
+                                               : "none (fixed step only)");
+      std::cout << "  fixed step dt (time.adaptive = false) or adaptive (time.adaptive = true, "
+                   "time.rtol, time.atol_*)\n"
+                   "time.integrator = \"cvode-adams\"  CVODE Adams-Moulton, fixed-point iteration, "
+                   "adaptive\n"
+                   "time.integrator = \"cvode-bdf\"    CVODE BDF, Newton + matrix-free GMRES, "
+                   "adaptive\n";
+      return 0;
+    }
     if (*analyze) {
       vdw::ReportOptions ro;
       ro.plots = !no_plots;

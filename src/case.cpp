@@ -1,5 +1,7 @@
 #include "vdwsph/case.hpp"
 
+#include "vdwsph/integrators/butcher_tables.hpp"
+
 #include <toml++/toml.h>
 
 #include <cmath>
@@ -156,6 +158,13 @@ void apply_override(toml::table& root, const std::string& assignment,
   origin[path] = nullptr;
 }
 
+std::string erk_table_names() {
+  std::string s = "allowed (vdwsph integrators lists them): ";
+  for (const auto& t : erk_tables())
+    s += t.name + (&t == &erk_tables().back() ? "" : ", ");
+  return s;
+}
+
 template <class T> auto positive = [](const T& v) { return v > T{0}; };
 auto non_negative = [](double v) { return v >= 0.0; };
 auto any_bool = [](bool) { return true; };
@@ -224,7 +233,25 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("terms", "energy", m.energy, any_bool, "", e);
 
   r.get("time", "integrator", c.time.integrator,
-        [](const std::string& s) { return s == "verlet-pc"; }, "allowed: verlet-pc", e);
+        [](const std::string& s) {
+          return s == "verlet-pc" || s == "erk" || s == "cvode-adams" || s == "cvode-bdf";
+        },
+        "allowed: verlet-pc, erk, cvode-adams, cvode-bdf", e);
+  r.get("time", "erk_table", c.time.erk_table,
+        [](const std::string& s) {
+          for (const auto& t : erk_tables())
+            if (t.name == s)
+              return true;
+          return false;
+        },
+        erk_table_names().c_str(), e);
+  r.get("time", "adaptive", c.time.adaptive, any_bool, "", e);
+  r.get("time", "rtol", c.time.rtol, finite_positive, "must be > 0", e);
+  r.get("time", "atol_position", c.time.atol_position, finite_positive, "must be > 0", e);
+  r.get("time", "atol_velocity", c.time.atol_velocity, finite_positive, "must be > 0", e);
+  r.get("time", "atol_energy", c.time.atol_energy, finite_positive, "must be > 0", e);
+  r.get("time", "max_steps", c.time.max_steps, [](long v) { return v > 0; },
+        "must be an integer >= 1", e);
   r.get("time", "dt", c.time.dt, finite_positive, "must be > 0", e);
   r.get("time", "t_end", c.time.t_end, finite_positive, "must be > 0", e);
 
@@ -259,6 +286,9 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
     fail("lattice.nx", e["lattice.nx"],
          "the lattice (" + std::to_string(side_x) + " x " + std::to_string(side_y) +
              ") must fit in the box L = " + e["box.L"]);
+  if (c.time.integrator == "erk" && c.time.adaptive && erk_table(c.time.erk_table).embedding_order == 0)
+    fail("time.erk_table", e["time.erk_table"],
+         "has no embedded error estimate: use it with time.adaptive = false");
   if (c.time.dt > c.time.t_end)
     fail("time.dt", e["time.dt"], "must not exceed time.t_end = " + e["time.t_end"]);
   return c;

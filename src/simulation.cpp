@@ -1,7 +1,7 @@
 #include "vdwsph/simulation.hpp"
 
 #include "vdwsph/initial_conditions.hpp"
-#include "vdwsph/integrators/verlet_pc.hpp"
+#include "vdwsph/integrators/sundials_integrators.hpp"
 #include "vdwsph/io/atomic_file.hpp"
 #include "vdwsph/io/diagnostics_csv.hpp"
 #include "vdwsph/io/h5part.hpp"
@@ -58,7 +58,7 @@ Scene build_scene(const Case& c) {
   Scene s;
   s.rhs = std::make_unique<SphRhs>(c.model, init.mass);
   s.rhs->set_uniform_temperature(init.y.data(), c.T0);
-  s.integrator = std::make_unique<VerletPC>(*s.rhs, init.y, 0.0, c.time.dt);
+  s.integrator = make_integrator(c.time, *s.rhs, init.y, 0.0);
   return s;
 }
 
@@ -157,10 +157,30 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
       last_report = now;
     }
   }
+  sum.integrator = integ.name();
   sum.t_end = integ.time();
   sum.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   sum.stats = integ.stats();
+  io::write_text_atomically(opt.out_dir / "run_stats.json", to_json(sum).dump(2) + "\n");
   return sum;
+}
+
+nlohmann::json to_json(const RunSummary& s) {
+  const auto& st = s.stats;
+  return {{"integrator", s.integrator},
+          {"t_end", s.t_end},
+          {"steps", st.steps},
+          {"rhs_evaluations", st.rhs_evaluations},
+          {"rejected_steps", st.rejected_steps},
+          {"dt_min", st.dt_min},
+          {"dt_mean", st.dt_mean},
+          {"dt_max", st.dt_max},
+          {"wall_seconds", s.wall_seconds},
+          {"integrator_wall_seconds", st.wall_seconds},
+          {"rhs_wall_seconds", st.rhs_wall_seconds},
+          {"rhs_share", st.wall_seconds > 0 ? st.rhs_wall_seconds / st.wall_seconds : 0.0},
+          {"snapshots", s.snapshots},
+          {"last_snapshot", s.last_snapshot.string()}};
 }
 
 } // namespace vdw

@@ -28,9 +28,14 @@ struct LatticeSpec {
 };
 
 struct TimeSpec {
-  std::string integrator = "verlet-pc";
-  double dt = 0.005;
+  std::string integrator = "verlet-pc"; // verlet-pc | erk | cvode-adams | cvode-bdf
+  double dt = 0.005;                    // fixed step (verlet-pc, erk); initial step when adaptive
   double t_end = 300.0;
+  std::string erk_table = "ARKODE_DORMAND_PRINCE_7_4_5";
+  bool adaptive = false; // erk: error-controlled steps (cvode is always adaptive)
+  double rtol = 1e-6;
+  double atol_position = 1e-6, atol_velocity = 1e-6, atol_energy = 1e-6;
+  long max_steps = 1000000; // per output interval (SUNDIALS back ends)
 };
 
 struct OutputSpec {

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iosfwd>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 namespace vdw {
 
@@ -20,6 +21,7 @@ struct RunOptions {
 };
 
 struct RunSummary {
+  std::string integrator;
   double t_end = 0.0;
   double wall_seconds = 0.0;
   IntegratorStats stats;
@@ -43,5 +45,8 @@ Scene build_scene(const Case& c);
 void prepare_output_folder(const std::filesystem::path& dir, bool force);
 
 RunSummary run_case(const Case& c, const RunOptions& options);
+
+// The statistics a numerical analyst expects, as JSON (also written to run_stats.json).
+nlohmann::json to_json(const RunSummary& s);
 
 } // namespace vdw

@@ -5,6 +5,7 @@
 
 #include "vdwsph/rhs.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -19,6 +20,23 @@ struct IntegratorStats {
   double dt_min = 0.0, dt_max = 0.0, dt_mean = 0.0;
   double wall_seconds = 0.0;     // inside advance()
   double rhs_wall_seconds = 0.0; // inside f(t, y)
+};
+
+// Running min / mean / max of the accepted step sizes.
+struct StepSizes {
+  double min = 0.0, max = 0.0, sum = 0.0;
+  std::int64_t n = 0;
+  void add(double dt) {
+    min = n ? std::min(min, dt) : dt;
+    max = n ? std::max(max, dt) : dt;
+    sum += dt;
+    ++n;
+  }
+  void fill(IntegratorStats& s) const {
+    s.dt_min = min;
+    s.dt_max = max;
+    s.dt_mean = n ? sum / static_cast<double>(n) : 0.0;
+  }
 };
 
 class TimeIntegrator {

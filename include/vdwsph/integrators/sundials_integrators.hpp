@@ -1,0 +1,89 @@
+// SUNDIALS back ends through the same TimeIntegrator interface as Verlet-PC:
+//   ErkIntegrator   ARKODE ERKStep, any of the 15 explicit tables, fixed step or adaptive
+//   CvodeIntegrator CVODE Adams (fixed-point iteration) or BDF (Newton + matrix-free GMRES)
+// Both step one step at a time (ONE_STEP mode with the output time as stop time) so that the
+// accepted step sizes are recorded, and both report a failure with the flag's name and the time.
+// Tolerances: relative rtol, absolute per state block (positions, velocities, energy).
+#pragma once
+
+#include "vdwsph/case.hpp"
+#include "vdwsph/integrators/integrator.hpp"
+#include "vdwsph/integrators/sundials_support.hpp"
+
+#include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_nonlinearsolver.h>
+
+#include <exception>
+#include <memory>
+
+namespace vdw {
+
+struct SundialsOptions {
+  std::string method;           // erk: Butcher table name; cvode: "adams" or "bdf"
+  bool adaptive = false;        // erk only
+  double dt = 0.005;            // fixed step, or the initial step when adaptive
+  double rtol = 1e-6;
+  double atol_position = 1e-6, atol_velocity = 1e-6, atol_energy = 1e-6;
+  long max_steps = 1000000;
+};
+
+// Shared plumbing: the N_Vector state, the per-block absolute tolerances, the RHS callback that
+// keeps exceptions (PhysicsFault becomes a recoverable failure, so adaptive methods retry).
+class SundialsBackend : public TimeIntegrator {
+public:
+  SundialsBackend(SphRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
+  ~SundialsBackend() override;
+  double time() const override { return t_; }
+  std::span<const double> state() const override {
+    return {y_.data(), static_cast<std::size_t>(y_.size())};
+  }
+  IntegratorStats stats() const override;
+
+  static int rhs_callback(double t, N_Vector y, N_Vector ydot, void* self);
+
+protected:
+  SphRhs& rhs_;
+  SundialsContext ctx_;
+  SerialVector y_;
+  SerialVector abstol_;
+  SundialsOptions opt_;
+  double t_;
+  StepSizes sizes_;
+  IntegratorStats stats_;
+  std::exception_ptr error_;
+
+  // Throws the stored RHS exception or a SundialsError naming the flag and time.
+  [[noreturn]] void fail(const char* call, int flag, const char* (*flag_name)(long));
+};
+
+class ErkIntegrator final : public SundialsBackend {
+public:
+  ErkIntegrator(SphRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
+  ~ErkIntegrator() override;
+  std::string name() const override;
+  void advance(double t_out) override;
+  IntegratorStats stats() const override;
+
+private:
+  void* mem_ = nullptr;
+};
+
+class CvodeIntegrator final : public SundialsBackend {
+public:
+  CvodeIntegrator(SphRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
+  ~CvodeIntegrator() override;
+  std::string name() const override { return "cvode-" + opt_.method; }
+  void advance(double t_out) override;
+  IntegratorStats stats() const override;
+
+private:
+  void* mem_ = nullptr;
+  SUNLinearSolver ls_ = nullptr;
+  SUNNonlinearSolver nls_ = nullptr;
+};
+
+// The integrator a case asks for (time.integrator and its keys), starting from y0 at t0.
+std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec& spec, SphRhs& rhs,
+                                                std::span<const double> y0, double t0 = 0.0);
+
+} // namespace vdw

@@ -1,0 +1,27 @@
+// Integrator studies (issue: SUNDIALS integrators beside Verlet-PC). Each writes a CSV table, a
+// PNG figure (gnuplot) and a JSON summary into options.out_dir, and prints a short table.
+//   convergence     observed order of Verlet-PC and each ERK table in fixed-step mode
+//   work-precision  error against RHS evaluations and wall time for every integrator
+//   stability       largest stable fixed step of each integrator on the hard cases
+#pragma once
+
+#include <filesystem>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace vdw {
+
+struct StudyOptions {
+  std::filesystem::path case_file;   // the drop the study runs (default cases/default_drop.toml)
+  std::vector<std::string> sets;     // --set overrides applied to it
+  std::filesystem::path out_dir;     // created; refused when it exists and is not empty
+  bool quick = false;                // a reduced version for tests and CI
+  std::ostream* log = nullptr;
+};
+
+void convergence_study(const StudyOptions& options);
+void work_precision_study(const StudyOptions& options);
+void stability_study(const StudyOptions& options);
+
+} // namespace vdw

@@ -1,0 +1,243 @@
+#include "vdwsph/integrators/sundials_integrators.hpp"
+
+#include "vdwsph/integrators/butcher_tables.hpp"
+#include "vdwsph/integrators/verlet_pc.hpp"
+
+#include <arkode/arkode_erkstep.h>
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+#include <sunlinsol/sunlinsol_spgmr.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace vdw {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+const char* erk_flag_name(long f) { return ERKStepGetReturnFlagName(f); }
+const char* cvode_flag_name(long f) { return CVodeGetReturnFlagName(f); }
+} // namespace
+
+SundialsBackend::SundialsBackend(SphRhs& rhs, std::span<const double> y0, double t0,
+                                 SundialsOptions options)
+    : rhs_(rhs), y_(static_cast<long>(y0.size()), ctx_), abstol_(static_cast<long>(y0.size()), ctx_),
+      opt_(std::move(options)), t_(t0) {
+  if (static_cast<std::ptrdiff_t>(y0.size()) != rhs.layout().size())
+    throw std::invalid_argument("integrator: state size does not match the scene");
+  std::copy(y0.begin(), y0.end(), y_.data());
+  StateView tol(abstol_.data(), rhs.layout());
+  tol.x.setConstant(opt_.atol_position);
+  tol.y.setConstant(opt_.atol_position);
+  tol.vx.setConstant(opt_.atol_velocity);
+  tol.vy.setConstant(opt_.atol_velocity);
+  if (rhs.layout().energy)
+    tol.u.setConstant(opt_.atol_energy);
+}
+
+SundialsBackend::~SundialsBackend() = default;
+
+int SundialsBackend::rhs_callback(double t, N_Vector y, N_Vector ydot, void* self) {
+  auto* b = static_cast<SundialsBackend*>(self);
+  const auto start = Clock::now();
+  try {
+    b->rhs_.evaluate(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    b->stats_.rhs_wall_seconds += seconds_since(start);
+    return 0;
+  } catch (const PhysicsFault&) {
+    b->error_ = std::current_exception();
+    return 1; // recoverable: an adaptive method retries with a smaller step
+  } catch (...) {
+    b->error_ = std::current_exception();
+    return -1;
+  }
+}
+
+void SundialsBackend::fail(const char* call, int flag, const char* (*flag_name)(long)) {
+  if (error_) {
+    try {
+      std::rethrow_exception(error_);
+    } catch (const PhysicsFault& e) {
+      std::ostringstream m;
+      m << "t = " << t_ << ": " << e.what() << " (" << call << ": " << flag_name(flag) << ")";
+      throw PhysicsFault(m.str());
+    }
+  }
+  std::ostringstream m;
+  m << call << " failed at t = " << t_ << ": " << flag_name(flag) << " (" << flag << ")";
+  throw SundialsError(m.str());
+}
+
+IntegratorStats SundialsBackend::stats() const {
+  IntegratorStats s = stats_;
+  sizes_.fill(s);
+  return s;
+}
+
+// ---------------------------------------------------------------------------- ERKStep
+
+ErkIntegrator::ErkIntegrator(SphRhs& rhs, std::span<const double> y0, double t0,
+                             SundialsOptions options)
+    : SundialsBackend(rhs, y0, t0, std::move(options)) {
+  const auto& table = erk_table(opt_.method);
+  if (opt_.adaptive && table.embedding_order == 0)
+    throw std::invalid_argument(table.name + " has no embedding: adaptive stepping needs one");
+  mem_ = ERKStepCreate(&SundialsBackend::rhs_callback, t0, y_.get(), ctx_.get());
+  if (!mem_)
+    throw SundialsError("ERKStepCreate failed");
+  auto check = [](int flag, const char* call) { check_sundials(flag, call, erk_flag_name); };
+  check(ERKStepSetUserData(mem_, static_cast<SundialsBackend*>(this)), "ERKStepSetUserData");
+  check(ERKStepSetTableName(mem_, table.name.c_str()), "ERKStepSetTableName");
+  check(ERKStepSetMaxNumSteps(mem_, opt_.max_steps), "ERKStepSetMaxNumSteps");
+  if (opt_.adaptive) {
+    check(ERKStepSVtolerances(mem_, opt_.rtol, abstol_.get()), "ERKStepSVtolerances");
+    check(ERKStepSetInitStep(mem_, opt_.dt), "ERKStepSetInitStep");
+  } else {
+    check(ERKStepSetFixedStep(mem_, opt_.dt), "ERKStepSetFixedStep");
+  }
+}
+
+ErkIntegrator::~ErkIntegrator() { ERKStepFree(&mem_); }
+
+std::string ErkIntegrator::name() const {
+  return "erk:" + opt_.method + (opt_.adaptive ? " (adaptive)" : " (fixed step)");
+}
+
+void ErkIntegrator::advance(double t_out) {
+  const auto start = Clock::now();
+  if (t_out <= t_)
+    return;
+  // Stopping exactly at t_out; with a fixed step a last step shorter than dt by round-off is
+  // not counted as a separate step size.
+  check_sundials(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", erk_flag_name);
+  while (t_ < t_out * (1.0 - 1e-14) - 1e-300) {
+    double t_reached = t_;
+    const int flag = ERKStepEvolve(mem_, t_out, y_.get(), &t_reached, ARK_ONE_STEP);
+    if (flag < 0)
+      fail("ERKStepEvolve", flag, erk_flag_name);
+    double h = 0.0;
+    ERKStepGetLastStep(mem_, &h);
+    sizes_.add(h);
+    t_ = t_reached;
+  }
+  t_ = t_out;
+  stats_.wall_seconds += seconds_since(start);
+}
+
+IntegratorStats ErkIntegrator::stats() const {
+  IntegratorStats s = SundialsBackend::stats();
+  long steps = 0, nfe = 0, fails = 0;
+  ERKStepGetNumSteps(mem_, &steps);
+  ERKStepGetNumRhsEvals(mem_, &nfe);
+  ERKStepGetNumErrTestFails(mem_, &fails);
+  s.steps = steps;
+  s.rhs_evaluations = nfe;
+  s.rejected_steps = fails;
+  return s;
+}
+
+// ---------------------------------------------------------------------------- CVODE
+
+CvodeIntegrator::CvodeIntegrator(SphRhs& rhs, std::span<const double> y0, double t0,
+                                 SundialsOptions options)
+    : SundialsBackend(rhs, y0, t0, std::move(options)) {
+  const bool bdf = opt_.method == "bdf";
+  if (!bdf && opt_.method != "adams")
+    throw std::invalid_argument("cvode: method must be adams or bdf, got '" + opt_.method + "'");
+  mem_ = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx_.get());
+  if (!mem_)
+    throw SundialsError("CVodeCreate failed");
+  auto check = [](int flag, const char* call) { check_sundials(flag, call, cvode_flag_name); };
+  check(CVodeInit(mem_, &SundialsBackend::rhs_callback, t0, y_.get()), "CVodeInit");
+  check(CVodeSetUserData(mem_, static_cast<SundialsBackend*>(this)), "CVodeSetUserData");
+  check(CVodeSVtolerances(mem_, opt_.rtol, abstol_.get()), "CVodeSVtolerances");
+  check(CVodeSetMaxNumSteps(mem_, opt_.max_steps), "CVodeSetMaxNumSteps");
+  check(CVodeSetInitStep(mem_, opt_.dt), "CVodeSetInitStep");
+  if (bdf) {
+    // Newton iteration with matrix-free GMRES: Jacobian-vector products by difference quotients.
+    ls_ = SUNLinSol_SPGMR(y_.get(), SUN_PREC_NONE, 0, ctx_.get());
+    if (!ls_)
+      throw SundialsError("SUNLinSol_SPGMR failed");
+    check(CVodeSetLinearSolver(mem_, ls_, nullptr), "CVodeSetLinearSolver");
+  } else {
+    // Adams for non-stiff problems: fixed-point iteration, no linear solver.
+    nls_ = SUNNonlinSol_FixedPoint(y_.get(), 0, ctx_.get());
+    if (!nls_)
+      throw SundialsError("SUNNonlinSol_FixedPoint failed");
+    check(CVodeSetNonlinearSolver(mem_, nls_), "CVodeSetNonlinearSolver");
+  }
+}
+
+CvodeIntegrator::~CvodeIntegrator() {
+  CVodeFree(&mem_);
+  if (ls_)
+    SUNLinSolFree(ls_);
+  if (nls_)
+    SUNNonlinSolFree(nls_);
+}
+
+void CvodeIntegrator::advance(double t_out) {
+  const auto start = Clock::now();
+  if (t_out <= t_)
+    return;
+  check_sundials(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime", cvode_flag_name);
+  while (t_ < t_out * (1.0 - 1e-14) - 1e-300) {
+    double t_reached = t_;
+    const int flag = CVode(mem_, t_out, y_.get(), &t_reached, CV_ONE_STEP);
+    if (flag < 0)
+      fail("CVode", flag, cvode_flag_name);
+    double h = 0.0;
+    CVodeGetLastStep(mem_, &h);
+    sizes_.add(h);
+    t_ = t_reached;
+  }
+  t_ = t_out;
+  stats_.wall_seconds += seconds_since(start);
+}
+
+IntegratorStats CvodeIntegrator::stats() const {
+  IntegratorStats s = SundialsBackend::stats();
+  long steps = 0, nfe = 0, fails = 0, nfe_ls = 0;
+  CVodeGetNumSteps(mem_, &steps);
+  CVodeGetNumRhsEvals(mem_, &nfe);
+  CVodeGetNumErrTestFails(mem_, &fails);
+  if (ls_)
+    CVodeGetNumLinRhsEvals(mem_, &nfe_ls);
+  s.steps = steps;
+  s.rhs_evaluations = nfe + nfe_ls;
+  s.rejected_steps = fails;
+  return s;
+}
+
+// ---------------------------------------------------------------------------- factory
+
+std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec& spec, SphRhs& rhs,
+                                                std::span<const double> y0, double t0) {
+  if (spec.integrator == "verlet-pc")
+    return std::make_unique<VerletPC>(rhs, y0, t0, spec.dt);
+  SundialsOptions o;
+  o.dt = spec.dt;
+  o.rtol = spec.rtol;
+  o.atol_position = spec.atol_position;
+  o.atol_velocity = spec.atol_velocity;
+  o.atol_energy = spec.atol_energy;
+  o.max_steps = spec.max_steps;
+  if (spec.integrator == "erk") {
+    o.method = spec.erk_table;
+    o.adaptive = spec.adaptive;
+    return std::make_unique<ErkIntegrator>(rhs, y0, t0, o);
+  }
+  if (spec.integrator == "cvode-adams" || spec.integrator == "cvode-bdf") {
+    o.method = spec.integrator.substr(6);
+    return std::make_unique<CvodeIntegrator>(rhs, y0, t0, o);
+  }
+  throw std::invalid_argument("unknown integrator '" + spec.integrator +
+                              "'; allowed: verlet-pc, erk, cvode-adams, cvode-bdf");
+}
+
+} // namespace vdw
