@@ -10,6 +10,19 @@ endif()
 
 option(VDWSPH_WERROR "Treat warnings as errors" OFF)
 option(VDWSPH_BUILD_TESTS "Build the Boost.Test suite" ON)
+option(VDWSPH_SANITIZE "Build library, driver and tests with ASan + UBSan (scripts/sanitize.sh)" OFF)
+option(VDWSPH_FUZZ "Build the libFuzzer target for the case parser (needs clang++; docs/robustness.md)" OFF)
+
+# Applied directory-wide before any target exists, so the library, the driver and every test
+# get the same instrumentation (mixing instrumented and plain objects hides container overflows).
+if(VDWSPH_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(VDWSPH_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "VDWSPH_FUZZ needs clang++ (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+endif()
 
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS arkode cvode nvecserial)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

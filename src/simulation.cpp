@@ -1,5 +1,6 @@
 #include "vdwsph/simulation.hpp"
 
+#include "vdwsph/health.hpp"
 #include "vdwsph/initial_conditions.hpp"
 #include "vdwsph/integrators/sundials_integrators.hpp"
 #include "vdwsph/io/atomic_file.hpp"
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iomanip>
+#include <limits>
 #include <ostream>
 #include <sstream>
 
@@ -101,6 +103,39 @@ std::string format_duration(double s) {
 
 } // namespace
 
+namespace {
+
+// The state alone, derived fields NaN: for a state the RHS refuses to evaluate (close packing,
+// non-finite values), so that the failing state can still be written and inspected.
+Snapshot raw_snapshot(const SphRhs& rhs, std::span<const double> y, double t, std::int64_t step,
+                      const Case& c) {
+  const auto& m = rhs.model();
+  const ConstStateView s(y.data(), rhs.layout());
+  const auto n = static_cast<std::size_t>(rhs.layout().n);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Snapshot out;
+  out.time = t;
+  out.step = step;
+  out.box_length = m.box.L;
+  out.case_echo = c.echo;
+  for (auto* v : {&out.x, &out.y, &out.vx, &out.vy, &out.u})
+    v->resize(n);
+  for (auto* v : {&out.rho, &out.rho_long, &out.T, &out.p, &out.h, &out.H})
+    v->assign(n, nan);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    out.x[i] = std::isfinite(s.x[k]) ? m.box.wrap(s.x[k]) : s.x[k];
+    out.y[i] = std::isfinite(s.y[k]) ? m.box.wrap(s.y[k]) : s.y[k];
+    out.vx[i] = s.vx[k];
+    out.vy[i] = s.vy[k];
+    out.u[i] = m.energy ? s.u[k] : nan;
+  }
+  out.mass.assign(rhs.mass().begin(), rhs.mass().end());
+  return out;
+}
+
+} // namespace
+
 RunSummary run_case(const Case& c, const RunOptions& opt) {
   using Clock = std::chrono::steady_clock;
   prepare_output_folder(opt.out_dir, opt.force);
@@ -110,6 +145,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   auto& integ = *scene.integrator;
   auto& rhs = *scene.rhs;
   io::DiagnosticsCsv diagnostics(opt.out_dir);
+  HealthCheck health(opt.health, c.model.eos, c.lattice.spacing);
 
   RunSummary sum;
   const double dt = c.time.dt;
@@ -119,27 +155,96 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   const std::int64_t n_end = std::llround(c.time.t_end / dt);
   const std::int64_t snap_every = every(c.output.snapshot_every);
   const std::int64_t diag_every = every(c.output.diagnostics_every);
+  const auto start = Clock::now();
 
-  auto write_outputs = [&](std::int64_t step, bool snapshot) {
-    Snapshot snap = make_snapshot(rhs, integ.state(), integ.time(), step, c);
-    diagnostics.append(io::compute_diagnostics(snap));
-    if (!snapshot)
-      return;
-    const fs::path file = opt.out_dir / io::snapshot_file_name(sum.snapshots);
-    io::write_h5part(file, snap, sum.snapshots);
-    if (c.output.splash)
-      io::write_splash_ascii(fs::path(file).replace_extension(".ascii"), snap);
-    sum.last_snapshot = file;
-    ++sum.snapshots;
+  // The state at the previous healthy output, kept in memory for the failure report.
+  Snapshot last_good;
+  bool have_good = false;
+
+  // Writes last_good.h5part and failed.h5part, the run statistics, and throws.
+  auto stop = [&](const Snapshot& bad, const std::string& reason) {
+    const fs::path good_file = opt.out_dir / kLastGoodSnapshotName;
+    const fs::path bad_file = opt.out_dir / kFailedSnapshotName;
+    std::ostringstream msg;
+    msg << reason << "; ";
+    if (have_good) {
+      io::write_h5part(good_file, last_good, sum.snapshots);
+      msg << "last good snapshot: " << good_file.string() << " (t = " << last_good.time << ")";
+    } else {
+      msg << "no healthy output before it";
+    }
+    io::write_h5part(bad_file, bad, sum.snapshots);
+    msg << "; failing state: " << bad_file.string();
+    sum.integrator = integ.name();
+    sum.t_end = bad.time;
+    sum.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    sum.stats = integ.stats();
+    auto j = to_json(sum);
+    j["stopped"] = msg.str();
+    io::write_text_atomically(opt.out_dir / "run_stats.json", j.dump(2) + "\n");
+    if (opt.log)
+      *opt.log << "run stopped: " << msg.str() << std::endl;
+    throw PhysicsFault(msg.str());
   };
 
-  const auto start = Clock::now();
+  // The snapshot of the integrator's current state; a state the RHS refuses gives the raw state
+  // and the refusal.
+  auto current = [&](std::int64_t step, std::string* fault) {
+    try {
+      return make_snapshot(rhs, integ.state(), integ.time(), step, c);
+    } catch (const PhysicsFault& e) {
+      std::ostringstream m;
+      m << "t = " << integ.time() << ": " << e.what();
+      *fault = m.str();
+      return raw_snapshot(rhs, integ.state(), integ.time(), step, c);
+    }
+  };
+
+  auto write_outputs = [&](std::int64_t step, bool snapshot) {
+    std::string fault;
+    Snapshot snap = current(step, &fault);
+    const auto row = io::compute_diagnostics(snap);
+    diagnostics.append(row);
+    if (!fault.empty())
+      stop(snap, fault);
+    const HealthReport report = health.check(snap, row);
+    if (!report.ok)
+      stop(snap, report.describe());
+    if (snapshot) {
+      const fs::path file = opt.out_dir / io::snapshot_file_name(sum.snapshots);
+      io::write_h5part(file, snap, sum.snapshots);
+      if (c.output.splash)
+        io::write_splash_ascii(fs::path(file).replace_extension(".ascii"), snap);
+      sum.last_snapshot = file;
+      ++sum.snapshots;
+    }
+    last_good = std::move(snap);
+    have_good = true;
+  };
+
+  // An integrator failure is reported like a failed check, on the state the integrator holds.
+  auto integrator_failed = [&](const std::exception& e) {
+    const auto step = static_cast<std::int64_t>(std::llround(integ.time() / dt));
+    std::string fault;
+    Snapshot snap = current(step, &fault);
+    diagnostics.append(io::compute_diagnostics(snap));
+    std::ostringstream m;
+    m << "t = " << integ.time() << ": integrator " << integ.name() << " failed: " << e.what();
+    stop(snap, m.str());
+  };
+
   auto last_report = start;
   std::int64_t step = 0;
   write_outputs(0, true);
   while (step < n_end) {
     const std::int64_t next = std::min({n_end, (step / diag_every + 1) * diag_every});
-    integ.advance(static_cast<double>(next) * dt);
+    try {
+      integ.advance(static_cast<double>(next) * dt);
+    } catch (const PhysicsFault& e) {
+      integrator_failed(e);
+    } catch (const SundialsError& e) {
+      integrator_failed(e);
+    }
     step = next;
     write_outputs(step, step % snap_every == 0 || step == n_end);
     const auto now = Clock::now();

@@ -23,3 +23,8 @@ foreach(src ${VDWSPH_VERIFICATION})
   set_tests_properties(${name} PROPERTIES LABELS verification TIMEOUT 3600
     ENVIRONMENT "VDWSPH_VERIFICATION_DIR=${PROJECT_BINARY_DIR}/verification")
 endforeach()
+
+# libFuzzer target for the case parser (label "fuzz", not run by default): tests/fuzz/.
+if(VDWSPH_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "vdwsph/case.hpp"
+#include "vdwsph/health.hpp"
 #include "vdwsph/integrators/integrator.hpp"
 #include "vdwsph/snapshot.hpp"
 
@@ -18,6 +19,10 @@ struct RunOptions {
   bool force = false;                   // allow writing into a non-empty folder
   std::ostream* log = nullptr;          // progress and messages (nullptr: silent)
   double progress_interval_seconds = 5.0;
+  // Checked at every diagnostics row. On a failure (or an integrator failure) run_case writes
+  // last_good.h5part (the previous healthy output) and failed.h5part into out_dir, appends the
+  // failing diagnostics row and throws PhysicsFault (docs/stability.md has the message format).
+  HealthLimits health;
 };
 
 struct RunSummary {
@@ -44,6 +49,12 @@ Scene build_scene(const Case& c);
 // unwritable: error). Throws CaseError.
 void prepare_output_folder(const std::filesystem::path& dir, bool force);
 
+// File names of the two states written when a run goes unhealthy; io::list_snapshots ignores them
+// (they do not match snap_<digits>.h5part), so analysis and the ParaView series skip them.
+inline constexpr const char* kLastGoodSnapshotName = "last_good.h5part";
+inline constexpr const char* kFailedSnapshotName = "failed.h5part";
+
+// Throws PhysicsFault when the health check or the integrator fails (see RunOptions::health).
 RunSummary run_case(const Case& c, const RunOptions& options);
 
 // The statistics a numerical analyst expects, as JSON (also written to run_stats.json).

@@ -1,0 +1,79 @@
+// Run health: a measurable stability criterion checked at every diagnostics output.
+//
+// A state is healthy when all of these hold (docs/stability.md justifies each limit):
+//   1. x, y, vx, vy, U of every particle are finite
+//   2. 0 < rho_i < 1/beta and 0 < rho^H_i < 1/beta       (Eq. 7 diverges at close packing)
+//   3. T_i > 0 and finite                                  (Eq. 8 inverted: T = (U + alpha rho)/kB)
+//   4. min_{i<j} |x_i - x_j| >= pair_floor * lattice spacing (periodic minimum image)
+//   5. |E - E0| / |E0| <= energy_drift                     (E = sum m (v^2/2 + U), Eqs. 3-4, 12)
+// Item 4 catches the tensile (pairing) instability: Lucy's kernel gradient vanishes as r -> 0
+// (dW/dr ∝ q (1-q)^2), so two particles pushed together feel no repulsion and stay glued; a
+// state can be finite and inside close packing and still be numerically broken.
+// The first failing item is reported (in the order above); within an item, the worst particle.
+#pragma once
+
+#include "vdwsph/eos.hpp"
+#include "vdwsph/io/diagnostics_csv.hpp"
+#include "vdwsph/snapshot.hpp"
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace vdw {
+
+struct HealthLimits {
+  bool enabled = true;
+  double energy_drift = 0.02; // largest |E - E0| / |E0|
+  double pair_floor = 0.1;    // smallest pair distance, as a fraction of the lattice spacing
+};
+
+struct HealthReport {
+  bool ok = true;
+  double time = 0.0;
+  std::int64_t particle = -1; // -1: a global quantity (energy drift)
+  std::int64_t partner = -1;  // the other particle of a pair (pair distance only)
+  std::string quantity;       // "vx", "density", "temperature", "energy drift", "pair distance", ...
+  double value = 0.0;
+  std::string limit; // what is allowed, e.g. "must stay below close packing 1/beta = 2"
+
+  // "t = 12.5: particle 17: density = 2.00013 (must stay below close packing 1/beta = 2)";
+  // "t = 12.5: particles 3 and 4: pair distance = 0.01 (...)"; "t = 12.5: energy drift ...".
+  std::string describe() const;
+};
+
+// The smallest periodic pair distance below `radius` in s (box s.box_length), with the pair;
+// nullopt when no pair is closer than radius. Plane sweep in x: O(N log N + pairs in the strip).
+struct ClosestPair {
+  double distance;
+  std::int64_t i, j;
+};
+std::optional<ClosestPair> closest_pair_within(const Snapshot& s, double radius);
+
+class HealthCheck {
+public:
+  // lattice_spacing: the initial lattice spacing Δx of the case (the pair floor's unit).
+  HealthCheck(HealthLimits limits, VanDerWaals eos, double lattice_spacing);
+
+  // The first call fixes the reference energy E0 (from row.E_total, or from s when the row is
+  // not given). Throws std::invalid_argument when the snapshot's arrays differ in length.
+  HealthReport check(const Snapshot& s, const io::DiagnosticsRow& row);
+  HealthReport check(const Snapshot& s);
+
+  const HealthLimits& limits() const { return limits_; }
+  bool has_reference() const { return has_E0_; }
+  double reference_energy() const { return E0_; }
+  // pair_floor x spacing, lowered at the first check to half the initial closest distance when
+  // the initial state is already closer (a lattice jitter >= 0.9 can place pairs that close).
+  double pair_floor_distance() const { return floor_; }
+
+private:
+  HealthLimits limits_;
+  VanDerWaals eos_;
+  double spacing_;
+  double floor_;
+  double E0_ = 0.0;
+  bool has_E0_ = false;
+};
+
+} // namespace vdw

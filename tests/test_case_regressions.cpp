@@ -1,0 +1,85 @@
+#define BOOST_TEST_MODULE case_regressions
+#include <boost/test/unit_test.hpp>
+
+// Replays inputs that once crashed or hit undefined behaviour in the case parser
+// (tests/fuzz/regressions/, found by tests/fuzz/fuzz_case.cpp) and the fuzzer's seed corpus
+// (tests/fuzz/corpus/), in the fuzzer's input format (tests/fuzz/fuzz_input.hpp). Contract:
+// parse_case returns or throws vdw::CaseError; any other exception fails the test, and in the
+// sanitized build (scripts/sanitize.sh) memory errors and UB abort it.
+
+#include "fuzz/fuzz_input.hpp"
+
+#include "vdwsph/case.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace vdw;
+
+namespace {
+
+const fs::path kFuzzDir = fs::path(VDWSPH_SOURCE_DIR) / "tests" / "fuzz";
+
+std::vector<fs::path> files_in(const fs::path& dir) {
+  std::vector<fs::path> out;
+  if (fs::is_directory(dir))
+    for (const auto& e : fs::directory_iterator(dir))
+      if (e.is_regular_file() && e.path().filename().string().front() != '.')
+        out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+enum class Outcome { parsed, case_error };
+
+// Throws whatever parse_case throws that is not a CaseError, so that BOOST_CHECK_NO_THROW names it.
+Outcome replay(const fs::path& p) {
+  const std::string bytes = read_all(p);
+  const auto in = fuzz::split_case_input(bytes.data(), bytes.size());
+  try {
+    const Case c = parse_case(in.toml, p.filename().string(), in.overrides);
+    (void)to_toml(c);
+    return Outcome::parsed;
+  } catch (const CaseError&) {
+    return Outcome::case_error;
+  }
+}
+
+void replay_all(const fs::path& dir) {
+  const auto files = files_in(dir);
+  for (const auto& p : files) {
+    BOOST_TEST_CONTEXT("input " << p) { BOOST_CHECK_NO_THROW(replay(p)); }
+  }
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(seed_corpus_parses) {
+  // The seeds are copies of cases/*.toml and cases/fig1a/*.toml: valid cases, so each must parse
+  // (not merely avoid a crash); a seed that stopped parsing would starve the fuzzer.
+  const auto files = files_in(kFuzzDir / "corpus");
+  BOOST_TEST(files.size() >= 2u);
+  for (const auto& p : files) {
+    BOOST_TEST_CONTEXT("seed " << p) {
+      Outcome o = Outcome::case_error;
+      BOOST_CHECK_NO_THROW(o = replay(p));
+      BOOST_TEST((o == Outcome::parsed));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(fuzzer_regressions_return_or_throw_case_error) {
+  replay_all(kFuzzDir / "regressions");
+}

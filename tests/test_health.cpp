@@ -1,0 +1,234 @@
+#define BOOST_TEST_MODULE health
+#include <boost/test/unit_test.hpp>
+
+#include "scene_fixture.hpp"
+#include "vdwsph/health.hpp"
+#include "vdwsph/io/h5part.hpp"
+#include "vdwsph/simulation.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+
+using namespace vdw;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Four particles on a 2x2 patch of the default lattice (spacing 0.78) in the liquid state
+// (rho = 1.3, T = 0.5): healthy by every item of the criterion.
+Snapshot patch() {
+  Snapshot s;
+  s.time = 3.5;
+  s.box_length = 60.0;
+  s.x = {30.0, 30.78, 30.0, 30.78};
+  s.y = {30.0, 30.0, 30.78, 30.78};
+  const std::size_t n = s.x.size();
+  s.vx.assign(n, 0.1);
+  s.vy.assign(n, -0.1);
+  s.rho.assign(n, 1.3);
+  s.rho_long.assign(n, 1.3);
+  s.T.assign(n, 0.5);
+  s.mass.assign(n, 0.8);
+  s.h.assign(n, 3.12);
+  s.H.assign(n, 6.24);
+  s.p.assign(n, 0.0);
+  s.u.resize(n);
+  const VanDerWaals eos;
+  for (std::size_t i = 0; i < n; ++i)
+    s.u[i] = eos.internal_energy(s.rho[i], s.T[i]);
+  return s;
+}
+
+HealthCheck checker() { return HealthCheck(HealthLimits{}, VanDerWaals{}, 0.78); }
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("vdwsph_test_health_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+// A 100-particle drop in a 24-box (the quick study's drop): cheap enough for a unit test.
+Case small_drop(std::vector<std::string> sets) {
+  sets.insert(sets.begin(), {"lattice.nx=10", "lattice.ny=10", "box.L=24", "output.splash=false",
+                             "output.snapshot_every=1", "output.diagnostics_every=0.5"});
+  return test::default_case(sets);
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(healthy_patch_passes) {
+  auto h = checker();
+  const auto r = h.check(patch());
+  BOOST_TEST(r.ok, r.describe());
+  BOOST_TEST(h.has_reference());
+}
+
+BOOST_AUTO_TEST_CASE(nan_velocity_is_named) {
+  auto s = patch();
+  s.vy[2] = std::numeric_limits<double>::quiet_NaN();
+  const auto r = checker().check(s);
+  BOOST_TEST(!r.ok);
+  BOOST_TEST(r.particle == 2);
+  BOOST_TEST(r.quantity == "vy");
+  const auto m = r.describe();
+  BOOST_TEST(contains(m, "t = 3.5"), m);
+  BOOST_TEST(contains(m, "particle 2"), m);
+  BOOST_TEST(contains(m, "vy = nan"), m);
+}
+
+BOOST_AUTO_TEST_CASE(close_packing_is_named) {
+  auto s = patch();
+  s.rho[1] = 2.0; // exactly 1/beta: the repulsive pressure (Eq. 7) is infinite there
+  const auto r = checker().check(s);
+  BOOST_TEST(!r.ok);
+  BOOST_TEST(r.particle == 1);
+  BOOST_TEST(r.quantity == "density");
+  BOOST_TEST(r.value == 2.0);
+  BOOST_TEST(contains(r.describe(), "particle 1: density = 2 ("), r.describe());
+
+  auto z = patch();
+  z.rho_long[3] = -1e-3;
+  const auto rz = checker().check(z);
+  BOOST_TEST(!rz.ok);
+  BOOST_TEST(rz.particle == 3);
+  BOOST_TEST(rz.quantity == "long-range density");
+}
+
+BOOST_AUTO_TEST_CASE(negative_temperature_is_named) {
+  auto s = patch();
+  s.T[0] = -0.01;
+  s.T[3] = -0.2; // the coldest is reported
+  const auto r = checker().check(s);
+  BOOST_TEST(!r.ok);
+  BOOST_TEST(r.particle == 3);
+  BOOST_TEST(r.quantity == "temperature");
+  BOOST_TEST(contains(r.describe(), "t = 3.5: particle 3: temperature = -0.2"), r.describe());
+}
+
+BOOST_AUTO_TEST_CASE(pairing_is_named_with_both_particles) {
+  auto h = checker();
+  BOOST_TEST(h.check(patch()).ok); // the reference state: spacing 0.78, floor 0.078
+  auto s = patch();
+  s.x[3] = s.x[2] + 0.05; // 0.05 < 0.1 x 0.78
+  s.y[3] = s.y[2];
+  const auto r = h.check(s);
+  BOOST_TEST(!r.ok);
+  BOOST_TEST(r.quantity == "pair distance");
+  BOOST_TEST(r.particle == 2);
+  BOOST_TEST(r.partner == 3);
+  // Round-off of 30.0 + 0.05 - 30.0: a few ulps of 30, ~1e-14.
+  BOOST_TEST(std::abs(r.value - 0.05) < 1e-12);
+  BOOST_TEST(contains(r.describe(), "particles 2 and 3: pair distance"), r.describe());
+}
+
+BOOST_AUTO_TEST_CASE(pairing_across_the_periodic_boundary) {
+  auto s = patch();
+  s.x[0] = 0.01;
+  s.x[1] = 59.98; // 0.03 apart through the boundary x = 0 = L
+  s.y[1] = s.y[0];
+  const auto p = closest_pair_within(s, 0.078);
+  BOOST_REQUIRE(p.has_value());
+  BOOST_TEST(std::abs(p->distance - 0.03) < 1e-12); // round-off of 59.98 - 60: ~1e-14
+  BOOST_TEST(p->i == 0);
+  BOOST_TEST(p->j == 1);
+  BOOST_TEST(!closest_pair_within(patch(), 0.77).has_value()); // lattice: all pairs >= 0.78
+}
+
+BOOST_AUTO_TEST_CASE(energy_jump_is_detected_and_small_drift_is_not) {
+  auto h = checker();
+  const auto s0 = patch();
+  BOOST_TEST(h.check(s0).ok);
+  const double E0 = h.reference_energy();
+  // A 1 % drift passes (limit 2 %), a 3 % one fails. E0 = 4 x 0.8 x (0.5 - 2.6 + 0.01) < 0.
+  auto s1 = s0;
+  for (auto& u : s1.u)
+    u += 0.01 * std::abs(E0) / (4 * 0.8);
+  BOOST_TEST(h.check(s1).ok);
+  auto s3 = s0;
+  s3.time = 7.0;
+  for (auto& u : s3.u)
+    u += 0.03 * std::abs(E0) / (4 * 0.8);
+  const auto r = h.check(s3);
+  BOOST_TEST(!r.ok);
+  BOOST_TEST(r.particle == -1);
+  BOOST_TEST(contains(r.quantity, "energy drift"));
+  BOOST_TEST(std::abs(r.value - 0.03) < 1e-12); // round-off of sums of 4 terms ~1: ~1e-15
+  BOOST_TEST(contains(r.describe(), "t = 7: energy drift"), r.describe());
+}
+
+BOOST_AUTO_TEST_CASE(disabled_check_passes_everything) {
+  auto s = patch();
+  s.T[0] = -1.0;
+  HealthLimits off;
+  off.enabled = false;
+  BOOST_TEST(HealthCheck(off, VanDerWaals{}, 0.78).check(s).ok);
+}
+
+// dt = 2 is ~20 times the explicit limit of the small drop (sound crossing of a lattice cell,
+// 0.78 / c_s ~ 0.3 at t = 0, less once the liquid compresses): the run must fail in the first
+// time units, through the check or through the RHS refusing close packing.
+BOOST_AUTO_TEST_CASE(a_run_that_blows_up_stops_with_a_last_good_snapshot) {
+  const Case c = small_drop({"time.dt=2.0", "time.t_end=40"});
+  RunOptions opt;
+  opt.out_dir = scratch("blowup");
+  std::string message;
+  try {
+    run_case(c, opt);
+  } catch (const PhysicsFault& e) {
+    message = e.what();
+  }
+  BOOST_TEST_MESSAGE("message: " << message);
+  BOOST_REQUIRE(!message.empty());
+  BOOST_TEST(contains(message, "t = "));
+  BOOST_TEST(contains(message, "last good snapshot: "));
+  BOOST_TEST(contains(message, "last_good.h5part"));
+  const fs::path good = opt.out_dir / kLastGoodSnapshotName;
+  BOOST_REQUIRE(fs::exists(good));
+  BOOST_TEST(fs::exists(opt.out_dir / kFailedSnapshotName));
+  const Snapshot g = io::read_h5part(good);
+  BOOST_TEST(g.size() == 100u);
+  bool finite = true;
+  for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.u, &g.rho, &g.T})
+    for (double x : *v)
+      finite = finite && std::isfinite(x);
+  BOOST_TEST(finite);
+  BOOST_TEST(HealthCheck(HealthLimits{}, c.model.eos, c.lattice.spacing).check(g).ok);
+  // The extra files are not snapshots for the analysis.
+  for (const auto& p : io::list_snapshots(opt.out_dir))
+    BOOST_TEST(p.filename().string().rfind("snap_", 0) == 0);
+  // The failing row is in diagnostics.csv: header + one row per output up to the failure.
+  std::ifstream csv(opt.out_dir / "diagnostics.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);)
+    ++lines;
+  BOOST_TEST(lines >= 3); // header, t = 0, the failing output
+  fs::remove_all(opt.out_dir);
+}
+
+BOOST_AUTO_TEST_CASE(an_erk_run_that_blows_up_stops_the_same_way) {
+  const Case c = small_drop({"time.integrator=erk", "time.erk_table=ARKODE_HEUN_EULER_2_1_2",
+                             "time.dt=2.0", "time.t_end=40"});
+  RunOptions opt;
+  opt.out_dir = scratch("blowup_erk");
+  BOOST_CHECK_THROW(run_case(c, opt), PhysicsFault);
+  BOOST_TEST(fs::exists(opt.out_dir / kFailedSnapshotName));
+  fs::remove_all(opt.out_dir);
+}
+
+// The small drop at the paper's dt = 0.005 over its first 2 time units: no false alarm.
+BOOST_AUTO_TEST_CASE(a_stable_short_run_passes) {
+  const Case c = small_drop({"time.t_end=2"});
+  RunOptions opt;
+  opt.out_dir = scratch("stable");
+  BOOST_CHECK_NO_THROW(run_case(c, opt));
+  BOOST_TEST(!fs::exists(opt.out_dir / kLastGoodSnapshotName));
+  BOOST_TEST(fs::exists(opt.out_dir / io::snapshot_file_name(2)));
+  fs::remove_all(opt.out_dir);
+}
