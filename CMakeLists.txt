@@ -19,6 +19,9 @@ if(VDWSPH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # GCC 12's -Wmaybe-uninitialized gives false positives inside libstdc++ <regex> once ASan is on
+  # (src/io/h5part.cpp); silenced here only, so VDWSPH_WERROR still works with the sanitizers.
+  add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()
 if(VDWSPH_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "VDWSPH_FUZZ needs clang++ (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")

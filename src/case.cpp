@@ -5,6 +5,9 @@
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
 #include <fstream>
 #include <functional>
 #include <set>
@@ -45,8 +48,14 @@ public:
         if (node->is_boolean())
           v = node->as_boolean()->get();
       } else if constexpr (std::is_integral_v<T>) {
-        if (node->is_integer())
-          v = static_cast<T>(node->as_integer()->get());
+        if (node->is_integer()) {
+          const std::int64_t i = node->as_integer()->get();
+          if (!std::in_range<T>(i))
+            fail(path, node, text(*node),
+                 "must be an integer in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+                     std::to_string(std::numeric_limits<T>::max()) + "]");
+          v = static_cast<T>(i);
+        }
       } else {
         v = node->value<T>();
       }
@@ -166,7 +175,7 @@ std::string erk_table_names() {
 }
 
 template <class T> auto positive = [](const T& v) { return v > T{0}; };
-auto non_negative = [](double v) { return v >= 0.0; };
+auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
 auto any_bool = [](bool) { return true; };
 auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
 
@@ -281,6 +290,11 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
     fail("fluid.mass", e["fluid.mass"],
          "the initial density mass/spacing^2 = " + std::to_string(c.initial_density()) +
              " must be below close packing 1/beta = " + std::to_string(m.eos.rho_max()));
+  constexpr std::int64_t kMaxParticles = 100'000'000; // 1e8: ~10 GB of state and fields
+  if (static_cast<std::int64_t>(c.lattice.nx) * c.lattice.ny > kMaxParticles)
+    fail("lattice.nx", e["lattice.nx"],
+         "nx * ny = " + std::to_string(static_cast<std::int64_t>(c.lattice.nx) * c.lattice.ny) +
+             " particles exceeds the limit of 1e8");
   const double side_x = c.lattice.nx * c.lattice.spacing, side_y = c.lattice.ny * c.lattice.spacing;
   if (side_x > m.box.L || side_y > m.box.L)
     fail("lattice.nx", e["lattice.nx"],

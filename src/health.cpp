@@ -24,7 +24,7 @@ std::string HealthReport::describe() const {
   return m.str();
 }
 
-std::optional<ClosestPair> closest_pair_within(const Snapshot& s, double radius) {
+std::optional<ClosestPair> closest_pair_within(const Snapshot &s, double radius) {
   const std::size_t n = s.size();
   if (s.y.size() != n)
     throw std::invalid_argument("closest_pair_within: y has " + std::to_string(s.y.size()) +
@@ -44,7 +44,8 @@ std::optional<ClosestPair> closest_pair_within(const Snapshot& s, double radius)
     xs[i] = wrap(s.x[i]);
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return xs[a] < xs[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return xs[a] < xs[b]; });
 
   std::optional<ClosestPair> best;
   for (std::size_t a = 0; a < n; ++a) {
@@ -77,11 +78,11 @@ HealthCheck::HealthCheck(HealthLimits limits, VanDerWaals eos, double lattice_sp
     throw std::invalid_argument("health: pair_floor must be >= 0 and the lattice spacing > 0");
 }
 
-HealthReport HealthCheck::check(const Snapshot& s) { return check(s, io::compute_diagnostics(s)); }
+HealthReport HealthCheck::check(const Snapshot &s) { return check(s, io::compute_diagnostics(s)); }
 
-HealthReport HealthCheck::check(const Snapshot& s, const io::DiagnosticsRow& row) {
+HealthReport HealthCheck::check(const Snapshot &s, const io::DiagnosticsRow &row) {
   const std::size_t n = s.size();
-  for (const auto* v : {&s.y, &s.vx, &s.vy, &s.u, &s.rho, &s.rho_long, &s.T})
+  for (const auto *v : {&s.y, &s.vx, &s.vy, &s.u, &s.rho, &s.rho_long, &s.T})
     if (v->size() != n)
       throw std::invalid_argument("health: snapshot arrays differ in length (x has " +
                                   std::to_string(n) + " entries)");
@@ -89,7 +90,7 @@ HealthReport HealthCheck::check(const Snapshot& s, const io::DiagnosticsRow& row
   r.time = s.time;
   if (!limits_.enabled)
     return r;
-  auto fail = [&](std::size_t i, const char* q, double v, std::string limit) {
+  auto fail = [&](std::size_t i, const char *q, double v, std::string limit) {
     r.ok = false;
     r.particle = static_cast<std::int64_t>(i);
     r.quantity = q;
@@ -99,9 +100,9 @@ HealthReport HealthCheck::check(const Snapshot& s, const io::DiagnosticsRow& row
   };
 
   // 1. Non-finite state: the first particle, in the order of the state blocks.
-  const std::pair<const char*, const std::vector<double>*> blocks[] = {
+  const std::pair<const char *, const std::vector<double> *> blocks[] = {
       {"x", &s.x}, {"y", &s.y}, {"vx", &s.vx}, {"vy", &s.vy}, {"internal energy U", &s.u}};
-  for (const auto& [name, v] : blocks)
+  for (const auto &[name, v] : blocks)
     for (std::size_t i = 0; i < n; ++i)
       if (!std::isfinite((*v)[i]))
         return fail(i, name, (*v)[i], "must be finite");
@@ -110,7 +111,7 @@ HealthReport HealthCheck::check(const Snapshot& s, const io::DiagnosticsRow& row
   const double rho_cp = eos_.rho_max();
   std::ostringstream cp;
   cp << "must stay in (0, 1/beta = " << rho_cp << "): close packing";
-  for (const auto& [name, v] :
+  for (const auto &[name, v] :
        {std::pair{"density", &s.rho}, std::pair{"long-range density", &s.rho_long}}) {
     std::size_t worst = n;
     double worst_excess = 0.0;
@@ -157,18 +158,23 @@ HealthReport HealthCheck::check(const Snapshot& s, const io::DiagnosticsRow& row
       return r;
     }
 
-  // 5. Energy drift against the first checked state.
+  // 5. Energy drift against the first checked state, relative to its gross energy content.
   if (!has_E0_) {
     E0_ = row.E_total;
+    E_scale_ = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      E_scale_ += s.mass[i] * (0.5 * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]) +
+                               eos_.kB * std::abs(s.T[i]) + eos_.alpha * std::abs(s.rho_long[i]));
+    E_scale_ = std::max(E_scale_, std::abs(E0_));
     has_E0_ = true;
   }
-  const double drift = std::abs(row.E_total - E0_) / std::max(std::abs(E0_), 1e-300);
+  const double drift = std::abs(row.E_total - E0_) / std::max(E_scale_, 1e-300);
   if (!std::isfinite(row.E_total) || drift > limits_.energy_drift) {
     std::ostringstream lim;
-    lim << "must stay <= " << limits_.energy_drift << "; E = " << row.E_total
-        << ", E0 = " << E0_;
+    lim << "must stay <= " << limits_.energy_drift << "; E = " << row.E_total << ", E0 = " << E0_
+        << ", E_scale = " << E_scale_;
     r.ok = false;
-    r.quantity = "energy drift |E - E0|/|E0|";
+    r.quantity = "energy drift |E - E0|/E_scale";
     r.value = drift;
     r.limit = lim.str();
   }

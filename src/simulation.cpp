@@ -20,11 +20,11 @@ namespace vdw {
 
 namespace fs = std::filesystem;
 
-Snapshot make_snapshot(SphRhs& rhs, std::span<const double> y, double t, std::int64_t step,
-                       const Case& c) {
+Snapshot make_snapshot(SphRhs &rhs, std::span<const double> y, double t, std::int64_t step,
+                       const Case &c) {
   rhs.update_fields(y.data());
-  const auto& f = rhs.fields();
-  const auto& m = rhs.model();
+  const auto &f = rhs.fields();
+  const auto &m = rhs.model();
   const ConstStateView s(y.data(), rhs.layout());
   const auto n = static_cast<std::size_t>(rhs.layout().n);
   Snapshot out;
@@ -32,7 +32,7 @@ Snapshot make_snapshot(SphRhs& rhs, std::span<const double> y, double t, std::in
   out.step = step;
   out.box_length = m.box.L;
   out.case_echo = c.echo;
-  for (auto* v : {&out.x, &out.y, &out.vx, &out.vy, &out.u})
+  for (auto *v : {&out.x, &out.y, &out.vx, &out.vy, &out.u})
     v->resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = static_cast<Eigen::Index>(i);
@@ -55,7 +55,7 @@ Snapshot make_snapshot(SphRhs& rhs, std::span<const double> y, double t, std::in
   return out;
 }
 
-Scene build_scene(const Case& c) {
+Scene build_scene(const Case &c) {
   auto init = square_lattice(c);
   Scene s;
   s.rhs = std::make_unique<SphRhs>(c.model, init.mass);
@@ -64,7 +64,7 @@ Scene build_scene(const Case& c) {
   return s;
 }
 
-void prepare_output_folder(const fs::path& dir, bool force) {
+void prepare_output_folder(const fs::path &dir, bool force) {
   std::error_code ec;
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir))
@@ -79,7 +79,7 @@ void prepare_output_folder(const fs::path& dir, bool force) {
   const fs::path probe = dir / ".vdwsph_write_test";
   try {
     io::write_text_atomically(probe, "ok\n");
-  } catch (const std::exception& e) {
+  } catch (const std::exception &e) {
     throw CaseError("output folder '" + dir.string() + "' is not writable: " + e.what());
   }
   fs::remove(probe, ec);
@@ -107,9 +107,9 @@ namespace {
 
 // The state alone, derived fields NaN: for a state the RHS refuses to evaluate (close packing,
 // non-finite values), so that the failing state can still be written and inspected.
-Snapshot raw_snapshot(const SphRhs& rhs, std::span<const double> y, double t, std::int64_t step,
-                      const Case& c) {
-  const auto& m = rhs.model();
+Snapshot raw_snapshot(const SphRhs &rhs, std::span<const double> y, double t, std::int64_t step,
+                      const Case &c) {
+  const auto &m = rhs.model();
   const ConstStateView s(y.data(), rhs.layout());
   const auto n = static_cast<std::size_t>(rhs.layout().n);
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -118,9 +118,9 @@ Snapshot raw_snapshot(const SphRhs& rhs, std::span<const double> y, double t, st
   out.step = step;
   out.box_length = m.box.L;
   out.case_echo = c.echo;
-  for (auto* v : {&out.x, &out.y, &out.vx, &out.vy, &out.u})
+  for (auto *v : {&out.x, &out.y, &out.vx, &out.vy, &out.u})
     v->resize(n);
-  for (auto* v : {&out.rho, &out.rho_long, &out.T, &out.p, &out.h, &out.H})
+  for (auto *v : {&out.rho, &out.rho_long, &out.T, &out.p, &out.h, &out.H})
     v->assign(n, nan);
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = static_cast<Eigen::Index>(i);
@@ -136,14 +136,14 @@ Snapshot raw_snapshot(const SphRhs& rhs, std::span<const double> y, double t, st
 
 } // namespace
 
-RunSummary run_case(const Case& c, const RunOptions& opt) {
+RunSummary run_case(const Case &c, const RunOptions &opt) {
   using Clock = std::chrono::steady_clock;
   prepare_output_folder(opt.out_dir, opt.force);
   io::write_text_atomically(opt.out_dir / "case.toml", to_toml(c));
 
   Scene scene = build_scene(c);
-  auto& integ = *scene.integrator;
-  auto& rhs = *scene.rhs;
+  auto &integ = *scene.integrator;
+  auto &rhs = *scene.rhs;
   io::DiagnosticsCsv diagnostics(opt.out_dir);
   HealthCheck health(opt.health, c.model.eos, c.lattice.spacing);
 
@@ -162,7 +162,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   bool have_good = false;
 
   // Writes last_good.h5part and failed.h5part, the run statistics, and throws.
-  auto stop = [&](const Snapshot& bad, const std::string& reason) {
+  auto stop = [&](const Snapshot &bad, const std::string &reason) {
     const fs::path good_file = opt.out_dir / kLastGoodSnapshotName;
     const fs::path bad_file = opt.out_dir / kFailedSnapshotName;
     std::ostringstream msg;
@@ -189,10 +189,10 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
 
   // The snapshot of the integrator's current state; a state the RHS refuses gives the raw state
   // and the refusal.
-  auto current = [&](std::int64_t step, std::string* fault) {
+  auto current = [&](std::int64_t step, std::string *fault) {
     try {
       return make_snapshot(rhs, integ.state(), integ.time(), step, c);
-    } catch (const PhysicsFault& e) {
+    } catch (const PhysicsFault &e) {
       std::ostringstream m;
       m << "t = " << integ.time() << ": " << e.what();
       *fault = m.str();
@@ -223,7 +223,7 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   };
 
   // An integrator failure is reported like a failed check, on the state the integrator holds.
-  auto integrator_failed = [&](const std::exception& e) {
+  auto integrator_failed = [&](const std::exception &e) {
     const auto step = static_cast<std::int64_t>(std::llround(integ.time() / dt));
     std::string fault;
     Snapshot snap = current(step, &fault);
@@ -240,9 +240,9 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
     const std::int64_t next = std::min({n_end, (step / diag_every + 1) * diag_every});
     try {
       integ.advance(static_cast<double>(next) * dt);
-    } catch (const PhysicsFault& e) {
+    } catch (const PhysicsFault &e) {
       integrator_failed(e);
-    } catch (const SundialsError& e) {
+    } catch (const SundialsError &e) {
       integrator_failed(e);
     }
     step = next;
@@ -255,9 +255,9 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
       *opt.log << "t = " << std::fixed << std::setprecision(3) << integ.time() << " / "
                << c.time.t_end << "  (" << std::setprecision(1)
                << 100.0 * static_cast<double>(step) / static_cast<double>(n_end) << "%)  "
-               << std::setprecision(0) << rate << " steps/s  elapsed "
-               << format_duration(wall) << "  ETA "
-               << format_duration(static_cast<double>(n_end - step) / rate) << std::endl;
+               << std::setprecision(0) << rate << " steps/s  elapsed " << format_duration(wall)
+               << "  ETA " << format_duration(static_cast<double>(n_end - step) / rate)
+               << std::endl;
       *opt.log << std::defaultfloat;
       last_report = now;
     }
@@ -270,8 +270,8 @@ RunSummary run_case(const Case& c, const RunOptions& opt) {
   return sum;
 }
 
-nlohmann::json to_json(const RunSummary& s) {
-  const auto& st = s.stats;
+nlohmann::json to_json(const RunSummary &s) {
+  const auto &st = s.stats;
   return {{"integrator", s.integrator},
           {"t_end", s.t_end},
           {"steps", st.steps},

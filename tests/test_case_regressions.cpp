@@ -25,17 +25,17 @@ namespace {
 
 const fs::path kFuzzDir = fs::path(VDWSPH_SOURCE_DIR) / "tests" / "fuzz";
 
-std::vector<fs::path> files_in(const fs::path& dir) {
+std::vector<fs::path> files_in(const fs::path &dir) {
   std::vector<fs::path> out;
   if (fs::is_directory(dir))
-    for (const auto& e : fs::directory_iterator(dir))
+    for (const auto &e : fs::directory_iterator(dir))
       if (e.is_regular_file() && e.path().filename().string().front() != '.')
         out.push_back(e.path());
   std::sort(out.begin(), out.end());
   return out;
 }
 
-std::string read_all(const fs::path& p) {
+std::string read_all(const fs::path &p) {
   std::ifstream in(p, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
@@ -45,21 +45,21 @@ std::string read_all(const fs::path& p) {
 enum class Outcome { parsed, case_error };
 
 // Throws whatever parse_case throws that is not a CaseError, so that BOOST_CHECK_NO_THROW names it.
-Outcome replay(const fs::path& p) {
+Outcome replay(const fs::path &p) {
   const std::string bytes = read_all(p);
   const auto in = fuzz::split_case_input(bytes.data(), bytes.size());
   try {
     const Case c = parse_case(in.toml, p.filename().string(), in.overrides);
     (void)to_toml(c);
     return Outcome::parsed;
-  } catch (const CaseError&) {
+  } catch (const CaseError &) {
     return Outcome::case_error;
   }
 }
 
-void replay_all(const fs::path& dir) {
+void replay_all(const fs::path &dir) {
   const auto files = files_in(dir);
-  for (const auto& p : files) {
+  for (const auto &p : files) {
     BOOST_TEST_CONTEXT("input " << p) { BOOST_CHECK_NO_THROW(replay(p)); }
   }
 }
@@ -71,7 +71,7 @@ BOOST_AUTO_TEST_CASE(seed_corpus_parses) {
   // (not merely avoid a crash); a seed that stopped parsing would starve the fuzzer.
   const auto files = files_in(kFuzzDir / "corpus");
   BOOST_TEST(files.size() >= 2u);
-  for (const auto& p : files) {
+  for (const auto &p : files) {
     BOOST_TEST_CONTEXT("seed " << p) {
       Outcome o = Outcome::case_error;
       BOOST_CHECK_NO_THROW(o = replay(p));
@@ -82,4 +82,30 @@ BOOST_AUTO_TEST_CASE(seed_corpus_parses) {
 
 BOOST_AUTO_TEST_CASE(fuzzer_regressions_return_or_throw_case_error) {
   replay_all(kFuzzDir / "regressions");
+}
+
+namespace {
+
+// The CaseError message for `text`, "" when parse_case accepted it.
+std::string error_of(const std::string &text) {
+  try {
+    parse_case(text, "narrow.toml");
+  } catch (const CaseError &e) {
+    return e.what();
+  }
+  return "";
+}
+
+} // namespace
+
+// Found by reading src/case.cpp while triaging the fuzzer's output (not a crash: a silent change
+// of the user's value). Reader::get casts the TOML int64 with static_cast<T>, so a value outside
+// T's range wraps instead of being rejected: nx = 2^32 + 1 becomes nx = 1 and seed = -1 becomes
+// 2^64 - 1, and the echo then reports the wrapped value as if the user had written it.
+// Fixed: Reader::get now range-checks integers (std::in_range) and names the allowed range.
+BOOST_AUTO_TEST_CASE(integers_outside_the_keys_type_are_rejected) {
+  BOOST_TEST(!error_of("[lattice]\nnx = 4294967297\n").empty());
+  BOOST_TEST(!error_of("[lattice]\nseed = -1\n").empty());
+  BOOST_TEST(!error_of("[transport]\neta = inf\n").empty());
+  BOOST_TEST(!error_of("[lattice]\nnx = 20000\nny = 20000\nspacing = 1e-4\n").empty());
 }

@@ -44,11 +44,11 @@ Snapshot patch() {
 
 HealthCheck checker() { return HealthCheck(HealthLimits{}, VanDerWaals{}, 0.78); }
 
-bool contains(const std::string& text, const std::string& part) {
+bool contains(const std::string &text, const std::string &part) {
   return text.find(part) != std::string::npos;
 }
 
-fs::path scratch(const std::string& name) {
+fs::path scratch(const std::string &name) {
   const fs::path d = fs::temp_directory_path() / ("vdwsph_test_health_" + name);
   fs::remove_all(d);
   return d;
@@ -145,21 +145,23 @@ BOOST_AUTO_TEST_CASE(energy_jump_is_detected_and_small_drift_is_not) {
   auto h = checker();
   const auto s0 = patch();
   BOOST_TEST(h.check(s0).ok);
-  const double E0 = h.reference_energy();
-  // A 1 % drift passes (limit 2 %), a 3 % one fails. E0 = 4 x 0.8 x (0.5 - 2.6 + 0.01) < 0.
-  auto s1 = s0;
-  for (auto& u : s1.u)
-    u += 0.01 * std::abs(E0) / (4 * 0.8);
-  BOOST_TEST(h.check(s1).ok);
-  auto s3 = s0;
-  s3.time = 7.0;
-  for (auto& u : s3.u)
-    u += 0.03 * std::abs(E0) / (4 * 0.8);
-  const auto r = h.check(s3);
+  // E_scale = sum m (v^2/2 + kB T + alpha rho^H) = 4 x 0.8 x (0.01 + 0.5 + 2.6) = 9.952, exactly
+  // the gross energy content of the patch (round-off ~1e-15).
+  BOOST_TEST(std::abs(h.energy_scale() - 9.952) < 1e-12);
+  // A 0.5 % drift passes (limit 1 %), a 1.5 % one fails.
+  auto shifted = [&](double fraction) {
+    auto s = s0;
+    s.time = 7.0;
+    for (auto &u : s.u)
+      u += fraction * h.energy_scale() / (4 * 0.8);
+    return s;
+  };
+  BOOST_TEST(h.check(shifted(0.005)).ok);
+  const auto r = h.check(shifted(0.015));
   BOOST_TEST(!r.ok);
   BOOST_TEST(r.particle == -1);
   BOOST_TEST(contains(r.quantity, "energy drift"));
-  BOOST_TEST(std::abs(r.value - 0.03) < 1e-12); // round-off of sums of 4 terms ~1: ~1e-15
+  BOOST_TEST(std::abs(r.value - 0.015) < 1e-12); // round-off of sums of 4 terms ~1: ~1e-15
   BOOST_TEST(contains(r.describe(), "t = 7: energy drift"), r.describe());
 }
 
@@ -181,7 +183,7 @@ BOOST_AUTO_TEST_CASE(a_run_that_blows_up_stops_with_a_last_good_snapshot) {
   std::string message;
   try {
     run_case(c, opt);
-  } catch (const PhysicsFault& e) {
+  } catch (const PhysicsFault &e) {
     message = e.what();
   }
   BOOST_TEST_MESSAGE("message: " << message);
@@ -195,13 +197,13 @@ BOOST_AUTO_TEST_CASE(a_run_that_blows_up_stops_with_a_last_good_snapshot) {
   const Snapshot g = io::read_h5part(good);
   BOOST_TEST(g.size() == 100u);
   bool finite = true;
-  for (const auto* v : {&g.x, &g.y, &g.vx, &g.vy, &g.u, &g.rho, &g.T})
+  for (const auto *v : {&g.x, &g.y, &g.vx, &g.vy, &g.u, &g.rho, &g.T})
     for (double x : *v)
       finite = finite && std::isfinite(x);
   BOOST_TEST(finite);
   BOOST_TEST(HealthCheck(HealthLimits{}, c.model.eos, c.lattice.spacing).check(g).ok);
   // The extra files are not snapshots for the analysis.
-  for (const auto& p : io::list_snapshots(opt.out_dir))
+  for (const auto &p : io::list_snapshots(opt.out_dir))
     BOOST_TEST(p.filename().string().rfind("snap_", 0) == 0);
   // The failing row is in diagnostics.csv: header + one row per output up to the failure.
   std::ifstream csv(opt.out_dir / "diagnostics.csv");

@@ -5,7 +5,11 @@
 //   2. 0 < rho_i < 1/beta and 0 < rho^H_i < 1/beta       (Eq. 7 diverges at close packing)
 //   3. T_i > 0 and finite                                  (Eq. 8 inverted: T = (U + alpha rho)/kB)
 //   4. min_{i<j} |x_i - x_j| >= pair_floor * lattice spacing (periodic minimum image)
-//   5. |E - E0| / |E0| <= energy_drift                     (E = sum m (v^2/2 + U), Eqs. 3-4, 12)
+//   5. |E - E0| / E_scale <= energy_drift                  (E = sum m (v^2/2 + U), Eqs. 3-4, 12)
+//      E_scale = sum m (v^2/2 + kB T + alpha rho^H) of the first checked state: the gross energy
+//      content. Not |E0|: U = kB T - alpha rho nearly cancels near the critical point (T0 = 1.1,
+//      rho0 = 0.66 gives |E0| ~ 0.03 E_scale), where a drift relative to |E0| would flag
+//      round-off-sized changes.
 // Item 4 catches the tensile (pairing) instability: Lucy's kernel gradient vanishes as r -> 0
 // (dW/dr ∝ q (1-q)^2), so two particles pushed together feel no repulsion and stay glued; a
 // state can be finite and inside close packing and still be numerically broken.
@@ -24,7 +28,7 @@ namespace vdw {
 
 struct HealthLimits {
   bool enabled = true;
-  double energy_drift = 0.02; // largest |E - E0| / |E0|
+  double energy_drift = 0.01; // largest |E - E0| / E_scale (see above)
   double pair_floor = 0.1;    // smallest pair distance, as a fraction of the lattice spacing
 };
 
@@ -33,7 +37,7 @@ struct HealthReport {
   double time = 0.0;
   std::int64_t particle = -1; // -1: a global quantity (energy drift)
   std::int64_t partner = -1;  // the other particle of a pair (pair distance only)
-  std::string quantity;       // "vx", "density", "temperature", "energy drift", "pair distance", ...
+  std::string quantity; // "vx", "density", "temperature", "energy drift", "pair distance", ...
   double value = 0.0;
   std::string limit; // what is allowed, e.g. "must stay below close packing 1/beta = 2"
 
@@ -48,7 +52,7 @@ struct ClosestPair {
   double distance;
   std::int64_t i, j;
 };
-std::optional<ClosestPair> closest_pair_within(const Snapshot& s, double radius);
+std::optional<ClosestPair> closest_pair_within(const Snapshot &s, double radius);
 
 class HealthCheck {
 public:
@@ -57,12 +61,13 @@ public:
 
   // The first call fixes the reference energy E0 (from row.E_total, or from s when the row is
   // not given). Throws std::invalid_argument when the snapshot's arrays differ in length.
-  HealthReport check(const Snapshot& s, const io::DiagnosticsRow& row);
-  HealthReport check(const Snapshot& s);
+  HealthReport check(const Snapshot &s, const io::DiagnosticsRow &row);
+  HealthReport check(const Snapshot &s);
 
-  const HealthLimits& limits() const { return limits_; }
+  const HealthLimits &limits() const { return limits_; }
   bool has_reference() const { return has_E0_; }
   double reference_energy() const { return E0_; }
+  double energy_scale() const { return E_scale_; }
   // pair_floor x spacing, lowered at the first check to half the initial closest distance when
   // the initial state is already closer (a lattice jitter >= 0.9 can place pairs that close).
   double pair_floor_distance() const { return floor_; }
@@ -72,7 +77,7 @@ private:
   VanDerWaals eos_;
   double spacing_;
   double floor_;
-  double E0_ = 0.0;
+  double E0_ = 0.0, E_scale_ = 0.0;
   bool has_E0_ = false;
 };
 

@@ -36,7 +36,11 @@ std::vector<ErkTableInfo> load_all() {
     ARKodeButcherTable b = ARKodeButcherTable_LoadERK(id);
     if (!b)
       continue;
-    out.push_back({name_of(id), b->stages, b->q, b->d ? b->p : 0});
+    const int last = b->stages - 1;
+    bool row_is_b = true;
+    for (int j = 0; j < b->stages; ++j)
+      row_is_b = row_is_b && b->A[last][j] == b->b[j];
+    out.push_back({name_of(id), b->stages, b->q, b->d ? b->p : 0, b->c[last] == 1.0 && !row_is_b});
     ARKodeButcherTable_Free(b);
   }
   return out;

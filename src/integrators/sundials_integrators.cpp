@@ -87,6 +87,7 @@ ErkIntegrator::ErkIntegrator(SphRhs& rhs, std::span<const double> y0, double t0,
   const auto& table = erk_table(opt_.method);
   if (opt_.adaptive && table.embedding_order == 0)
     throw std::invalid_argument(table.name + " has no embedding: adaptive stepping needs one");
+  reevaluate_first_stage_ = table.last_stage_not_fsal;
   mem_ = ERKStepCreate(&SundialsBackend::rhs_callback, t0, y_.get(), ctx_.get());
   if (!mem_)
     throw SundialsError("ERKStepCreate failed");
@@ -124,6 +125,18 @@ void ErkIntegrator::advance(double t_out) {
     ERKStepGetLastStep(mem_, &h);
     sizes_.add(h);
     t_ = t_reached;
+    if (reevaluate_first_stage_) {
+      // SUNDIALS 6.4 would start the next step from the last stage's f, which is not f(y_n+1)
+      // for this table (issue #311). A reset makes it evaluate f(y_n+1): the textbook method,
+      // one RHS evaluation per step more, as the table's stage count says.
+      double h_next = opt_.dt;
+      ERKStepGetCurrentStep(mem_, &h_next);
+      check_sundials(ERKStepReset(mem_, t_, y_.get()), "ERKStepReset", erk_flag_name);
+      if (opt_.adaptive)
+        check_sundials(ERKStepSetInitStep(mem_, h_next), "ERKStepSetInitStep", erk_flag_name);
+      check_sundials(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", erk_flag_name);
+      ++resets_;
+    }
   }
   t_ = t_out;
   stats_.wall_seconds += seconds_since(start);

@@ -21,12 +21,12 @@ namespace vdw::studies {
 namespace fs = std::filesystem;
 constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();
 
-const std::vector<std::string>& quick_case_overrides() {
+const std::vector<std::string> &quick_case_overrides() {
   static const std::vector<std::string> o = {"lattice.nx=10", "lattice.ny=10", "box.L=24"};
   return o;
 }
 
-Case load_study_case(const StudyOptions& options) {
+Case load_study_case(const StudyOptions &options) {
   std::vector<std::string> sets;
   if (options.quick)
     sets = quick_case_overrides();
@@ -37,7 +37,7 @@ Case load_study_case(const StudyOptions& options) {
                    sets);
 }
 
-StartState prepare_start(const Case& c, double t_a, double dt_prepare) {
+StartState prepare_start(const Case &c, double t_a, double dt_prepare) {
   if (!(t_a >= 0.0) || !(dt_prepare > 0.0))
     throw std::invalid_argument("prepare_start: need t_a >= 0 and dt_prepare > 0");
   auto init = square_lattice(c);
@@ -61,7 +61,7 @@ Method verlet_method(double dt) {
   return m;
 }
 
-Method erk_fixed_method(const std::string& table, double dt) {
+Method erk_fixed_method(const std::string &table, double dt) {
   Method m{short_table(table), {}, erk_table(table).order};
   m.spec.integrator = "erk";
   m.spec.erk_table = table;
@@ -71,7 +71,7 @@ Method erk_fixed_method(const std::string& table, double dt) {
 }
 
 namespace {
-void set_tolerances(TimeSpec& s, double rtol, double atol_scale) {
+void set_tolerances(TimeSpec &s, double rtol, double atol_scale) {
   s.rtol = rtol;
   s.atol_position = s.atol_velocity = s.atol_energy = rtol * atol_scale;
   s.dt = 1e-3; // first trial step; the controllers adapt it at once
@@ -79,8 +79,8 @@ void set_tolerances(TimeSpec& s, double rtol, double atol_scale) {
 }
 } // namespace
 
-Method erk_adaptive_method(const std::string& table, double rtol, double atol_scale) {
-  Method m{short_table(table) + " adaptive", {}, erk_table(table).order};
+Method erk_adaptive_method(const std::string &table, double rtol, double atol_scale) {
+  Method m{short_table(table), {}, erk_table(table).order};
   m.spec.integrator = "erk";
   m.spec.erk_table = table;
   m.spec.adaptive = true;
@@ -88,7 +88,7 @@ Method erk_adaptive_method(const std::string& table, double rtol, double atol_sc
   return m;
 }
 
-Method cvode_method(const std::string& which, double rtol, double atol_scale) {
+Method cvode_method(const std::string &which, double rtol, double atol_scale) {
   if (which != "adams" && which != "bdf")
     throw std::invalid_argument("cvode_method: '" + which + "' is not adams or bdf");
   Method m{"cvode-" + which, {}, 0};
@@ -103,7 +103,7 @@ double BlockErrors::max() const {
   return std::max({x, v, u});
 }
 
-ShortRun run_short(const StartState& start, const TimeSpec& spec, double horizon) {
+ShortRun run_short(const StartState &start, const TimeSpec &spec, double horizon) {
   using Clock = std::chrono::steady_clock;
   ShortRun r;
   SphRhs rhs(start.c.model, start.mass);
@@ -118,7 +118,7 @@ ShortRun run_short(const StartState& start, const TimeSpec& spec, double horizon
     r.ok = std::all_of(r.y.begin(), r.y.end(), [](double v) { return std::isfinite(v); });
     if (!r.ok)
       r.failure = "non-finite state";
-  } catch (const std::exception& e) {
+  } catch (const std::exception &e) {
     r.ok = false;
     r.failure = e.what();
     r.rhs_evaluations = rhs.evaluations();
@@ -127,7 +127,7 @@ ShortRun run_short(const StartState& start, const TimeSpec& spec, double horizon
   return r;
 }
 
-BlockErrors block_errors(const std::vector<double>& y, const std::vector<double>& y_ref,
+BlockErrors block_errors(const std::vector<double> &y, const std::vector<double> &y_ref,
                          std::ptrdiff_t n, bool energy) {
   const StateLayout L{n, energy};
   if (static_cast<std::ptrdiff_t>(y.size()) != L.size() ||
@@ -150,7 +150,7 @@ BlockErrors block_errors(const std::vector<double>& y, const std::vector<double>
   return e;
 }
 
-Reference make_reference(const StartState& start, double horizon, const std::string& table,
+Reference make_reference(const StartState &start, double horizon, const std::string &table,
                          double dt) {
   Reference ref;
   ref.table = table;
@@ -169,8 +169,7 @@ Reference make_reference(const StartState& start, double horizon, const std::str
   return ref;
 }
 
-double observed_order(const std::vector<double>& dt, const std::vector<double>& err,
-                      double floor) {
+double observed_order(const std::vector<double> &dt, const std::vector<double> &err, double floor) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int n = 0;
   for (std::size_t k = 0; k < dt.size() && k < err.size(); ++k) {
@@ -198,7 +197,7 @@ std::string num(double v, int digits) {
 }
 
 namespace {
-std::string shell_quote(const std::string& s) {
+std::string shell_quote(const std::string &s) {
   std::string q = "'";
   for (char c : s)
     q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -206,25 +205,25 @@ std::string shell_quote(const std::string& s) {
 }
 } // namespace
 
-void write_file(const fs::path& dir, const std::string& name, const std::string& text) {
+void write_file(const fs::path &dir, const std::string &name, const std::string &text) {
   io::write_text_atomically(dir / name, text);
 }
 
-bool run_gnuplot(const fs::path& dir, const std::string& name, const std::string& script) {
+bool run_gnuplot(const fs::path &dir, const std::string &name, const std::string &script) {
   write_file(dir, name + ".gp", script);
-  const std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot " + name +
-                          ".gp > /dev/null 2>&1";
+  const std::string cmd =
+      "cd " + shell_quote(dir.string()) + " && gnuplot " + name + ".gp > /dev/null 2>&1";
   return std::system(cmd.c_str()) == 0 && fs::exists(dir / (name + ".png"));
 }
 
-std::string slug(const std::string& label) {
+std::string slug(const std::string &label) {
   std::string s;
   for (char c : label)
     s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
   return s;
 }
 
-std::string short_table(const std::string& table) {
+std::string short_table(const std::string &table) {
   const std::string p = "ARKODE_";
   return table.rfind(p, 0) == 0 ? table.substr(p.size()) : table;
 }

@@ -11,13 +11,13 @@
 #include <cstddef>
 #include <cstdint>
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const auto in = vdw::fuzz::split_case_input(reinterpret_cast<const char*>(data), size);
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size) {
+  const auto in = vdw::fuzz::split_case_input(reinterpret_cast<const char *>(data), size);
   try {
     const vdw::Case c = vdw::parse_case(in.toml, "fuzz.toml", in.overrides);
     // The echo is what every output file carries: render it too, it must not fail either.
     (void)vdw::to_toml(c);
-  } catch (const vdw::CaseError&) {
+  } catch (const vdw::CaseError &) {
   }
   return 0;
 }

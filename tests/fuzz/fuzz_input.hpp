@@ -14,7 +14,7 @@ struct CaseInput {
   std::vector<std::string> overrides;
 };
 
-inline CaseInput split_case_input(const char* data, std::size_t size) {
+inline CaseInput split_case_input(const char *data, std::size_t size) {
   const std::string all(data, size);
   const auto nul = all.find('\0');
   CaseInput in{all.substr(0, nul), {}};

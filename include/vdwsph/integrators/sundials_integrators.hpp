@@ -66,6 +66,8 @@ public:
 
 private:
   void* mem_ = nullptr;
+  bool reevaluate_first_stage_ = false;
+  std::int64_t resets_ = 0;
 };
 
 class CvodeIntegrator final : public SundialsBackend {
