@@ -324,7 +324,6 @@ void Study::write_plot(const fs::path &dir, const std::vector<StudyCase> &cases,
 
 void Study::run() {
   const fs::path dir = opt_.out_dir;
-  prepare_output_folder(dir, false);
   const auto start = Clock::now();
 
   std::vector<StudyCase> cases;
@@ -362,6 +361,7 @@ void Study::run() {
   // Validate every case once before any run (a bad --set fails here, nothing long started).
   for (const auto &sc : cases)
     (void)make_case(sc, &integs.front(), integs.front().guess);
+  prepare_output_folder(dir, false); // after validation: bad input writes nothing
 
   const unsigned workers = std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
   log("vdwsph study stability: " + std::to_string(cases.size()) + " cases x " +
