@@ -252,13 +252,14 @@ RunSummary run_case(const Case &c, const RunOptions &opt) {
     if (opt.log && (since >= opt.progress_interval_seconds || step == n_end)) {
       const double wall = std::chrono::duration<double>(now - start).count();
       const double rate = static_cast<double>(step) / std::max(wall, 1e-9);
-      *opt.log << "t = " << std::fixed << std::setprecision(3) << integ.time() << " / "
-               << c.time.t_end << "  (" << std::setprecision(1)
-               << 100.0 * static_cast<double>(step) / static_cast<double>(n_end) << "%)  "
-               << std::setprecision(0) << rate << " steps/s  elapsed " << format_duration(wall)
-               << "  ETA " << format_duration(static_cast<double>(n_end - step) / rate)
-               << std::endl;
-      *opt.log << std::defaultfloat;
+      // Formatted apart, so that the caller's stream keeps its own precision and flags.
+      std::ostringstream line;
+      line << "t = " << std::fixed << std::setprecision(3) << integ.time() << " / "
+           << c.time.t_end << "  (" << std::setprecision(1)
+           << 100.0 * static_cast<double>(step) / static_cast<double>(n_end) << "%)  "
+           << std::setprecision(0) << rate << " steps/s  elapsed " << format_duration(wall)
+           << "  ETA " << format_duration(static_cast<double>(n_end - step) / rate);
+      *opt.log << line.str() << std::endl;
       last_report = now;
     }
   }
