@@ -20,13 +20,16 @@ namespace vdw {
 
 namespace fs = std::filesystem;
 
-Snapshot make_snapshot(SphRhs &rhs, std::span<const double> y, double t, std::int64_t step,
-                       const Case &c) {
-  rhs.update_fields(y.data());
-  const auto &f = rhs.fields();
+namespace {
+
+// The state alone, derived fields NaN: for a state the RHS refuses to evaluate (close packing,
+// non-finite values), so that the failing state can still be written and inspected.
+Snapshot raw_snapshot(const SphRhs &rhs, std::span<const double> y, double t, std::int64_t step,
+                      const Case &c) {
   const auto &m = rhs.model();
   const ConstStateView s(y.data(), rhs.layout());
   const auto n = static_cast<std::size_t>(rhs.layout().n);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   Snapshot out;
   out.time = t;
   out.step = step;
@@ -34,24 +37,39 @@ Snapshot make_snapshot(SphRhs &rhs, std::span<const double> y, double t, std::in
   out.case_echo = c.echo;
   for (auto *v : {&out.x, &out.y, &out.vx, &out.vy, &out.u})
     v->resize(n);
+  for (auto *v : {&out.rho, &out.rho_long, &out.T, &out.p, &out.h, &out.H})
+    v->assign(n, nan);
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = static_cast<Eigen::Index>(i);
-    out.x[i] = m.box.wrap(s.x[k]);
-    out.y[i] = m.box.wrap(s.y[k]);
+    out.x[i] = std::isfinite(s.x[k]) ? m.box.wrap(s.x[k]) : s.x[k];
+    out.y[i] = std::isfinite(s.y[k]) ? m.box.wrap(s.y[k]) : s.y[k];
     out.vx[i] = s.vx[k];
     out.vy[i] = s.vy[k];
-    out.u[i] = m.energy ? s.u[k] : m.eos.internal_energy(f.rho_long[i], f.T[i]);
+    out.u[i] = m.energy ? s.u[k] : nan;
   }
+  out.mass.assign(rhs.mass().begin(), rhs.mass().end());
+  return out;
+}
+
+} // namespace
+
+Snapshot make_snapshot(SphRhs &rhs, std::span<const double> y, double t, std::int64_t step,
+                       const Case &c) {
+  rhs.update_fields(y.data());
+  const auto &f = rhs.fields();
+  const auto &m = rhs.model();
+  Snapshot out = raw_snapshot(rhs, y, t, step, c);
   out.rho = f.rho;
   out.rho_long = f.rho_long;
   out.T = f.T;
   out.h = f.h;
   out.H = f.H;
-  out.mass.assign(rhs.mass().begin(), rhs.mass().end());
-  out.p.resize(n);
   const double alpha = m.cohesion ? m.eos.alpha : 0.0;
-  for (std::size_t i = 0; i < n; ++i) // the full vdW pressure at the local density (Eq. 7)
-    out.p[i] = f.p_rep[i] - alpha * f.rho[i] * f.rho[i];
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out.p[i] = f.p_rep[i] - alpha * f.rho[i] * f.rho[i]; // full vdW pressure at rho (Eq. 7)
+    if (!m.energy)
+      out.u[i] = m.eos.internal_energy(f.rho_long[i], f.T[i]);
+  }
   return out;
 }
 
@@ -103,38 +121,6 @@ std::string format_duration(double s) {
 
 } // namespace
 
-namespace {
-
-// The state alone, derived fields NaN: for a state the RHS refuses to evaluate (close packing,
-// non-finite values), so that the failing state can still be written and inspected.
-Snapshot raw_snapshot(const SphRhs &rhs, std::span<const double> y, double t, std::int64_t step,
-                      const Case &c) {
-  const auto &m = rhs.model();
-  const ConstStateView s(y.data(), rhs.layout());
-  const auto n = static_cast<std::size_t>(rhs.layout().n);
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  Snapshot out;
-  out.time = t;
-  out.step = step;
-  out.box_length = m.box.L;
-  out.case_echo = c.echo;
-  for (auto *v : {&out.x, &out.y, &out.vx, &out.vy, &out.u})
-    v->resize(n);
-  for (auto *v : {&out.rho, &out.rho_long, &out.T, &out.p, &out.h, &out.H})
-    v->assign(n, nan);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto k = static_cast<Eigen::Index>(i);
-    out.x[i] = std::isfinite(s.x[k]) ? m.box.wrap(s.x[k]) : s.x[k];
-    out.y[i] = std::isfinite(s.y[k]) ? m.box.wrap(s.y[k]) : s.y[k];
-    out.vx[i] = s.vx[k];
-    out.vy[i] = s.vy[k];
-    out.u[i] = m.energy ? s.u[k] : nan;
-  }
-  out.mass.assign(rhs.mass().begin(), rhs.mass().end());
-  return out;
-}
-
-} // namespace
 
 RunSummary run_case(const Case &c, const RunOptions &opt) {
   using Clock = std::chrono::steady_clock;
