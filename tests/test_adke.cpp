@@ -1,0 +1,49 @@
+#define BOOST_TEST_MODULE adke
+#include <boost/test/unit_test.hpp>
+
+#include "vdwsph/terms/density.hpp"
+
+#include <cmath>
+#include <vector>
+
+using namespace vdw;
+
+// Eq. 23-24 on given pilot densities: g is the geometric mean and lambda_i = k (rho_i/g)^-eps,
+// to round-off (a log, an exp and a pow of O(1) numbers: a few ulps; 1e-14 relative).
+BOOST_AUTO_TEST_CASE(bandwidth_factors_follow_eqs_23_24) {
+  Model m;
+  m.adke.k = 0.9;
+  m.adke.epsilon = 0.6;
+  const std::vector<double> rho{1.6, 1.2, 0.8, 0.05};
+  std::vector<double> lambda(rho.size());
+  const double log_g = AdaptiveKernel::bandwidth_factors(m, rho, lambda);
+  const double g = std::pow(1.6 * 1.2 * 0.8 * 0.05, 0.25);
+  BOOST_TEST(std::exp(log_g) == g, boost::test_tools::tolerance(1e-14));
+  for (std::size_t i = 0; i < rho.size(); ++i) {
+    const double expected = std::min(0.9 * std::pow(rho[i] / g, -0.6), AdaptiveKernel::lambda_cap(m));
+    BOOST_TEST(lambda[i] == expected, boost::test_tools::tolerance(1e-14));
+  }
+  BOOST_TEST(lambda[3] > lambda[0]); // sparse particles get the wider kernels
+}
+
+// The bound of docs/deviations.md section 6: in a very sparse vapor lambda H0 would exceed half
+// the box; lambda is clipped to L/(2 H0) (slightly below), so every support stays below L/2.
+BOOST_AUTO_TEST_CASE(lambda_is_capped_so_supports_stay_below_half_the_box) {
+  Model m; // L = 60, h0 = 3.12, H0 = 6.24: cap 30/6.24 = 4.81
+  const std::vector<double> rho{1.6, 1.6, 1.6, 1e-6};
+  std::vector<double> lambda(rho.size());
+  AdaptiveKernel::bandwidth_factors(m, rho, lambda);
+  const double cap = AdaptiveKernel::lambda_cap(m);
+  BOOST_TEST(cap == 30.0 / 6.24, boost::test_tools::tolerance(1e-11));
+  BOOST_TEST(lambda[3] == cap);      // Eq. 23 alone would give ~900
+  BOOST_TEST(lambda[3] * m.H0 < m.box.max_cutoff());
+  // Without the long range the cap follows h0, and a user cap below the box cap wins.
+  m.korteweg = m.cohesion = false;
+  BOOST_TEST(AdaptiveKernel::lambda_cap(m) == 30.0 / 3.12, boost::test_tools::tolerance(1e-11));
+  m.adke.lambda_max = 2.0;
+  BOOST_TEST(AdaptiveKernel::lambda_cap(m) == 2.0);
+  m.adke.lambda_min = 1.5;
+  AdaptiveKernel::bandwidth_factors(m, rho, lambda);
+  for (double l : lambda)
+    BOOST_TEST_REQUIRE((l >= 1.5 && l <= 2.0));
+}
