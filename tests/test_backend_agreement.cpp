@@ -31,10 +31,9 @@ struct Fixture {
   StartState start;
   Reference ref;
   Fixture() {
-    StudyOptions o;
-    o.quick = true;
-    start = prepare_start(load_study_case(o), 2.0, 0.005);
-    ref = make_reference(start, 1.0, "ARKODE_FEHLBERG_13_7_8", 0.01);
+    auto q = quick_problem(0.01);
+    start = std::move(q.start);
+    ref = std::move(q.ref);
   }
 };
 

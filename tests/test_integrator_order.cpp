@@ -37,11 +37,9 @@ struct Fixture {
   StartState start;
   Reference ref;
   Fixture() {
-    StudyOptions o;
-    o.quick = true; // the 100-particle drop
-    const Case c = load_study_case(o);
-    start = prepare_start(c, 2.0, 0.005);
-    ref = make_reference(start, 1.0, "ARKODE_FEHLBERG_13_7_8", 0.005);
+    auto q = quick_problem(0.005);
+    start = std::move(q.start);
+    ref = std::move(q.ref);
   }
 };
 

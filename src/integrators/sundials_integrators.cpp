@@ -20,14 +20,14 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
-const char* erk_flag_name(long f) { return ERKStepGetReturnFlagName(f); }
-const char* cvode_flag_name(long f) { return CVodeGetReturnFlagName(f); }
+const char *erk_flag_name(long f) { return ERKStepGetReturnFlagName(f); }
+const char *cvode_flag_name(long f) { return CVodeGetReturnFlagName(f); }
 } // namespace
 
-SundialsBackend::SundialsBackend(SphRhs& rhs, std::span<const double> y0, double t0,
+SundialsBackend::SundialsBackend(SphRhs &rhs, std::span<const double> y0, double t0,
                                  SundialsOptions options)
-    : rhs_(rhs), y_(static_cast<long>(y0.size()), ctx_), abstol_(static_cast<long>(y0.size()), ctx_),
-      opt_(std::move(options)), t_(t0) {
+    : rhs_(rhs), y_(static_cast<long>(y0.size()), ctx_),
+      abstol_(static_cast<long>(y0.size()), ctx_), opt_(std::move(options)), t_(t0) {
   if (static_cast<std::ptrdiff_t>(y0.size()) != rhs.layout().size())
     throw std::invalid_argument("integrator: state size does not match the scene");
   std::copy(y0.begin(), y0.end(), y_.data());
@@ -42,14 +42,14 @@ SundialsBackend::SundialsBackend(SphRhs& rhs, std::span<const double> y0, double
 
 SundialsBackend::~SundialsBackend() = default;
 
-int SundialsBackend::rhs_callback(double t, N_Vector y, N_Vector ydot, void* self) {
-  auto* b = static_cast<SundialsBackend*>(self);
+int SundialsBackend::rhs_callback(double t, N_Vector y, N_Vector ydot, void *self) {
+  auto *b = static_cast<SundialsBackend *>(self);
   const auto start = Clock::now();
   try {
     b->rhs_.evaluate(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
     b->stats_.rhs_wall_seconds += seconds_since(start);
     return 0;
-  } catch (const PhysicsFault&) {
+  } catch (const PhysicsFault &) {
     b->error_ = std::current_exception();
     return 1; // recoverable: an adaptive method retries with a smaller step
   } catch (...) {
@@ -58,11 +58,11 @@ int SundialsBackend::rhs_callback(double t, N_Vector y, N_Vector ydot, void* sel
   }
 }
 
-void SundialsBackend::fail(const char* call, int flag, const char* (*flag_name)(long)) {
+void SundialsBackend::fail(const char *call, int flag, const char *(*flag_name)(long)) {
   if (error_) {
     try {
       std::rethrow_exception(error_);
-    } catch (const PhysicsFault& e) {
+    } catch (const PhysicsFault &e) {
       std::ostringstream m;
       m << "t = " << t_ << ": " << e.what() << " (" << call << ": " << flag_name(flag) << ")";
       throw PhysicsFault(m.str());
@@ -73,6 +73,16 @@ void SundialsBackend::fail(const char* call, int flag, const char* (*flag_name)(
   throw SundialsError(m.str());
 }
 
+// One accepted step per call of `one_step` (which advances t_ and returns the step size), with
+// the output time as stop time, until t_out; then t_ is t_out exactly.
+template <class OneStep> void SundialsBackend::step_until(double t_out, OneStep &&one_step) {
+  const auto start = Clock::now();
+  while (t_ < t_out * (1.0 - 1e-14) - 1e-300)
+    sizes_.add(one_step());
+  t_ = std::max(t_, t_out);
+  stats_.wall_seconds += seconds_since(start);
+}
+
 IntegratorStats SundialsBackend::stats() const {
   IntegratorStats s = stats_;
   sizes_.fill(s);
@@ -81,18 +91,18 @@ IntegratorStats SundialsBackend::stats() const {
 
 // ---------------------------------------------------------------------------- ERKStep
 
-ErkIntegrator::ErkIntegrator(SphRhs& rhs, std::span<const double> y0, double t0,
+ErkIntegrator::ErkIntegrator(SphRhs &rhs, std::span<const double> y0, double t0,
                              SundialsOptions options)
     : SundialsBackend(rhs, y0, t0, std::move(options)) {
-  const auto& table = erk_table(opt_.method);
+  const auto &table = erk_table(opt_.method);
   if (opt_.adaptive && table.embedding_order == 0)
     throw std::invalid_argument(table.name + " has no embedding: adaptive stepping needs one");
   reevaluate_first_stage_ = table.last_stage_not_fsal;
   mem_ = ERKStepCreate(&SundialsBackend::rhs_callback, t0, y_.get(), ctx_.get());
   if (!mem_)
     throw SundialsError("ERKStepCreate failed");
-  auto check = [](int flag, const char* call) { check_sundials(flag, call, erk_flag_name); };
-  check(ERKStepSetUserData(mem_, static_cast<SundialsBackend*>(this)), "ERKStepSetUserData");
+  auto check = [](int flag, const char *call) { check_sundials(flag, call, erk_flag_name); };
+  check(ERKStepSetUserData(mem_, static_cast<SundialsBackend *>(this)), "ERKStepSetUserData");
   check(ERKStepSetTableName(mem_, table.name.c_str()), "ERKStepSetTableName");
   check(ERKStepSetMaxNumSteps(mem_, opt_.max_steps), "ERKStepSetMaxNumSteps");
   if (opt_.adaptive) {
@@ -110,21 +120,15 @@ std::string ErkIntegrator::name() const {
 }
 
 void ErkIntegrator::advance(double t_out) {
-  const auto start = Clock::now();
   if (t_out <= t_)
     return;
-  // Stopping exactly at t_out; with a fixed step a last step shorter than dt by round-off is
-  // not counted as a separate step size.
   check_sundials(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", erk_flag_name);
-  while (t_ < t_out * (1.0 - 1e-14) - 1e-300) {
-    double t_reached = t_;
-    const int flag = ERKStepEvolve(mem_, t_out, y_.get(), &t_reached, ARK_ONE_STEP);
+  step_until(t_out, [&] {
+    const int flag = ERKStepEvolve(mem_, t_out, y_.get(), &t_, ARK_ONE_STEP);
     if (flag < 0)
       fail("ERKStepEvolve", flag, erk_flag_name);
     double h = 0.0;
     ERKStepGetLastStep(mem_, &h);
-    sizes_.add(h);
-    t_ = t_reached;
     if (reevaluate_first_stage_) {
       // SUNDIALS 6.4 would start the next step from the last stage's f, which is not f(y_n+1)
       // for this table (issue #311). A reset makes it evaluate f(y_n+1): the textbook method,
@@ -135,11 +139,9 @@ void ErkIntegrator::advance(double t_out) {
       if (opt_.adaptive)
         check_sundials(ERKStepSetInitStep(mem_, h_next), "ERKStepSetInitStep", erk_flag_name);
       check_sundials(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", erk_flag_name);
-      ++resets_;
     }
-  }
-  t_ = t_out;
-  stats_.wall_seconds += seconds_since(start);
+    return h;
+  });
 }
 
 IntegratorStats ErkIntegrator::stats() const {
@@ -156,7 +158,7 @@ IntegratorStats ErkIntegrator::stats() const {
 
 // ---------------------------------------------------------------------------- CVODE
 
-CvodeIntegrator::CvodeIntegrator(SphRhs& rhs, std::span<const double> y0, double t0,
+CvodeIntegrator::CvodeIntegrator(SphRhs &rhs, std::span<const double> y0, double t0,
                                  SundialsOptions options)
     : SundialsBackend(rhs, y0, t0, std::move(options)) {
   const bool bdf = opt_.method == "bdf";
@@ -165,9 +167,9 @@ CvodeIntegrator::CvodeIntegrator(SphRhs& rhs, std::span<const double> y0, double
   mem_ = CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx_.get());
   if (!mem_)
     throw SundialsError("CVodeCreate failed");
-  auto check = [](int flag, const char* call) { check_sundials(flag, call, cvode_flag_name); };
+  auto check = [](int flag, const char *call) { check_sundials(flag, call, cvode_flag_name); };
   check(CVodeInit(mem_, &SundialsBackend::rhs_callback, t0, y_.get()), "CVodeInit");
-  check(CVodeSetUserData(mem_, static_cast<SundialsBackend*>(this)), "CVodeSetUserData");
+  check(CVodeSetUserData(mem_, static_cast<SundialsBackend *>(this)), "CVodeSetUserData");
   check(CVodeSVtolerances(mem_, opt_.rtol, abstol_.get()), "CVodeSVtolerances");
   check(CVodeSetMaxNumSteps(mem_, opt_.max_steps), "CVodeSetMaxNumSteps");
   check(CVodeSetInitStep(mem_, opt_.dt), "CVodeSetInitStep");
@@ -195,22 +197,17 @@ CvodeIntegrator::~CvodeIntegrator() {
 }
 
 void CvodeIntegrator::advance(double t_out) {
-  const auto start = Clock::now();
   if (t_out <= t_)
     return;
   check_sundials(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime", cvode_flag_name);
-  while (t_ < t_out * (1.0 - 1e-14) - 1e-300) {
-    double t_reached = t_;
-    const int flag = CVode(mem_, t_out, y_.get(), &t_reached, CV_ONE_STEP);
+  step_until(t_out, [&] {
+    const int flag = CVode(mem_, t_out, y_.get(), &t_, CV_ONE_STEP);
     if (flag < 0)
       fail("CVode", flag, cvode_flag_name);
     double h = 0.0;
     CVodeGetLastStep(mem_, &h);
-    sizes_.add(h);
-    t_ = t_reached;
-  }
-  t_ = t_out;
-  stats_.wall_seconds += seconds_since(start);
+    return h;
+  });
 }
 
 IntegratorStats CvodeIntegrator::stats() const {
@@ -229,7 +226,7 @@ IntegratorStats CvodeIntegrator::stats() const {
 
 // ---------------------------------------------------------------------------- factory
 
-std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec& spec, SphRhs& rhs,
+std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec &spec, SphRhs &rhs,
                                                 std::span<const double> y0, double t0) {
   if (spec.integrator == "verlet-pc")
     return std::make_unique<VerletPC>(rhs, y0, t0, spec.dt);

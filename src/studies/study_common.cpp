@@ -228,4 +228,13 @@ std::string short_table(const std::string &table) {
   return table.rfind(p, 0) == 0 ? table.substr(p.size()) : table;
 }
 
+QuickProblem quick_problem(double ref_dt) {
+  StudyOptions o;
+  o.quick = true;
+  QuickProblem q;
+  q.start = prepare_start(load_study_case(o), 2.0, 0.005);
+  q.ref = make_reference(q.start, 1.0, "ARKODE_FEHLBERG_13_7_8", ref_dt);
+  return q;
+}
+
 } // namespace vdw::studies

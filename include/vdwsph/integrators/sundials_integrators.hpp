@@ -52,6 +52,8 @@ protected:
   IntegratorStats stats_;
   std::exception_ptr error_;
 
+  template <class OneStep> void step_until(double t_out, OneStep&& one_step);
+
   // Throws the stored RHS exception or a SundialsError naming the flag and time.
   [[noreturn]] void fail(const char* call, int flag, const char* (*flag_name)(long));
 };
@@ -67,7 +69,6 @@ public:
 private:
   void* mem_ = nullptr;
   bool reevaluate_first_stage_ = false;
-  std::int64_t resets_ = 0;
 };
 
 class CvodeIntegrator final : public SundialsBackend {
