@@ -1,23 +1,55 @@
 // vdwsph: the command-line driver. It parses arguments and calls the library; no physics here.
 //
-//   vdwsph run CASE [-o DIR] [--force] [--set section.key=value ...]
+//   vdwsph run CASE [-o DIR] [--force] [--set section.key=value ...] [-q] [--json]
+//   vdwsph run --restart DIR/checkpoint.h5 [--set time.t_end=... | output.*=...] [-q] [--json]
+//   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run] [--report-only]
+//   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
 //   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots]
 //   vdwsph phase-diagram [--csv] [--T-min T] [-n N] [--set fluid.alpha=...]
 //
-// Exit status: 0 success, 2 bad input (nothing written), 1 a run or analysis that failed.
+// Exit status: 0 success, 2 bad input (nothing written), 1 a run or analysis that failed,
+// 128 + signal for a run stopped by SIGINT (130) or SIGTERM (143) after writing its checkpoint,
+// the shell's convention for a process ended by that signal.
 #include "vdwsph/analysis/report.hpp"
 #include "vdwsph/case.hpp"
 #include "vdwsph/integrators/butcher_tables.hpp"
+#include "vdwsph/interrupt.hpp"
 #include "vdwsph/rhs.hpp"
 #include "vdwsph/simulation.hpp"
 #include "vdwsph/studies/studies.hpp"
+#include "vdwsph/sweep/sweep.hpp"
 #include "vdwsph/thermo.hpp"
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <iostream>
 
 namespace {
+
+void print_finished(const vdw::RunSummary& summary) {
+  const auto& st = summary.stats;
+  std::cerr << "finished (" << summary.integrator << "): t = " << summary.t_end << ", "
+            << st.steps << " steps (" << st.rejected_steps << " rejected), "
+            << st.rhs_evaluations << " RHS evaluations, dt min/mean/max " << st.dt_min << " / "
+            << st.dt_mean << " / " << st.dt_max << ", wall " << summary.wall_seconds
+            << " s (RHS " << st.rhs_wall_seconds << " s)\n";
+}
+
+// The run's statistics and, when the case asks for it, the analysis of its last snapshot.
+int report(const vdw::Case& c, const vdw::RunSummary& summary, const std::string& out_dir,
+           bool json) {
+  print_finished(summary);
+  nlohmann::json out{{"run", vdw::to_json(summary)}};
+  if (c.output.analyze) {
+    vdw::ReportOptions ro;
+    ro.plots = c.output.plots;
+    out["analysis"] = vdw::analyze_path(out_dir, ro, json ? &std::cerr : &std::cout);
+  }
+  if (json)
+    std::cout << out.dump(2) << "\n";
+  return 0;
+}
 
 int run_command(const std::string& case_file, std::string out_dir,
                 const std::vector<std::string>& sets, bool force, bool quiet, bool json) {
@@ -29,22 +61,20 @@ int run_command(const std::string& case_file, std::string out_dir,
   opt.force = force;
   opt.log = quiet ? nullptr : &std::cerr;
   std::cerr << "vdwsph run: case '" << c.name << "' (" << case_file << ") -> " << out_dir << "\n";
-  const auto summary = vdw::run_case(c, opt);
-  const auto& st = summary.stats;
-  std::cerr << "finished (" << summary.integrator << "): t = " << summary.t_end << ", "
-            << st.steps << " steps (" << st.rejected_steps << " rejected), "
-            << st.rhs_evaluations << " RHS evaluations, dt min/mean/max " << st.dt_min << " / "
-            << st.dt_mean << " / " << st.dt_max << ", wall " << summary.wall_seconds
-            << " s (RHS " << st.rhs_wall_seconds << " s)\n";
-  nlohmann::json out{{"run", vdw::to_json(summary)}};
-  if (c.output.analyze) {
-    vdw::ReportOptions ro;
-    ro.plots = c.output.plots;
-    out["analysis"] = vdw::analyze_path(out_dir, ro, json ? &std::cerr : &std::cout);
-  }
-  if (json)
-    std::cout << out.dump(2) << "\n";
-  return 0;
+  vdw::install_signal_handlers();
+  return report(c, vdw::run_case(c, opt), out_dir, json);
+}
+
+int restart_command(const std::string& checkpoint, const std::vector<std::string>& sets,
+                    bool quiet, bool json) {
+  const vdw::Restart r = vdw::load_restart(checkpoint, sets);
+  vdw::RunOptions opt;
+  opt.log = quiet ? nullptr : &std::cerr;
+  const std::string dir = r.file.has_parent_path() ? r.file.parent_path().string() : ".";
+  std::cerr << "vdwsph run: case '" << r.c.name << "' continued from " << r.file.string()
+            << " -> " << dir << "\n";
+  vdw::install_signal_handlers();
+  return report(r.c, vdw::resume_case(r, opt), dir, json);
 }
 
 } // namespace
@@ -57,7 +87,11 @@ int main(int argc, char** argv) {
   std::string case_file, out_dir;
   std::vector<std::string> sets;
   bool force = false, quiet = false;
-  run->add_option("case", case_file, "case file")->required();
+  std::string restart;
+  auto* case_opt = run->add_option("case", case_file, "case file (not with --restart)");
+  auto* restart_opt = run->add_option(
+      "--restart", restart, "continue the run of a checkpoint (DIR/checkpoint.h5, or DIR)");
+  case_opt->excludes(restart_opt);
   run->add_option("-o,--output", out_dir, "output folder (default runs/<case.name>)");
   run->add_option("--set", sets, "override a case key: section.key=value (repeatable)");
   run->add_flag("--force", force, "write into an existing non-empty output folder");
@@ -77,6 +111,23 @@ int main(int argc, char** argv) {
   study->add_option("-o,--output", study_out, "output folder (default studies/<name>)");
   study->add_option("--set", study_sets, "case key overrides");
   study->add_flag("--quick", study_quick, "reduced study (small drop, short horizon)");
+  bool study_reanalyze = false;
+  study->add_flag("--reanalyze", study_reanalyze,
+                  "work-precision: recompute part (b)'s winners from the -o folder, run nothing");
+
+  auto* sweep = app.add_subcommand(
+      "sweep", "run a sweep file (template + grid): many drops, results.csv and the paper's figures");
+  std::string sweep_file, sweep_out;
+  int sweep_jobs = -1;
+  bool sweep_force = false, sweep_dry = false, sweep_report_only = false;
+  sweep->add_option("file", sweep_file, "sweep file (TOML, docs/sweeps.md)")->required();
+  sweep->add_option("-o,--output", sweep_out, "output folder (default runs/<sweep.name>)");
+  sweep->add_option("-j,--jobs", sweep_jobs, "concurrent runs (0: one per core)")
+      ->check(CLI::Range(0, 1024));
+  sweep->add_flag("--force", sweep_force, "re-run points whose folder holds another case");
+  sweep->add_flag("--dry-run", sweep_dry, "list what would run, run nothing");
+  sweep->add_flag("--report-only", sweep_report_only,
+                  "run nothing: the results table and report from the folders as they are");
 
   auto* integrators = app.add_subcommand("integrators", "list the time integrators and ERK tables");
 
@@ -105,8 +156,17 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*run)
+    if (*run) {
+      if (!restart.empty()) {
+        if (!out_dir.empty() || force)
+          throw vdw::CaseError("--restart continues in the checkpoint's folder: -o and --force "
+                               "do not apply");
+        return restart_command(restart, sets, quiet, run_json);
+      }
+      if (case_file.empty())
+        throw vdw::CaseError("run needs a case file, or --restart CHECKPOINT");
       return run_command(case_file, out_dir, sets, force, quiet, run_json);
+    }
     if (*study) {
       vdw::StudyOptions so;
       so.case_file = study_case;
@@ -114,6 +174,12 @@ int main(int argc, char** argv) {
       so.out_dir = study_out.empty() ? "studies/" + study_name : study_out;
       so.quick = study_quick;
       so.log = &std::cerr;
+      if (study_reanalyze) {
+        if (study_name != "work-precision")
+          throw vdw::CaseError("--reanalyze applies to the work-precision study only");
+        vdw::work_precision_reanalyze(so.out_dir, &std::cerr);
+        return 0;
+      }
       if (study_name == "convergence")
         vdw::convergence_study(so);
       else if (study_name == "work-precision")
@@ -121,6 +187,29 @@ int main(int argc, char** argv) {
       else
         vdw::stability_study(so);
       return 0;
+    }
+    if (*sweep) {
+      const vdw::Sweep sw = vdw::load_sweep(sweep_file);
+      vdw::SweepOptions so;
+      so.out_dir = sweep_out.empty() ? "runs/" + sw.name : sweep_out;
+      so.executable = std::filesystem::read_symlink("/proc/self/exe");
+      so.jobs = sweep_jobs;
+      so.force = sweep_force;
+      so.dry_run = sweep_dry;
+      so.log = &std::cerr;
+      vdw::SweepSummary sum;
+      if (!sweep_report_only) {
+        vdw::install_signal_handlers();
+        sum = vdw::run_sweep(sw, so);
+        if (sweep_dry)
+          return 0;
+      }
+      const auto results = vdw::collect_sweep_results(sw, so.out_dir);
+      vdw::write_sweep_results(sw, so.out_dir, results);
+      vdw::write_sweep_report(sw, so.out_dir, results, &std::cerr);
+      if (sum.interrupted > 0 || vdw::interrupt_requested())
+        return 128 + (vdw::interrupt_signal() ? vdw::interrupt_signal() : 2);
+      return sum.failed > 0 ? 1 : 0;
     }
     if (*integrators) {
       std::cout << "time.integrator = \"verlet-pc\"    velocity Verlet predictor-corrector, order 2, "
@@ -161,6 +250,10 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+  } catch (const vdw::RunInterrupted& e) {
+    const std::string file = e.summary().checkpoint.string();
+    std::cerr << "vdwsph: " << e.what() << "; continue with: vdwsph run --restart " << file << "\n";
+    return 128 + e.signal();
   } catch (const vdw::CaseError& e) {
     std::cerr << "vdwsph: error: " << e.what() << "\n";
     return 2;

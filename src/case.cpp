@@ -270,6 +270,18 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("output", "splash", c.output.splash, any_bool, "", e);
   r.get("output", "analyze", c.output.analyze, any_bool, "", e);
   r.get("output", "plots", c.output.plots, any_bool, "", e);
+
+  auto& eq = c.equilibrium;
+  auto fraction = [](double v) { return std::isfinite(v) && v > 0.0 && v < 1.0; };
+  r.get("equilibrium", "enabled", eq.enabled, any_bool, "", e);
+  r.get("equilibrium", "stop", eq.stop, any_bool, "", e);
+  r.get("equilibrium", "check_every", eq.check_every, finite_positive, "must be > 0", e);
+  r.get("equilibrium", "window", eq.window, finite_positive, "must be > 0", e);
+  r.get("equilibrium", "kinetic_tol", eq.kinetic_tol, fraction, "must be in (0, 1)", e);
+  r.get("equilibrium", "temperature_tol", eq.temperature_tol, fraction, "must be in (0, 1)", e);
+  r.get("equilibrium", "drift_T", eq.drift_T, fraction, "must be in (0, 1)", e);
+  r.get("equilibrium", "drift_rho", eq.drift_rho, fraction, "must be in (0, 1)", e);
+  r.get("equilibrium", "drift_R", eq.drift_R, fraction, "must be in (0, 1)", e);
   r.reject_unknown();
 
   // Checks that relate several keys.
@@ -303,6 +315,15 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   if (c.time.integrator == "erk" && c.time.adaptive && erk_table(c.time.erk_table).embedding_order == 0)
     fail("time.erk_table", e["time.erk_table"],
          "has no embedded error estimate: use it with time.adaptive = false");
+  if (eq.window < eq.check_every)
+    fail("equilibrium.window", e["equilibrium.window"],
+         "must be >= equilibrium.check_every = " + e["equilibrium.check_every"]);
+  {
+    const double ratio = eq.check_every / c.output.diagnostics_every;
+    if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
+      fail("equilibrium.check_every", e["equilibrium.check_every"],
+           "must be a multiple of output.diagnostics_every = " + e["output.diagnostics_every"]);
+  }
   if (c.time.dt > c.time.t_end)
     fail("time.dt", e["time.dt"], "must not exceed time.t_end = " + e["time.t_end"]);
   return c;

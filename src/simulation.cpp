@@ -1,16 +1,21 @@
 #include "vdwsph/simulation.hpp"
 
+#include "vdwsph/analysis/equilibrium.hpp"
 #include "vdwsph/health.hpp"
 #include "vdwsph/initial_conditions.hpp"
 #include "vdwsph/integrators/sundials_integrators.hpp"
+#include "vdwsph/interrupt.hpp"
 #include "vdwsph/io/atomic_file.hpp"
 #include "vdwsph/io/diagnostics_csv.hpp"
 #include "vdwsph/io/h5part.hpp"
 #include "vdwsph/io/splash_ascii.hpp"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <functional>
 #include <iomanip>
 #include <limits>
 #include <ostream>
@@ -121,16 +126,30 @@ std::string format_duration(double s) {
 
 } // namespace
 
+RunInterrupted::RunInterrupted(RunSummary summary, int signal)
+    : std::runtime_error([&] {
+        std::ostringstream m;
+        m << "interrupted at t = " << summary.t_end
+          << "; checkpoint: " << summary.checkpoint.string();
+        return m.str();
+      }()),
+      summary_(std::move(summary)), signal_(signal) {}
 
-RunSummary run_case(const Case &c, const RunOptions &opt) {
+namespace {
+
+// The run loop of run_case and resume_case; `restart` is null for a fresh run. `prepare_folder`
+// runs once the scene is built (and restored), before the first file is written, so that a
+// checkpoint the scene refuses leaves the folder untouched.
+RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
+                   const std::function<void()> &prepare_folder) {
   using Clock = std::chrono::steady_clock;
-  prepare_output_folder(opt.out_dir, opt.force);
-  io::write_text_atomically(opt.out_dir / "case.toml", to_toml(c));
+  const fs::path dir = opt.out_dir;
+  const auto start = Clock::now();
+  const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
 
   Scene scene = build_scene(c);
   auto &integ = *scene.integrator;
   auto &rhs = *scene.rhs;
-  io::DiagnosticsCsv diagnostics(opt.out_dir);
   HealthCheck health(opt.health, c.model.eos, c.lattice.spacing);
 
   RunSummary sum;
@@ -141,7 +160,67 @@ RunSummary run_case(const Case &c, const RunOptions &opt) {
   const std::int64_t n_end = std::llround(c.time.t_end / dt);
   const std::int64_t snap_every = every(c.output.snapshot_every);
   const std::int64_t diag_every = every(c.output.diagnostics_every);
-  const auto start = Clock::now();
+  const fs::path checkpoint_file = dir / io::kCheckpointName;
+
+  // Totals of the earlier runs that this one continues, and where they stopped.
+  IntegratorStats earlier_stats;
+  double earlier_wall = 0.0;
+  std::int64_t step = 0; // the last output step done
+  std::int64_t diagnostics_rows = 0;
+  if (restart) {
+    const io::Checkpoint &ck = restart->checkpoint;
+    // The health check's references (E0, energy scale, pair floor) come from the first checked
+    // state: the initial one, rebuilt here exactly as the first run checked it.
+    health.check(make_snapshot(rhs, integ.state(), integ.time(), 0, c));
+    try {
+      integ.restore(ck.integrator);
+    } catch (const std::invalid_argument &e) {
+      throw CaseError("checkpoint '" + restart->file.string() + "': " + e.what());
+    }
+    earlier_stats = ck.stats;
+    earlier_wall = ck.wall_seconds;
+    sum.snapshots = ck.snapshots;
+    sum.restarts = ck.restarts + 1;
+    diagnostics_rows = ck.diagnostics_rows;
+    if (ck.snapshots > 0)
+      sum.last_snapshot = dir / io::snapshot_file_name(ck.snapshots - 1);
+    // The last output step at or before the integrator's time on this run's cadence (the
+    // checkpoint's own when the cadence is unchanged).
+    const auto done = static_cast<std::int64_t>(std::floor(integ.time() / dt * (1.0 + 1e-12)));
+    step = std::max(ck.output_step, done / diag_every * diag_every);
+  }
+  prepare_folder();
+  io::DiagnosticsCsv diagnostics(dir, restart ? io::DiagnosticsCsv::Mode::Append
+                                              : io::DiagnosticsCsv::Mode::Truncate);
+  EquilibriumRecorder equilibrium(c, dir, restart ? integ.time() : -1.0);
+  bool equilibrated = false; // the criterion met (and equilibrium.stop): end the run here
+  const std::int64_t first_step = step;
+
+  auto fill_summary = [&] {
+    sum.integrator = integ.name();
+    sum.t_end = integ.time();
+    sum.wall_seconds = earlier_wall + elapsed();
+    sum.stats = combine(earlier_stats, integ.stats());
+  };
+  auto write_run_stats = [&](nlohmann::json j) {
+    io::write_text_atomically(dir / "run_stats.json", j.dump(2) + "\n");
+  };
+
+  auto write_checkpoint = [&](bool interrupted) {
+    fill_summary();
+    io::Checkpoint ck;
+    ck.case_toml = to_toml(c);
+    ck.output_step = step;
+    ck.snapshots = sum.snapshots;
+    ck.diagnostics_rows = diagnostics_rows;
+    ck.restarts = sum.restarts;
+    ck.interrupted = interrupted;
+    ck.wall_seconds = sum.wall_seconds;
+    ck.stats = sum.stats;
+    ck.integrator = integ.checkpoint();
+    io::write_checkpoint(checkpoint_file, ck);
+    sum.checkpoint = checkpoint_file;
+  };
 
   // The state at the previous healthy output, kept in memory for the failure report.
   Snapshot last_good;
@@ -149,8 +228,8 @@ RunSummary run_case(const Case &c, const RunOptions &opt) {
 
   // Writes last_good.h5part and failed.h5part, the run statistics, and throws.
   auto stop = [&](const Snapshot &bad, const std::string &reason) {
-    const fs::path good_file = opt.out_dir / kLastGoodSnapshotName;
-    const fs::path bad_file = opt.out_dir / kFailedSnapshotName;
+    const fs::path good_file = dir / kLastGoodSnapshotName;
+    const fs::path bad_file = dir / kFailedSnapshotName;
     std::ostringstream msg;
     msg << reason << "; ";
     if (have_good) {
@@ -161,13 +240,11 @@ RunSummary run_case(const Case &c, const RunOptions &opt) {
     }
     io::write_h5part(bad_file, bad, sum.snapshots);
     msg << "; failing state: " << bad_file.string();
-    sum.integrator = integ.name();
+    fill_summary();
     sum.t_end = bad.time;
-    sum.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    sum.stats = integ.stats();
     auto j = to_json(sum);
     j["stopped"] = msg.str();
-    io::write_text_atomically(opt.out_dir / "run_stats.json", j.dump(2) + "\n");
+    write_run_stats(j);
     if (opt.log)
       *opt.log << "run stopped: " << msg.str() << std::endl;
     throw PhysicsFault(msg.str());
@@ -175,34 +252,44 @@ RunSummary run_case(const Case &c, const RunOptions &opt) {
 
   // The snapshot of the integrator's current state; a state the RHS refuses gives the raw state
   // and the refusal.
-  auto current = [&](std::int64_t step, std::string *fault) {
+  auto current = [&](std::int64_t at_step, std::string *fault) {
     try {
-      return make_snapshot(rhs, integ.state(), integ.time(), step, c);
+      return make_snapshot(rhs, integ.state(), integ.time(), at_step, c);
     } catch (const PhysicsFault &e) {
       std::ostringstream m;
       m << "t = " << integ.time() << ": " << e.what();
       *fault = m.str();
-      return raw_snapshot(rhs, integ.state(), integ.time(), step, c);
+      return raw_snapshot(rhs, integ.state(), integ.time(), at_step, c);
     }
   };
 
-  auto write_outputs = [&](std::int64_t step, bool snapshot) {
+  auto append_row = [&](const io::DiagnosticsRow &row) {
+    diagnostics.append(row);
+    ++diagnostics_rows;
+  };
+
+  auto write_outputs = [&](bool snapshot) {
     std::string fault;
     Snapshot snap = current(step, &fault);
     const auto row = io::compute_diagnostics(snap);
-    diagnostics.append(row);
+    append_row(row);
     if (!fault.empty())
       stop(snap, fault);
     const HealthReport report = health.check(snap, row);
     if (!report.ok)
       stop(snap, report.describe());
+    if (equilibrium.observe(snap, row.E_kinetic, row.T_mean)) {
+      equilibrated = true;
+      snapshot = true; // the state the run ends with is always a snapshot
+    }
     if (snapshot) {
-      const fs::path file = opt.out_dir / io::snapshot_file_name(sum.snapshots);
+      const fs::path file = dir / io::snapshot_file_name(sum.snapshots);
       io::write_h5part(file, snap, sum.snapshots);
       if (c.output.splash)
         io::write_splash_ascii(fs::path(file).replace_extension(".ascii"), snap);
       sum.last_snapshot = file;
       ++sum.snapshots;
+      write_checkpoint(false);
     }
     last_good = std::move(snap);
     have_good = true;
@@ -210,51 +297,194 @@ RunSummary run_case(const Case &c, const RunOptions &opt) {
 
   // An integrator failure is reported like a failed check, on the state the integrator holds.
   auto integrator_failed = [&](const std::exception &e) {
-    const auto step = static_cast<std::int64_t>(std::llround(integ.time() / dt));
+    const auto at_step = static_cast<std::int64_t>(std::llround(integ.time() / dt));
     std::string fault;
-    Snapshot snap = current(step, &fault);
-    diagnostics.append(io::compute_diagnostics(snap));
+    Snapshot snap = current(at_step, &fault);
+    append_row(io::compute_diagnostics(snap));
     std::ostringstream m;
     m << "t = " << integ.time() << ": integrator " << integ.name() << " failed: " << e.what();
     stop(snap, m.str());
   };
 
-  auto last_report = start;
-  std::int64_t step = 0;
-  write_outputs(0, true);
-  while (step < n_end) {
+  auto report_progress = [&, last_report = start](bool force) mutable {
+    const auto now = Clock::now();
+    const double since = std::chrono::duration<double>(now - last_report).count();
+    if (!opt.log || (since < opt.progress_interval_seconds && !force))
+      return;
+    const double wall = std::chrono::duration<double>(now - start).count();
+    const double rate = static_cast<double>(step - first_step) / std::max(wall, 1e-9);
+    // Formatted apart, so that the caller's stream keeps its own precision and flags.
+    std::ostringstream line;
+    line << "t = " << std::fixed << std::setprecision(3) << integ.time() << " / " << c.time.t_end
+         << "  (" << std::setprecision(1)
+         << 100.0 * static_cast<double>(step) / static_cast<double>(n_end) << "%)  "
+         << std::setprecision(0) << rate << " steps/s  elapsed " << format_duration(wall)
+         << "  ETA " << format_duration(static_cast<double>(n_end - step) / rate);
+    *opt.log << line.str() << std::endl;
+    last_report = now;
+  };
+
+  // The one place that decides whether the run goes on (a new stop criterion goes here, its
+  // handling after the loop).
+  enum class Stop { no, t_end, in_equilibrium, interrupted };
+  const auto stop_reason = [&] {
+    if (interrupt_requested())
+      return Stop::interrupted;
+    if (equilibrated)
+      return Stop::in_equilibrium;
+    if (step >= n_end)
+      return Stop::t_end;
+    return Stop::no;
+  };
+
+  if (!restart)
+    write_outputs(true);
+  Stop why;
+  while ((why = stop_reason()) == Stop::no) {
     const std::int64_t next = std::min({n_end, (step / diag_every + 1) * diag_every});
+    const double t_next = static_cast<double>(next) * dt;
     try {
-      integ.advance(static_cast<double>(next) * dt);
+      integ.advance(t_next);
     } catch (const PhysicsFault &e) {
       integrator_failed(e);
     } catch (const SundialsError &e) {
       integrator_failed(e);
     }
+    if (integ.time() < t_next)
+      continue; // a stop request ended advance() between two steps
     step = next;
-    write_outputs(step, step % snap_every == 0 || step == n_end);
-    const auto now = Clock::now();
-    const double since = std::chrono::duration<double>(now - last_report).count();
-    if (opt.log && (since >= opt.progress_interval_seconds || step == n_end)) {
-      const double wall = std::chrono::duration<double>(now - start).count();
-      const double rate = static_cast<double>(step) / std::max(wall, 1e-9);
-      // Formatted apart, so that the caller's stream keeps its own precision and flags.
-      std::ostringstream line;
-      line << "t = " << std::fixed << std::setprecision(3) << integ.time() << " / "
-           << c.time.t_end << "  (" << std::setprecision(1)
-           << 100.0 * static_cast<double>(step) / static_cast<double>(n_end) << "%)  "
-           << std::setprecision(0) << rate << " steps/s  elapsed " << format_duration(wall)
-           << "  ETA " << format_duration(static_cast<double>(n_end - step) / rate);
-      *opt.log << line.str() << std::endl;
-      last_report = now;
-    }
+    write_outputs(step % snap_every == 0 || step == n_end);
+    report_progress(step == n_end);
   }
-  sum.integrator = integ.name();
-  sum.t_end = integ.time();
-  sum.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  sum.stats = integ.stats();
-  io::write_text_atomically(opt.out_dir / "run_stats.json", to_json(sum).dump(2) + "\n");
+
+  if (why == Stop::interrupted) {
+    write_checkpoint(true);
+    sum.interrupted = true;
+    write_run_stats(to_json(sum));
+    if (opt.log)
+      *opt.log << "stop requested: checkpoint written at t = " << integ.time() << std::endl;
+    throw RunInterrupted(sum, interrupt_signal());
+  }
+  fill_summary();
+  auto stats = to_json(sum);
+  if (equilibrium.enabled()) {
+    stats["equilibrium"] = equilibrium.json();
+    if (opt.log)
+      *opt.log << (equilibrated ? "equilibrium reached at t = " + std::to_string(integ.time())
+                                : "equilibrium not reached by t = " + std::to_string(integ.time()) +
+                                      " (unmet: " +
+                                      stats["equilibrium"]["unmet_at_last_sample"].get<std::string>() +
+                                      ")")
+               << std::endl;
+  }
+  write_run_stats(stats);
   return sum;
+}
+
+// Data rows of `<dir>/diagnostics.csv`, after checking its header.
+std::vector<std::string> diagnostics_rows(const fs::path &file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    throw CaseError("cannot continue the run: '" + file.string() + "' cannot be read");
+  std::string line;
+  std::getline(in, line);
+  if (line != io::diagnostics_csv_header())
+    throw CaseError("cannot continue the run: '" + file.string() +
+                    "' does not start with the diagnostics header");
+  std::vector<std::string> rows;
+  while (std::getline(in, line))
+    if (!line.empty())
+      rows.push_back(line);
+  return rows;
+}
+
+} // namespace
+
+RunSummary run_case(const Case &c, const RunOptions &opt) {
+  prepare_output_folder(opt.out_dir, opt.force);
+  return execute(c, opt, nullptr,
+                 [&] { io::write_text_atomically(opt.out_dir / "case.toml", to_toml(c)); });
+}
+
+bool restart_may_override(const std::string &key) {
+  return key == "time.t_end" || key.rfind("output.", 0) == 0 || key.rfind("equilibrium.", 0) == 0;
+}
+
+Restart load_restart(const fs::path &checkpoint_file, const std::vector<std::string> &overrides) {
+  Restart r;
+  std::error_code ec;
+  r.file = fs::is_directory(checkpoint_file, ec) ? checkpoint_file / io::kCheckpointName
+                                                 : checkpoint_file;
+  try {
+    r.checkpoint = io::read_checkpoint(r.file);
+  } catch (const std::runtime_error &e) {
+    throw CaseError(std::string(e.what()) + "; nothing was written");
+  }
+  for (const auto &o : overrides) {
+    const std::string key = o.substr(0, o.find('='));
+    if (!restart_may_override(key))
+      throw CaseError("--set '" + o + "': a restart may change only time.t_end, output.* and equilibrium.* " +
+                      "keys; '" + key + "' belongs to the checkpointed trajectory (start a new " +
+                      "run to change it)");
+  }
+  r.c = parse_case(r.checkpoint.case_toml, r.file.string() + " (case_toml)", overrides);
+  const double t = r.checkpoint.integrator.t;
+  const double t_last =
+      static_cast<double>(std::llround(r.c.time.t_end / r.c.time.dt)) * r.c.time.dt;
+  if (!(t_last > t)) {
+    std::ostringstream m;
+    m << r.file.string() << ": time.t_end = " << r.c.echo["time.t_end"]
+      << " is not after the checkpoint's t = " << t
+      << "; continue with --set time.t_end=<a later time>";
+    throw CaseError(m.str());
+  }
+  return r;
+}
+
+RunSummary resume_case(const Restart &r, const RunOptions &options) {
+  const fs::path dir = r.file.has_parent_path() ? r.file.parent_path() : fs::path(".");
+  const fs::path csv = dir / "diagnostics.csv";
+  const std::int64_t keep = r.checkpoint.diagnostics_rows;
+  std::vector<std::string> rows = diagnostics_rows(csv);
+  if (static_cast<std::int64_t>(rows.size()) < keep)
+    throw CaseError("cannot continue the run: '" + csv.string() + "' has " +
+                    std::to_string(rows.size()) + " rows, the checkpoint '" + r.file.string() +
+                    "' was written after " + std::to_string(keep));
+
+  RunOptions opt = options;
+  opt.out_dir = dir;
+  // What the continued run replaces: rows, snapshots and failure files after the checkpoint.
+  const auto prepare_folder = [&] {
+    if (opt.log)
+      *opt.log << "continuing from " << r.file.string() << " at t = " << r.checkpoint.integrator.t
+               << " (next snapshot " << r.checkpoint.snapshots << ", restart "
+               << r.checkpoint.restarts + 1 << ")" << std::endl;
+    rows.resize(static_cast<std::size_t>(keep));
+    std::string text = io::diagnostics_csv_header() + "\n";
+    for (const auto &row : rows)
+      text += row + "\n";
+    io::write_text_atomically(csv, text);
+    bool removed = false;
+    for (const auto &snap : io::list_snapshots(dir)) {
+      std::int64_t index = 0;
+      const std::string name = snap.stem().string(); // snap_<digits>
+      std::from_chars(name.data() + 5, name.data() + name.size(), index);
+      if (index >= r.checkpoint.snapshots) {
+        std::error_code ec;
+        fs::remove(snap, ec);
+        fs::remove(fs::path(snap).replace_extension(".ascii"), ec);
+        removed = true;
+      }
+    }
+    if (removed)
+      io::refresh_snapshot_series(dir);
+    for (const char *name : {kLastGoodSnapshotName, kFailedSnapshotName}) {
+      std::error_code ec;
+      fs::remove(dir / name, ec);
+    }
+    io::write_text_atomically(dir / "case.toml", to_toml(r.c));
+  };
+  return execute(r.c, opt, &r, prepare_folder);
 }
 
 nlohmann::json to_json(const RunSummary &s) {
@@ -272,7 +502,10 @@ nlohmann::json to_json(const RunSummary &s) {
           {"rhs_wall_seconds", st.rhs_wall_seconds},
           {"rhs_share", st.wall_seconds > 0 ? st.rhs_wall_seconds / st.wall_seconds : 0.0},
           {"snapshots", s.snapshots},
-          {"last_snapshot", s.last_snapshot.string()}};
+          {"last_snapshot", s.last_snapshot.string()},
+          {"checkpoint", s.checkpoint.string()},
+          {"restarts", s.restarts},
+          {"interrupted", s.interrupted}};
 }
 
 } // namespace vdw

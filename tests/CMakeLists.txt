@@ -13,12 +13,20 @@ foreach(src ${VDWSPH_UNIT_TESTS})
   set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 600)
 endforeach()
 
+# The command-line restart: SIGINT -> exit 130 + checkpoint, --restart, bitwise final snapshot.
+add_test(NAME restart_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/restart_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
+set_tests_properties(restart_cli PROPERTIES LABELS unit TIMEOUT 600)
+
 file(GLOB VDWSPH_VERIFICATION CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verify_*.cpp)
 foreach(src ${VDWSPH_VERIFICATION})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE vdwsph_lib Boost::unit_test_framework)
-  target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK)
+  # Verification that drives the command-line program (sweeps) runs this build's binary.
+  target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK
+    VDWSPH_EXECUTABLE="$<TARGET_FILE:vdwsph>")
+  add_dependencies(${name} vdwsph)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS verification TIMEOUT 3600
     ENVIRONMENT "VDWSPH_VERIFICATION_DIR=${PROJECT_BINARY_DIR}/verification")

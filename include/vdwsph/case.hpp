@@ -46,6 +46,19 @@ struct OutputSpec {
   bool plots = true;
 };
 
+// Stop a run once its drop is in equilibrium (docs/equilibrium.md; vdwsph/analysis/equilibrium.hpp).
+struct EquilibriumSpec {
+  bool enabled = false;     // check the criterion (and record when it is met)
+  bool stop = true;         // end the run at the first time the criterion is met
+  double check_every = 5.0; // analysis interval (a multiple of output.diagnostics_every)
+  double window = 50.0;     // the criterion must hold over the last `window` time units
+  double kinetic_tol = 1e-4;  // E_kinetic / (M kB T_mean) at every sample of the window
+  double temperature_tol = 0.01; // |T_l - T_v| / T_l at every sample
+  double drift_T = 0.005;   // (max - min) / mean of T_l over the window
+  double drift_rho = 0.005; // the same for rho_l
+  double drift_R = 0.01;    // the same for the equimolar radius R
+};
+
 struct Case {
   std::filesystem::path file;
   std::string name = "drop";
@@ -56,6 +69,7 @@ struct Case {
   LatticeSpec lattice;
   TimeSpec time;
   OutputSpec output;
+  EquilibriumSpec equilibrium;
   // Every key with its effective value, "section.key" -> TOML text; echoed into every output.
   std::map<std::string, std::string> echo;
 

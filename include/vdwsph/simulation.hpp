@@ -1,23 +1,34 @@
 // Running a scene: initial state -> integrator -> outputs (H5Part snapshots, SPLASH dumps,
-// diagnostics time series) with a progress line. The command-line driver calls only this.
+// diagnostics time series, checkpoint) with a progress line. The command-line driver calls only
+// this.
+//
+// Checkpoints and restart (docs/robustness.md): at every snapshot and on a stop request
+// (interrupt.hpp; polled between integrator steps) run_case replaces `<out_dir>/checkpoint.h5`.
+// resume_case continues from it in the same folder: diagnostics rows and snapshots after the
+// checkpoint are replaced, statistics accumulate. A stopped run throws RunInterrupted after its
+// checkpoint and run_stats.json ("interrupted": true) are written.
 #pragma once
 
 #include "vdwsph/case.hpp"
 #include "vdwsph/health.hpp"
 #include "vdwsph/integrators/integrator.hpp"
+#include "vdwsph/io/checkpoint.hpp"
 #include "vdwsph/snapshot.hpp"
 
 #include <filesystem>
 #include <iosfwd>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace vdw {
 
 struct RunOptions {
-  std::filesystem::path out_dir;
-  bool force = false;          // allow writing into a non-empty folder
-  std::ostream *log = nullptr; // progress and messages (nullptr: silent)
+  std::filesystem::path out_dir; // resume_case: ignored, it writes into the checkpoint's folder
+  bool force = false;            // allow writing into a non-empty folder (run_case only)
+  std::ostream *log = nullptr;   // progress and messages (nullptr: silent)
   double progress_interval_seconds = 5.0;
   // Checked at every diagnostics row. On a failure (or an integrator failure) run_case writes
   // last_good.h5part (the previous healthy output) and failed.h5part into out_dir, appends the
@@ -32,6 +43,23 @@ struct RunSummary {
   IntegratorStats stats;
   std::filesystem::path last_snapshot;
   std::int64_t snapshots = 0;
+  std::filesystem::path checkpoint; // the last one written (empty: none)
+  std::int64_t restarts = 0;        // how often the run was continued from a checkpoint
+  bool interrupted = false;         // stopped on a stop request before t_end
+};
+
+// Thrown by run_case / resume_case when a stop request (interrupt.hpp) ended the run: the step in
+// progress was finished, the checkpoint and run_stats.json written. what(): "interrupted at
+// t = <t>; checkpoint: <file>".
+class RunInterrupted : public std::runtime_error {
+public:
+  RunInterrupted(RunSummary summary, int signal);
+  const RunSummary &summary() const { return summary_; }
+  int signal() const { return signal_; } // SIGINT, SIGTERM, or what request_interrupt was given
+
+private:
+  RunSummary summary_;
+  int signal_;
 };
 
 // Derived fields of state y evaluated and packed for output.
@@ -54,8 +82,33 @@ void prepare_output_folder(const std::filesystem::path &dir, bool force);
 inline constexpr const char *kLastGoodSnapshotName = "last_good.h5part";
 inline constexpr const char *kFailedSnapshotName = "failed.h5part";
 
-// Throws PhysicsFault when the health check or the integrator fails (see RunOptions::health).
+// Throws PhysicsFault when the health check or the integrator fails (see RunOptions::health),
+// RunInterrupted on a stop request.
 RunSummary run_case(const Case &c, const RunOptions &options);
+
+// A run to continue: its checkpoint and its case, re-read from the checkpoint with overrides.
+struct Restart {
+  std::filesystem::path file; // the checkpoint; the run continues in its folder
+  io::Checkpoint checkpoint;
+  Case c;
+};
+
+// The keys a restart may override: the horizon and the outputs, not the trajectory's physics or
+// scheme (the checkpointed state belongs to them).
+bool restart_may_override(const std::string &key);
+
+// Reads `checkpoint_file` (or `<folder>/checkpoint.h5` when given a folder) and its case with
+// `overrides` ("section.key=value"; only keys restart_may_override accepts). Throws CaseError
+// naming the file, the key and what is allowed: a missing or damaged checkpoint, another key, a
+// time.t_end that is not after the checkpoint's time.
+Restart load_restart(const std::filesystem::path &checkpoint_file,
+                     const std::vector<std::string> &overrides = {});
+
+// Continues `r` in its checkpoint's folder. Checks the folder first (diagnostics.csv holds the
+// checkpoint's rows; CaseError otherwise, nothing changed), then drops the diagnostics rows and
+// snapshots written after the checkpoint and runs on as run_case does; statistics, wall time and
+// the snapshot numbering continue the checkpoint's. Same exceptions as run_case.
+RunSummary resume_case(const Restart &r, const RunOptions &options);
 
 // The statistics a numerical analyst expects, as JSON (also written to run_stats.json).
 nlohmann::json to_json(const RunSummary &s);

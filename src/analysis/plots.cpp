@@ -162,6 +162,15 @@ std::string box_axes(double L) {
 
 bool gnuplot_available() { return std::system("command -v gnuplot > /dev/null 2>&1") == 0; }
 
+std::string plot_preamble(const std::string &name, int width, int height) {
+  return preamble(name, width, height);
+}
+
+fs::path render_plot(const fs::path &dir, const std::string &name, const std::string &data,
+                     const std::string &script) {
+  return render(dir, name, data, script);
+}
+
 DensityGrid render_density_field(const Snapshot &snap, int n) {
   check_snapshot_xy(snap, "render_density_field");
   if (n < 1)

@@ -45,7 +45,10 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
   const Snapshot snap = io::read_h5part(file);
   const Thermodynamics thermo(eos_of(snap));
   const DropAnalysis a = analyze_drop(snap, thermo);
-  const fs::path out = options.out_dir.empty() ? file.parent_path() : options.out_dir;
+  // A bare file name has an empty parent: its folder is the current one.
+  fs::path out = options.out_dir.empty() ? file.parent_path() : options.out_dir;
+  if (out.empty())
+    out = ".";
   fs::create_directories(out);
   nlohmann::json j = to_json(a);
   j["snapshot"] = file.string();

@@ -2,6 +2,7 @@
 
 #include "vdwsph/integrators/butcher_tables.hpp"
 #include "vdwsph/integrators/verlet_pc.hpp"
+#include "vdwsph/interrupt.hpp"
 
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
@@ -74,13 +75,42 @@ void SundialsBackend::fail(const char *call, int flag, const char *(*flag_name)(
 }
 
 // One accepted step per call of `one_step` (which advances t_ and returns the step size), with
-// the output time as stop time, until t_out; then t_ is t_out exactly.
+// the output time as stop time, until t_out; then t_ is t_out exactly. An interrupt request ends
+// the loop between steps, t_ then stays the back end's time.
 template <class OneStep> void SundialsBackend::step_until(double t_out, OneStep &&one_step) {
   const auto start = Clock::now();
-  while (t_ < t_out * (1.0 - 1e-14) - 1e-300)
+  const auto reached = [&] { return !(t_ < t_out * (1.0 - 1e-14) - 1e-300); };
+  while (!reached() && !interrupt_requested())
     sizes_.add(one_step());
-  t_ = std::max(t_, t_out);
+  if (reached())
+    t_ = std::max(t_, t_out);
   stats_.wall_seconds += seconds_since(start);
+}
+
+IntegratorCheckpoint SundialsBackend::checkpoint() const {
+  IntegratorCheckpoint c;
+  c.integrator = name();
+  c.t = t_;
+  c.y.assign(y_.data(), y_.data() + y_.size());
+  internal_time_and_step(c.internal_t, c.next_dt);
+  return c;
+}
+
+void SundialsBackend::restore(const IntegratorCheckpoint &c) {
+  if (c.integrator != name())
+    throw std::invalid_argument(name() + ": cannot continue from a checkpoint of integrator '" +
+                                c.integrator + "'");
+  if (c.y.size() != static_cast<std::size_t>(y_.size()))
+    throw std::invalid_argument(name() + ": checkpoint has " + std::to_string(c.y.size()) +
+                                " state entries; the scene needs " + std::to_string(y_.size()));
+  if (!std::isfinite(c.internal_t) || !(c.next_dt > 0.0) || !std::isfinite(c.next_dt))
+    throw std::invalid_argument(name() + ": checkpoint has internal time " +
+                                std::to_string(c.internal_t) + " and next step " +
+                                std::to_string(c.next_dt) + "; need finite values, step > 0");
+  std::copy(c.y.begin(), c.y.end(), y_.data());
+  t_ = c.t;
+  error_ = nullptr;
+  restart_at(c.internal_t, c.next_dt);
 }
 
 IntegratorStats SundialsBackend::stats() const {
@@ -129,6 +159,7 @@ void ErkIntegrator::advance(double t_out) {
       fail("ERKStepEvolve", flag, erk_flag_name);
     double h = 0.0;
     ERKStepGetLastStep(mem_, &h);
+    next_step_ = 0.0; // ARKODE's own proposal holds, unless reset below
     if (reevaluate_first_stage_) {
       // SUNDIALS 6.4 would start the next step from the last stage's f, which is not f(y_n+1)
       // for this table (issue #311). A reset makes it evaluate f(y_n+1): the textbook method,
@@ -136,12 +167,29 @@ void ErkIntegrator::advance(double t_out) {
       double h_next = opt_.dt;
       ERKStepGetCurrentStep(mem_, &h_next);
       check_sundials(ERKStepReset(mem_, t_, y_.get()), "ERKStepReset", erk_flag_name);
+      next_step_ = h_next;
       if (opt_.adaptive)
         check_sundials(ERKStepSetInitStep(mem_, h_next), "ERKStepSetInitStep", erk_flag_name);
       check_sundials(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", erk_flag_name);
     }
     return h;
   });
+}
+
+void ErkIntegrator::internal_time_and_step(double &t, double &h) const {
+  check_sundials(ERKStepGetCurrentTime(mem_, &t), "ERKStepGetCurrentTime", erk_flag_name);
+  check_sundials(ERKStepGetCurrentStep(mem_, &h), "ERKStepGetCurrentStep", erk_flag_name);
+  if (next_step_ > 0.0)
+    h = next_step_; // since our last reset ARKODE has not stepped: the step it was given
+  if (!(h > 0.0))
+    h = opt_.dt; // no step taken yet: the step a fresh start uses
+}
+
+void ErkIntegrator::restart_at(double t, double h) {
+  check_sundials(ERKStepReset(mem_, t, y_.get()), "ERKStepReset", erk_flag_name);
+  next_step_ = h;
+  if (opt_.adaptive) // fixed step: ERKStepSetFixedStep survives the reset
+    check_sundials(ERKStepSetInitStep(mem_, h), "ERKStepSetInitStep", erk_flag_name);
 }
 
 IntegratorStats ErkIntegrator::stats() const {
@@ -204,10 +252,27 @@ void CvodeIntegrator::advance(double t_out) {
     const int flag = CVode(mem_, t_out, y_.get(), &t_, CV_ONE_STEP);
     if (flag < 0)
       fail("CVode", flag, cvode_flag_name);
+    next_step_ = 0.0;
     double h = 0.0;
     CVodeGetLastStep(mem_, &h);
     return h;
   });
+}
+
+void CvodeIntegrator::internal_time_and_step(double &t, double &h) const {
+  check_sundials(CVodeGetCurrentTime(mem_, &t), "CVodeGetCurrentTime", cvode_flag_name);
+  check_sundials(CVodeGetCurrentStep(mem_, &h), "CVodeGetCurrentStep", cvode_flag_name);
+  if (next_step_ > 0.0)
+    h = next_step_; // no step since the restore: the step CVODE was given
+  if (!(h > 0.0))
+    h = opt_.dt; // no step taken yet: the step a fresh start uses
+}
+
+void CvodeIntegrator::restart_at(double t, double h) {
+  // The Nordsieck history and the order are lost: CVODE starts again at order 1 with step h.
+  check_sundials(CVodeReInit(mem_, t, y_.get()), "CVodeReInit", cvode_flag_name);
+  check_sundials(CVodeSetInitStep(mem_, h), "CVodeSetInitStep", cvode_flag_name);
+  next_step_ = h;
 }
 
 IntegratorStats CvodeIntegrator::stats() const {

@@ -1,5 +1,7 @@
 #include "vdwsph/integrators/verlet_pc.hpp"
 
+#include "vdwsph/interrupt.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -70,9 +72,38 @@ void VerletPC::step() {
 void VerletPC::advance(double t_out) {
   const auto t = Clock::now();
   const auto target = static_cast<std::int64_t>(std::llround((t_out - t0_) / dt_));
-  while (step_count_ < target)
+  while (step_count_ < target && !interrupt_requested())
     step();
   stats_.wall_seconds += seconds_since(t);
+}
+
+IntegratorCheckpoint VerletPC::checkpoint() const {
+  IntegratorCheckpoint c;
+  c.integrator = name();
+  c.t = time();
+  c.y.assign(y_.data(), y_.data() + y_.size());
+  c.internal_t = t0_;
+  c.step_count = step_count_;
+  c.rates = rate_;
+  return c;
+}
+
+void VerletPC::restore(const IntegratorCheckpoint& c) {
+  if (c.integrator != name())
+    throw std::invalid_argument("verlet-pc: cannot continue from a checkpoint of integrator '" +
+                                c.integrator + "'");
+  const auto n = static_cast<std::size_t>(y_.size());
+  if (c.y.size() != n || c.rates.size() != n)
+    throw std::invalid_argument("verlet-pc: checkpoint has " + std::to_string(c.y.size()) +
+                                " state and " + std::to_string(c.rates.size()) +
+                                " rate entries; the scene needs " + std::to_string(n));
+  if (c.step_count < 0)
+    throw std::invalid_argument("verlet-pc: checkpoint step count " +
+                                std::to_string(c.step_count) + " is negative");
+  std::copy(c.y.begin(), c.y.end(), y_.data());
+  rate_ = c.rates;
+  t0_ = c.internal_t;
+  step_count_ = c.step_count;
 }
 
 } // namespace vdw

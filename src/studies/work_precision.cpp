@@ -5,11 +5,17 @@
 //     Verlet-PC over dt; ERK tables fixed step over dt and adaptive over rtol (atol = rtol on
 //     every block); CVODE Adams and BDF over rtol. Cost: RHS evaluations and wall time.
 // (b) Equilibrium observables (full study only): full runs from the square to time.t_end of the
-//     case (override with --set time.t_end=...), analyze_drop on the final state, observables
-//     q = (rho_l, rho_v, T_l, R, sigma) against a tight reference (Verlet-PC dt = 0.0025);
-//     deviation d = max_q |q - q_ref| / |q_ref|. The winner at 1% (0.1%) is the configuration
-//     with the smallest wall time whose d <= 1% (0.1%); its speed factor is
-//     wall(Verlet-PC dt = 0.005) / wall(winner).
+//     case (override with --set time.t_end=...). Single states of a drop that still breathes
+//     fluctuate (sigma by ~3 % between snapshots), so each observable q = (rho_l, rho_v, T_l, R,
+//     sigma) is the mean over samples every 5 time units in the last third of the run
+//     [2/3 t_end, t_end]. Reference: Verlet-PC dt = 0.0025. Deviation per observable
+//     d_q = |q - q_ref| / |q_ref|, d = max_q d_q. Trajectories decorrelate over a full run (the
+//     system is chaotic), so d has a floor set by chaos, not by the step: the floor is the larger
+//     deviation of two runs as accurate as each other, Verlet-PC dt = 0.005 from the square and
+//     from the square displaced by 1e-9 (the standard error of the window means is reported too). The winner at 1 % (0.1 %) is the configuration with the
+//     least integrator CPU time whose d <= 1 % (0.1 %); its speed factor is
+//     cpu(Verlet-PC dt = 0.005) / cpu(winner). An observable whose floor exceeds the bound cannot
+//     rank configurations at that bound and is listed as such (winners_from_csv).
 #include "study_common.hpp"
 
 #include "vdwsph/analysis/drop_analysis.hpp"
@@ -23,11 +29,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <chrono>
+#include <ctime>
+#include <cstdlib>
+#include <fstream>
 #include <cmath>
 #include <iomanip>
 #include <limits>
 #include <ostream>
+#include <random>
 #include <sstream>
 
 namespace vdw {
@@ -81,62 +92,258 @@ std::vector<Config> configurations(bool quick) {
   return out;
 }
 
+// Observables of part (b): means over the samples of the window and their standard errors.
+constexpr int kObservables = 5;
+const std::array<const char *, kObservables> kObservableNames = {"rho_l", "rho_v", "T_l", "R",
+                                                                 "sigma"};
 struct Observables {
   bool ok = false;
   std::string failure;
-  double rho_l = nan_v, rho_v = nan_v, T_l = nan_v, R = nan_v, sigma = nan_v;
-  double wall = 0.0;
-  std::int64_t rhs = 0;
+  std::array<double, kObservables> mean{nan_v, nan_v, nan_v, nan_v, nan_v};
+  std::array<double, kObservables> stderr_mean{nan_v, nan_v, nan_v, nan_v, nan_v};
+  int samples = 0;
+  double wall = 0.0; // inside the integrator (IntegratorStats::wall_seconds)
+  double cpu = 0.0;  // this thread's CPU time in the integrator and the sampling
+  std::int64_t rhs = 0, steps = 0, rejected = 0;
 };
 
-Observables full_run(const Case &c, const TimeSpec &spec) {
-  using Clock = std::chrono::steady_clock;
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// perturbation > 0: every initial coordinate displaced by a uniform random amount of at most
+// that much (fixed seed), to measure how far two equally accurate runs drift apart.
+Observables full_run(const Case &c, const TimeSpec &spec, double sample_every,
+                     double perturbation = 0.0) {
   Observables o;
   auto init = square_lattice(c);
+  if (perturbation > 0.0) {
+    std::mt19937_64 rng(12345);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    const auto n2 = 2 * static_cast<std::size_t>(init.mass.size());
+    for (std::size_t i = 0; i < n2; ++i)
+      init.y[i] += perturbation * unit(rng);
+  }
   SphRhs rhs(c.model, init.mass);
   rhs.set_uniform_temperature(init.y.data(), c.T0);
-  const auto t0 = Clock::now();
+  const double t_window = c.time.t_end * 2.0 / 3.0;
+  const double cpu0 = thread_cpu_seconds();
+  std::array<std::vector<double>, kObservables> samples;
   try {
     auto integ = make_integrator(spec, rhs, init.y, 0.0);
-    integ->advance(c.time.t_end);
-    o.wall = std::chrono::duration<double>(Clock::now() - t0).count();
-    o.rhs = integ->stats().rhs_evaluations;
-    const Snapshot snap = make_snapshot(rhs, integ->state(), integ->time(), 0, c);
-    const DropAnalysis a = analyze_drop(snap, Thermodynamics(c.model.eos));
-    o.rho_l = a.liquid.rho;
-    o.rho_v = a.vapor.rho;
-    o.T_l = a.liquid.T;
-    o.R = a.R_equimolar;
-    o.sigma = a.sigma;
+    const Thermodynamics th(c.model.eos);
+    const auto n_samples =
+        static_cast<int>(std::floor((c.time.t_end - t_window) / sample_every + 1e-9)) + 1;
+    for (int k = n_samples - 1; k >= 0; --k) {
+      integ->advance(c.time.t_end - k * sample_every);
+      const Snapshot snap = make_snapshot(rhs, integ->state(), integ->time(), 0, c);
+      const DropAnalysis a = analyze_drop(snap, th);
+      const std::array<double, kObservables> q = {a.liquid.rho, a.vapor.rho, a.liquid.T,
+                                                  a.R_equimolar, a.sigma};
+      for (int i = 0; i < kObservables; ++i)
+        samples[i].push_back(q[i]);
+    }
+    const auto st = integ->stats();
+    o.wall = st.wall_seconds;
+    o.rhs = st.rhs_evaluations;
+    o.steps = st.steps;
+    o.rejected = st.rejected_steps;
+    o.samples = n_samples;
+    for (int i = 0; i < kObservables; ++i) {
+      const auto &v = samples[i];
+      double m = 0.0, var = 0.0;
+      for (double x : v)
+        m += x;
+      m /= static_cast<double>(v.size());
+      for (double x : v)
+        var += (x - m) * (x - m);
+      o.mean[i] = m;
+      o.stderr_mean[i] = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1) /
+                                                  static_cast<double>(v.size()))
+                                      : nan_v;
+    }
     o.ok = true;
   } catch (const std::exception &e) {
-    o.wall = std::chrono::duration<double>(Clock::now() - t0).count();
     o.failure = e.what();
   }
+  o.cpu = thread_cpu_seconds() - cpu0;
   return o;
 }
 
-double deviation(const Observables &a, const Observables &ref) {
-  if (!a.ok)
-    return nan_v;
-  double d = 0.0;
-  for (auto [x, r] : {std::pair{a.rho_l, ref.rho_l},
-                      {a.rho_v, ref.rho_v},
-                      {a.T_l, ref.T_l},
-                      {a.R, ref.R},
-                      {a.sigma, ref.sigma}}) {
+// Per-observable relative deviations; NaN for a failed run or a non-finite observable. Observables
+// that are NaN in the reference (e.g. no vapor ring) are not compared (0).
+std::array<double, kObservables> deviations(const Observables &a, const Observables &ref) {
+  std::array<double, kObservables> d{};
+  for (int i = 0; i < kObservables; ++i) {
+    const double r = ref.mean[i], x = a.mean[i];
     if (!std::isfinite(r))
-      continue; // e.g. no vapor ring in the reference: that observable is not compared
-    if (!std::isfinite(x))
-      return nan_v;
-    d = std::max(d, std::abs(x - r) / std::abs(r));
+      d[i] = 0.0;
+    else if (!a.ok || !std::isfinite(x))
+      d[i] = nan_v;
+    else
+      d[i] = std::abs(x - r) / std::abs(r);
   }
   return d;
 }
 
+double max_of(const std::array<double, kObservables> &d) {
+  double m = 0.0;
+  for (double x : d) {
+    if (!std::isfinite(x))
+      return nan_v;
+    m = std::max(m, x);
+  }
+  return m;
+}
+
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+// Winners of part (b) from its CSV (the study's own table; `--reanalyze` reads it back).
+// Per observable q the chaos floor is f_q = max(d_q(Verlet-PC dt = 0.005), d_q(the same from
+// the perturbed square)). At a bound b only the observables with f_q < b can rank configurations;
+// the winner is the least CPU time among the runs with d_q <= b for all of those. The others are
+// listed with their floors: no integrator can be told apart from the reference on them at b.
+nlohmann::json winners_from_csv(const std::string &csv_text) {
+  struct Row {
+    std::string method, mode;
+    double parameter = nan_v, cpu = nan_v;
+    double rhs = nan_v;
+    std::array<double, kObservables> d{};
+  };
+  std::vector<Row> rows;
+  const Row *verlet = nullptr, *perturbed = nullptr;
+  std::istringstream in(csv_text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("part,", 0) == 0)
+      continue;
+    std::vector<std::string> f;
+    std::string cell;
+    std::istringstream ls(line);
+    while (std::getline(ls, cell, ','))
+      f.push_back(cell);
+    if (f.size() < 15 || f[0] != "b")
+      continue;
+    auto val = [](const std::string &t) { return t.empty() ? nan_v : std::strtod(t.c_str(), nullptr); };
+    Row r;
+    r.method = f[1];
+    r.mode = f[2];
+    r.parameter = val(f[3]);
+    r.rhs = val(f[4]);
+    for (int i = 0; i < kObservables; ++i)
+      r.d[static_cast<std::size_t>(i)] = val(f[7 + static_cast<std::size_t>(i)]);
+    r.cpu = val(f[14]);
+    rows.push_back(r);
+  }
+  for (const auto &r : rows) {
+    if (r.method == "verlet-pc" && r.parameter == 0.005)
+      verlet = &r;
+    if (r.method == "verlet-pc perturbed 1e-9")
+      perturbed = &r;
+  }
+  nlohmann::json out;
+  if (!verlet || !perturbed) {
+    out["error"] = "the table has no Verlet-PC dt = 0.005 row or no perturbed row";
+    return out;
+  }
+  std::array<double, kObservables> floor{};
+  for (int i = 0; i < kObservables; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    floor[k] = std::max(verlet->d[k], perturbed->d[k]);
+    out["floor"][kObservableNames[k]] = jnum(floor[k]);
+  }
+  for (double b : {1e-2, 1e-3}) {
+    nlohmann::json w;
+    std::vector<std::string> ranked, unresolved;
+    for (int i = 0; i < kObservables; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      (floor[k] < b ? ranked : unresolved).push_back(kObservableNames[k]);
+    }
+    const Row *best = nullptr;
+    for (const auto &r : rows) {
+      if (&r == perturbed || r.method.rfind("reference", 0) == 0 || !std::isfinite(r.cpu))
+        continue;
+      bool ok = !ranked.empty();
+      for (int i = 0; i < kObservables; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        if (floor[k] < b && !(r.d[k] <= b))
+          ok = false;
+      }
+      if (ok && (!best || r.cpu < best->cpu))
+        best = &r;
+    }
+    w["observables_ranked"] = ranked;
+    w["observables_below_floor"] = unresolved;
+    if (best) {
+      w["winner"] = {{"method", best->method},
+                     {"mode", best->mode},
+                     {"parameter", best->parameter},
+                     {"cpu_s", best->cpu},
+                     {"rhs_evals", best->rhs},
+                     {"speedup_cpu_over_verlet_dt_0.005", verlet->cpu / best->cpu},
+                     {"rhs_ratio_over_verlet_dt_0.005", verlet->rhs / best->rhs}};
+      for (int i = 0; i < kObservables; ++i)
+        w["winner"]["deviation"][kObservableNames[static_cast<std::size_t>(i)]] =
+            jnum(best->d[static_cast<std::size_t>(i)]);
+    } else {
+      w["winner"] = nullptr;
+    }
+    out[num(b, 1)] = w;
+  }
+  return out;
+}
+
+std::string describe_winners(const nlohmann::json &w) {
+  std::ostringstream s;
+  if (w.contains("error"))
+    return "(b) " + w["error"].get<std::string>() + "\n";
+  s << "(b) chaos floor per observable:";
+  for (auto &[k, v] : w["floor"].items())
+    s << " " << k << " " << (v.is_number() ? num(v.get<double>(), 3) : "nan");
+  s << "\n";
+  for (const char *b : {"0.01", "0.001"}) {
+    const auto &e = w[b];
+    s << "(b) winner at " << b << " on {";
+    for (std::size_t i = 0; i < e["observables_ranked"].size(); ++i)
+      s << (i ? ", " : "") << e["observables_ranked"][i].get<std::string>();
+    s << "}: ";
+    if (e["winner"].is_null()) {
+      s << "none";
+    } else {
+      const auto &x = e["winner"];
+      s << x["method"].get<std::string>() << " " << x["mode"].get<std::string>() << " "
+        << num(x["parameter"].get<double>()) << ", speed factor over Verlet-PC dt = 0.005: "
+        << num(x["speedup_cpu_over_verlet_dt_0.005"].get<double>(), 3) << " (CPU), "
+        << num(x["rhs_ratio_over_verlet_dt_0.005"].get<double>(), 3) << " (RHS evaluations)";
+    }
+    if (!e["observables_below_floor"].empty()) {
+      s << "; not comparable at this bound (floor above it):";
+      for (const auto &q : e["observables_below_floor"])
+        s << " " << q.get<std::string>();
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
 } // namespace
+
+nlohmann::json work_precision_reanalyze(const std::filesystem::path &dir, std::ostream *log) {
+  std::ifstream in(dir / "work_precision_b.csv");
+  if (!in)
+    throw std::runtime_error("work-precision --reanalyze: no '" +
+                             (dir / "work_precision_b.csv").string() +
+                             "' (part b of a full study)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const auto w = winners_from_csv(text.str());
+  write_file(dir, "winners_b.json", w.dump(2) + "\n");
+  if (log)
+    *log << describe_winners(w) << "wrote " << (dir / "winners_b.json").string() << "\n";
+  return w;
+}
 
 void work_precision_study(const StudyOptions &options) {
   std::ostream *log = options.log;
@@ -211,83 +418,140 @@ void work_precision_study(const StudyOptions &options) {
   // (b) equilibrium observables of full runs.
   std::ostringstream csv_b;
   if (!options.quick) {
+    const double sample_every = 5.0;
     if (log)
-      *log << "work-precision (b): full runs to t = " << c.time.t_end
+      *log << "work-precision (b): full runs to t = " << c.time.t_end << ", observables averaged over t in ["
+           << c.time.t_end * 2.0 / 3.0 << ", " << c.time.t_end << "] every " << sample_every
            << " (reference Verlet-PC dt = 0.0025)\n";
-    const Observables obs_ref = full_run(c, verlet_method(0.0025).spec);
+    const Observables obs_ref = full_run(c, verlet_method(0.0025).spec, sample_every);
     if (!obs_ref.ok)
       throw std::runtime_error("work-precision (b): reference run failed: " + obs_ref.failure);
     std::vector<Config> b = {
-        {verlet_method(0.01), "fixed", 0.01},
         {verlet_method(0.005), "fixed", 0.005},
-        {erk_fixed_method("ARKODE_BOGACKI_SHAMPINE_4_2_3", 0.02), "fixed", 0.02},
-        {erk_fixed_method("ARKODE_DORMAND_PRINCE_7_4_5", 0.05), "fixed", 0.05},
-        {erk_adaptive_method("ARKODE_DORMAND_PRINCE_7_4_5", 1e-4, 1.0), "adaptive", 1e-4},
-        {erk_adaptive_method("ARKODE_DORMAND_PRINCE_7_4_5", 1e-6, 1.0), "adaptive", 1e-6},
-        {cvode_method("adams", 1e-4, 1.0), "adaptive", 1e-4},
-        {cvode_method("adams", 1e-6, 1.0), "adaptive", 1e-6},
+        {verlet_method(0.01), "fixed", 0.01},
+        {verlet_method(0.02), "fixed", 0.02},
+        {verlet_method(0.05), "fixed", 0.05},
+        {verlet_method(0.1), "fixed", 0.1},
+        {erk_fixed_method("ARKODE_BOGACKI_SHAMPINE_4_2_3", 0.05), "fixed", 0.05},
+        {erk_fixed_method("ARKODE_DORMAND_PRINCE_7_4_5", 0.1), "fixed", 0.1},
+        {erk_fixed_method("ARKODE_DORMAND_PRINCE_7_4_5", 0.2), "fixed", 0.2},
+        {erk_adaptive_method("ARKODE_BOGACKI_SHAMPINE_4_2_3", 1e-3, 1.0), "adaptive", 1e-3},
+        {erk_adaptive_method("ARKODE_DORMAND_PRINCE_7_4_5", 1e-3, 1.0), "adaptive", 1e-3},
+        {erk_adaptive_method("ARKODE_DORMAND_PRINCE_7_4_5", 1e-5, 1.0), "adaptive", 1e-5},
+        {cvode_method("adams", 1e-3, 1.0), "adaptive", 1e-3},
+        {cvode_method("adams", 1e-5, 1.0), "adaptive", 1e-5},
         {cvode_method("bdf", 1e-4, 1.0), "adaptive", 1e-4}};
-    csv_b << "b,reference verlet-pc,fixed,0.0025," << obs_ref.rhs << ",,,,,0,"
-          << num(obs_ref.wall, 4) << "\n";
+    csv_b << "# work-precision (b): observables = means over t in [" << c.time.t_end * 2.0 / 3.0
+          << ", " << c.time.t_end << "] every " << sample_every
+          << "; deviations relative to the reference (Verlet-PC dt = 0.0025)\n"
+          << "part,method,mode,parameter,rhs_evals,steps,rejected,d_rho_l,d_rho_v,d_T_l,d_R,"
+             "d_sigma,d_max,wall_s,cpu_s,failure\n";
+    auto row_b = [&](const std::string &label, const std::string &mode, double par,
+                     const Observables &o, const std::array<double, kObservables> &d) {
+      csv_b << "b," << label << "," << mode << "," << num(par) << "," << o.rhs << "," << o.steps
+            << "," << o.rejected;
+      for (double x : d)
+        csv_b << "," << num(x, 4);
+      csv_b << "," << num(max_of(d), 4) << "," << num(o.wall, 4) << "," << num(o.cpu, 4) << ",\""
+            << o.failure << "\"\n";
+    };
+    row_b("reference verlet-pc", "fixed", 0.0025, obs_ref, std::array<double, kObservables>{});
     struct BRow {
       Config cfg;
       Observables o;
-      double d;
+      std::array<double, kObservables> d;
     };
     std::vector<BRow> rows;
-    double wall_verlet = nan_v;
     for (const auto &cfg : b) {
-      const Observables o = full_run(c, cfg.m.spec);
-      const double d = deviation(o, obs_ref);
-      if (cfg.m.label == "verlet-pc" && cfg.parameter == 0.005)
-        wall_verlet = o.wall;
-      csv_b << "b," << cfg.m.label << "," << cfg.mode << "," << num(cfg.parameter) << "," << o.rhs
-            << ",,,,," << num(d, 4) << "," << num(o.wall, 4) << "\n";
+      const Observables o = full_run(c, cfg.m.spec, sample_every);
+      const auto d = deviations(o, obs_ref);
+      row_b(cfg.m.label, cfg.mode, cfg.parameter, o, d);
       if (log)
         *log << std::left << std::setw(36) << cfg.m.label + " " + cfg.mode << " "
-             << num(cfg.parameter, 3) << " deviation " << num(d, 3) << " wall " << num(o.wall, 4)
-             << (o.ok ? "" : " failed: " + o.failure) << "\n";
+             << num(cfg.parameter, 3) << " deviation " << num(max_of(d), 3) << " cpu "
+             << num(o.cpu, 4) << " s, rhs " << o.rhs << (o.ok ? "" : " failed: " + o.failure)
+             << "\n";
       rows.push_back({cfg, o, d});
     }
-    j["reference_b"] = {{"integrator", "verlet-pc dt = 0.0025"},
-                        {"t_end", c.time.t_end},
-                        {"rho_l", jnum(obs_ref.rho_l)},
-                        {"rho_v", jnum(obs_ref.rho_v)},
-                        {"T_l", jnum(obs_ref.T_l)},
-                        {"R", jnum(obs_ref.R)},
-                        {"sigma", jnum(obs_ref.sigma)},
-                        {"wall_s", obs_ref.wall}};
-    for (double acc : {1e-2, 1e-3}) {
-      const BRow *best = nullptr;
-      for (const auto &r : rows)
-        if (r.d <= acc && (!best || r.o.wall < best->o.wall))
-          best = &r;
-      nlohmann::json w = nullptr;
-      if (best)
-        w = {{"method", best->cfg.m.label},
-             {"mode", best->cfg.mode},
-             {"parameter", best->cfg.parameter},
-             {"deviation", best->d},
-             {"wall_s", best->o.wall},
-             {"speedup_over_verlet_dt_0.005", wall_verlet / best->o.wall}};
-      j["winners_b"][num(acc, 1)] = w;
-      if (log)
-        *log << "(b) winner at " << num(acc * 100, 2) << "%: "
-             << (best ? best->cfg.m.label + " " + best->cfg.mode + " " + num(best->cfg.parameter) +
-                            ", speed factor " + num(wall_verlet / best->o.wall, 3)
-                      : std::string("none"))
-             << "\n";
+    // The floor: two runs as accurate as each other, Verlet-PC dt = 0.005 from the square and from
+    // the square displaced by 1e-9, differ from the reference by chaos alone (the step bias of
+    // dt = 0.005 against 0.0025 is measured in part (a) at ~1e-5 over T_h = 1).
+    const Observables obs_pert = full_run(c, verlet_method(0.005).spec, sample_every, 1e-9);
+    const double d_pert = max_of(deviations(obs_pert, obs_ref));
+    row_b("verlet-pc perturbed 1e-9", "fixed", 0.005, obs_pert, deviations(obs_pert, obs_ref));
+    double ref_stderr = 0.0;
+    for (int i = 0; i < kObservables; ++i)
+      if (std::isfinite(obs_ref.mean[i]))
+        ref_stderr = std::max(ref_stderr, obs_ref.stderr_mean[i] / std::abs(obs_ref.mean[i]));
+    const double d_verlet = max_of(rows[0].d);
+    const double floor = std::max(std::isfinite(d_verlet) ? d_verlet : 0.0,
+                                  std::isfinite(d_pert) ? d_pert : 0.0);
+    nlohmann::json jref = {{"integrator", "verlet-pc dt = 0.0025"},
+                           {"t_end", c.time.t_end},
+                           {"window", {c.time.t_end * 2.0 / 3.0, c.time.t_end}},
+                           {"sample_every", sample_every},
+                           {"samples", obs_ref.samples},
+                           {"wall_s", obs_ref.wall},
+                           {"cpu_s", obs_ref.cpu},
+                           {"rhs_evals", obs_ref.rhs}};
+    for (int i = 0; i < kObservables; ++i)
+      jref[kObservableNames[i]] = {{"mean", jnum(obs_ref.mean[i])},
+                                   {"stderr", jnum(obs_ref.stderr_mean[i])}};
+    j["reference_b"] = jref;
+    j["floor_b"] = {{"reference_relative_stderr_max", ref_stderr},
+                    {"verlet_dt_0.005_deviation", jnum(d_verlet)},
+                    {"verlet_dt_0.005_perturbed_deviation", jnum(d_pert)},
+                    {"floor", floor}};
+    if (log)
+      *log << "(b) floor: Verlet-PC dt = 0.005 deviation " << num(d_verlet, 3)
+           << ", the same from a 1e-9 perturbed square " << num(d_pert, 3)
+           << " (reference relative standard error of the window means " << num(ref_stderr, 3)
+           << ")\n";
+    j["winners_b"] = winners_from_csv(csv_b.str());
+    if (log)
+      *log << describe_winners(j["winners_b"]);
+    for (const auto &r : rows) {
+      nlohmann::json e = {{"method", r.cfg.m.label},
+                          {"mode", r.cfg.mode},
+                          {"parameter", r.cfg.parameter},
+                          {"deviation", jnum(max_of(r.d))},
+                          {"wall_s", r.o.wall},
+                          {"cpu_s", r.o.cpu},
+                          {"rhs_evals", r.o.rhs},
+                          {"steps", r.o.steps},
+                          {"rejected", r.o.rejected},
+                          {"failure", r.o.failure}};
+      for (int i = 0; i < kObservables; ++i)
+        e["observables"][kObservableNames[i]] = {{"mean", jnum(r.o.mean[i])},
+                                                 {"deviation", jnum(r.d[i])}};
+      j["part_b"].push_back(e);
     }
-    for (const auto &r : rows)
-      j["part_b"].push_back({{"method", r.cfg.m.label},
-                             {"mode", r.cfg.mode},
-                             {"parameter", r.cfg.parameter},
-                             {"deviation", jnum(r.d)},
-                             {"wall_s", r.o.wall},
-                             {"rhs_evals", r.o.rhs},
-                             {"failure", r.o.failure}});
   }
-  write_file(options.out_dir, "work_precision.csv", csv.str() + csv_b.str());
+  write_file(options.out_dir, "work_precision.csv", csv.str());
+  if (!options.quick) {
+    write_file(options.out_dir, "work_precision_b.csv", csv_b.str());
+    // Deviation of the equilibrium observables against integrator CPU time, one point per
+    // configuration, labelled; the floor as a horizontal line.
+    std::ostringstream dat_b, gp_b;
+    for (const auto &e : j["part_b"])
+      if (e["deviation"].is_number())
+        dat_b << e["cpu_s"].get<double>() << " " << std::max(e["deviation"].get<double>(), 1e-6)
+              << " \"" << e["method"].get<std::string>() << " " << num(e["parameter"].get<double>())
+              << "\"\n";
+    write_file(options.out_dir, "work_precision_b.dat", dat_b.str());
+    gp_b << "# Re-plot with: gnuplot work_precision_b.gp\n"
+         << "set terminal pngcairo noenhanced size 1100,750\nset output 'work_precision_b.png'\n"
+         << "set logscale xy\nset grid\nset key top right\nset xlabel 'integrator CPU time [s]'\n"
+         << "set ylabel 'max relative deviation of rho_l, rho_v, T_l, R, sigma'\n"
+         << "set title 'equilibrium observables (window means) vs reference Verlet-PC dt = 0.0025, "
+         << n << " particles'\n"
+         << "plot 'work_precision_b.dat' using 1:2 with points pt 7 ps 1.5 title 'configurations', "
+         << "'' using 1:2:3 with labels offset 1,0.6 left font ',8' notitle, "
+         << j["floor_b"]["floor"].get<double>() << " with lines dt 2 lw 2 title 'statistical floor', "
+         << "0.01 with lines lw 1 title '1 %', 0.001 with lines lw 1 title '0.1 %'\n";
+    if (!run_gnuplot(options.out_dir, "work_precision_b", gp_b.str()) && log)
+      *log << "warning: gnuplot failed; work_precision_b.dat and work_precision_b.gp are written\n";
+  }
   write_file(options.out_dir, "work_precision.json", j.dump(2) + "\n");
 
   // Plot data: one block per (method, mode) series.
@@ -327,7 +591,8 @@ void work_precision_study(const StudyOptions &options) {
     *log << "warning: gnuplot failed; work_precision.dat and work_precision.gp are written\n";
   if (log)
     *log << "wrote " << options.out_dir.string()
-         << "/{work_precision.csv,work_precision.png,work_precision.json}\n";
+         << "/{work_precision.csv,work_precision.png,work_precision.json"
+         << (options.quick ? "" : ",work_precision_b.csv,work_precision_b.png") << "}\n";
 }
 
 } // namespace vdw

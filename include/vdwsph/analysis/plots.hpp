@@ -23,6 +23,12 @@ namespace vdw {
 // True when a `gnuplot` executable is on PATH.
 bool gnuplot_available();
 
+// For other figure writers (the sweep report): the terminal and style shared by every plot, and
+// the step that writes NAME.dat and NAME.gp into `dir` and runs gnuplot there (throws as above).
+std::string plot_preamble(const std::string &name, int width, int height);
+std::filesystem::path render_plot(const std::filesystem::path &dir, const std::string &name,
+                                  const std::string &data, const std::string &script);
+
 // Density on the cell centers ((i + 1/2) L/n, (k + 1/2) L/n); value(i, k) = values[k * n + i].
 struct DensityGrid {
   int n = 0;

@@ -10,6 +10,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace vdw {
 
@@ -39,15 +40,58 @@ struct StepSizes {
   }
 };
 
+// Totals of two stretches of one run (before and after a restart): counts and times add, the
+// step-size extrema combine, the mean is weighted by the steps.
+inline IntegratorStats combine(const IntegratorStats& a, const IntegratorStats& b) {
+  IntegratorStats s = b.steps > 0 ? b : a; // step sizes of a stretch without steps carry no weight
+  if (a.steps > 0 && b.steps > 0) {
+    s.dt_min = std::min(a.dt_min, b.dt_min);
+    s.dt_max = std::max(a.dt_max, b.dt_max);
+    s.dt_mean = (a.dt_mean * static_cast<double>(a.steps) +
+                 b.dt_mean * static_cast<double>(b.steps)) /
+                static_cast<double>(a.steps + b.steps);
+  }
+  s.steps = a.steps + b.steps;
+  s.rhs_evaluations = a.rhs_evaluations + b.rhs_evaluations;
+  s.rejected_steps = a.rejected_steps + b.rejected_steps;
+  s.wall_seconds = a.wall_seconds + b.wall_seconds;
+  s.rhs_wall_seconds = a.rhs_wall_seconds + b.rhs_wall_seconds;
+  return s;
+}
+
+// Everything an integrator holds that the continuation of a run depends on, so that a restored
+// integrator takes the same steps as the one that wrote it (docs/robustness.md, "Checkpoints and
+// restart", says what is restored per back end and what is then bitwise).
+struct IntegratorCheckpoint {
+  std::string integrator;   // name(); restore() refuses another integrator's checkpoint
+  double t = 0.0;           // time()
+  std::vector<double> y;    // state(), bitwise
+  // SUNDIALS: the back end's own current time, which can differ from time() in the last bits at
+  // an output time. verlet-pc: the time of step 0 (time() = t0 + step_count dt).
+  double internal_t = 0.0;
+  std::int64_t step_count = 0; // verlet-pc: steps since internal_t
+  double next_dt = 0.0;        // SUNDIALS: the step size the back end would attempt next
+  // verlet-pc: the rates (a^n, e^n) the next step starts from. They are f at the predicted state
+  // of the previous step, not f(y^n), so they cannot be recomputed from y.
+  std::vector<double> rates;
+};
+
 class TimeIntegrator {
 public:
   virtual ~TimeIntegrator() = default;
   virtual std::string name() const = 0;
-  // Advances the state to t_out (fixed-step schemes: to the nearest multiple of dt).
+  // Advances the state to t_out (fixed-step schemes: to the nearest multiple of dt). Returns early,
+  // between two steps, once interrupt_requested() (interrupt.hpp): then time() < t_out.
   virtual void advance(double t_out) = 0;
   virtual double time() const = 0;
   virtual std::span<const double> state() const = 0;
+  // Since construction, restore() included (run_case adds the totals of earlier runs).
   virtual IntegratorStats stats() const = 0;
+
+  virtual IntegratorCheckpoint checkpoint() const = 0;
+  // Continues from `c` as written by checkpoint() of the same integrator on the same scene.
+  // Throws std::invalid_argument naming the mismatch (integrator, state size).
+  virtual void restore(const IntegratorCheckpoint& c) = 0;
 };
 
 } // namespace vdw

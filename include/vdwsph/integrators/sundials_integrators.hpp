@@ -4,6 +4,13 @@
 // Both step one step at a time (ONE_STEP mode with the output time as stop time) so that the
 // accepted step sizes are recorded, and both report a failure with the flag's name and the time.
 // Tolerances: relative rtol, absolute per state block (positions, velocities, energy).
+//
+// Checkpoints hold y, the back end's own current time and its next step size. A restore restarts
+// the back end there (ERKStepReset / CVodeReInit). Fixed-step ERK then continues bitwise: a fresh
+// start evaluates f(y_n) for the first stage, which is what the FSAL reuse of the last stage gives
+// (its stage value is y_n+1 bit for bit), and the #311 workaround resets after every step anyway.
+// Adaptive ERK loses its error-controller history; CVODE its Nordsieck array and order, which
+// the public API cannot set: both restart at the stored step size (CVODE at order 1).
 #pragma once
 
 #include "vdwsph/case.hpp"
@@ -38,6 +45,8 @@ public:
     return {y_.data(), static_cast<std::size_t>(y_.size())};
   }
   IntegratorStats stats() const override;
+  IntegratorCheckpoint checkpoint() const override;
+  void restore(const IntegratorCheckpoint& c) override;
 
   static int rhs_callback(double t, N_Vector y, N_Vector ydot, void* self);
 
@@ -51,8 +60,13 @@ protected:
   StepSizes sizes_;
   IntegratorStats stats_;
   std::exception_ptr error_;
+  double next_step_ = 0.0; // the step given at our last reset; 0 once the back end has stepped
 
   template <class OneStep> void step_until(double t_out, OneStep&& one_step);
+
+  // The back end's own current time and next step size, and its restart at (t, y_).
+  virtual void internal_time_and_step(double& t, double& h) const = 0;
+  virtual void restart_at(double t, double h) = 0;
 
   // Throws the stored RHS exception or a SundialsError naming the flag and time.
   [[noreturn]] void fail(const char* call, int flag, const char* (*flag_name)(long));
@@ -69,6 +83,9 @@ public:
 private:
   void* mem_ = nullptr;
   bool reevaluate_first_stage_ = false;
+
+  void internal_time_and_step(double& t, double& h) const override;
+  void restart_at(double t, double h) override;
 };
 
 class CvodeIntegrator final : public SundialsBackend {
@@ -83,6 +100,9 @@ private:
   void* mem_ = nullptr;
   SUNLinearSolver ls_ = nullptr;
   SUNNonlinearSolver nls_ = nullptr;
+
+  void internal_time_and_step(double& t, double& h) const override;
+  void restart_at(double t, double h) override;
 };
 
 // The integrator a case asks for (time.integrator and its keys), starting from y0 at t0.

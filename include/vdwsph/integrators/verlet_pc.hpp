@@ -29,6 +29,9 @@ public:
     return {y_.data(), static_cast<std::size_t>(y_.size())};
   }
   IntegratorStats stats() const override { return stats_; }
+  // Bitwise continuation: y, t0, step_count and the rates a^n, e^n are the whole state.
+  IntegratorCheckpoint checkpoint() const override;
+  void restore(const IntegratorCheckpoint& c) override;
 
   void step();
   double dt() const { return dt_; }

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <iosfwd>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,9 @@ struct StudyOptions {
 
 void convergence_study(const StudyOptions& options);
 void work_precision_study(const StudyOptions& options);
+// Part (b)'s winners recomputed from DIR/work_precision_b.csv of a finished full study; writes
+// DIR/winners_b.json and returns it.
+nlohmann::json work_precision_reanalyze(const std::filesystem::path& dir, std::ostream* log);
 void stability_study(const StudyOptions& options);
 
 } // namespace vdw

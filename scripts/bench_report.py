@@ -1,0 +1,346 @@
+#!/usr/bin/env python3
+"""Regenerates the measured part of docs/performance.md from the benchmark JSON.
+
+    scripts/bench_report.py [--results bench/results] [--doc docs/performance.md]
+                            [--baseline baseline] [--current final] [--rerun baseline_rerun]
+
+Reads RESULTS/<tag>_1t.json and <tag>_2t.json (Google Benchmark, scripts/bench.sh) for the
+baseline, the current code and optionally a rerun of the baseline next to the current code, and
+every RESULTS/callgrind_*.json (scripts/bench.sh --callgrind; names sort in optimization order).
+Writes the tables between the markers
+    <!-- BEGIN GENERATED: scripts/bench_report.py -->  and  <!-- END GENERATED -->
+of the document (the prose around them is kept) and the plot docs/performance_rhs_per_particle.png
+(gnuplot, pngcairo). Python 3 standard library only.
+"""
+import argparse
+import glob
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+BEGIN = "<!-- BEGIN GENERATED: scripts/bench_report.py -->"
+END = "<!-- END GENERATED -->"
+SIZES = [900, 3600, 14400, 57600]
+PHASES = ["phase_neighbors", "phase_density", "phase_gradients", "phase_forces"]
+STEPS = ["step_verlet-pc", "step_erk", "step_cvode-adams", "step_cvode-bdf"]
+
+
+def load_run(path):
+    """{(benchmark, N): {aggregate: record}} plus the context, or None if the file is missing."""
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        data = json.load(f)
+    out = {}
+    for b in data["benchmarks"]:
+        m = re.match(r"([^/]+)/N:(\d+)/", b["run_name"])
+        if not m:
+            continue
+        key = (m.group(1), int(m.group(2)))
+        agg = b.get("aggregate_name", "single")
+        if b.get("time_unit", "ms") != "ms":
+            raise ValueError(f"{path}: {b['name']} not in ms")
+        out.setdefault(key, {})[agg] = b
+    return {"context": data["context"], "rows": out}
+
+
+def median(run, name, n, field="real_time"):
+    if not run:
+        return None
+    rec = run["rows"].get((name, n), {}).get("median")
+    return None if rec is None or field not in rec else rec[field]
+
+
+def cv(run, name, n):
+    if not run:
+        return None
+    rec = run["rows"].get((name, n), {}).get("cv")
+    return None if rec is None else 100.0 * rec["real_time"]
+
+
+def fmt(v, digits=3):
+    if v is None:
+        return "–"
+    if v == 0:
+        return "0"
+    a = abs(v)
+    if a >= 100:
+        return f"{v:.0f}"
+    if a >= 10:
+        return f"{v:.1f}"
+    if a >= 1:
+        return f"{v:.2f}"
+    return f"{v:.{digits}g}"
+
+
+def ratio(a, b):
+    return None if a is None or b is None or b == 0 else a / b
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def context_line(label, run):
+    if not run:
+        return f"- {label}: not measured"
+    c = run["context"]
+    load = ", ".join(f"{x:.1f}" for x in c.get("load_avg", []))
+    return (f"- {label}: {c.get('date', '?')}, {c.get('num_cpus', '?')} CPUs at "
+            f"{c.get('mhz_per_cpu', '?')} MHz, OMP threads {c.get('omp_threads', '?')}, "
+            f"load average {load}")
+
+
+def section_context(runs):
+    lines = ["Runs (load average = other jobs on this shared 2-core machine; wall times are only as",
+             "good as it was quiet):", ""]
+    for label, run in runs:
+        lines.append(context_line(label, run))
+    return "\n".join(lines)
+
+
+def section_main_table(cur1, cur2):
+    names = ["rhs", "rhs_fresh"] + PHASES + STEPS
+    header = ["benchmark"] + [f"N={n}: 1t ms (cv%)" for n in SIZES] + \
+             [f"N={n}: 2t ms" for n in SIZES] + ["pairs/s, 1t, N=57600"]
+    rows = []
+    for name in names:
+        r = [f"`{name}`"]
+        for n in SIZES:
+            m = median(cur1, name, n)
+            c = cv(cur1, name, n)
+            r.append("–" if m is None else f"{fmt(m)} ({c:.0f})" if c is not None else fmt(m))
+        for n in SIZES:
+            r.append(fmt(median(cur2, name, n)))
+        pps = median(cur1, name, 57600, "pairs_per_s")
+        r.append("–" if pps is None else fmt(pps / 1e6) + "M")
+        rows.append(r)
+    return table(header, rows)
+
+
+def section_before_after(base1, rerun1, cur1):
+    names = ["rhs", "rhs_fresh"] + PHASES + STEPS
+    header = ["benchmark", "N", "baseline wall", "baseline CPU", "rerun wall", "rerun CPU",
+              "now wall", "now CPU", "speed-up (CPU)", "speed-up (wall, rerun)"]
+    rows = []
+    for name in names:
+        for n in SIZES:
+            b_w, b_c = median(base1, name, n), median(base1, name, n, "cpu_time")
+            r_w, r_c = median(rerun1, name, n), median(rerun1, name, n, "cpu_time")
+            c_w, c_c = median(cur1, name, n), median(cur1, name, n, "cpu_time")
+            if name == "rhs_fresh": # the baseline rebuilds at every call: its rhs is rhs_fresh
+                b_w, b_c = median(base1, "rhs", n), median(base1, "rhs", n, "cpu_time")
+                r_w, r_c = median(rerun1, "rhs", n), median(rerun1, "rhs", n, "cpu_time")
+            if c_w is None:
+                continue
+            rows.append([f"`{name}`", str(n), fmt(b_w), fmt(b_c), fmt(r_w), fmt(r_c), fmt(c_w),
+                         fmt(c_c), fmt(ratio(b_c, c_c)), fmt(ratio(r_w, c_w))])
+    return table(header, rows)
+
+
+def per_particle(run, name="rhs", field="real_time"):
+    """microseconds per particle per RHS, and nanoseconds per pair interaction."""
+    out = {}
+    for n in SIZES:
+        t = median(run, name, n, field)
+        pairs = median(run, name, n, "pairs")
+        if t is not None:
+            out[n] = (1e3 * t / n, 1e6 * t / pairs if pairs else None, pairs / n if pairs else None)
+    return out
+
+
+def section_scaling(base1, cur1, cur2):
+    header = ["series", "N", "µs / particle / RHS", "ratio to N=900", "pairs / particle",
+              "ns / pair", "ns / pair ratio to N=900"]
+    rows = []
+    for label, run, name, field in [("baseline, 1 thread, CPU", base1, "rhs", "cpu_time"),
+                                    ("now `rhs`, 1 thread, wall", cur1, "rhs", "real_time"),
+                                    ("now `rhs`, 1 thread, CPU", cur1, "rhs", "cpu_time"),
+                                    ("now `rhs_fresh`, 1 thread, CPU", cur1, "rhs_fresh",
+                                     "cpu_time"),
+                                    ("now `step_verlet-pc`, 1 thread, CPU", cur1, "step_verlet-pc",
+                                     "cpu_time"),
+                                    ("now `rhs`, 2 threads, wall", cur2, "rhs", "real_time")]:
+        pp = per_particle(run, name, field)
+        if not pp:
+            continue
+        ref = pp.get(900)
+        for n, (us, ns_pair, ppp) in pp.items():
+            rows.append([label, str(n), fmt(us), fmt(ratio(us, ref[0]) if ref else None),
+                         fmt(ppp), fmt(ns_pair),
+                         fmt(ratio(ns_pair, ref[1]) if ref and ref[1] and ns_pair else None)])
+    return table(header, rows)
+
+
+def section_phases(cur1):
+    header = ["N"] + [f"{p[6:]} ms (share)" for p in PHASES] + ["sum of phases", "`rhs_fresh`",
+                                                                "`rhs`"]
+    rows = []
+    for n in SIZES:
+        ts = [median(cur1, p, n) for p in PHASES]
+        if any(t is None for t in ts):
+            continue
+        total = sum(ts)
+        rows.append([str(n)] + [f"{fmt(t)} ({100 * t / total:.0f}%)" for t in ts] +
+                    [fmt(total), fmt(median(cur1, "rhs_fresh", n)), fmt(median(cur1, "rhs", n))])
+    return table(header, rows)
+
+
+def section_threads(cur1, cur2, callgrind):
+    header = ["benchmark", "N", "1 thread wall ms", "2 threads wall ms", "speed-up (wall)",
+              "1t CPU / 2t main-thread CPU"]
+    rows = []
+    for name in ["rhs", "rhs_fresh"] + PHASES + ["step_verlet-pc"]:
+        for n in SIZES:
+            a, b = median(cur1, name, n), median(cur2, name, n)
+            ac, bc = median(cur1, name, n, "cpu_time"), median(cur2, name, n, "cpu_time")
+            if a is None or b is None:
+                continue
+            rows.append([f"`{name}`", str(n), fmt(a), fmt(b), fmt(ratio(a, b)), fmt(ratio(ac, bc))])
+    out = table(header, rows)
+    if callgrind:
+        last = callgrind[-1]
+        two = last.get("two_threads_max_thread", {})
+        lines = ["", f"Instruction counts with 2 threads (callgrind `{last['tag']}`, N = "
+                 f"{last['N']}): the busiest thread's share bounds the speed-up the work split "
+                 "allows.", ""]
+        rows2 = []
+        for mode in ["rhs", "verlet"]:
+            one = last["instructions"].get(mode)
+            busiest = two.get(mode)
+            if one and busiest:
+                rows2.append([f"`{mode}`", f"{one / 1e6:.1f}M", f"{busiest / 1e6:.1f}M",
+                              fmt(one / busiest)])
+        if rows2:
+            lines.append(table(["mode", "1 thread Ir", "2 threads: busiest thread Ir",
+                                "speed-up bound"], rows2))
+        out += "\n".join(lines)
+    return out
+
+
+def section_callgrind(callgrind):
+    modes = ["rhs", "rhs_fresh", "neighbors", "density", "gradients", "forces", "verlet"]
+    header = ["step"] + [f"`{m}`" for m in modes] + ["`rhs` vs previous", "`rhs` vs baseline"]
+    rows = []
+    base = prev = None
+    for c in callgrind:
+        ins = c["instructions"]
+        r = [f"`{c['tag']}`"] + [f"{ins[m] / 1e6:.1f}M" if m in ins else "–" for m in modes]
+        cur = ins.get("verlet") or ins.get("rhs")
+        if base is None:
+            base = cur
+        r += [fmt(ratio(prev, cur)) if prev else "–", fmt(ratio(base, cur))]
+        prev = cur
+        rows.append(r)
+    return table(header, rows)
+
+
+def plot(base1, cur1, cur2, png):
+    if not shutil.which("gnuplot"):
+        print("bench_report.py: gnuplot not found, plot skipped", file=sys.stderr)
+        return False
+    series = [("baseline, 1 thread (CPU time)", per_particle(base1, "rhs", "cpu_time")),
+              ("now, 1 thread (wall)", per_particle(cur1, "rhs", "real_time")),
+              ("now, 1 thread (CPU time)", per_particle(cur1, "rhs", "cpu_time")),
+              ("now, list rebuilt every call, 1 thread (CPU)",
+               per_particle(cur1, "rhs_fresh", "cpu_time")),
+              ("now, 2 threads (wall)", per_particle(cur2, "rhs", "real_time"))]
+    series = [(t, s) for t, s in series if s]
+    with tempfile.TemporaryDirectory() as tmp:
+        plots = []
+        for k, (title, s) in enumerate(series):
+            path = os.path.join(tmp, f"s{k}.dat")
+            with open(path, "w") as f:
+                for n in sorted(s):
+                    f.write(f"{n} {s[n][0]}\n")
+            plots.append(f"'{path}' using 1:2 with linespoints lw 2 title '{title}'")
+        script = os.path.join(tmp, "plot.gp")
+        with open(script, "w") as f:
+            f.write(f"""set terminal pngcairo size 900,560 font 'sans,11'
+set output '{png}'
+set logscale x
+set xtics (900, 3600, 14400, 57600)
+set xlabel 'N (particles)'
+set ylabel 'time per particle per RHS (µs)'
+set yrange [0:*]
+set grid
+set key top left
+set title 'SPH right-hand side: cost per particle (default drop scaled at fixed spacing)'
+plot {', '.join(plots)}
+""")
+        subprocess.run(["gnuplot", script], check=True)
+    return True
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    ap.add_argument("--results", default=os.path.join(root, "bench", "results"))
+    ap.add_argument("--doc", default=os.path.join(root, "docs", "performance.md"))
+    ap.add_argument("--baseline", default="baseline")
+    ap.add_argument("--rerun", default="baseline_rerun")
+    ap.add_argument("--current", default="final")
+    a = ap.parse_args()
+
+    def run(tag, t):
+        return load_run(os.path.join(a.results, f"{tag}_{t}t.json"))
+
+    base1, base2 = run(a.baseline, 1), run(a.baseline, 2)
+    rerun1, rerun2 = run(a.rerun, 1), run(a.rerun, 2)
+    cur1, cur2 = run(a.current, 1), run(a.current, 2)
+    if not cur1:
+        sys.exit(f"bench_report.py: {a.results}/{a.current}_1t.json missing (run scripts/bench.sh)")
+    callgrind = []
+    for path in sorted(glob.glob(os.path.join(a.results, "callgrind_*.json"))):
+        with open(path) as f:
+            callgrind.append(json.load(f))
+
+    png_name = "performance_rhs_per_particle.png"
+    have_plot = plot(base1, cur1, cur2, os.path.join(os.path.dirname(a.doc), png_name))
+    parts = [
+        "### Runs", section_context([("baseline, 1 thread", base1), ("baseline, 2 threads", base2),
+                                     ("baseline rerun, 1 thread", rerun1),
+                                     ("baseline rerun, 2 threads", rerun2),
+                                     ("now, 1 thread", cur1), ("now, 2 threads", cur2)]),
+        "### Benchmark table (now)",
+        "Medians of the repetitions, milliseconds per call (per step for `step_*`); cv = "
+        "coefficient of variation of the repetitions.",
+        section_main_table(cur1, cur2),
+        "### Before and after (1 thread)",
+        "CPU = the benchmark thread's CPU time, which the other jobs on the machine disturb far "
+        "less than the wall time; the baseline rebuilt its lists at every call, so its `rhs` is "
+        "compared with both `rhs` and `rhs_fresh`. The rerun is the baseline binary measured next "
+        "to the current one.",
+        section_before_after(base1, rerun1, cur1),
+        "### Time per particle per RHS against N",
+        (f"![time per particle per RHS]({png_name})" if have_plot else "(plot not generated)"),
+        section_scaling(base1, cur1, cur2),
+        "### Per-phase breakdown (now, 1 thread)",
+        section_phases(cur1),
+        "### Thread speed-up (now)",
+        section_threads(cur1, cur2, callgrind),
+        "### Instruction counts per optimization step (callgrind, 1 thread)",
+        "Instructions per call at N = 3,600 (`verlet`: per Verlet-PC step, list rebuilds "
+        "included); the ratios use `verlet` (or `rhs` where missing).",
+        section_callgrind(callgrind),
+    ]
+    generated = "\n\n".join(parts)
+    with open(a.doc) as f:
+        doc = f.read()
+    if BEGIN not in doc or END not in doc:
+        sys.exit(f"bench_report.py: {a.doc} has no markers {BEGIN} ... {END}")
+    head, rest = doc.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    with open(a.doc, "w") as f:
+        f.write(head + BEGIN + "\n" + generated + "\n" + END + tail)
+    print(f"wrote {a.doc}" + (f" and {png_name}" if have_plot else ""))
+
+
+if __name__ == "__main__":
+    main()

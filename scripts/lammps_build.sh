@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# Builds LAMMPS with its SPH package from Debian's source package, once, into a cache folder.
+#
+# A benchmark tool for scripts/lammps_compare.sh, not a dependency of vdwsph. Debian's `lammps`
+# binary lacks the SPH package (debian/rules still says PKG_USER-SPH, the pre-2021 name), so this
+# fetches the same upstream version (apt-get source lammps, bookworm: 20220106.git7586adbb6a) and
+# configures it with -D PKG_SPH=on.
+#
+# Flags: CMAKE_BUILD_TYPE=Release (-O3 -DNDEBUG), no -march/-mtune, the same g++ as vdwsph's own
+# Release build (CMakeLists.txt sets no -march), so the comparison is one compiler, one flag set.
+# (Debian's package itself uses dpkg-buildflags, -O2.) Serial: no MPI, no OpenMP; the comparison
+# runs both codes on one thread.
+#
+# The source index comes from a private apt configuration (a deb-src line for the archive that
+# /etc/apt/sources.list.d/debian.sources names, lists kept in the cache): nothing under /etc/apt
+# is changed.
+#
+# Usage: scripts/lammps_build.sh            (prints the binary's path on its last line)
+# Env:   VDWSPH_LAMMPS_CACHE  cache folder (default ~/.cache/vdwsph/lammps)
+#        VDWSPH_LAMMPS_JOBS   parallel compile jobs (default 2)
+#        VDWSPH_DEBIAN_MIRROR archive URI (default: the first deb.debian.org-style URI of the
+#                             system's sources, else http://deb.debian.org/debian)
+set -euo pipefail
+
+cache="${VDWSPH_LAMMPS_CACHE:-$HOME/.cache/vdwsph/lammps}"
+jobs="${VDWSPH_LAMMPS_JOBS:-2}"
+bin="$cache/bin/lmp_sph"
+
+log() { echo "[lammps_build] $*" >&2; }
+
+# The help text lists the styles; read it whole (grep -q on a pipe would SIGPIPE lmp under pipefail).
+has_sph() { [[ -x "$1" ]] && [[ "$("$1" -h 2>/dev/null || true)" == *sph/taitwater* ]]; }
+
+if has_sph "$bin"; then
+  log "cached: $bin"
+  echo "$bin"
+  exit 0
+fi
+
+for tool in cmake g++ make dpkg-source apt-get; do
+  if ! command -v "$tool" >/dev/null; then
+    if [[ "$tool" == dpkg-source && "$(id -u)" == 0 ]]; then
+      log "installing dpkg-dev (for dpkg-source)"
+      apt-get install -y --no-install-recommends dpkg-dev >&2
+    else
+      echo "lammps_build.sh: '$tool' not found (needs cmake, g++, make, dpkg-dev, apt)" >&2
+      exit 1
+    fi
+  fi
+done
+
+mkdir -p "$cache"/{apt/lists/partial,apt/cache/archives/partial,src,bin}
+
+# The archive: the system's own Debian URI and suite, so the source matches the binary package.
+mirror="${VDWSPH_DEBIAN_MIRROR:-}"
+suite=""
+if [[ -z "$mirror" && -f /etc/apt/sources.list.d/debian.sources ]]; then
+  mirror=$(awk '/^URIs:/ && $2 !~ /security/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources)
+  suite=$(awk '/^Suites:/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources)
+fi
+mirror="${mirror:-http://deb.debian.org/debian}"
+suite="${suite:-$(. /etc/os-release && echo "${VERSION_CODENAME:-bookworm}")}"
+echo "deb-src $mirror $suite main" >"$cache/apt/sources.list"
+apt_opts=(-o "Dir::Etc::SourceList=$cache/apt/sources.list" -o "Dir::Etc::SourceParts=/dev/null"
+  -o "Dir::State::Lists=$cache/apt/lists" -o "Dir::Cache=$cache/apt/cache"
+  -o "APT::Sandbox::User=root")
+
+srcdir=$(find "$cache/src" -maxdepth 1 -type d -name 'lammps-*' | head -n 1)
+if [[ -z "$srcdir" || ! -f "$srcdir/src/SPH/pair_sph_taitwater.cpp" ]]; then
+  log "fetching Debian's source package lammps ($mirror $suite)"
+  apt-get "${apt_opts[@]}" update >&2
+  (cd "$cache/src" && apt-get "${apt_opts[@]}" source lammps >&2)
+  srcdir=$(find "$cache/src" -maxdepth 1 -type d -name 'lammps-*' | head -n 1)
+  [[ -n "$srcdir" && -f "$srcdir/src/SPH/pair_sph_taitwater.cpp" ]] || {
+    echo "lammps_build.sh: no src/SPH in the fetched source under $cache/src" >&2
+    exit 1
+  }
+fi
+
+log "configuring $srcdir (PKG_SPH=on, Release, serial)"
+cmake -S "$srcdir/cmake" -B "$cache/build" -D CMAKE_BUILD_TYPE=Release -D CMAKE_CXX_COMPILER=g++ \
+  -D PKG_SPH=on -D BUILD_MPI=off -D BUILD_OMP=off -D BUILD_SHARED_LIBS=off -D BUILD_TOOLS=off \
+  -D WITH_JPEG=off -D WITH_PNG=off -D WITH_GZIP=off -D WITH_FFMPEG=off -D LAMMPS_MACHINE=sph \
+  >"$cache/configure.log" 2>&1 || {
+  tail -n 30 "$cache/configure.log" >&2
+  exit 1
+}
+log "building with -j$jobs (log: $cache/build.log)"
+nice cmake --build "$cache/build" -j"$jobs" >"$cache/build.log" 2>&1 || {
+  tail -n 30 "$cache/build.log" >&2
+  exit 1
+}
+cp "$cache/build/lmp_sph" "$bin.tmp" && mv "$bin.tmp" "$bin"
+has_sph "$bin" || {
+  echo "lammps_build.sh: $bin has no pair style sph/taitwater" >&2
+  exit 1
+}
+log "built: $bin"
+echo "$bin"

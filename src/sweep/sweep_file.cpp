@@ -1,0 +1,217 @@
+// Parsing and validation of sweep files (format in include/vdwsph/sweep/sweep.hpp).
+#include "vdwsph/case.hpp"
+#include "vdwsph/sweep/sweep.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <set>
+#include <sstream>
+
+namespace vdw {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void fail(const fs::path &file, const toml::node *where, const std::string &what) {
+  std::ostringstream s;
+  s << file.string();
+  if (where && where->source().begin.line)
+    s << ":" << where->source().begin.line;
+  s << ": " << what;
+  throw CaseError(s.str());
+}
+
+// A scalar as TOML text for `--set` (floats in their shortest exact form, always with a '.' or an
+// exponent so that they stay floats) and as the plain text used in folder names.
+struct ValueText {
+  std::string toml, plain;
+};
+
+ValueText value_text(const fs::path &file, const std::string &key, const toml::node &n) {
+  if (auto d = n.as_floating_point()) {
+    char buf[64];
+    auto r = std::to_chars(buf, buf + sizeof buf, d->get());
+    std::string s(buf, r.ptr);
+    if (s.find_first_of(".eEn") == std::string::npos)
+      s += ".0";
+    return {s, std::string(buf, r.ptr)};
+  }
+  if (auto i = n.as_integer())
+    return {std::to_string(i->get()), std::to_string(i->get())};
+  if (auto b = n.as_boolean())
+    return {b->get() ? "true" : "false", b->get() ? "true" : "false"};
+  if (auto str = n.as_string()) {
+    const std::string &v = str->get();
+    if (v.find_first_of("\"\\\n") != std::string::npos)
+      fail(file, &n, "'" + key + "': strings with quotes, backslashes or newlines are not allowed");
+    return {"\"" + v + "\"", v};
+  }
+  fail(file, &n, "'" + key + "': expected a number, a boolean or a string");
+}
+
+// "fluid.mass" -> "mass"; other characters than [A-Za-z0-9._+-] become '_'.
+std::string name_part(const std::string &key, const std::string &value) {
+  const auto dot = key.rfind('.');
+  std::string s = (dot == std::string::npos ? key : key.substr(dot + 1)) + "_" + value;
+  for (char &ch : s)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '+' ||
+          ch == '-'))
+      ch = '_';
+  return s;
+}
+
+void check_key(const fs::path &file, const toml::node *where, const std::string &key) {
+  const auto dot = key.find('.');
+  if (dot == std::string::npos || dot == 0 || dot + 1 == key.size())
+    fail(file, where, "'" + key + "': expected a case key \"section.key\" (quoted)");
+  if (key.rfind("case.", 0) == 0)
+    fail(file, where, "'" + key + "': case.* keys are set by the sweep (name from the point)");
+}
+
+} // namespace
+
+Sweep load_sweep(const fs::path &file) {
+  toml::table root;
+  try {
+    root = toml::parse_file(file.string());
+  } catch (const toml::parse_error &e) {
+    std::ostringstream s;
+    s << file.string() << ":" << e.source().begin.line << ": TOML syntax error: "
+      << e.description();
+    throw CaseError(s.str());
+  }
+  for (auto &&[k, v] : root)
+    if (k.str() != "sweep" && k.str() != "set" && k.str() != "grid" && k.str() != "runs")
+      fail(file, &v, "unknown section '" + std::string(k.str()) +
+                         "' (allowed: sweep, set, grid, runs)");
+
+  Sweep sw;
+  sw.file = file;
+  const toml::table *head = root["sweep"].as_table();
+  if (!head)
+    fail(file, nullptr, "missing section [sweep] (with name and template)");
+  for (auto &&[k, v] : *head) {
+    const std::string key(k.str());
+    if (key == "name") {
+      auto s = v.as_string();
+      if (!s || s->get().empty() || s->get().find('/') != std::string::npos)
+        fail(file, &v, "sweep.name must be a non-empty string without '/'");
+      sw.name = s->get();
+    } else if (key == "template") {
+      auto s = v.as_string();
+      if (!s)
+        fail(file, &v, "sweep.template must be a string (a case file, relative to the sweep file)");
+      sw.template_file = fs::path(s->get()).is_absolute() ? fs::path(s->get())
+                                                           : file.parent_path() / s->get();
+    } else if (key == "jobs") {
+      auto i = v.as_integer();
+      if (!i || i->get() < 0 || i->get() > 1024)
+        fail(file, &v, "sweep.jobs must be an integer in [0, 1024] (0: one per core)");
+      sw.jobs = static_cast<int>(i->get());
+    } else {
+      fail(file, &v, "unknown key sweep." + key + " (allowed: name, template, jobs)");
+    }
+  }
+  if (sw.name.empty())
+    fail(file, head, "sweep.name is required");
+  if (sw.template_file.empty())
+    fail(file, head, "sweep.template is required");
+  if (!fs::exists(sw.template_file))
+    fail(file, root["sweep"]["template"].node(),
+         "sweep.template '" + sw.template_file.string() + "': no such file");
+
+  std::vector<std::string> common;
+  if (auto set = root["set"].as_table())
+    for (auto &&[k, v] : *set) {
+      const std::string key(k.str());
+      check_key(file, &v, key);
+      common.push_back(key + "=" + value_text(file, key, v).toml);
+    }
+
+  // The grid: keys in the file's (sorted) order; each a non-empty array of scalars.
+  struct Axis {
+    std::string key;
+    std::vector<ValueText> values;
+  };
+  std::vector<Axis> axes;
+  if (auto grid = root["grid"].as_table())
+    for (auto &&[k, v] : *grid) {
+      Axis a{std::string(k.str()), {}};
+      check_key(file, &v, a.key);
+      auto arr = v.as_array();
+      if (!arr || arr->empty())
+        fail(file, &v, "grid '" + a.key + "' must be a non-empty array of values");
+      for (auto &e : *arr)
+        a.values.push_back(value_text(file, a.key, e));
+      axes.push_back(std::move(a));
+      sw.parameter_keys.push_back(axes.back().key);
+    }
+
+  std::set<std::string> names;
+  auto add_point = [&](SweepPoint p, const toml::node *where) {
+    if (p.name.empty())
+      p.name = "base";
+    if (!names.insert(p.name).second)
+      fail(file, where, "two points of the sweep have the same parameters ('" + p.name + "')");
+    p.overrides.insert(p.overrides.begin(), common.begin(), common.end());
+    p.overrides.push_back("case.name=\"" + sw.name + "_" + p.name + "\"");
+    try {
+      load_case(sw.template_file, p.overrides);
+    } catch (const CaseError &e) {
+      fail(file, where, "point '" + p.name + "' gives an invalid case: " + e.what());
+    }
+    sw.points.push_back(std::move(p));
+  };
+
+  // Cartesian product, the last axis fastest.
+  if (!axes.empty()) {
+    std::vector<std::size_t> idx(axes.size(), 0);
+    for (;;) {
+      SweepPoint p;
+      for (std::size_t a = 0; a < axes.size(); ++a) {
+        const auto &v = axes[a].values[idx[a]];
+        p.overrides.push_back(axes[a].key + "=" + v.toml);
+        p.parameters[axes[a].key] = v.plain;
+        p.name += (p.name.empty() ? "" : "-") + name_part(axes[a].key, v.plain);
+      }
+      add_point(std::move(p), root["grid"].node());
+      std::size_t a = axes.size();
+      while (a > 0 && ++idx[a - 1] == axes[a - 1].values.size())
+        idx[--a] = 0;
+      if (a == 0)
+        break;
+    }
+  }
+  if (auto runs = root["runs"].node()) {
+    auto arr = runs->as_array();
+    if (!arr)
+      fail(file, runs, "'runs' must be an array of tables: [[runs]]");
+    for (auto &e : *arr) {
+      auto t = e.as_table();
+      if (!t || t->empty())
+        fail(file, &e, "each [[runs]] entry must be a non-empty table of case keys");
+      SweepPoint p;
+      for (auto &&[k, v] : *t) {
+        const std::string key(k.str());
+        check_key(file, &v, key);
+        const auto vt = value_text(file, key, v);
+        p.overrides.push_back(key + "=" + vt.toml);
+        p.parameters[key] = vt.plain;
+        p.name += (p.name.empty() ? "" : "-") + name_part(key, vt.plain);
+        if (std::find(sw.parameter_keys.begin(), sw.parameter_keys.end(), key) ==
+            sw.parameter_keys.end())
+          sw.parameter_keys.push_back(key);
+      }
+      add_point(std::move(p), &e);
+    }
+  }
+  if (sw.points.empty())
+    fail(file, nullptr, "the sweep has no point: give [grid] lists or [[runs]] tables");
+  return sw;
+}
+
+} // namespace vdw

@@ -1,0 +1,206 @@
+// The results table of a sweep: one row per point from the files its run left (docs/sweeps.md).
+// Observables come from the equilibrium window (equilibrium.json: means and standard deviations
+// of the samples) when the run checked equilibrium, else from the final snapshot's analysis.
+#include "vdwsph/analysis/interface_theory.hpp"
+#include "vdwsph/case.hpp"
+#include "vdwsph/io/atomic_file.hpp"
+#include "vdwsph/io/h5part.hpp"
+#include "vdwsph/sweep/sweep.hpp"
+#include "vdwsph/thermo.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace vdw {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();
+
+nlohmann::json read_json(const fs::path &p) {
+  std::ifstream in(p);
+  if (!in)
+    return nullptr;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception &) {
+    return nullptr;
+  }
+}
+
+double number(const nlohmann::json &j, const char *key) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number())
+    return nan_v;
+  return j[key].get<double>();
+}
+
+nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// Columns after the parameters, in order.
+const std::vector<std::string> &value_columns() {
+  static const std::vector<std::string> c = {
+      "T_liquid",   "T_liquid_sd", "T_vapor",    "rho_liquid",    "rho_liquid_sd",
+      "rho_vapor",  "p_liquid",    "p_vapor",    "R",             "R_sd",
+      "sigma",      "sigma_sd",    "rho_liquid_binodal", "rho_vapor_binodal", "p_coex",
+      "dev_rho_liquid", "dev_rho_vapor", "t_equilibrium", "t_end", "wall_seconds",
+      "mass", "rho0", "T0", "K", "H_interface", "sigma_sg_K", "sigma_sg_K_total",
+      "sigma_nonlocal"};
+  return c;
+}
+
+// Mean long-range smoothing length H of the particles in the interface of the last snapshot
+// (density between 1/4 and 3/4 of the way from rho_v to rho_l): the H that sets the cohesive
+// gradient coefficient K_coh = 5 alpha H^2 / 56 of the square-gradient comparison.
+double interface_long_range(const fs::path &dir, double rho_v, double rho_l) {
+  const auto snaps = io::list_snapshots(dir);
+  if (snaps.empty())
+    return nan_v;
+  const Snapshot s = io::read_h5part(snaps.back());
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double theta = (s.rho[i] - rho_v) / (rho_l - rho_v);
+    if (theta >= 0.25 && theta <= 0.75) {
+      sum += s.H[i];
+      ++n;
+    }
+  }
+  return n ? sum / n : nan_v;
+}
+
+} // namespace
+
+nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto &p : sw.points) {
+    const fs::path dir = out / p.name;
+    nlohmann::json row = {{"name", p.name}, {"parameters", p.parameters}, {"folder", dir.string()}};
+    const auto rec = read_json(dir / kSweepResultName);
+    row["status"] = rec.is_object() ? rec.value("status", "unknown") : "not run";
+    const auto stats = read_json(dir / "run_stats.json");
+    const auto eq = read_json(dir / "equilibrium.json");
+    const auto an = read_json(dir / "analysis.json");
+    std::map<std::string, double> v;
+    for (const auto &c : value_columns())
+      v[c] = nan_v;
+    v["t_end"] = number(stats, "t_end");
+    v["wall_seconds"] = rec.is_object() ? number(rec, "wall_seconds") : nan_v;
+    std::string source = "none";
+    if (eq.is_object() && eq.contains("window_statistics")) {
+      const auto &w = eq["window_statistics"];
+      auto mean = [&](const char *k) { return w.contains(k) ? number(w[k], "mean") : nan_v; };
+      auto sd = [&](const char *k) { return w.contains(k) ? number(w[k], "stddev") : nan_v; };
+      v["T_liquid"] = mean("T_liquid");
+      v["T_liquid_sd"] = sd("T_liquid");
+      v["T_vapor"] = mean("T_vapor");
+      v["rho_liquid"] = mean("rho_liquid");
+      v["rho_liquid_sd"] = sd("rho_liquid");
+      v["rho_vapor"] = mean("rho_vapor");
+      v["p_liquid"] = mean("p_liquid");
+      v["p_vapor"] = mean("p_vapor");
+      v["R"] = mean("R");
+      v["R_sd"] = sd("R");
+      v["sigma"] = mean("sigma");
+      v["sigma_sd"] = sd("sigma");
+      v["t_equilibrium"] = number(eq, "t_reached");
+      row["equilibrium"] = eq.value("reached", false) ? "reached" : "not reached";
+      row["unmet"] = eq.value("unmet_at_last_sample", "");
+      source = "equilibrium window";
+    } else if (an.is_object()) {
+      for (auto [col, key] : std::initializer_list<std::pair<const char *, const char *>>{
+               {"T_liquid", "T_liquid"},
+               {"T_vapor", "T_vapor"},
+               {"rho_liquid", "rho_liquid"},
+               {"rho_vapor", "rho_vapor"},
+               {"p_liquid", "p_liquid"},
+               {"p_vapor", "p_vapor"},
+               {"R", "R_equimolar"},
+               {"sigma", "sigma"}})
+        v[col] = number(an, key);
+      row["equilibrium"] = "not checked";
+      source = "final snapshot";
+    }
+    row["source"] = source;
+    // The initial state, and the exact references at the measured liquid temperature, from the
+    // constants the run used.
+    if (fs::exists(dir / "case.toml")) {
+      try {
+        const Case c = load_case(dir / "case.toml");
+        v["mass"] = c.mass;
+        v["rho0"] = c.initial_density();
+        v["T0"] = c.T0;
+        v["K"] = c.model.korteweg ? c.model.K : 0.0;
+        const Thermodynamics th(c.model.eos);
+        const double T = v["T_liquid"];
+        if (std::isfinite(T) && T < th.critical_point().T) {
+          const auto b = th.binodal(T);
+          v["rho_liquid_binodal"] = b.rho_liquid;
+          v["rho_vapor_binodal"] = b.rho_vapor;
+          v["p_coex"] = b.p_coex;
+          v["dev_rho_liquid"] = (v["rho_liquid"] - b.rho_liquid) / b.rho_liquid;
+          v["dev_rho_vapor"] = (v["rho_vapor"] - b.rho_vapor) / b.rho_vapor;
+          v["H_interface"] = interface_long_range(dir, b.rho_vapor, b.rho_liquid);
+          if (c.model.korteweg && c.model.K > 0.0)
+            v["sigma_sg_K"] = square_gradient_sigma(th, T, c.model.K);
+          const double K_coh = c.model.cohesion && std::isfinite(v["H_interface"])
+                                   ? cohesive_gradient_coefficient(c.model.eos.alpha,
+                                                                   v["H_interface"])
+                                   : 0.0;
+          const double K_tot = (c.model.korteweg ? c.model.K : 0.0) + K_coh;
+          if (K_tot > 0.0)
+            v["sigma_sg_K_total"] = square_gradient_sigma(th, T, K_tot);
+          if (c.model.cohesion && c.model.korteweg && c.model.K > 0.0 &&
+              std::isfinite(v["H_interface"]))
+            v["sigma_nonlocal"] =
+                planar_interface_nonlocal(th, T, c.model.K, v["H_interface"]).sigma;
+        }
+      } catch (const std::exception &) {
+        // No reference for this row (its case.toml or snapshot no longer reads): columns empty.
+      }
+    }
+    for (const auto &c : value_columns())
+      row[c] = jnum(v[c]);
+    rows.push_back(row);
+  }
+  return {{"sweep", sw.name},
+          {"sweep_file", sw.file.string()},
+          {"template", sw.template_file.string()},
+          {"parameter_keys", sw.parameter_keys},
+          {"rows", rows}};
+}
+
+void write_sweep_results(const Sweep &sw, const fs::path &out, const nlohmann::json &results) {
+  std::ostringstream csv;
+  csv << "name";
+  for (const auto &k : sw.parameter_keys)
+    csv << "," << k;
+  csv << ",status,equilibrium,unmet,source";
+  for (const auto &c : value_columns())
+    csv << "," << c;
+  csv << "\n";
+  char buf[64];
+  for (const auto &row : results["rows"]) {
+    csv << row["name"].get<std::string>();
+    for (const auto &k : sw.parameter_keys)
+      csv << "," << row["parameters"].value(k, "");
+    csv << "," << row.value("status", "") << "," << row.value("equilibrium", "") << ","
+        << row.value("unmet", "") << "," << row.value("source", "");
+    for (const auto &c : value_columns()) {
+      csv << ",";
+      if (row[c].is_number()) {
+        std::snprintf(buf, sizeof buf, "%.10g", row[c].get<double>());
+        csv << buf;
+      }
+    }
+    csv << "\n";
+  }
+  io::write_text_atomically(out / "results.csv", csv.str());
+  io::write_text_atomically(out / "results.json", results.dump(2) + "\n");
+}
+
+} // namespace vdw
