@@ -51,7 +51,10 @@ target_link_libraries(vdwsph_lib
 if(OpenMP_CXX_FOUND)
   target_link_libraries(vdwsph_lib PUBLIC OpenMP::OpenMP_CXX)
 endif()
-set(VDWSPH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow)
+# -Wconversion: implicit narrowing and integer-to-floating conversions are errors in CI too
+# (-Wsign-conversion is not on: size_t against Eigen::Index / sunindextype indices is everywhere
+# in the particle loops, and a cast at each would add noise, not safety).
+set(VDWSPH_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion)
 if(VDWSPH_WERROR)
   list(APPEND VDWSPH_WARNINGS -Werror)
 endif()

@@ -693,8 +693,9 @@ LineFit line_fit(std::span<const double> x, std::span<const double> y) {
     xm += x[i];
     ym += y[i];
   }
-  xm /= n;
-  ym /= n;
+  const auto nd = static_cast<double>(n);
+  xm /= nd;
+  ym /= nd;
   double sxx = 0.0, sxy = 0.0, syy = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     sxx += (x[i] - xm) * (x[i] - xm);
@@ -715,9 +716,9 @@ LineFit line_fit(std::span<const double> x, std::span<const double> y) {
   }
   f.r2 = syy > 0.0 ? 1.0 - rss / syy : 1.0;
   if (n > 2) {
-    const double s = std::sqrt(rss / (n - 2.0));
+    const double s = std::sqrt(rss / (nd - 2.0));
     f.slope_stderr = s / std::sqrt(sxx);
-    f.intercept_stderr = s * std::sqrt(1.0 / n + xm * xm / sxx);
+    f.intercept_stderr = s * std::sqrt(1.0 / nd + xm * xm / sxx);
   } else {
     f.slope_stderr = f.intercept_stderr = kNaN;
   }
@@ -806,11 +807,11 @@ ExponentialFit exponential_fit(std::span<const double> T, std::span<const double
   f.iterations = it;
   f.A = std::exp(lnA);
   f.B = B;
-  f.rms = std::sqrt(rss / n);
+  f.rms = std::sqrt(rss / static_cast<double>(n));
   if (n > 2) {
     double N[3], g[2];
     normal(lnA, B, N, g);
-    const double s2 = rss / (n - 2.0), det = N[0] * N[2] - N[1] * N[1];
+    const double s2 = rss / (static_cast<double>(n) - 2.0), det = N[0] * N[2] - N[1] * N[1];
     f.lnA_stderr = std::sqrt(s2 * N[2] / det);
     f.B_stderr = std::sqrt(s2 * N[0] / det);
     f.A_stderr = f.A * f.lnA_stderr;
