@@ -12,6 +12,7 @@ option(VDWSPH_WERROR "Treat warnings as errors" OFF)
 option(VDWSPH_BUILD_TESTS "Build the Boost.Test suite" ON)
 option(VDWSPH_SANITIZE "Build library, driver and tests with ASan + UBSan (scripts/sanitize.sh)" OFF)
 option(VDWSPH_FUZZ "Build the libFuzzer target for the case parser (needs clang++; docs/robustness.md)" OFF)
+option(VDWSPH_BUILD_BENCH "Build the Google Benchmark target bench_rhs if benchmark is found (docs/performance.md)" ON)
 
 # Applied directory-wide before any target exists, so the library, the driver and every test
 # get the same instrumentation (mixing instrumented and plain objects hides container overflows).
@@ -79,6 +80,16 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/vdwsphConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/vdwsphConfig.cmake ${PROJECT_BINARY_DIR}/vdwsphConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vdwsph)
+
+# The benchmark is a plain executable, outside ctest (scripts/bench.sh runs it).
+if(VDWSPH_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  else()
+    message(STATUS "Google Benchmark not found (Debian: libbenchmark-dev): bench_rhs is skipped")
+  endif()
+endif()
 
 if(VDWSPH_BUILD_TESTS)
   enable_testing()

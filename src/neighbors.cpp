@@ -11,11 +11,9 @@
 
 namespace vdw {
 
-int CellGrid::cell_of(double w) const {
-  return std::min(nc_ - 1, static_cast<int>(w / cell_));
-}
+int CellGrid::cell_of(double w) const { return std::min(nc_ - 1, static_cast<int>(w / cell_)); }
 
-void CellGrid::build(const PeriodicBox& box, std::span<const double> x, std::span<const double> y,
+void CellGrid::build(const PeriodicBox &box, std::span<const double> x, std::span<const double> y,
                      double min_cell) {
   if (!(min_cell > 0.0))
     throw std::invalid_argument("CellGrid: cell size must be positive, got " +
@@ -27,7 +25,7 @@ void CellGrid::build(const PeriodicBox& box, std::span<const double> x, std::spa
   const std::size_t ncell = static_cast<std::size_t>(nc_) * static_cast<std::size_t>(nc_);
   start_.assign(ncell + 1, 0);
   cell_index_.resize(n);
-  auto& cell_index = cell_index_;
+  auto &cell_index = cell_index_;
   for (std::size_t i = 0; i < n; ++i) {
     const int c = cell_of(box.wrap(y[i])) * nc_ + cell_of(box.wrap(x[i]));
     cell_index[i] = c;
@@ -36,9 +34,9 @@ void CellGrid::build(const PeriodicBox& box, std::span<const double> x, std::spa
   for (std::size_t c = 0; c < ncell; ++c)
     start_[c + 1] += start_[c];
   members_.resize(n);
-  std::vector<std::int32_t> fill(start_.begin(), start_.end() - 1);
+  fill_.assign(start_.begin(), start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i)
-    members_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_index[i])]++)] =
+    members_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(cell_index[i])]++)] =
         static_cast<std::int32_t>(i);
 }
 
@@ -46,7 +44,7 @@ void CellGrid::set_radii(std::span<const double> radius) {
   cell_radius_.assign(start_.size() - 1, 0.0);
   max_radius_ = 0.0;
   for (std::size_t i = 0; i < radius.size(); ++i) {
-    auto& r = cell_radius_[static_cast<std::size_t>(cell_index_[i])];
+    auto &r = cell_radius_[static_cast<std::size_t>(cell_index_[i])];
     r = std::max(r, radius[i]);
     max_radius_ = std::max(max_radius_, radius[i]);
   }
@@ -54,7 +52,7 @@ void CellGrid::set_radii(std::span<const double> radius) {
 
 namespace {
 
-void check_radius(const PeriodicBox& box, std::span<const double> radius) {
+void check_radius(const PeriodicBox &box, std::span<const double> radius) {
   for (std::size_t i = 0; i < radius.size(); ++i)
     if (!(radius[i] > 0.0) || radius[i] > box.max_cutoff())
       throw std::runtime_error("neighbor search: support radius " + std::to_string(radius[i]) +
@@ -64,12 +62,12 @@ void check_radius(const PeriodicBox& box, std::span<const double> radius) {
 // Rows are built in parallel, each thread into its own buffer for a contiguous block of rows,
 // then concatenated in row order: the list is identical for any number of threads.
 template <class Candidates>
-void build_rows(const PeriodicBox& box, std::span<const double> x, std::span<const double> y,
-                std::span<const double> radius, NeighborList& out, Candidates&& candidates) {
+void build_rows(const PeriodicBox &box, std::span<const double> x, std::span<const double> y,
+                std::span<const double> radius, NeighborList &out, Candidates &&candidates) {
   check_radius(box, radius);
   const std::size_t n = x.size();
   out.offsets.assign(n + 1, 0);
-  auto& buffers = out.per_thread;
+  auto &buffers = out.per_thread;
   int threads = 1;
 #ifdef _OPENMP
   threads = omp_get_max_threads();
@@ -85,7 +83,7 @@ void build_rows(const PeriodicBox& box, std::span<const double> x, std::span<con
     const auto ut = static_cast<std::size_t>(t);
     const std::size_t lo = n * ut / static_cast<std::size_t>(threads);
     const std::size_t hi = n * (ut + 1) / static_cast<std::size_t>(threads);
-    auto& b = buffers[ut];
+    auto &b = buffers[ut];
     b.j.clear();
     b.dx.clear();
     b.dy.clear();
@@ -122,7 +120,7 @@ void build_rows(const PeriodicBox& box, std::span<const double> x, std::span<con
   out.r.resize(total);
   std::size_t at = 0;
   for (std::size_t t = 0; t < static_cast<std::size_t>(threads); ++t) {
-    const auto& b = buffers[t];
+    const auto &b = buffers[t];
     std::copy(b.j.begin(), b.j.end(), out.j.begin() + static_cast<std::ptrdiff_t>(at));
     std::copy(b.dx.begin(), b.dx.end(), out.dx.begin() + static_cast<std::ptrdiff_t>(at));
     std::copy(b.dy.begin(), b.dy.end(), out.dy.begin() + static_cast<std::ptrdiff_t>(at));
@@ -133,19 +131,109 @@ void build_rows(const PeriodicBox& box, std::span<const double> x, std::span<con
 
 } // namespace
 
-void build_neighbor_list(const PeriodicBox& box, const CellGrid& grid, std::span<const double> x,
+void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::span<const double> x,
+                           std::span<const double> y, std::span<const double> radius,
+                           std::span<const double> inner_radius,
+                           std::span<const std::int32_t> visit, CandidateList &out,
+                           CandidateList &inner, CandidateScratch &scratch) {
+  check_radius(box, radius);
+  const std::size_t n = x.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if (!(inner_radius[i] <= radius[i]))
+      throw std::invalid_argument(
+          "build_candidate_lists: inner radius " + std::to_string(inner_radius[i]) +
+          " of particle " + std::to_string(i) + " exceeds its radius " + std::to_string(radius[i]));
+  int threads = 1;
+#ifdef _OPENMP
+  threads = omp_get_max_threads();
+#endif
+  const auto nt = static_cast<std::size_t>(threads);
+  scratch.found.resize(nt);
+  scratch.position.resize(nt);
+  scratch.position_inner.resize(nt);
+  out.offsets.resize(n + 1);
+  inner.offsets.resize(n + 1);
+  constexpr std::uint64_t inner_flag = std::uint64_t{1} << 31;
+#pragma omp parallel num_threads(threads)
+  {
+    std::size_t t = 0;
+#ifdef _OPENMP
+    t = static_cast<std::size_t>(omp_get_thread_num());
+#endif
+    auto &found = scratch.found[t];
+    auto &count = scratch.position[t];
+    auto &count_inner = scratch.position_inner[t];
+    found.clear();
+    count.assign(n, 0);
+    count_inner.assign(n, 0);
+    // Sweep: block t of the visiting order; each a goes to the rows of its partners b.
+    for (std::size_t s = n * t / nt; s < n * (t + 1) / nt; ++s) {
+      const auto a = static_cast<std::size_t>(visit[s]);
+      const double xa = x[a], ya = y[a], ra = radius[a], ia = inner_radius[a];
+      grid.for_each_candidate(xa, ya, ra, [&](std::int32_t b) {
+        const auto ub = static_cast<std::size_t>(b);
+        // The same operands as from b's side (min_image_near is odd, + commutes): symmetric.
+        const double dx = box.min_image_near(xa - x[ub]);
+        const double dy = box.min_image_near(ya - y[ub]);
+        const double r2 = dx * dx + dy * dy;
+        const double cut = 0.5 * (ra + radius[ub]);
+        if (r2 < cut * cut) {
+          const double cut_in = 0.5 * (ia + inner_radius[ub]);
+          const bool in = r2 < cut_in * cut_in;
+          found.push_back(static_cast<std::uint64_t>(ub) << 32 | (in ? inner_flag : 0) | a);
+          ++count[ub];
+          count_inner[ub] += in;
+        }
+      });
+    }
+#pragma omp barrier
+    // Row offsets, then each block's first position in each row (blocks in order).
+#pragma omp single
+    {
+      out.offsets[0] = inner.offsets[0] = 0;
+      for (std::size_t b = 0; b < n; ++b) {
+        std::int64_t at = out.offsets[b], at_inner = inner.offsets[b];
+        for (std::size_t u = 0; u < nt; ++u) {
+          const std::int64_t c = scratch.position[u][b], ci = scratch.position_inner[u][b];
+          scratch.position[u][b] = at;
+          scratch.position_inner[u][b] = at_inner;
+          at += c;
+          at_inner += ci;
+        }
+        out.offsets[b + 1] = at;
+        inner.offsets[b + 1] = at_inner;
+      }
+      // Headroom, so that a rebuild with a few more pairs than the last does not allocate.
+      for (auto [list, size] : {std::pair{&out, out.offsets[n]}, {&inner, inner.offsets[n]}}) {
+        const auto want = static_cast<std::size_t>(size);
+        if (list->j.capacity() < want)
+          list->j.reserve(want + want / 4);
+        list->j.resize(want);
+      }
+    } // implicit barrier
+    for (std::uint64_t e : found) {
+      const auto b = static_cast<std::size_t>(e >> 32);
+      const auto a = static_cast<std::int32_t>(e & (inner_flag - 1));
+      out.j[static_cast<std::size_t>(count[b]++)] = a;
+      if (e & inner_flag)
+        inner.j[static_cast<std::size_t>(count_inner[b]++)] = a;
+    }
+  }
+}
+
+void build_neighbor_list(const PeriodicBox &box, const CellGrid &grid, std::span<const double> x,
                          std::span<const double> y, std::span<const double> radius,
-                         NeighborList& out) {
-  build_rows(box, x, y, radius, out, [&](std::size_t i, auto&& visit) {
+                         NeighborList &out) {
+  build_rows(box, x, y, radius, out, [&](std::size_t i, auto &&visit) {
     grid.for_each_candidate(x[i], y[i], radius[i], visit);
   });
 }
 
-void build_neighbor_list_brute_force(const PeriodicBox& box, std::span<const double> x,
+void build_neighbor_list_brute_force(const PeriodicBox &box, std::span<const double> x,
                                      std::span<const double> y, std::span<const double> radius,
-                                     NeighborList& out) {
+                                     NeighborList &out) {
   const auto n = static_cast<std::int32_t>(x.size());
-  build_rows(box, x, y, radius, out, [&](std::size_t, auto&& visit) {
+  build_rows(box, x, y, radius, out, [&](std::size_t, auto &&visit) {
     for (std::int32_t j = 0; j < n; ++j)
       visit(j);
   });

@@ -10,261 +10,572 @@
 #include "vdwsph/terms/stress_force.hpp"
 #include "vdwsph/terms/viscous_stress.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <string>
 
 namespace vdw {
 
 namespace {
 
-[[noreturn]] void fault(std::size_t i, const char* quantity, double value, const char* allowed) {
+[[noreturn]] void fault(std::size_t i, const char *quantity, double value, const char *allowed) {
   std::ostringstream msg;
   msg << "particle " << i << ": " << quantity << " = " << value << " (" << allowed << ")";
   throw PhysicsFault(msg.str());
 }
+
+// Margin of the list check against the rounding of the distances it bounds (relative ~1e-16 of
+// lengths up to L): a pair can only be missed by an error 1e4 times larger than that rounding.
+constexpr double check_margin = 1e-12;
+// r2 < c^2 (1 + 1e-12) admits every pair with sqrt(r2) < c after rounding; the exact test on r
+// follows, so the prefilter only skips the square root of pairs that are out anyway.
+constexpr double prefilter = 1.0 + 1e-12;
 
 } // namespace
 
 SphRhs::SphRhs(Model model, std::vector<double> mass)
     : model_(std::move(model)), layout_{static_cast<std::ptrdiff_t>(mass.size()), model_.energy},
       mass_(std::move(mass)) {
-  fields_.resize(mass_.size());
-  radius_.resize(mass_.size());
-  x_wrapped_.resize(mass_.size());
-  y_wrapped_.resize(mass_.size());
+  const std::size_t n = mass_.size();
+  if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+    throw std::invalid_argument("SphRhs: " + std::to_string(n) + " particles; at most 2^31 - 1");
+  skin_ = 0.1 * model_.h0;
+  // H_i = lambda_i H0 = 2 (lambda_i h0) = 2 h_i exactly when H0 = 2 h0 (the paper's choice):
+  // scaling by 2 is exact, so 1/H_ij = (1/h_ij)/2 bitwise and the pair loops save a division.
+  long_is_twice_short_ = model_.H0 == 2.0 * model_.h0;
+  work_.resize(n);
+  fields_.resize(n);
+  order_.resize(n);
+  rank_.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    order_[k] = rank_[k] = static_cast<std::int32_t>(k);
+  for (auto *v : {&x_, &y_, &vx_, &vy_, &m_, &support_, &list_radius_, &pilot_radius_, &x_build_,
+                  &y_build_, &state_a_, &state_b_})
+    v->assign(n, 0.0);
+  u_.assign(model_.energy ? n : 0, 0.0);
+  for (auto *v : {&ops_.s_xx, &ops_.s_xy, &ops_.s_yy, &ops_.k_xx, &ops_.k_xy, &ops_.k_yy, &ops_.q_x,
+                  &ops_.q_y, &ops_.vol_long})
+    v->assign(n, 0.0);
+  support_state_.assign(n, model_.h0);
 }
 
-void SphRhs::find_neighbors_and_density(const ConstStateView& s) {
+void SphRhs::set_neighbor_skin(double skin) {
+  if (!(skin >= 0.0) || !std::isfinite(skin))
+    throw std::invalid_argument("SphRhs: neighbor skin must be finite and >= 0, got " +
+                                std::to_string(skin));
+  skin_ = skin;
+  list_valid_ = false;
+}
+
+// The state keeps continuous (unwrapped) trajectories; the pair loops work on positions wrapped
+// into the box, gathered into internal order with the velocities and energies.
+void SphRhs::load_state(const ConstStateView &s) {
+  const auto n = static_cast<std::ptrdiff_t>(mass_.size());
+  const bool energy = model_.energy;
+  std::ptrdiff_t bad = n;
+#pragma omp parallel for schedule(static) reduction(min : bad)
+  for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+    const auto k = static_cast<std::size_t>(sk);
+    const auto i = static_cast<Eigen::Index>(order_[k]);
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]))
+      bad = std::min(bad, static_cast<std::ptrdiff_t>(i));
+    x_[k] = model_.box.wrap(s.x[i]);
+    y_[k] = model_.box.wrap(s.y[i]);
+    vx_[k] = s.vx[i];
+    vy_[k] = s.vy[i];
+    if (energy)
+      u_[k] = s.u[i];
+  }
+  if (bad < n) {
+    const auto i = static_cast<Eigen::Index>(bad);
+    fault(static_cast<std::size_t>(bad), "position", std::isfinite(s.x[i]) ? s.y[i] : s.x[i],
+          "must be finite");
+  }
+}
+
+// A new internal order: the cells' order at the current positions (CellGrid::members). The
+// internal arrays are gathered again from the state; the list is invalid until build_list().
+void SphRhs::sort_into_cells(const ConstStateView &s) {
   const std::size_t n = mass_.size();
-  auto& f = fields_;
-  // The state keeps continuous (unwrapped) trajectories; the neighbor search works on copies
-  // wrapped into the box.
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = static_cast<Eigen::Index>(i);
-    x_wrapped_[i] = model_.box.wrap(s.x[k]);
-    y_wrapped_[i] = model_.box.wrap(s.y[k]);
+    state_a_[i] = std::isfinite(s.x[k]) ? model_.box.wrap(s.x[k]) : 0.0; // load_state reports it
+    state_b_[i] = std::isfinite(s.y[k]) ? model_.box.wrap(s.y[k]) : 0.0;
   }
-  const std::span<const double> x = x_wrapped_, y = y_wrapped_;
+  grid_.build(model_.box, state_a_, state_b_, model_.h0);
+  const auto members = grid_.members();
+  std::copy(members.begin(), members.end(), order_.begin());
+  for (std::size_t k = 0; k < n; ++k) {
+    rank_[static_cast<std::size_t>(order_[k])] = static_cast<std::int32_t>(k);
+    m_[k] = mass_[static_cast<std::size_t>(order_[k])];
+  }
+  list_valid_ = false;
+  stage_ = Stage::none; // the internal fields are in the old order until recomputed
+  load_state(s);
+}
 
-  // Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24).
-  grid_.build(model_.box, x, y, model_.h0);
-  std::fill(radius_.begin(), radius_.end(), model_.h0);
-  grid_.set_radii(radius_);
-  build_neighbor_list(model_.box, grid_, x, y, radius_, pilot_pairs_);
-  const double h0 = model_.h0;
-  gather_pairs<double>(
-      pilot_pairs_, [&](double& acc, const Pair& p) { acc += DensitySum::pair(p, mass_[p.j], h0, h0); },
+// The list at the current (loaded) positions with radii R^l = max(h0, R) + s, R the last known
+// supports; capped at L/2, where the minimum image stops being unique (R itself never exceeds it:
+// AdaptiveKernel::lambda_cap), so the list always holds every pair of its own build.
+void SphRhs::build_list() {
+  const std::size_t n = mass_.size();
+  list_valid_ = false;
+  const double cap = model_.box.max_cutoff();
+  const auto sn = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
+    const auto k = static_cast<std::size_t>(sk);
+    const double R = support_state_[static_cast<std::size_t>(order_[k])];
+    list_radius_[k] = std::min(std::max(model_.h0, R) + skin_, cap);
+    pilot_radius_[k] = std::min(model_.h0 + skin_, cap);
+  }
+  grid_.build(model_.box, x_, y_, model_.h0);
+  grid_.set_radii(list_radius_);
+  // Rows in state order: visit the particles by state index (rank_ maps it to internal).
+  build_candidate_lists(model_.box, grid_, x_, y_, list_radius_, pilot_radius_, rank_, list_,
+                        pilot_list_, list_scratch_);
+  std::copy(x_.begin(), x_.end(), x_build_.begin());
+  std::copy(y_.begin(), y_.end(), y_build_.begin());
+  list_valid_ = true;
+  ++builds_.total;
+}
+
+// True when a list of radii list_radius holds every pair within the supports (support[k], or h0
+// when empty): the condition R_k + 2 d_k <= R^l_k of rhs.hpp, with a margin for rounding.
+bool SphRhs::list_holds(const std::vector<double> &support,
+                        const std::vector<double> &list_radius) {
+  const auto n = static_cast<std::ptrdiff_t>(mass_.size());
+  const double L = model_.box.L;
+  int fails = 0;
+#pragma omp parallel for schedule(static) reduction(+ : fails)
+  for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+    const auto k = static_cast<std::size_t>(sk);
+    const double R = support.empty() ? model_.h0 : support[k];
+    const double room = list_radius[k] - (R * (1.0 + check_margin) + check_margin * L);
+    const double dx = model_.box.min_image_near(x_[k] - x_build_[k]);
+    const double dy = model_.box.min_image_near(y_[k] - y_build_[k]);
+    fails += room < 0.0 || 4.0 * (dx * dx + dy * dy) > room * room;
+  }
+  return fails == 0;
+}
+
+void SphRhs::neighbors_and_density(const ConstStateView &s) {
+  if (!list_valid_ || rebuild_every_call_) {
+    sort_into_cells(s);
+    build_list();
+    ++builds_.moved;
+  } else {
+    load_state(s);
+    if (!list_holds({}, pilot_radius_)) { // a particle moved more than s/2 since the build
+      sort_into_cells(s);
+      build_list();
+      ++builds_.moved;
+    }
+  }
+  pilot_density_and_radii();
+  // The pilot sum was exact (checked with h0); the adaptive supports may have grown past the list.
+  if (!list_holds(support_, list_radius_)) {
+    build_list();
+    ++builds_.grown;
+  }
+  density_sums();
+}
+
+// Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24).
+void SphRhs::pilot_density_and_radii() {
+  const std::size_t n = mass_.size();
+  auto &f = work_;
+  const double h0 = model_.h0, h0_sq = h0 * h0, inv_h0 = 1.0 / h0;
+  const double *m = m_.data();
+  gather_candidates<double>(
+      pilot_list_, model_.box, x_.data(), y_.data(),
+      [&](double &acc, std::size_t, std::size_t j, double, double, double r2) {
+        if (r2 < h0_sq)
+          acc += m[j] * LucyKernel::w_inv(std::sqrt(r2), inv_h0);
+      },
       [&](std::size_t i, double acc) { f.rho_pilot[i] = acc; });
 
+  // The geometric mean is summed in state order, so that it does not depend on the cell order.
   if (model_.adke.enabled) {
-    f.log_geometric_mean = AdaptiveKernel::bandwidth_factors(model_, f.rho_pilot, f.lambda);
+    for (std::size_t k = 0; k < n; ++k)
+      state_a_[static_cast<std::size_t>(order_[k])] = f.rho_pilot[k];
+    f.log_geometric_mean = AdaptiveKernel::bandwidth_factors(model_, state_a_, state_b_);
+    for (std::size_t k = 0; k < n; ++k)
+      f.lambda[k] = state_b_[static_cast<std::size_t>(order_[k])];
   } else {
     std::fill(f.lambda.begin(), f.lambda.end(), 1.0);
     f.log_geometric_mean = 0.0;
   }
   const bool long_range = model_.needs_long_range();
-  for (std::size_t i = 0; i < n; ++i) {
-    f.h[i] = f.lambda[i] * model_.h0;
-    f.H[i] = f.lambda[i] * model_.H0;
-    radius_[i] = long_range ? std::max(f.h[i], f.H[i]) : f.h[i];
+  const auto sn = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
+    const auto k = static_cast<std::size_t>(sk);
+    f.h[k] = f.lambda[k] * model_.h0;
+    f.H[k] = f.lambda[k] * model_.H0;
+    support_[k] = long_range ? std::max(f.h[k], f.H[k]) : f.h[k];
+    support_state_[static_cast<std::size_t>(order_[k])] = support_[k];
   }
+}
 
-  // Final pairs reach max(h_ij, H_ij); the short-range terms skip pairs beyond h_ij.
-  grid_.set_radii(radius_);
-  build_neighbor_list(model_.box, grid_, x, y, radius_, pairs_);
+void SphRhs::density_sums() {
+  auto &f = work_;
+  const bool long_range = model_.needs_long_range();
+  const bool H_is_2h = long_is_twice_short_;
+  const double *m = m_.data(), *R = support_.data(), *h = f.h.data(), *H = f.H.data();
   struct Rho {
     double rho = 0.0, rho_long = 0.0;
   };
-  gather_pairs<Rho>(
-      pairs_,
-      [&](Rho& acc, const Pair& p) {
-        acc.rho += DensitySum::pair(p, mass_[p.j], f.h[p.i], f.h[p.j]);
+  gather_candidates<Rho>(
+      list_, model_.box, x_.data(), y_.data(),
+      [&](Rho &acc, std::size_t i, std::size_t j, double dx, double dy, double r2) {
+        const double cut = 0.5 * (R[i] + R[j]);
+        if (r2 >= cut * cut)
+          return;
+        const Pair p{i, j, dx, dy, std::sqrt(r2)};
+        const double inv_h = 2.0 / (h[i] + h[j]); // 1/h_ij
+        acc.rho += DensitySum::pair_inv(p, m[j], inv_h);
         if (long_range)
-          acc.rho_long += DensitySum::pair(p, mass_[p.j], f.H[p.i], f.H[p.j]);
+          acc.rho_long +=
+              DensitySum::pair_inv(p, m[j], H_is_2h ? 0.5 * inv_h : 2.0 / (H[i] + H[j]));
       },
-      [&](std::size_t i, const Rho& acc) {
+      [&](std::size_t i, const Rho &acc) {
         f.rho[i] = acc.rho;
         f.rho_long[i] = long_range ? acc.rho_long : acc.rho;
+        ops_.vol_long[i] = m[i] / f.rho_long[i]; // V_j of the Korteweg gradients
       });
 }
 
-void SphRhs::evaluate_eos(const ConstStateView& s) {
-  const auto& eos = model_.eos;
-  auto& f = fields_;
-  for (std::size_t i = 0; i < mass_.size(); ++i) {
-    const double rho = f.rho[i];
-    if (!(rho < eos.rho_max()))
-      fault(i, "density", rho, "must stay below close packing 1/beta");
+void SphRhs::evaluate_eos() {
+  const auto &eos = model_.eos;
+  auto &f = work_;
+  const auto n = static_cast<std::ptrdiff_t>(mass_.size());
+  // A state the EOS cannot take is reported for its smallest state index, whatever the thread
+  // count: the parallel sweep only finds that index, the message is made after it.
+  std::ptrdiff_t bad = n;
+#pragma omp parallel for schedule(static) reduction(min : bad)
+  for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+    const auto k = static_cast<std::size_t>(sk);
+    const double rho = f.rho[k];
     // The cohesive energy per unit mass is -alpha rho^H (cohesion.hpp), so kB T = U + alpha rho^H.
     double T = model_.T_isothermal;
-    if (model_.energy) {
-      const double u = s.u[static_cast<Eigen::Index>(i)];
-      T = model_.cohesion ? eos.temperature(f.rho_long[i], u) : u / eos.kB;
-    }
-    if (!std::isfinite(T))
-      fault(i, "temperature", T, "must be finite");
-    f.T[i] = T;
-    f.p_rep[i] = eos.p_repulsive(rho, T);
+    if (model_.energy)
+      T = model_.cohesion ? eos.temperature(f.rho_long[k], u_[k]) : u_[k] / eos.kB;
+    if (!(rho < eos.rho_max()) || !std::isfinite(T))
+      bad = std::min(bad, static_cast<std::ptrdiff_t>(order_[k]));
+    f.T[k] = T;
+    f.p_rep[k] = eos.p_repulsive(rho, T);
+  }
+  if (bad < n) {
+    const auto k = static_cast<std::size_t>(rank_[static_cast<std::size_t>(bad)]);
+    const auto i = static_cast<std::size_t>(bad);
+    if (!(f.rho[k] < eos.rho_max()))
+      fault(i, "density", f.rho[k], "must stay below close packing 1/beta");
+    fault(i, "temperature", f.T[k], "must be finite");
   }
 }
 
-void SphRhs::evaluate_gradients(const ConstStateView& s) {
-  auto& f = fields_;
+void SphRhs::evaluate_gradients() {
+  auto &f = work_;
   const bool need_grad_v = model_.viscosity;
   const bool need_grad_T = model_.conduction && model_.energy;
-  if (need_grad_v || need_grad_T) {
+  const bool korteweg = model_.korteweg;
+  // One sweep for the short-range gradients (h_ij) and the Korteweg ones (H_ij): each sum keeps its
+  // own accumulator, so fusing changes no result.
+  if (need_grad_v || need_grad_T || korteweg) {
     struct Acc {
       VectorGradient gv;
-      ScalarGradient gT;
+      ScalarGradient gT, grho;
+      LaplacianSum lap;
     };
-    gather_pairs<Acc>(
-        pairs_,
-        [&](Acc& acc, const Pair& p) {
-          const double hij = 0.5 * (f.h[p.i] + f.h[p.j]);
-          if (p.r >= hij || p.r == 0.0)
+    const double *vx = vx_.data(), *vy = vy_.data(), *m = m_.data(), *R = support_.data();
+    const double *h = f.h.data(), *H = f.H.data(), *rho = f.rho.data(), *T = f.T.data();
+    const double *rhoH = f.rho_long.data(), *vol_long = ops_.vol_long.data();
+    const bool H_is_2h = long_is_twice_short_;
+    gather_candidates<Acc>(
+        list_, model_.box, x_.data(), y_.data(),
+        [&](Acc &acc, std::size_t i, std::size_t j, double dx, double dy, double r2) {
+          const double cut = 0.5 * (R[i] + R[j]);
+          if (r2 >= cut * cut * prefilter || r2 == 0.0)
             return;
-          const auto g = p.grad_w(hij);
-          const double vol = mass_[p.j] / (0.5 * (f.rho[p.i] + f.rho[p.j])); // Eq. 14: m_j/rho_ij
-          const auto ii = static_cast<Eigen::Index>(p.i), jj = static_cast<Eigen::Index>(p.j);
-          if (need_grad_v)
-            acc.gv.add(g, vol, s.vx[jj] - s.vx[ii], s.vy[jj] - s.vy[ii]);
-          if (need_grad_T)
-            acc.gT.add(g, vol, f.T[p.j] - f.T[p.i]);
+          const Pair p{i, j, dx, dy, std::sqrt(r2)};
+          const double inv_h = 2.0 / (h[i] + h[j]); // 1/h_ij
+          if ((need_grad_v || need_grad_T) && p.r * inv_h < 1.0) {
+            const auto g = p.grad_from(LucyKernel::dw_dr_over_r_inv(p.r, inv_h));
+            const double vol = m[j] / (0.5 * (rho[i] + rho[j])); // Eq. 14: m_j/rho_ij
+            if (need_grad_v)
+              acc.gv.add(g, vol, vx[j] - vx[i], vy[j] - vy[i]);
+            if (need_grad_T)
+              acc.gT.add(g, vol, T[j] - T[i]);
+          }
+          const double inv_H = H_is_2h ? 0.5 * inv_h : 2.0 / (H[i] + H[j]);
+          if (korteweg && p.r * inv_H < 1.0) {
+            const double vol = vol_long[j]; // m_j / rho^H_j
+            const double drho = rhoH[j] - rhoH[i];
+            const double w_r = LucyKernel::dw_dr_over_r_inv(p.r, inv_H);
+            acc.grho.add(p.grad_from(w_r), vol, drho);
+            acc.lap.add(w_r, vol, drho);
+          }
         },
-        [&](std::size_t i, const Acc& acc) {
+        [&](std::size_t i, const Acc &acc) {
           f.dvx_dx[i] = acc.gv.xx;
           f.dvx_dy[i] = acc.gv.xy;
           f.dvy_dx[i] = acc.gv.yx;
           f.dvy_dy[i] = acc.gv.yy;
           f.dT_dx[i] = acc.gT.x;
           f.dT_dy[i] = acc.gT.y;
+          f.drho_dx[i] = acc.grho.x;
+          f.drho_dy[i] = acc.grho.y;
+          f.lap_rho[i] = acc.lap.lap;
         });
   }
-  if (model_.korteweg) {
-    struct Acc {
-      ScalarGradient g;
-      HessianSum hess;
-    };
-    gather_pairs<Acc>(
-        pairs_,
-        [&](Acc& acc, const Pair& p) {
-          const double Hij = 0.5 * (f.H[p.i] + f.H[p.j]);
-          if (p.r >= Hij || p.r == 0.0)
-            return;
-          const double vol = mass_[p.j] / f.rho_long[p.j];
-          const double drho = f.rho_long[p.j] - f.rho_long[p.i];
-          acc.g.add(p.grad_w(Hij), vol, drho);
-          acc.hess.add(p, Hij, vol, drho);
-        },
-        [&](std::size_t i, const Acc& acc) {
-          f.drho_dx[i] = acc.g.x;
-          f.drho_dy[i] = acc.g.y;
-          f.lap_rho[i] = acc.hess.lap;
-        });
-  }
-  const ViscousStress visc{model_.viscosity ? model_.eta : 0.0, model_.viscosity ? model_.zeta : 0.0};
+  const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
+                           model_.viscosity ? model_.zeta : 0.0};
   const KortewegTensor kort{model_.K};
-  for (std::size_t i = 0; i < mass_.size(); ++i) {
+  const double kappa = model_.kappa;
+  auto &o = ops_;
+  const auto n = static_cast<std::ptrdiff_t>(mass_.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t si = 0; si < n; ++si) {
+    const auto i = static_cast<std::size_t>(si);
     const auto st = visc(f.p_rep[i], f.dvx_dx[i], f.dvx_dy[i], f.dvy_dx[i], f.dvy_dy[i]);
     f.sxx[i] = st.xx;
     f.sxy[i] = st.xy;
     f.syy[i] = st.yy;
+    // The force sweep's per-particle operands: S/rho^2, K/(rho^H)^2, q/rho^2.
+    const double rho2 = f.rho[i] * f.rho[i];
+    o.s_xx[i] = st.xx / rho2;
+    o.s_xy[i] = st.xy / rho2;
+    o.s_yy[i] = st.yy / rho2;
+    o.q_x[i] = -kappa * f.dT_dx[i] / rho2;
+    o.q_y[i] = -kappa * f.dT_dy[i] / rho2;
     if (model_.korteweg) {
       const auto k = kort(f.rho_long[i], f.drho_dx[i], f.drho_dy[i], f.lap_rho[i]);
       f.kxx[i] = k.xx;
       f.kxy[i] = k.xy;
       f.kyy[i] = k.yy;
+      const double rhoH2 = f.rho_long[i] * f.rho_long[i];
+      o.k_xx[i] = k.xx / rhoH2;
+      o.k_xy[i] = k.xy / rhoH2;
+      o.k_yy[i] = k.yy / rhoH2;
     }
   }
 }
 
-void SphRhs::evaluate_forces(const ConstStateView& s, StateView& d) const {
-  const auto& f = fields_;
+void SphRhs::evaluate_forces(StateView &d) const {
   const bool energy = model_.energy;
   const bool conduction = model_.conduction && energy;
   const bool cohesion = model_.cohesion;
   const bool korteweg = model_.korteweg;
   const double alpha = model_.eos.alpha;
-  const double kappa = model_.kappa;
-  auto over_rho2 = [](double sxx, double sxy, double syy, double rho) {
-    const double r2 = rho * rho;
-    return SymmetricTensor{sxx / r2, sxy / r2, syy / r2};
-  };
+  const bool H_is_2h = long_is_twice_short_;
+  // Raw views: the compiler then keeps the base pointers in registers across the sweep.
+  const double *vx = vx_.data(), *vy = vy_.data(), *m = m_.data(), *R = support_.data();
+  const double *h = work_.h.data(), *H = work_.H.data();
+  const double *sxx = ops_.s_xx.data(), *sxy = ops_.s_xy.data(), *syy = ops_.s_yy.data();
+  const double *kxx = ops_.k_xx.data(), *kxy = ops_.k_xy.data(), *kyy = ops_.k_yy.data();
+  const double *qx = ops_.q_x.data(), *qy = ops_.q_y.data();
   struct Acc {
     StressDivergence stress, capillary;
     CohesiveForce cohesive;
     HeatConduction heat;
   };
-  gather_pairs<Acc>(
-      pairs_,
-      [&](Acc& acc, const Pair& p) {
-        if (p.r == 0.0)
+  gather_candidates<Acc>(
+      list_, model_.box, x_.data(), y_.data(),
+      [&](Acc &acc, std::size_t i, std::size_t j, double dx, double dy, double r2) {
+        const double cut = 0.5 * (R[i] + R[j]);
+        if (r2 >= cut * cut || r2 == 0.0)
           return;
-        const auto ii = static_cast<Eigen::Index>(p.i), jj = static_cast<Eigen::Index>(p.j);
-        const double dvx = s.vx[jj] - s.vx[ii], dvy = s.vy[jj] - s.vy[ii];
-        const double m_j = mass_[p.j];
-        const double hij = 0.5 * (f.h[p.i] + f.h[p.j]);
-        if (p.r < hij) {
-          const auto g = p.grad_w(hij);
-          acc.stress.add(g, m_j, over_rho2(f.sxx[p.i], f.sxy[p.i], f.syy[p.i], f.rho[p.i]),
-                         over_rho2(f.sxx[p.j], f.sxy[p.j], f.syy[p.j], f.rho[p.j]), dvx, dvy,
+        const Pair p{i, j, dx, dy, std::sqrt(r2)};
+        const double dvx = vx[j] - vx[i], dvy = vy[j] - vy[i];
+        const double m_j = m[j];
+        const double inv_h = 2.0 / (h[i] + h[j]); // 1/h_ij
+        if (p.r * inv_h < 1.0) {
+          const auto g = p.grad_from(LucyKernel::dw_dr_over_r_inv(p.r, inv_h));
+          acc.stress.add(g, m_j, {sxx[i], sxy[i], syy[i]}, {sxx[j], sxy[j], syy[j]}, dvx, dvy,
                          energy);
-          if (conduction) {
-            const double ri2 = f.rho[p.i] * f.rho[p.i], rj2 = f.rho[p.j] * f.rho[p.j];
-            acc.heat.add(g, m_j, -kappa * f.dT_dx[p.i] / ri2, -kappa * f.dT_dy[p.i] / ri2,
-                         -kappa * f.dT_dx[p.j] / rj2, -kappa * f.dT_dy[p.j] / rj2);
-          }
+          if (conduction)
+            acc.heat.add(g, m_j, qx[i], qy[i], qx[j], qy[j]);
         }
         if (cohesion || korteweg) {
-          const double Hij = 0.5 * (f.H[p.i] + f.H[p.j]);
-          if (p.r < Hij) {
-            const auto g = p.grad_w(Hij);
+          const double inv_H = H_is_2h ? 0.5 * inv_h : 2.0 / (H[i] + H[j]);
+          if (p.r * inv_H < 1.0) {
+            const auto g = p.grad_from(LucyKernel::dw_dr_over_r_inv(p.r, inv_H));
             if (cohesion)
               acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
             if (korteweg)
-              acc.capillary.add(g, m_j,
-                                over_rho2(f.kxx[p.i], f.kxy[p.i], f.kyy[p.i], f.rho_long[p.i]),
-                                over_rho2(f.kxx[p.j], f.kxy[p.j], f.kyy[p.j], f.rho_long[p.j]),
-                                dvx, dvy, false); // Eq. 12 has no Korteweg work term
+              acc.capillary.add(g, m_j, {kxx[i], kxy[i], kyy[i]}, {kxx[j], kxy[j], kyy[j]}, dvx,
+                                dvy, false); // Eq. 12 has no Korteweg work term
           }
         }
       },
-      [&](std::size_t i, const Acc& acc) {
-        const auto ii = static_cast<Eigen::Index>(i);
-        d.vx[ii] = acc.stress.ax + acc.cohesive.ax + acc.capillary.ax;
-        d.vy[ii] = acc.stress.ay + acc.cohesive.ay + acc.capillary.ay;
+      [&](std::size_t k, const Acc &acc) {
+        const auto i = static_cast<Eigen::Index>(order_[k]);
+        d.vx[i] = acc.stress.ax + acc.cohesive.ax + acc.capillary.ax;
+        d.vy[i] = acc.stress.ay + acc.cohesive.ay + acc.capillary.ay;
         if (energy)
-          d.u[ii] = acc.stress.du + acc.cohesive.du + acc.heat.du;
+          d.u[i] = acc.stress.du + acc.cohesive.du + acc.heat.du;
       });
 }
 
-void SphRhs::update_fields(const double* y) {
+void SphRhs::update_fields(const double *y) {
   const ConstStateView s(y, layout_);
-  find_neighbors_and_density(s);
-  evaluate_eos(s);
-  evaluate_gradients(s);
+  fields_stale_ = pairs_stale_ = true;
+  neighbors_and_density(s);
+  evaluate_eos();
+  evaluate_gradients();
+  stage_ = Stage::gradients;
 }
 
-void SphRhs::evaluate(double /*t*/, const double* y, double* ydot) {
+void SphRhs::evaluate(double /*t*/, const double *y, double *ydot) {
   ++evaluations_;
   const ConstStateView s(y, layout_);
   StateView d(ydot, layout_);
   update_fields(y);
   d.x = s.vx;
   d.y = s.vy;
-  evaluate_forces(s, d);
+  evaluate_forces(d);
 }
 
-void SphRhs::set_uniform_temperature(double* y, double T0) {
+void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
+  const ConstStateView s(y, layout_);
+  switch (phase) {
+  case Phase::neighbors:
+    sort_into_cells(s);
+    build_list();
+    break;
+  case Phase::density:
+    if (!list_valid_)
+      throw std::logic_error("SphRhs::run_phase(density): call evaluate() first");
+    load_state(s);
+    if (!list_holds({}, pilot_radius_))
+      throw std::logic_error("SphRhs::run_phase(density): the list does not hold this state");
+    pilot_density_and_radii();
+    if (!list_holds(support_, list_radius_))
+      build_list();
+    density_sums();
+    evaluate_eos();
+    stage_ = Stage::density;
+    break;
+  case Phase::gradients:
+    if (stage_ < Stage::density)
+      throw std::logic_error("SphRhs::run_phase(gradients): run the density phase first");
+    evaluate_gradients();
+    stage_ = Stage::gradients;
+    break;
+  case Phase::forces: {
+    if (stage_ < Stage::gradients)
+      throw std::logic_error("SphRhs::run_phase(forces): run the gradients phase first");
+    StateView d(ydot, layout_);
+    d.x = s.vx;
+    d.y = s.vy;
+    evaluate_forces(d);
+    break;
+  }
+  }
+  fields_stale_ = pairs_stale_ = true;
+}
+
+void SphRhs::set_uniform_temperature(double *y, double T0) {
   if (!model_.energy)
     return;
+  fields_stale_ = pairs_stale_ = true;
   StateView s(y, layout_);
-  find_neighbors_and_density(ConstStateView(y, layout_));
-  for (std::size_t i = 0; i < mass_.size(); ++i) {
-    const auto ii = static_cast<Eigen::Index>(i);
-    s.u[ii] = model_.cohesion ? model_.eos.internal_energy(fields_.rho_long[i], T0)
-                              : model_.eos.kB * T0;
+  neighbors_and_density(ConstStateView(y, layout_));
+  for (std::size_t k = 0; k < mass_.size(); ++k) {
+    const auto i = static_cast<Eigen::Index>(order_[k]);
+    s.u[i] =
+        model_.cohesion ? model_.eos.internal_energy(work_.rho_long[k], T0) : model_.eos.kB * T0;
   }
+}
+
+const DerivedFields &SphRhs::fields() const {
+  if (fields_stale_ && stage_ >= Stage::density) {
+    auto scatter = [&](const std::vector<double> &from, std::vector<double> &to) {
+      for (std::size_t k = 0; k < from.size(); ++k)
+        to[static_cast<std::size_t>(order_[k])] = from[k];
+    };
+    const auto &w = work_;
+    auto &f = fields_;
+    for (auto [from, to] : {std::pair{&w.rho_pilot, &f.rho_pilot},
+                            {&w.lambda, &f.lambda},
+                            {&w.h, &f.h},
+                            {&w.H, &f.H},
+                            {&w.rho, &f.rho},
+                            {&w.rho_long, &f.rho_long},
+                            {&w.T, &f.T},
+                            {&w.p_rep, &f.p_rep},
+                            {&w.dvx_dx, &f.dvx_dx},
+                            {&w.dvx_dy, &f.dvx_dy},
+                            {&w.dvy_dx, &f.dvy_dx},
+                            {&w.dvy_dy, &f.dvy_dy},
+                            {&w.dT_dx, &f.dT_dx},
+                            {&w.dT_dy, &f.dT_dy},
+                            {&w.drho_dx, &f.drho_dx},
+                            {&w.drho_dy, &f.drho_dy},
+                            {&w.lap_rho, &f.lap_rho},
+                            {&w.sxx, &f.sxx},
+                            {&w.sxy, &f.sxy},
+                            {&w.syy, &f.syy},
+                            {&w.kxx, &f.kxx},
+                            {&w.kxy, &f.kxy},
+                            {&w.kyy, &f.kyy}})
+      scatter(*from, *to);
+    f.log_geometric_mean = w.log_geometric_mean;
+    fields_stale_ = false;
+  }
+  return fields_;
+}
+
+const NeighborList &SphRhs::neighbors() const {
+  if (pairs_stale_) {
+    const std::size_t n = mass_.size();
+    auto &out = pairs_;
+    out.offsets.assign(n + 1, 0);
+    out.j.clear();
+    out.dx.clear();
+    out.dy.clear();
+    out.r.clear();
+    for (std::size_t i = 0; i < n && list_valid_; ++i) { // rows in state order
+      const auto k = static_cast<std::size_t>(rank_[i]);
+      for (auto e = list_.offsets[k]; e < list_.offsets[k + 1]; ++e) {
+        const auto j = static_cast<std::size_t>(list_.j[static_cast<std::size_t>(e)]);
+        const double dx = model_.box.min_image_near(x_[k] - x_[j]);
+        const double dy = model_.box.min_image_near(y_[k] - y_[j]);
+        const double cut = 0.5 * (support_[k] + support_[j]);
+        if (dx * dx + dy * dy < cut * cut) {
+          out.j.push_back(order_[j]);
+          out.dx.push_back(dx);
+          out.dy.push_back(dy);
+          out.r.push_back(std::sqrt(dx * dx + dy * dy));
+        }
+      }
+      out.offsets[i + 1] = static_cast<std::int64_t>(out.j.size());
+    }
+    pairs_stale_ = false;
+  }
+  return pairs_;
+}
+
+std::int64_t SphRhs::interacting_pairs() const {
+  if (!list_valid_)
+    return 0;
+  const auto n = static_cast<std::ptrdiff_t>(mass_.size());
+  std::int64_t count = 0;
+#pragma omp parallel for schedule(static) reduction(+ : count)
+  for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+    const auto k = static_cast<std::size_t>(sk);
+    for (auto e = list_.offsets[k]; e < list_.offsets[k + 1]; ++e) {
+      const auto j = static_cast<std::size_t>(list_.j[static_cast<std::size_t>(e)]);
+      const double dx = model_.box.min_image_near(x_[k] - x_[j]);
+      const double dy = model_.box.min_image_near(y_[k] - y_[j]);
+      const double cut = 0.5 * (support_[k] + support_[j]);
+      count += j != k && dx * dx + dy * dy < cut * cut;
+    }
+  }
+  return count;
 }
 
 } // namespace vdw

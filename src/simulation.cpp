@@ -9,6 +9,8 @@
 #include "vdwsph/io/diagnostics_csv.hpp"
 #include "vdwsph/io/h5part.hpp"
 #include "vdwsph/io/splash_ascii.hpp"
+#include "vdwsph/step_estimate.hpp"
+#include "vdwsph/thermo.hpp"
 
 #include <charconv>
 #include <chrono>
@@ -17,6 +19,7 @@
 #include <fstream>
 #include <functional>
 #include <iomanip>
+#include <iostream>
 #include <limits>
 #include <ostream>
 #include <sstream>
@@ -140,6 +143,32 @@ namespace {
 // The run loop of run_case and resume_case; `restart` is null for a fresh run. `prepare_folder`
 // runs once the scene is built (and restored), before the first file is written, so that a
 // checkpoint the scene refuses leaves the folder untouched.
+// Legal but questionable inputs of a fresh run: each gives a warning; the run goes on.
+std::vector<std::string> questionable_inputs(const Case &c, const Snapshot &initial) {
+  std::vector<std::string> w;
+  const double Tc = Thermodynamics(c.model.eos).critical_point().T;
+  if (c.model.cohesion && c.T0 >= Tc) {
+    std::ostringstream m;
+    m << "fluid.T0 = " << c.T0 << " is at or above the critical temperature T_c = "
+      << Tc << " of this equation of state (fluid.kB, fluid.alpha, fluid.beta): the square cannot "
+      << "separate into a drop in its vapor";
+    w.push_back(m.str());
+  }
+  const bool fixed_step = c.time.integrator == "verlet-pc" ||
+                          (c.time.integrator == "erk" && !c.time.adaptive);
+  if (fixed_step) {
+    const Estimates e = explicit_estimates(initial, c.model);
+    if (c.time.dt > e.dt_estimate()) {
+      std::ostringstream m;
+      m << "time.dt = " << c.time.dt << " exceeds the explicit stability estimate "
+        << e.dt_estimate() << " of the initial state (binding: " << e.binding
+        << "; docs/stability.md); the health check stops the run if it goes unstable";
+      w.push_back(m.str());
+    }
+  }
+  return w;
+}
+
 RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
                    const std::function<void()> &prepare_folder) {
   using Clock = std::chrono::steady_clock;
@@ -153,6 +182,11 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
   HealthCheck health(opt.health, c.model.eos, c.lattice.spacing);
 
   RunSummary sum;
+  if (!restart) {
+    sum.warnings = questionable_inputs(c, make_snapshot(rhs, integ.state(), integ.time(), 0, c));
+    for (const auto &w : sum.warnings)
+      (opt.log ? *opt.log : std::cerr) << "warning: " << w << std::endl;
+  }
   const double dt = c.time.dt;
   const auto every = [&](double interval) {
     return std::max<std::int64_t>(1, std::llround(interval / dt));
@@ -505,7 +539,8 @@ nlohmann::json to_json(const RunSummary &s) {
           {"last_snapshot", s.last_snapshot.string()},
           {"checkpoint", s.checkpoint.string()},
           {"restarts", s.restarts},
-          {"interrupted", s.interrupted}};
+          {"interrupted", s.interrupted},
+          {"warnings", s.warnings}};
 }
 
 } // namespace vdw

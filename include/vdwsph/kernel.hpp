@@ -38,6 +38,25 @@ struct LucyKernel {
   }
 
   static double w0(double h) { return 5.0 / (std::numbers::pi * h * h); }
+
+  // The same from the inverse smoothing length, for the pair loops: one division per pair and
+  // smoothing length (1/h_ij) instead of two to four. Equal to w and dw_dr_over_r up to rounding
+  // (a few ulp); grad_i W_ij = dw_dr_over_r * x_ij needs no division by r.
+  static double w_inv(double r, double inv_h) {
+    const double q = r * inv_h;
+    if (q >= 1.0)
+      return 0.0;
+    const double s = 1.0 - q;
+    return (5.0 / std::numbers::pi) * (inv_h * inv_h) * (1.0 + 3.0 * q) * s * s * s;
+  }
+  static double dw_dr_over_r_inv(double r, double inv_h) {
+    const double q = r * inv_h;
+    if (q >= 1.0)
+      return 0.0;
+    const double s = 1.0 - q;
+    const double inv_h2 = inv_h * inv_h;
+    return (-60.0 / std::numbers::pi) * (inv_h2 * inv_h2) * s * s;
+  }
 };
 
 } // namespace vdw

@@ -1,10 +1,14 @@
 // Neighbor search in the periodic box: a cell grid (O(N) build) and a compressed neighbor list.
+// The RHS uses a third form, CandidateList: partners only, no geometry, built with a skin and
+// reused while it still holds every pair (rhs.hpp); its rows are sorted by a key (the state index)
+// so that a row filtered by the current cutoffs is summed in an order fixed by the current state
+// alone.
 //
 // A pair (i, j) is listed for i when r_ij < (R_i + R_j)/2, R being each particle's support radius;
 // with constant R this is the usual fixed cutoff. i itself is listed (r = 0), because SPH density
-// sums include the self term. The list is "full" (j in i's row and i in j's row), so each particle's
-// sums are gathered independently: no write conflicts under OpenMP and bitwise results independent
-// of the thread count.
+// sums include the self term. The list is "full" (j in i's row and i in j's row), so each
+// particle's sums are gathered independently: no write conflicts under OpenMP and bitwise results
+// independent of the thread count.
 #pragma once
 
 #include "vdwsph/box.hpp"
@@ -17,7 +21,8 @@
 
 namespace vdw {
 
-// One row per particle: rows [offsets[i], offsets[i+1]) of j, dx = x_i - x_j (minimum image), dy, r.
+// One row per particle: rows [offsets[i], offsets[i+1]) of j, dx = x_i - x_j (minimum image), dy,
+// r.
 struct NeighborList {
   std::vector<std::int64_t> offsets;
   std::vector<std::int32_t> j;
@@ -32,7 +37,7 @@ struct NeighborList {
 class CellGrid {
 public:
   // Bins positions (wrapped into the box) into square cells of side at least `min_cell`.
-  void build(const PeriodicBox& box, std::span<const double> x, std::span<const double> y,
+  void build(const PeriodicBox &box, std::span<const double> x, std::span<const double> y,
              double min_cell);
 
   // Records each cell's largest support radius, for pruning in for_each_candidate.
@@ -42,9 +47,12 @@ public:
   // (xi, yi) (wrapped) with support r_i: a cell is visited when its nearest point is closer than
   // (r_i + r_cell)/2, r_cell being the largest radius in it (set_radii). Never visits a cell twice,
   // even when the radius spans the whole box.
-  template <class F> void for_each_candidate(double xi, double yi, double r_i, F&& f) const;
+  template <class F> void for_each_candidate(double xi, double yi, double r_i, F &&f) const;
 
   int cells_per_side() const { return nc_; }
+  // Particles in cell order (cell by cell, each cell in increasing index): the permutation that
+  // makes each cell's members contiguous.
+  std::span<const std::int32_t> members() const { return members_; }
 
 private:
   PeriodicBox box_{};
@@ -54,7 +62,7 @@ private:
   std::vector<std::int32_t> members_;
   std::vector<double> cell_radius_; // largest support radius in each cell
   double max_radius_ = 0.0;
-  std::vector<std::int32_t> cell_index_; // scratch, kept to avoid allocation per build
+  std::vector<std::int32_t> cell_index_, fill_; // scratch, kept to avoid allocation per build
   int cell_of(double w) const;
 };
 
@@ -62,17 +70,48 @@ private:
 // box.max_cutoff(). `radius` has one entry per particle.
 // x, y must be wrapped into [0, L) (PeriodicBox::wrap); the grid must have been built from them
 // and given the radii.
-void build_neighbor_list(const PeriodicBox& box, const CellGrid& grid, std::span<const double> x,
+void build_neighbor_list(const PeriodicBox &box, const CellGrid &grid, std::span<const double> x,
                          std::span<const double> y, std::span<const double> radius,
-                         NeighborList& out);
+                         NeighborList &out);
+
+// Rows of partners j with r_ij < (R_i + R_j)/2 (i itself included), without geometry.
+struct CandidateList {
+  std::vector<std::int64_t> offsets;
+  std::vector<std::int32_t> j;
+
+  std::size_t rows() const { return offsets.empty() ? 0 : offsets.size() - 1; }
+  std::size_t pairs() const { return j.size(); }
+};
+
+// Scratch of build_candidate_lists, kept between builds so that a rebuild of the same size does
+// not allocate.
+struct CandidateScratch {
+  std::vector<std::vector<std::uint64_t>> found; // per thread: (row, partner, inner flag)
+  std::vector<std::vector<std::int64_t>>
+      position; // per thread: count, then write position, per row
+  std::vector<std::vector<std::int64_t>> position_inner;
+};
+
+// Builds `out` for the radii `radius` and, in the same sweep, `inner`: the pairs of `out` with
+// r_ij < (r_i + r_j)/2 for inner_radius <= radius (elementwise). Each row lists its partners in the
+// order in which they appear in `visit` (a permutation of the particles), so that rows come out
+// sorted by any key without sorting: the criterion is symmetric, so the sweep visits particles a in
+// that order and appends a to the row of each partner b. Threads take blocks of `visit`; the
+// blocks' entries go to positions fixed by per-row counts, so the list does not depend on the
+// number of threads. Same preconditions as build_neighbor_list.
+void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::span<const double> x,
+                           std::span<const double> y, std::span<const double> radius,
+                           std::span<const double> inner_radius,
+                           std::span<const std::int32_t> visit, CandidateList &out,
+                           CandidateList &inner, CandidateScratch &scratch);
 
 // O(N^2) reference with the same criterion, for tests.
-void build_neighbor_list_brute_force(const PeriodicBox& box, std::span<const double> x,
+void build_neighbor_list_brute_force(const PeriodicBox &box, std::span<const double> x,
                                      std::span<const double> y, std::span<const double> radius,
-                                     NeighborList& out);
+                                     NeighborList &out);
 
 template <class F>
-void CellGrid::for_each_candidate(double xi, double yi, double r_i, F&& f) const {
+void CellGrid::for_each_candidate(double xi, double yi, double r_i, F &&f) const {
   const int reach = static_cast<int>(std::ceil(0.5 * (r_i + max_radius_) / cell_));
   const int cx = cell_of(xi), cy = cell_of(yi);
   const double fx = xi - cx * cell_, fy = yi - cy * cell_; // position inside its cell

@@ -1,14 +1,26 @@
 // The SPH right-hand side y' = f(t, y) of one scene (paper Eqs. 10-15 and 23-24).
 //
 // One evaluation, top to bottom:
-//   1. neighbors      pilot pairs within h0 (cell grid)
-//   2. density        pilot sum -> geometric mean -> lambda_i -> h_i, H_i -> pairs within H_ij
+//   1. neighbors      candidate list (cell grid, particles sorted in cell order), rebuilt only
+//                     when it may miss a pair (see below)
+//   2. density        pilot sum (h0) -> geometric mean -> lambda_i -> h_i, H_i
 //                     -> rho_i (h_ij) and rho^H_i (H_ij)
 //   3. per particle   EOS: T from (rho^H, U), p_rep from (rho, T)
 //   4. gradients      grad v, div v, grad T (h); grad rho^H, lap rho^H (H) -> T', Korteweg tensor
 //   5. forces/heating stress divergence and work, conduction (h); cohesion, Korteweg (H)
-// f is a pure function of (t, y): everything in DerivedFields is recomputed from y, nothing is
-// carried between calls. Terms switched off by the Model are skipped in every phase.
+// f is a pure function of (t, y): densities, h, H and every derived field are recomputed from y.
+// Terms switched off by the Model are skipped in every phase.
+//
+// What is reused between calls is the candidate list, with a skin s (Verlet list): built at
+// positions x^b with list radii R^l_i = max(h0, R_i) + s (R_i = max(h_i, H_i), the support), it
+// holds every pair (i, j) with |x^b_i - x^b_j| < (R^l_i + R^l_j)/2. By the triangle inequality it
+// still holds every pair with r_ij < (R_i + R_j)/2 now as long as R_i + 2 |x_i - x^b_i| <= R^l_i
+// for every i (R_i the current support); this is checked at every call, with h0 on the pilot
+// sub-list (radii h0 + s) before the pilot sum and with the adaptive R_i once they are known, and
+// the list is rebuilt when it fails (re-sorted into cells after a displacement failure). Each row is sorted by the partner's index in the state and every pair loop tests the
+// exact cutoff with the current positions, so each sum runs over the same pairs in the same order
+// whatever the list, the skin or the internal particle order: f with a reused list is bitwise f
+// with a fresh one (tests/test_rhs_neighbor_reuse.cpp).
 #pragma once
 
 #include "vdwsph/derived_fields.hpp"
@@ -33,37 +45,100 @@ class SphRhs {
 public:
   SphRhs(Model model, std::vector<double> mass);
 
-  const Model& model() const { return model_; }
-  const StateLayout& layout() const { return layout_; }
+  const Model &model() const { return model_; }
+  const StateLayout &layout() const { return layout_; }
   std::span<const double> mass() const { return mass_; }
 
   // ydot = f(t, y). Both buffers have layout().size() entries.
-  void evaluate(double t, const double* y, double* ydot);
+  void evaluate(double t, const double *y, double *ydot);
 
   // Phases 1-4 only: fills fields() for output and analysis.
-  void update_fields(const double* y);
+  void update_fields(const double *y);
 
   // U_i = U(rho^H_i, T0) so that the initial temperature is exactly T0 (needs the positions in y).
-  void set_uniform_temperature(double* y, double T0);
+  void set_uniform_temperature(double *y, double T0);
 
-  const DerivedFields& fields() const { return fields_; }
-  const NeighborList& neighbors() const { return pairs_; }
+  // Fields of the last evaluation, in state order.
+  const DerivedFields &fields() const;
+  // Pairs of the last evaluation in state order with r_ij < (R_i + R_j)/2, geometry included (as
+  // build_neighbor_list gives them): for tests and analysis, assembled on request.
+  const NeighborList &neighbors() const;
   std::int64_t evaluations() const { return evaluations_; }
+
+  // The candidate list's skin s (a length, >= 0; default 0.1 h0) and whether it is rebuilt at every
+  // call regardless (a fresh list per call, for tests and benchmarks). Neither changes f.
+  void set_neighbor_skin(double skin);
+  double neighbor_skin() const { return skin_; }
+  void set_rebuild_every_call(bool on) { rebuild_every_call_ = on; }
+  // Candidate-list builds so far: all of them, those forced because a particle moved too far
+  // (or set_rebuild_every_call, or the first call), and those because the supports grew.
+  struct ListBuilds {
+    std::int64_t total = 0, moved = 0, grown = 0;
+  };
+  const ListBuilds &neighbor_list_builds() const { return builds_; }
+  std::int64_t neighbor_builds() const { return builds_.total; }
+
+  // Profiling entry points (bench/): the phases of one evaluate(), in order. run_phase(p, y, ydot)
+  // redoes phase p alone, reading what the earlier phases left; call it after evaluate() of the
+  // same y, and it recomputes exactly what evaluate() computed (the results do not change).
+  //   neighbors  one rebuild of the candidate list: sort into cells, grid, list
+  //   density    positions into cell order, list check, pilot density, bandwidth factors, rho
+  //              and rho^H sums, equation of state
+  //   gradients  grad v, grad T, grad rho^H, lap rho^H, viscous and Korteweg tensors
+  //   forces     accelerations and heating (ydot)
+  enum class Phase { neighbors, density, gradients, forces };
+  void run_phase(Phase phase, const double *y, double *ydot);
+  // Ordered pairs (i, j), i != j, of the last evaluation with r_ij < max(h_ij, H_ij) (with only the
+  // short range on: r_ij < h_ij): the pair interactions of one RHS (docs/performance.md).
+  std::int64_t interacting_pairs() const;
 
 private:
   Model model_;
   StateLayout layout_;
   std::vector<double> mass_;
-  DerivedFields fields_;
-  CellGrid grid_;
-  NeighborList pilot_pairs_, pairs_;
-  std::vector<double> radius_, x_wrapped_, y_wrapped_;
-  std::int64_t evaluations_ = 0;
 
-  void find_neighbors_and_density(const ConstStateView& s);
-  void evaluate_eos(const ConstStateView& s);
-  void evaluate_gradients(const ConstStateView& s);
-  void evaluate_forces(const ConstStateView& s, StateView& d) const;
+  // Everything below is in internal order: particle k is particle order_[k] of the state, the
+  // order of the cells at the last sort, so that the partners of a particle are close in memory.
+  std::vector<std::int32_t> order_, rank_;      // internal -> state, state -> internal
+  std::vector<double> x_, y_, vx_, vy_, u_, m_; // u_ empty for an isothermal scene
+  DerivedFields work_;
+  // Per-particle operands of the force sweep, computed once per call rather than per pair:
+  // S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp, heat_conduction.hpp).
+  struct ForceOperands {
+    std::vector<double> s_xx, s_xy, s_yy, k_xx, k_xy, k_yy, q_x, q_y;
+    std::vector<double> vol_long; // m/rho^H, the volume of the Korteweg gradients
+  } ops_;
+  bool long_is_twice_short_ = false; // H0 == 2 h0: 1/H_ij = (1/h_ij)/2 exactly
+  std::vector<double> support_;      // R_k = max(h_k, H_k) (h_k without the long range)
+  CellGrid grid_;
+  CandidateList list_, pilot_list_; // pilot_list_: the pairs of list_ within the pilot radii
+  CandidateScratch list_scratch_;
+  std::vector<double> list_radius_, pilot_radius_; // R^l_k and min(h0 + s, L/2)
+  std::vector<double> x_build_, y_build_;          // the positions of the build
+  bool list_valid_ = false, rebuild_every_call_ = false;
+  // How far the internal fields are computed for the current order (run_phase checks it).
+  enum class Stage { none, density, gradients } stage_ = Stage::none;
+  double skin_ = 0.0;
+  ListBuilds builds_;
+  std::int64_t evaluations_ = 0;
+  // State order: scratch of the bandwidth factors (summed in state order), the last supports.
+  std::vector<double> state_a_, state_b_, support_state_;
+
+  // Assembled on request from the internal fields (fields(), neighbors()).
+  mutable DerivedFields fields_;
+  mutable NeighborList pairs_;
+  mutable bool fields_stale_ = true, pairs_stale_ = true;
+
+  void sort_into_cells(const ConstStateView &s);
+  void build_list();
+  void load_state(const ConstStateView &s);
+  bool list_holds(const std::vector<double> &support, const std::vector<double> &list_radius);
+  void neighbors_and_density(const ConstStateView &s);
+  void pilot_density_and_radii();
+  void density_sums();
+  void evaluate_eos();
+  void evaluate_gradients();
+  void evaluate_forces(StateView &d) const;
 };
 
 } // namespace vdw

@@ -46,6 +46,7 @@ struct RunSummary {
   std::filesystem::path checkpoint; // the last one written (empty: none)
   std::int64_t restarts = 0;        // how often the run was continued from a checkpoint
   bool interrupted = false;         // stopped on a stop request before t_end
+  std::vector<std::string> warnings; // legal but questionable inputs (T0 >= T_c, dt above estimate)
 };
 
 // Thrown by run_case / resume_case when a stop request (interrupt.hpp) ended the run: the step in

@@ -31,4 +31,11 @@ struct HessianSum {
   }
 };
 
+// The Laplacian alone (the RHS needs no other second derivative): the `lap` of HessianSum, from
+// the pair's w_ij = W'(r)/r already computed for the gradient.
+struct LaplacianSum {
+  double lap = 0.0;
+  void add(double w_r, double volume, double df) { lap += -2.0 * (volume * df * w_r); }
+};
+
 } // namespace vdw

@@ -1,0 +1,9 @@
+# Google Benchmark target (docs/performance.md): not part of ctest; run it with scripts/bench.sh.
+add_executable(bench_rhs bench_rhs.cpp)
+target_link_libraries(bench_rhs PRIVATE vdwsph_lib benchmark::benchmark)
+target_compile_options(bench_rhs PRIVATE ${VDWSPH_WARNINGS})
+
+# Fixed-work driver for callgrind instruction counts (scripts/bench.sh --callgrind).
+add_executable(profile_rhs profile_rhs.cpp)
+target_link_libraries(profile_rhs PRIVATE vdwsph_lib)
+target_compile_options(profile_rhs PRIVATE ${VDWSPH_WARNINGS})

@@ -1,0 +1,193 @@
+// The RHS reuses its candidate list (a Verlet list with skin s, rhs.hpp) across calls. f must stay
+// a pure function of y: with the list reused, rebuilt at every call, or built with another skin,
+// another thread count or another internal (cell) order, f is bitwise the same, because each row
+// is sorted by state index and filtered with the exact cutoffs of the current state. These tests
+// hold that on trajectories that trigger both kinds of rebuild (a particle moved more than s/2; the
+// adaptive supports grew past the list radius).
+#define BOOST_TEST_MODULE rhs_neighbor_reuse
+#include <boost/test/unit_test.hpp>
+
+#include "scene_fixture.hpp"
+
+#include "vdwsph/neighbors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <tuple>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+using namespace vdw;
+using vdw::test::perturbed_scene;
+
+namespace {
+
+std::vector<double> rhs_of(SphRhs &rhs, const std::vector<double> &y) {
+  std::vector<double> ydot(y.size());
+  rhs.evaluate(0.0, y.data(), ydot.data());
+  return ydot;
+}
+
+// Positions-only drift x += dt v + shift: the fixture's random velocities (|v| <= 0.3) change the
+// local densities, hence the adaptive supports; the uniform shift changes no density but adds up
+// displacements (and carries particles across the periodic boundary).
+void drift(const SphRhs &rhs, std::vector<double> &y, double dt, double shift = 0.0) {
+  StateView v(y.data(), rhs.layout());
+  v.x += dt * v.vx;
+  v.y += dt * v.vy;
+  v.x.array() += shift;
+}
+
+using Rows = std::vector<std::vector<std::tuple<int, double, double>>>;
+Rows sorted_rows(const NeighborList &nl) {
+  Rows out(nl.rows());
+  for (std::size_t i = 0; i < nl.rows(); ++i) {
+    for (auto k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      out[i].emplace_back(nl.j[uk], nl.dx[uk], nl.dy[uk]);
+    }
+    std::sort(out[i].begin(), out[i].end());
+  }
+  return out;
+}
+
+} // namespace
+
+// 60 calls, each drifting by 0.01 v and shifting by 0.04: the default skin s = 0.312 (0.1 h0) is
+// used up by the shift after s / (2 * 0.04) ~ 4 calls, so the reused list is rebuilt for
+// displacement, and for grown supports in between; each call is compared with a fresh list.
+BOOST_AUTO_TEST_CASE(reused_list_gives_bitwise_the_f_of_a_fresh_list) {
+  auto s = perturbed_scene();
+  SphRhs fresh(s.c.model, s.init.mass);
+  fresh.set_rebuild_every_call(true);
+  auto y = s.init.y;
+  const int calls = 60;
+  const auto before = s.rhs.neighbor_list_builds();
+  for (int c = 0; c < calls; ++c) {
+    const auto a = rhs_of(s.rhs, y);
+    const auto b = rhs_of(fresh, y);
+    BOOST_TEST_REQUIRE((a == b), "call " << c);
+    drift(s.rhs, y, 0.01, 0.04);
+  }
+  const auto after = s.rhs.neighbor_list_builds();
+  BOOST_TEST_MESSAGE("reused list: " << after.total - before.total << " builds in " << calls
+                                     << " calls (" << after.moved - before.moved << " moved, "
+                                     << after.grown - before.grown
+                                     << " grown); fresh: " << fresh.neighbor_builds());
+  BOOST_TEST(after.moved - before.moved >= 5);         // the displacement check fires
+  BOOST_TEST(after.total - before.total <= calls / 2); // and the list is really reused
+  BOOST_TEST(fresh.neighbor_builds() >= calls);
+}
+
+// A dilation of the drop's core, x -> c + (1 + a)(x - c) within l0 = 4 of the centre c, moves no
+// particle more than a l0 = 0.4 s (< s/2: no displacement rebuild) but lowers the core's pilot
+// densities by ~2a; with epsilon = 1, lambda (Eq. 23) and the supports R = lambda H0 there grow
+// by ~2a R = 0.2 s R/l0 ... = 1.6 s for H0 = 3 h0 (R ~ 8): past the list radius R + s.
+BOOST_AUTO_TEST_CASE(grown_supports_trigger_a_rebuild_and_f_stays_identical) {
+  auto s = perturbed_scene({"adke.epsilon=1.0", "kernel.H0=9.36"});
+  SphRhs fresh(s.c.model, s.init.mass);
+  fresh.set_rebuild_every_call(true);
+  auto y = s.init.y;
+  BOOST_TEST((rhs_of(s.rhs, y) == rhs_of(fresh, y)));
+  const auto before = s.rhs.neighbor_list_builds();
+  const double c = 0.5 * s.c.model.box.L, l0 = 4.0, a = 0.4 * s.rhs.neighbor_skin() / l0;
+  StateView v(y.data(), s.rhs.layout());
+  for (Eigen::Index i = 0; i < v.x.size(); ++i)
+    if (std::hypot(v.x[i] - c, v.y[i] - c) < l0) {
+      v.x[i] = c + (1.0 + a) * (v.x[i] - c);
+      v.y[i] = c + (1.0 + a) * (v.y[i] - c);
+    }
+  BOOST_TEST((rhs_of(s.rhs, y) == rhs_of(fresh, y)));
+  const auto after = s.rhs.neighbor_list_builds();
+  BOOST_TEST_MESSAGE("builds: " << after.moved - before.moved << " moved, "
+                                << after.grown - before.grown << " grown");
+  BOOST_TEST(after.moved - before.moved == 0);
+  BOOST_TEST(after.grown - before.grown == 1);
+}
+
+// Any skin, zero included, gives the same f: the skin decides only how often the list is rebuilt.
+BOOST_AUTO_TEST_CASE(f_does_not_depend_on_the_skin) {
+  auto s = perturbed_scene();
+  std::vector<std::vector<double>> reference;
+  auto y = s.init.y;
+  for (int c = 0; c < 12; ++c) {
+    reference.push_back(rhs_of(s.rhs, y));
+    drift(s.rhs, y, 0.1);
+  }
+  for (double skin : {0.0, 0.05, 1.5}) {
+    SphRhs other(s.c.model, s.init.mass);
+    other.set_neighbor_skin(skin * s.c.model.h0);
+    y = s.init.y;
+    for (int c = 0; c < 12; ++c) {
+      BOOST_TEST_REQUIRE((rhs_of(other, y) == reference[static_cast<std::size_t>(c)]),
+                         "skin " << skin << " h0, call " << c);
+      drift(s.rhs, y, 0.1);
+    }
+  }
+}
+
+#ifdef _OPENMP
+// The list is built by blocks of rows per thread; with the rows in state order the list, and f,
+// are the same for 1 and 3 threads, also across rebuilds.
+BOOST_AUTO_TEST_CASE(reused_list_independent_of_thread_count) {
+  auto s = perturbed_scene();
+  const int saved = omp_get_max_threads();
+  SphRhs one(s.c.model, s.init.mass), three(s.c.model, s.init.mass);
+  auto y = s.init.y;
+  for (int c = 0; c < 30; ++c) {
+    omp_set_num_threads(1);
+    const auto a = rhs_of(one, y);
+    omp_set_num_threads(3);
+    const auto b = rhs_of(three, y);
+    BOOST_TEST_REQUIRE((a == b), "call " << c);
+    drift(s.rhs, y, 0.01, 0.04);
+  }
+  omp_set_num_threads(saved);
+  BOOST_TEST(one.neighbor_list_builds().moved >= 2);
+}
+#endif
+
+// neighbors() (assembled from the candidate list) is exactly the list that build_neighbor_list
+// gives for r < (R_i + R_j)/2, R = max(h, H): the same pairs with the same displacements.
+BOOST_AUTO_TEST_CASE(neighbors_are_the_pairs_within_the_supports) {
+  auto s = perturbed_scene();
+  auto y = s.init.y;
+  drift(s.rhs, y, 0.3); // away from the state of the last build
+  rhs_of(s.rhs, y);
+  const auto &f = s.rhs.fields();
+  const ConstStateView v(y.data(), s.rhs.layout());
+  const auto n = static_cast<std::size_t>(v.x.size());
+  std::vector<double> x(n), yy(n), R(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = s.c.model.box.wrap(v.x[static_cast<Eigen::Index>(i)]);
+    yy[i] = s.c.model.box.wrap(v.y[static_cast<Eigen::Index>(i)]);
+    R[i] = std::max(f.h[i], f.H[i]);
+  }
+  NeighborList brute;
+  build_neighbor_list_brute_force(s.c.model.box, x, yy, R, brute);
+  BOOST_TEST(s.rhs.neighbors().pairs() == brute.pairs());
+  BOOST_TEST((sorted_rows(s.rhs.neighbors()) == sorted_rows(brute)));
+  BOOST_TEST(s.rhs.interacting_pairs() == static_cast<std::int64_t>(brute.pairs() - n));
+}
+
+// The same state in another internal order: a second RHS first evaluated on a shifted state (so
+// its cells, and the order of its particles, differ) gives bitwise the same f on y.
+BOOST_AUTO_TEST_CASE(f_does_not_depend_on_the_internal_order) {
+  auto s = perturbed_scene();
+  SphRhs other(s.c.model, s.init.mass);
+  other.set_neighbor_skin(10.0); // room for the shift below: the order of `shifted` is kept
+  auto shifted = s.init.y;
+  StateView v(shifted.data(), other.layout());
+  v.x.array() += 1.5; // about half the particles change cell (cells are ~3.2 wide)
+  v.y.array() -= 0.9;
+  rhs_of(other, shifted);
+  const auto builds = other.neighbor_builds();
+  const auto a = rhs_of(s.rhs, s.init.y);
+  const auto b = rhs_of(other, s.init.y);
+  BOOST_TEST(other.neighbor_builds() == builds); // evaluated in the order of `shifted`
+  BOOST_TEST((a == b));
+}
