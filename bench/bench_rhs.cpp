@@ -126,7 +126,7 @@ int main(int argc, char **argv) {
   threads = omp_get_max_threads();
 #endif
   benchmark::AddCustomContext("omp_threads", std::to_string(threads));
-  const char* wait = std::getenv("OMP_WAIT_POLICY");
+  const char *wait = std::getenv("OMP_WAIT_POLICY");
   benchmark::AddCustomContext("omp_wait_policy", wait ? wait : "(default)");
   const std::vector<std::pair<const char *, SphRhs::Phase>> phases{
       {"neighbors", SphRhs::Phase::neighbors},

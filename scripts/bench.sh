@@ -5,6 +5,10 @@
 #                    [--threads "1 2"]
 #       runs DIR/bench/bench_rhs with OMP_NUM_THREADS=1 and =2, R repetitions (median, mean, cv
 #       are computed by Google Benchmark), and writes bench/results/NAME_1t.json, NAME_2t.json.
+#   scripts/bench.sh --ab OTHER_DIR [--build DIR] [--tag NAME] [--rounds K] [--filter REGEX]
+#       paired comparison on a machine whose speed drifts: runs OTHER_DIR's bench_rhs (1 thread),
+#       DIR's (1 thread) and DIR's (2 threads) in turn, K rounds, and writes
+#       bench/results/NAME_ab_{other,this,this2t}_rK.json.
 #   scripts/bench.sh --callgrind [--build DIR] [--tag NAME] [--scale S]
 #       counts instructions (valgrind callgrind, 1 thread) of DIR/bench/profile_rhs for one RHS,
 #       each phase and one Verlet-PC step at N = 900 S^2 (default S = 2, N = 3,600) and writes
@@ -23,6 +27,8 @@ filter="."
 callgrind=0
 scale=2
 thread_counts="1 2"
+other=""
+rounds=3
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build) build="$(cd "$2" && pwd)"; shift 2 ;;
@@ -33,6 +39,8 @@ while [[ $# -gt 0 ]]; do
     --scale) scale="$2"; shift 2 ;;
     --threads) thread_counts="$2"; shift 2 ;;
     --callgrind) callgrind=1; shift ;;
+    --ab) other="$(cd "$2" && pwd)"; shift 2 ;;
+    --rounds) rounds="$2"; shift 2 ;;
     *) echo "bench.sh: unknown argument '$1' (see the header of $0)" >&2; exit 2 ;;
   esac
 done
@@ -91,6 +99,23 @@ fi
 
 exe="$build/bench/bench_rhs"
 [[ -x "$exe" ]] || { echo "bench.sh: $exe not built (configure with Google Benchmark installed)" >&2; exit 1; }
+
+if [[ -n "$other" ]]; then
+  [[ -x "$other/bench/bench_rhs" ]] || { echo "bench.sh: $other/bench/bench_rhs not built" >&2; exit 1; }
+  for ((k = 1; k <= rounds; ++k)); do
+    for side in other this this2t; do
+      bin="$exe"
+      nt=1
+      [[ $side == other ]] && bin="$other/bench/bench_rhs"
+      [[ $side == this2t ]] && nt=2
+      OMP_NUM_THREADS=$nt OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}" "$bin" \
+        --benchmark_filter="$filter" --benchmark_min_time="$min_time" \
+        --benchmark_out="$results/${tag}_ab_${side}_r$k.json" --benchmark_out_format=json >/dev/null
+      echo "wrote $results/${tag}_ab_${side}_r$k.json"
+    done
+  done
+  exit 0
+fi
 for threads in $thread_counts; do
   out="$results/${tag}_${threads}t.json"
   # Waiting threads sleep (passive): on a machine shared with other jobs a spinning thread

@@ -3,10 +3,12 @@
 
     scripts/bench_report.py [--results bench/results] [--doc docs/performance.md]
                             [--baseline baseline] [--current final] [--rerun baseline_rerun]
+                            [--paired paired]
 
 Reads RESULTS/<tag>_1t.json and <tag>_2t.json (Google Benchmark, scripts/bench.sh) for the
-baseline, the current code and optionally a rerun of the baseline next to the current code, and
-every RESULTS/callgrind_*.json (scripts/bench.sh --callgrind; names sort in optimization order).
+baseline, the current code and optionally a rerun of the baseline next to the current code; the
+rounds RESULTS/<paired>_ab_{other,this,this2t}_r<k>.json of scripts/bench.sh --ab; and every
+RESULTS/callgrind_*.json (scripts/bench.sh --callgrind; names sort in optimization order).
 Writes the tables between the markers
     <!-- BEGIN GENERATED: scripts/bench_report.py -->  and  <!-- END GENERATED -->
 of the document (the prose around them is kept) and the plot docs/performance_rhs_per_particle.png
@@ -207,7 +209,7 @@ def section_threads(cur1, cur2, callgrind):
     if callgrind:
         last = callgrind[-1]
         two = last.get("two_threads_max_thread", {})
-        lines = ["", f"Instruction counts with 2 threads (callgrind `{last['tag']}`, N = "
+        lines = ["", "", f"Instruction counts with 2 threads (callgrind `{last['tag']}`, N = "
                  f"{last['N']}): the busiest thread's share bounds the speed-up the work split "
                  "allows.", ""]
         rows2 = []
@@ -226,7 +228,8 @@ def section_threads(cur1, cur2, callgrind):
 
 def section_callgrind(callgrind):
     modes = ["rhs", "rhs_fresh", "neighbors", "density", "gradients", "forces", "verlet"]
-    header = ["step"] + [f"`{m}`" for m in modes] + ["`rhs` vs previous", "`rhs` vs baseline"]
+    header = ["step"] + [f"`{m}`" for m in modes] + ["`verlet` vs previous",
+                                                     "`verlet` vs baseline"]
     rows = []
     base = prev = None
     for c in callgrind:
@@ -241,16 +244,101 @@ def section_callgrind(callgrind):
     return table(header, rows)
 
 
-def plot(base1, cur1, cur2, png):
+def load_single(path):
+    """{(benchmark, N): record} of a run without repetitions."""
+    with open(path) as f:
+        data = json.load(f)
+    out = {}
+    for b in data["benchmarks"]:
+        m = re.match(r"([^/]+)/N:(\d+)/", b["run_name"])
+        if m and b.get("run_type") == "iteration":
+            out[(m.group(1), int(m.group(2)))] = b
+    return out, data["context"]
+
+
+def load_paired(results, tag):
+    """Rounds of scripts/bench.sh --ab: [(other, this, this2t)] of {(name, N): record}."""
+    rounds = []
+    k = 1
+    while True:
+        paths = [os.path.join(results, f"{tag}_ab_{side}_r{k}.json")
+                 for side in ("other", "this", "this2t")]
+        if not all(os.path.exists(p) for p in paths):
+            break
+        rounds.append([load_single(p) for p in paths])
+        k += 1
+    return rounds
+
+
+def med(values):
+    v = sorted(x for x in values if x is not None)
+    if not v:
+        return None
+    m = len(v) // 2
+    return v[m] if len(v) % 2 else 0.5 * (v[m - 1] + v[m])
+
+
+def section_paired(rounds):
+    if not rounds:
+        return "(no paired runs: scripts/bench.sh --ab)"
+    loads = [r[1][1].get("load_avg", [0])[0] for r in rounds]
+    lines = [f"{len(rounds)} rounds, each running the baseline binary (1 thread), the current "
+             "binary (1 thread) and the current binary (2 threads) in turn, so that the drift of "
+             "the machine's speed between rounds cancels in the ratios. Medians over the rounds; "
+             f"load average at the rounds' starts {', '.join(f'{x:.1f}' for x in loads)}.", ""]
+    header = ["benchmark", "N", "baseline ms", "now ms", "speed-up", "now 2 threads ms",
+              "2-thread speed-up", "now µs / particle", "ratio to N=900"]
+    rows = []
+    keys = sorted({k for r in rounds for k in r[1][0]}, key=lambda k: (k[0], k[1]))
+    per_particle_ref = {}
+    for name, n in keys:
+        base = [r[0][0].get((name if name != "rhs_fresh" else "rhs", n), {}).get("real_time")
+                for r in rounds]
+        now = [r[1][0].get((name, n), {}).get("real_time") for r in rounds]
+        two = [r[2][0].get((name, n), {}).get("real_time") for r in rounds]
+        speed = med([ratio(b, c) for b, c in zip(base, now)])
+        speed2 = med([ratio(c, t) for c, t in zip(now, two)])
+        us = None if med(now) is None else 1e3 * med(now) / n
+        if n == 900:
+            per_particle_ref[name] = us
+        ref = per_particle_ref.get(name)
+        rows.append([f"`{name}`", str(n), fmt(med(base)), fmt(med(now)), fmt(speed),
+                     fmt(med(two)), fmt(speed2), fmt(us), fmt(ratio(us, ref))])
+    lines.append(table(header, rows))
+    lines.append("")
+    lines.append("(`rhs_fresh` is compared with the baseline's `rhs`, which rebuilt its lists at "
+                 "every call.)")
+    return "\n".join(lines)
+
+
+def paired_per_particle(rounds, side, name):
+    """{N: (µs per particle,)} from the medians over the paired rounds."""
+    out = {}
+    for n in SIZES:
+        t = med([r[side][0].get((name, n), {}).get("real_time") for r in rounds])
+        if t is not None:
+            out[n] = (1e3 * t / n,)
+    return out
+
+
+def plot(base1, cur1, cur2, rounds, png):
     if not shutil.which("gnuplot"):
         print("bench_report.py: gnuplot not found, plot skipped", file=sys.stderr)
         return False
-    series = [("baseline, 1 thread (CPU time)", per_particle(base1, "rhs", "cpu_time")),
-              ("now, 1 thread (wall)", per_particle(cur1, "rhs", "real_time")),
-              ("now, 1 thread (CPU time)", per_particle(cur1, "rhs", "cpu_time")),
-              ("now, list rebuilt every call, 1 thread (CPU)",
-               per_particle(cur1, "rhs_fresh", "cpu_time")),
-              ("now, 2 threads (wall)", per_particle(cur2, "rhs", "real_time"))]
+    if rounds:  # the paired runs: the same minutes for every series
+        series = [("baseline, 1 thread", paired_per_particle(rounds, 0, "rhs")),
+                  ("now, list reused, 1 thread", paired_per_particle(rounds, 1, "rhs")),
+                  ("now, list rebuilt at every call, 1 thread",
+                   paired_per_particle(rounds, 1, "rhs_fresh")),
+                  ("now, Verlet-PC step, 1 thread",
+                   paired_per_particle(rounds, 1, "step_verlet-pc")),
+                  ("now, list reused, 2 threads", paired_per_particle(rounds, 2, "rhs"))]
+    else:
+        series = [("baseline, 1 thread (CPU time)", per_particle(base1, "rhs", "cpu_time")),
+                  ("now, 1 thread (wall)", per_particle(cur1, "rhs", "real_time")),
+                  ("now, list rebuilt every call, 1 thread (wall)",
+                   per_particle(cur1, "rhs_fresh", "real_time")),
+                  ("now, 2 threads (wall)", per_particle(cur2, "rhs", "real_time"))]
     series = [(t, s) for t, s in series if s]
     with tempfile.TemporaryDirectory() as tmp:
         plots = []
@@ -267,7 +355,7 @@ set output '{png}'
 set logscale x
 set xtics (900, 3600, 14400, 57600)
 set xlabel 'N (particles)'
-set ylabel 'time per particle per RHS (µs)'
+set ylabel 'wall time per particle per RHS (µs)'
 set yrange [0:*]
 set grid
 set key top left
@@ -286,6 +374,7 @@ def main():
     ap.add_argument("--baseline", default="baseline")
     ap.add_argument("--rerun", default="baseline_rerun")
     ap.add_argument("--current", default="final")
+    ap.add_argument("--paired", default="paired")
     a = ap.parse_args()
 
     def run(tag, t):
@@ -296,18 +385,21 @@ def main():
     cur1, cur2 = run(a.current, 1), run(a.current, 2)
     if not cur1:
         sys.exit(f"bench_report.py: {a.results}/{a.current}_1t.json missing (run scripts/bench.sh)")
+    paired = load_paired(a.results, a.paired)
     callgrind = []
     for path in sorted(glob.glob(os.path.join(a.results, "callgrind_*.json"))):
         with open(path) as f:
             callgrind.append(json.load(f))
 
     png_name = "performance_rhs_per_particle.png"
-    have_plot = plot(base1, cur1, cur2, os.path.join(os.path.dirname(a.doc), png_name))
+    have_plot = plot(base1, cur1, cur2, paired, os.path.join(os.path.dirname(a.doc), png_name))
     parts = [
         "### Runs", section_context([("baseline, 1 thread", base1), ("baseline, 2 threads", base2),
                                      ("baseline rerun, 1 thread", rerun1),
                                      ("baseline rerun, 2 threads", rerun2),
                                      ("now, 1 thread", cur1), ("now, 2 threads", cur2)]),
+        "### Paired before/after and thread speed-up (the fair wall-clock comparison)",
+        section_paired(paired),
         "### Benchmark table (now)",
         "Medians of the repetitions, milliseconds per call (per step for `step_*`); cv = "
         "coefficient of variation of the repetitions.",
@@ -323,7 +415,7 @@ def main():
         section_scaling(base1, cur1, cur2),
         "### Per-phase breakdown (now, 1 thread)",
         section_phases(cur1),
-        "### Thread speed-up (now)",
+        "### Thread speed-up (now, from the runs above)",
         section_threads(cur1, cur2, callgrind),
         "### Instruction counts per optimization step (callgrind, 1 thread)",
         "Instructions per call at N = 3,600 (`verlet`: per Verlet-PC step, list rebuilds "

@@ -17,10 +17,11 @@
 // still holds every pair with r_ij < (R_i + R_j)/2 now as long as R_i + 2 |x_i - x^b_i| <= R^l_i
 // for every i (R_i the current support); this is checked at every call, with h0 on the pilot
 // sub-list (radii h0 + s) before the pilot sum and with the adaptive R_i once they are known, and
-// the list is rebuilt when it fails (re-sorted into cells after a displacement failure). Each row is sorted by the partner's index in the state and every pair loop tests the
-// exact cutoff with the current positions, so each sum runs over the same pairs in the same order
-// whatever the list, the skin or the internal particle order: f with a reused list is bitwise f
-// with a fresh one (tests/test_rhs_neighbor_reuse.cpp).
+// the list is rebuilt when it fails (re-sorted into cells after a displacement failure). Each row
+// is sorted by the partner's index in the state and every pair loop tests the exact cutoff with the
+// current positions, so each sum runs over the same pairs in the same order whatever the list, the
+// skin or the internal particle order: f with a reused list is bitwise f with a fresh one
+// (tests/test_rhs_neighbor_reuse.cpp).
 #pragma once
 
 #include "vdwsph/derived_fields.hpp"
