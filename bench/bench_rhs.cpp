@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #ifdef _OPENMP
@@ -34,12 +35,13 @@ using namespace vdw;
 using vdw::bench::make_scene;
 using vdw::bench::Scene;
 
-// One scene per size, built once (set_uniform_temperature is an RHS evaluation of its own).
-Scene &scene(int scale) {
-  static std::map<int, Scene> scenes;
-  auto it = scenes.find(scale);
+// One scene per size and kernel, built once (set_uniform_temperature is an RHS evaluation).
+Scene &scene(int scale, const std::string &kernel = "lucy") {
+  static std::map<std::pair<int, std::string>, Scene> scenes;
+  const auto key = std::make_pair(scale, kernel);
+  auto it = scenes.find(key);
   if (it == scenes.end())
-    it = scenes.emplace(scale, make_scene(scale)).first;
+    it = scenes.emplace(key, make_scene(scale, kernel)).first;
   return it->second;
 }
 
@@ -54,8 +56,8 @@ void set_common_counters(benchmark::State &st, const Scene &s, double rhs_per_it
 
 // The whole RHS, as the integrators call it: on one state the candidate list is reused at every
 // call (the least a call costs); with `fresh` it is rebuilt at every call (the most).
-void bm_rhs(benchmark::State &st, int scale, bool fresh) {
-  auto &s = scene(scale);
+void bm_rhs(benchmark::State &st, int scale, bool fresh, const std::string &kernel) {
+  auto &s = scene(scale, kernel);
   s.rhs->set_rebuild_every_call(fresh);
   std::vector<double> ydot(s.init.y.size());
   s.rhs->evaluate(0.0, s.init.y.data(), ydot.data()); // warm-up: buffers sized, caches filled
@@ -142,9 +144,14 @@ int main(int argc, char **argv) {
           ->Unit(benchmark::kMillisecond);
     for (bool fresh : {false, true})
       benchmark::RegisterBenchmark(((fresh ? "rhs_fresh" : "rhs") + n).c_str(), bm_rhs, scale,
-                                   fresh)
+                                   fresh, std::string("lucy"))
           ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
+    // The same state with kernel.type = "wendland-c2" (docs/pairing.md): the kernel's own cost.
+    benchmark::RegisterBenchmark(("rhs_wendland" + n).c_str(), bm_rhs, scale, false,
+                                 std::string("wendland-c2"))
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
     for (const char *integrator : {"verlet-pc", "erk", "cvode-adams", "cvode-bdf"})
       benchmark::RegisterBenchmark((std::string("step_") + integrator + n).c_str(), bm_step, scale,
                                    std::string(integrator))

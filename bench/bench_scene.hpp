@@ -20,14 +20,14 @@ struct Scene {
   std::unique_ptr<SphRhs> rhs;
 };
 
-inline Scene make_scene(int scale) {
+inline Scene make_scene(int scale, const std::string &kernel = "lucy") {
   const std::string path = std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml";
   const Case base = load_case(path);
   Scene s;
-  s.c =
-      load_case(path, {"lattice.nx=" + std::to_string(base.lattice.nx * scale),
-                       "lattice.ny=" + std::to_string(base.lattice.ny * scale),
-                       "box.L=" + std::to_string(base.model.box.L * scale), "lattice.jitter=0.3"});
+  s.c = load_case(path, {"lattice.nx=" + std::to_string(base.lattice.nx * scale),
+                         "lattice.ny=" + std::to_string(base.lattice.ny * scale),
+                         "box.L=" + std::to_string(base.model.box.L * scale), "lattice.jitter=0.3",
+                         "kernel.type=" + kernel});
   s.init = square_lattice(s.c);
   s.rhs = std::make_unique<SphRhs>(s.c.model, s.init.mass);
   s.rhs->set_uniform_temperature(s.init.y.data(), s.c.T0);

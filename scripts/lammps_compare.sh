@@ -10,15 +10,15 @@
 # vdwsph keeps full lists (i,j and j,i both: 2 P(c) kernel calls per pass), LAMMPS's
 # sph/taitwater a half list with newton on (P(c) calls) and sph/rhosum a full list (2 P(c)): each
 # pass is credited P(c), whatever the list. LAMMPS: 2 passes (rhosum, taitwater). vdwsph: 1 pass
-# over the pilot list (h0) + 4 over the final list (max(h, H)): pilot density; rho and rho^H;
-# grad v and grad T; grad rho^H and lap rho^H; forces and heating.
+# over the pilot list (h0) + 3 over the final list (max(h, H)): pilot density; rho and rho^H;
+# grad v, grad T, grad rho^H and lap rho^H (one fused sweep); forces and heating.
 #
 # Same pairs: vdwsph runs with kernel.h0 = kernel.H0 = c and adke.enabled = false, so every one of
 # its lists holds exactly the P(c) pairs LAMMPS sees with cutoff c (all terms on). Both codes read
 # the same coordinates (the timer writes LAMMPS's data file, 17 digits) and the script checks
-# that LAMMPS's own count (compute coord/atom) equals vdwsph's. vdwsph's evaluate() includes its
-# two neighbor-list builds per evaluation; LAMMPS's builds are outside Pair (with
-# sph/stationary the atoms do not move and it builds none). Also reported, not compared: the
+# that LAMMPS's own count (compute coord/atom) equals vdwsph's. vdwsph reuses its skin lists while
+# the particles stay put, so at rest neither code builds a list in the timed part (LAMMPS's builds
+# are outside Pair; with sph/stationary it builds none); the builds are timed apart. Also reported, not compared: the
 # paper's configuration (h0 = 3.12, H0 = 6.24, ADKE on).
 #
 # Box: L = 60 x side/30 (the default drop's 60 for 900 particles, scaled so the drop stays the same

@@ -224,6 +224,12 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("transport", "kappa", m.kappa, non_negative, "must be >= 0", e);
   r.get("korteweg", "K", m.K, non_negative, "must be >= 0", e);
 
+  std::string kernel_type{kernel_name(m.kernel)};
+  r.get(
+      "kernel", "type", kernel_type,
+      [](const std::string &s) { return s == "lucy" || s == "wendland-c2"; },
+      "allowed: lucy (the paper's), wendland-c2", e);
+  m.kernel = kernel_type == "lucy" ? KernelType::lucy : KernelType::wendland_c2;
   r.get("kernel", "h0", m.h0, finite_positive, "must be > 0", e);
   r.get("kernel", "H0", m.H0, finite_positive, "must be > 0", e);
 

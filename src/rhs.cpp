@@ -184,7 +184,7 @@ void SphRhs::neighbors_and_density(const ConstStateView &s) {
 }
 
 // Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24).
-void SphRhs::pilot_density_and_radii() {
+template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   const std::size_t n = mass_.size();
   auto &f = work_;
   const double h0 = model_.h0, h0_sq = h0 * h0, inv_h0 = 1.0 / h0;
@@ -193,7 +193,7 @@ void SphRhs::pilot_density_and_radii() {
       pilot_list_, model_.box, x_.data(), y_.data(),
       [&](double &acc, std::size_t, std::size_t j, double, double, double r2) {
         if (r2 < h0_sq)
-          acc += m[j] * LucyKernel::w_inv(std::sqrt(r2), inv_h0);
+          acc += m[j] * Kernel::w_inv(std::sqrt(r2), inv_h0);
       },
       [&](std::size_t i, double acc) { f.rho_pilot[i] = acc; });
 
@@ -220,7 +220,7 @@ void SphRhs::pilot_density_and_radii() {
   }
 }
 
-void SphRhs::density_sums() {
+template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   auto &f = work_;
   const bool long_range = model_.needs_long_range();
   const bool H_is_2h = long_is_twice_short_;
@@ -236,10 +236,10 @@ void SphRhs::density_sums() {
           return;
         const Pair p{i, j, dx, dy, std::sqrt(r2)};
         const double inv_h = 2.0 / (h[i] + h[j]); // 1/h_ij
-        acc.rho += DensitySum::pair_inv(p, m[j], inv_h);
+        acc.rho += DensitySum::pair_inv<Kernel>(p, m[j], inv_h);
         if (long_range)
           acc.rho_long +=
-              DensitySum::pair_inv(p, m[j], H_is_2h ? 0.5 * inv_h : 2.0 / (H[i] + H[j]));
+              DensitySum::pair_inv<Kernel>(p, m[j], H_is_2h ? 0.5 * inv_h : 2.0 / (H[i] + H[j]));
       },
       [&](std::size_t i, const Rho &acc) {
         f.rho[i] = acc.rho;
@@ -277,7 +277,7 @@ void SphRhs::evaluate_eos() {
   }
 }
 
-void SphRhs::evaluate_gradients() {
+template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
   auto &f = work_;
   const bool need_grad_v = model_.viscosity;
   const bool need_grad_T = model_.conduction && model_.energy;
@@ -303,7 +303,7 @@ void SphRhs::evaluate_gradients() {
           const Pair p{i, j, dx, dy, std::sqrt(r2)};
           const double inv_h = 2.0 / (h[i] + h[j]); // 1/h_ij
           if ((need_grad_v || need_grad_T) && p.r * inv_h < 1.0) {
-            const auto g = p.grad_from(LucyKernel::dw_dr_over_r_inv(p.r, inv_h));
+            const auto g = p.grad_from(Kernel::dw_dr_over_r_inv(p.r, inv_h));
             const double vol = m[j] / (0.5 * (rho[i] + rho[j])); // Eq. 14: m_j/rho_ij
             if (need_grad_v)
               acc.gv.add(g, vol, vx[j] - vx[i], vy[j] - vy[i]);
@@ -314,7 +314,7 @@ void SphRhs::evaluate_gradients() {
           if (korteweg && p.r * inv_H < 1.0) {
             const double vol = vol_long[j]; // m_j / rho^H_j
             const double drho = rhoH[j] - rhoH[i];
-            const double w_r = LucyKernel::dw_dr_over_r_inv(p.r, inv_H);
+            const double w_r = Kernel::dw_dr_over_r_inv(p.r, inv_H);
             acc.grho.add(p.grad_from(w_r), vol, drho);
             acc.lap.add(w_r, vol, drho);
           }
@@ -364,7 +364,7 @@ void SphRhs::evaluate_gradients() {
   }
 }
 
-void SphRhs::evaluate_forces(StateView &d) const {
+template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) const {
   const bool energy = model_.energy;
   const bool conduction = model_.conduction && energy;
   const bool cohesion = model_.cohesion;
@@ -393,7 +393,7 @@ void SphRhs::evaluate_forces(StateView &d) const {
         const double m_j = m[j];
         const double inv_h = 2.0 / (h[i] + h[j]); // 1/h_ij
         if (p.r * inv_h < 1.0) {
-          const auto g = p.grad_from(LucyKernel::dw_dr_over_r_inv(p.r, inv_h));
+          const auto g = p.grad_from(Kernel::dw_dr_over_r_inv(p.r, inv_h));
           acc.stress.add(g, m_j, {sxx[i], sxy[i], syy[i]}, {sxx[j], sxy[j], syy[j]}, dvx, dvy,
                          energy);
           if (conduction)
@@ -402,7 +402,7 @@ void SphRhs::evaluate_forces(StateView &d) const {
         if (cohesion || korteweg) {
           const double inv_H = H_is_2h ? 0.5 * inv_h : 2.0 / (H[i] + H[j]);
           if (p.r * inv_H < 1.0) {
-            const auto g = p.grad_from(LucyKernel::dw_dr_over_r_inv(p.r, inv_H));
+            const auto g = p.grad_from(Kernel::dw_dr_over_r_inv(p.r, inv_H));
             if (cohesion)
               acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
             if (korteweg)
@@ -418,6 +418,21 @@ void SphRhs::evaluate_forces(StateView &d) const {
         if (energy)
           d.u[i] = acc.stress.du + acc.cohesive.du + acc.heat.du;
       });
+}
+
+// The kernel is chosen once per sweep (kernel.hpp: with_kernel), so each pair loop is compiled for
+// each kernel with the formulas inlined.
+void SphRhs::pilot_density_and_radii() {
+  with_kernel(model_.kernel, [&](auto k) { pilot_density_with(k); });
+}
+void SphRhs::density_sums() {
+  with_kernel(model_.kernel, [&](auto k) { density_sums_with(k); });
+}
+void SphRhs::evaluate_gradients() {
+  with_kernel(model_.kernel, [&](auto k) { evaluate_gradients_with(k); });
+}
+void SphRhs::evaluate_forces(StateView &d) const {
+  with_kernel(model_.kernel, [&](auto k) { evaluate_forces_with(d, k); });
 }
 
 void SphRhs::update_fields(const double *y) {

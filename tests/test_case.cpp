@@ -62,6 +62,9 @@ BOOST_AUTO_TEST_CASE(overrides_apply_and_are_checked) {
   const Case c = load_case(kDefault, {"fluid.mass=0.5", "terms.korteweg=false", "time.integrator=verlet-pc"});
   BOOST_TEST(c.mass == 0.5);
   BOOST_TEST(!c.model.korteweg);
+  BOOST_TEST((c.model.kernel == vdw::KernelType::lucy)); // the paper's, by default
+  BOOST_TEST((load_case(kDefault, {"kernel.type=wendland-c2"}).model.kernel ==
+              vdw::KernelType::wendland_c2));
   const std::string e = error_of("", {"fluid.mass=-1"});
   BOOST_TEST(contains(e, "--set"));
   BOOST_TEST(contains(e, "fluid.mass"));
@@ -79,6 +82,7 @@ BOOST_AUTO_TEST_CASE(bad_inputs_name_file_line_key_value_and_what_is_allowed) {
       {"[fluid]\nT0 = -0.5\n", "fluid.T0", "-0.5", "> 0"},
       {"[fluid]\nmass = 1.3\n", "fluid.mass", "1.3", "close packing"},
       {"[kernel]\nh0 = -1\n", "kernel.h0", "-1", "> 0"},
+      {"[kernel]\ntype = \"cubic\"\n", "kernel.type", "cubic", "wendland-c2"},
       {"[kernel]\nh0 = 3.0\nH0 = 2.0\n", "kernel.H0", "2", ">= kernel.h0"},
       {"[time]\ndt = 0\n", "time.dt", "0", "> 0"},
       {"[time]\nintegrator = \"euler\"\n", "time.integrator", "euler", "verlet-pc"},

@@ -181,3 +181,40 @@ BOOST_AUTO_TEST_CASE(rhs_independent_of_thread_count) {
   BOOST_TEST((a == b));
 }
 #endif
+
+// kernel.type = "wendland-c2" goes through the same pair loops: momentum and energy are conserved
+// exactly as above, and the densities are Eq. 10 with Wendland's kernel, checked against a
+// brute-force sum over all pairs (minimum image). Round-off: one row sum of at most N terms of
+// size <= W(0) m (N eps relative to rho).
+BOOST_AUTO_TEST_CASE(wendland_kernel_conserves_and_sums_its_own_density) {
+  auto s = perturbed_scene({"kernel.type=wendland-c2"});
+  const auto ydot = rhs_of(s.rhs, s.init.y);
+  const ConstStateView y(s.init.y.data(), s.rhs.layout()), d(ydot.data(), s.rhs.layout());
+  double px = 0, scale_p = 0;
+  for (Eigen::Index i = 0; i < d.vx.size(); ++i) {
+    px += s.init.mass[i] * d.vx[i];
+    scale_p += s.init.mass[i] * std::abs(d.vx[i]);
+  }
+  BOOST_TEST(std::abs(px) < max_row(s.rhs.neighbors()) * eps * scale_p);
+  BOOST_TEST(scale_p > 1.0);
+
+  const auto &f = s.rhs.fields();
+  const auto n = static_cast<std::size_t>(y.x.size());
+  const PeriodicBox &box = s.c.model.box;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < n; i += 37) {
+    double rho = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const auto ii = static_cast<Eigen::Index>(i), jj = static_cast<Eigen::Index>(j);
+      const double r =
+          std::hypot(box.min_image(y.x[ii] - y.x[jj]), box.min_image(y.y[ii] - y.y[jj]));
+      rho += s.init.mass[jj] * WendlandC2Kernel::w(r, 0.5 * (f.h[i] + f.h[j]));
+    }
+    worst = std::max(worst, std::abs(f.rho[i] - rho) / rho);
+  }
+  BOOST_TEST(worst < static_cast<double>(n) * eps, "worst relative density error " << worst);
+  // The kernel matters: Lucy's density of the same state differs by far more than round-off.
+  auto lucy = perturbed_scene();
+  rhs_of(lucy.rhs, lucy.init.y);
+  BOOST_TEST(std::abs(lucy.rhs.fields().rho[0] - f.rho[0]) > 1e-3 * f.rho[0]);
+}

@@ -26,6 +26,15 @@ const VanDerWaals other{1.3, 0.7, 0.9}; // T_c = 0.17727..., alpha/beta = 7/9
 
 double rel(double a, double b) { return std::fabs(a - b) / std::fabs(b); }
 
+// Composite Simpson of f over [a, b] with n (even) intervals.
+template <class F> double simpson(F &&f, double a, double b, int n) {
+  const double h = (b - a) / n;
+  double s = 0.0;
+  for (int i = 0; i <= n; ++i)
+    s += ((i == 0 || i == n) ? 1.0 : (i % 2 ? 4.0 : 2.0)) * f(a + i * h);
+  return s * h / 3.0;
+}
+
 // Deterministic standard normal deviates (splitmix64 + Box-Muller), the same on every platform.
 struct Normal {
   std::uint64_t s;
@@ -345,32 +354,49 @@ BOOST_AUTO_TEST_CASE(lucy_second_moment_and_projection) {
     // with a (Y - y)^3 edge: error ~ h^4, < 1e-10 relative for 4000 intervals).
     for (double q : {0.0, 0.1, 0.5, 0.9}) {
       const double zeta = q * H, Y = std::sqrt(H * H - zeta * zeta);
-      const int ny = 4000;
-      const double hy = Y / ny;
-      double s = 0.0;
-      for (int i = 0; i <= ny; ++i) {
-        const double wt = (i == 0 || i == ny) ? 1.0 : (i % 2 ? 4.0 : 2.0);
-        s += wt * LucyKernel::w(std::hypot(zeta, i * hy), H);
-      }
-      s *= 2.0 * hy / 3.0;
+      const double s =
+          2.0 *
+          simpson([&](double y) { return LucyKernel::w(std::hypot(zeta, y), H); }, 0.0, Y, 4000);
       BOOST_TEST(std::fabs(lucy_projected(zeta, H) - s) < 1e-10 * LucyKernel::w0(H) * H);
     }
     BOOST_TEST(lucy_projected(H, H) == 0.0);
     BOOST_TEST(lucy_projected(1.5 * H, H) == 0.0);
     // Moments of W1: ∫ W1 = 1, ∫ zeta^2 W1 = mu2/2 (isotropy), Simpson in zeta (W1 ~ zeta^4
     // ln zeta at 0 and (H - zeta)^(7/2) at H: error ~ h^4, 1e-9 for 4000 intervals).
-    const int nz = 4000;
-    const double hz = H / nz;
-    double w0 = 0.0, w2 = 0.0;
-    for (int i = 0; i <= nz; ++i) {
-      const double z = i * hz, wt = (i == 0 || i == nz) ? 1.0 : (i % 2 ? 4.0 : 2.0);
-      w0 += wt * lucy_projected(z, H);
-      w2 += wt * z * z * lucy_projected(z, H);
-    }
-    w0 *= 2.0 * hz / 3.0;
-    w2 *= 2.0 * hz / 3.0;
+    const double w0 = 2.0 * simpson([&](double z) { return lucy_projected(z, H); }, 0.0, H, 4000);
+    const double w2 =
+        2.0 * simpson([&](double z) { return z * z * lucy_projected(z, H); }, 0.0, H, 4000);
     BOOST_TEST(std::fabs(w0 - 1.0) < 1e-9);
     BOOST_TEST(rel(w2, 0.5 * lucy_second_moment(H)) < 1e-9);
+  }
+}
+
+// The Wendland C2 projection is a quadrature (kernel_projected): against Simpson in y as above,
+// and its moments ∫ W1 = 1, ∫ zeta^2 W1 = mu2/2 = 5 H^2/72 (W1 ~ (H - zeta)^(9/2) at the edge,
+// smooth inside: Simpson error ~ h^4, below 1e-9 for 4000 intervals). K_coh = alpha mu2/2 with its
+// mu2.
+BOOST_AUTO_TEST_CASE(wendland_projection_and_cohesive_coefficient) {
+  using vdw::KernelType;
+  const auto wc2 = KernelType::wendland_c2;
+  for (double H : {1.0, 6.24}) {
+    for (double q : {0.0, 0.05, 0.5, 0.9}) {
+      const double zeta = q * H, Y = std::sqrt(H * H - zeta * zeta);
+      const double s =
+          2.0 * simpson([&](double y) { return vdw::WendlandC2Kernel::w(std::hypot(zeta, y), H); },
+                        0.0, Y, 4000);
+      BOOST_TEST(std::fabs(kernel_projected(wc2, zeta, H) - s) <
+                 1e-10 * vdw::WendlandC2Kernel::w0(H) * H);
+    }
+    BOOST_TEST(kernel_projected(wc2, H, H) == 0.0);
+    BOOST_TEST(kernel_projected(KernelType::lucy, 0.3 * H, H) == lucy_projected(0.3 * H, H));
+    const double w0 =
+        2.0 * simpson([&](double z) { return kernel_projected(wc2, z, H); }, 0.0, H, 4000);
+    const double w2 =
+        2.0 * simpson([&](double z) { return z * z * kernel_projected(wc2, z, H); }, 0.0, H, 4000);
+    BOOST_TEST(std::fabs(w0 - 1.0) < 1e-9);
+    BOOST_TEST(rel(w2, 5.0 / 72.0 * H * H) < 1e-9);
+    BOOST_TEST(rel(cohesive_gradient_coefficient(2.0, H, wc2), 2.0 * 5.0 / 72.0 * H * H) <
+               4.0 * eps);
   }
 }
 

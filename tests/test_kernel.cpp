@@ -1,4 +1,5 @@
-// Tests of Lucy's quartic kernel in 2D (include/vdwsph/kernel.hpp; paper Sec. III, ref. [42]):
+// Tests of Lucy's quartic kernel in 2D (include/vdwsph/kernel.hpp; paper Sec. III, ref. [42]), and
+// at the end of Wendland's C2 kernel, the kernel.type alternative:
 //
 //   W(r, h) = 5/(pi h^2) (1 + 3q)(1 - q)^3 = c (1 - 6q^2 + 8q^3 - 3q^4),  c = 5/(pi h^2),  q = r/h
 //
@@ -171,4 +172,120 @@ BOOST_AUTO_TEST_CASE(lattice_sum_converges_to_one) {
   // With a (dx/h)^4.5 law each doubling gains a factor ~22; require at least 4 per doubling
   // (second order), which the trapezoidal rule delivers for any C^2 integrand.
   BOOST_TEST(err[2] < err[0] / 16.0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Wendland's C2 kernel in 2D, W = 7/(pi h^2) (1 + 4q)(1 - q)^4 = c (1 - 10q^2 + 20q^3 - 15q^4 +
+// 4q^5), c = 7/(pi h^2), the pairing-resistant alternative (kernel.type = "wendland-c2").
+
+namespace {
+
+using vdw::KernelType;
+using vdw::WendlandC2Kernel;
+
+// n-point Gauss-Legendre on [0, h] of f(r), n = 5: exact for polynomials of degree <= 9.
+template <class F> double gauss5(F &&f, double h) {
+  const std::array<double, 5> x{0.0, -0.5384693101056831, 0.5384693101056831, -0.9061798459386640,
+                                0.9061798459386640};
+  const std::array<double, 5> w{0.5688888888888889, 0.4786286704993665, 0.4786286704993665,
+                                0.2369268850561891, 0.2369268850561891};
+  double s = 0.0;
+  for (std::size_t k = 0; k < 5; ++k)
+    s += w[k] * f(0.5 * h * (1.0 + x[k]));
+  return 0.5 * h * s;
+}
+
+// 2D Fourier transform of a radial kernel, W^(k) = ∫ W(r) J0(k r) 2 pi r dr, by 64 panels of
+// 5-point Gauss: the integrand is smooth on [0, h], and at k h = 40 a panel holds 0.1 period.
+template <class F> double hankel(F &&w, double k, double h) {
+  const int panels = 64;
+  const double d = h / panels;
+  double s = 0.0;
+  for (int p = 0; p < panels; ++p)
+    s += gauss5(
+        [&](double t) {
+          return w(p * d + t) * std::cyl_bessel_j(0.0, k * (p * d + t)) * 2.0 * pi * (p * d + t);
+        },
+        d);
+  return s;
+}
+
+} // namespace
+
+// Normalization and second moment are polynomial integrals of degree 6 and 8 in r: Gauss with 5
+// points is exact, so both agree with 1 and 5 h^2/36 (Lucy: 5 h^2/28) to round-off (~20 eps).
+BOOST_AUTO_TEST_CASE(wendland_normalization_and_second_moment) {
+  for (double h : lengths) {
+    BOOST_TEST_CONTEXT("h = " << h) {
+      const double norm =
+          gauss5([&](double r) { return 2.0 * pi * r * WendlandC2Kernel::w(r, h); }, h);
+      BOOST_TEST(std::fabs(norm - 1.0) <= 20.0 * eps);
+      for (KernelType t : {KernelType::lucy, KernelType::wendland_c2}) {
+        const double m2 =
+            gauss5([&](double r) { return 2.0 * pi * r * r * r * vdw::kernel_w(t, r, h); }, h);
+        BOOST_TEST(std::fabs(m2 - vdw::kernel_second_moment(t, h)) <= 20.0 * eps * h * h);
+      }
+      BOOST_TEST(std::fabs(WendlandC2Kernel::w0(h) - 7.0 / (pi * h * h)) <= 4.0 * eps / (h * h));
+    }
+  }
+}
+
+// W''' = c/h^3 (120 - 360 q + 240 q^2) inside (0 outside), so sup|W'''| = 120 c/h^3 (at q = 0);
+// the central-difference bound is d^2/6 sup|W'''|, and round-off as for Lucy above.
+BOOST_AUTO_TEST_CASE(wendland_derivatives) {
+  for (double h : lengths) {
+    const double c = 7.0 / (pi * h * h);
+    const double d = 1e-4 * h;
+    const double tol = d * d / 6.0 * 120.0 * c / (h * h * h) + 2.0 * 20.0 * eps * c / (2.0 * d);
+    for (int k = 1; k <= 140; ++k) {
+      const double r = 0.01 * k * h;
+      const double fd = (WendlandC2Kernel::w(r + d, h) - WendlandC2Kernel::w(r - d, h)) / (2.0 * d);
+      BOOST_TEST(std::fabs(fd - WendlandC2Kernel::dw_dr(r, h)) <= tol,
+                 "h = " << h << ", q = " << r / h);
+      if (k < 100) {
+        const double b = WendlandC2Kernel::dw_dr(r, h) / r;
+        BOOST_TEST(std::fabs(WendlandC2Kernel::dw_dr_over_r(r, h) - b) <= 8.0 * eps * std::fabs(b));
+        // q = r (1/h) and q = r/h differ by ~2 eps q; (1 - q)^n turns that into 2 n eps q/(1 - q)
+        // relative (n <= 4), on top of the ~16 roundings of the formulas.
+        const double q = r / h, amp = (16.0 + 8.0 * q / (1.0 - q)) * eps;
+        BOOST_TEST(std::fabs(WendlandC2Kernel::dw_dr_over_r_inv(r, 1.0 / h) - b) <=
+                   amp * std::fabs(b));
+        const double w = WendlandC2Kernel::w(r, h);
+        BOOST_TEST(std::fabs(WendlandC2Kernel::w_inv(r, 1.0 / h) - w) <= amp * w);
+      }
+    }
+    for (double q : {1.0, 1.1, 3.0}) {
+      BOOST_TEST(WendlandC2Kernel::w(q * h, h) == 0.0);
+      BOOST_TEST(WendlandC2Kernel::dw_dr(q * h, h) == 0.0);
+      BOOST_TEST(WendlandC2Kernel::w_inv(q * h, 1.0 / h) == 0.0);
+    }
+    BOOST_TEST(vdw::kernel_w(KernelType::wendland_c2, 0.3 * h, h) ==
+               WendlandC2Kernel::w(0.3 * h, h));
+    BOOST_TEST(vdw::kernel_w(KernelType::lucy, 0.3 * h, h) == LucyKernel::w(0.3 * h, h));
+  }
+}
+
+// Why the option exists (Dehnen & Aly 2012): SPH with a kernel whose Fourier transform is negative
+// somewhere admits the pairing instability at large neighbor numbers. Lucy's quartic is Wendland's
+// C2 function for one dimension; in 2D its transform has negative lobes. The 2D Wendland C2 kernel
+// is positive definite in 2D: its transform is positive at every k. Scanned on k h in (0, 40]
+// (the first lobes; beyond, both decay like (kh)^-3.5 or faster and the quadrature, ~1e-12 of W^(0)
+// here, would need more panels). Thresholds: Lucy's lobe must be clearly negative (below -1e-5,
+// 1e7 times the quadrature error; measured -6.4e-5); Wendland's minimum (measured 2.7e-5) must
+// stay above 10x the quadrature error.
+BOOST_AUTO_TEST_CASE(fourier_transform_sign) {
+  const double h = 1.0;
+  double lucy_min = 1.0, wendland_min = 1.0;
+  for (int k = 1; k <= 400; ++k) {
+    const double kh = 0.1 * k;
+    lucy_min = std::min(lucy_min, hankel([&](double r) { return LucyKernel::w(r, h); }, kh, h));
+    wendland_min =
+        std::min(wendland_min, hankel([&](double r) { return WendlandC2Kernel::w(r, h); }, kh, h));
+  }
+  BOOST_TEST_MESSAGE("min W^(k), k h in (0, 40]: Lucy " << lucy_min << ", Wendland C2 "
+                                                        << wendland_min);
+  BOOST_TEST(lucy_min < -1e-5);
+  BOOST_TEST(wendland_min > 1e-11);
+  BOOST_TEST(std::fabs(hankel([&](double r) { return WendlandC2Kernel::w(r, h); }, 0.0, h) - 1.0) <=
+             1e-12);
 }

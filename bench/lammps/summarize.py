@@ -166,9 +166,10 @@ def main():
                 "ratio": v_pips / l_pips,
                 "ratio_rounds_min": min(ratio_rounds), "ratio_rounds_max": max(ratio_rounds),
                 "ratio_cpu": (per_eval / med(v_cpu)) / (LAMMPS_PASSES * p_l / med(l_cpu)),
-                # Informational: vdwsph's evaluate() less its two list builds (timed apart).
-                "ratio_without_vdwsph_builds":
-                    per_eval / (med(v_t) - med([v["neighbor_build_s_median"] for v in v_rounds]))
+                # Informational: at rest the evaluation reuses its skin lists; this is the ratio
+                # if one list build (timed apart) were paid on every evaluation.
+                "ratio_with_a_build_per_eval":
+                    per_eval / (med(v_t) + med([v["neighbor_build_s_median"] for v in v_rounds]))
                     / l_pips,
             })
 
@@ -213,9 +214,9 @@ def main():
 
     md = ["# vdwsph vs LAMMPS: pair interactions per second", "",
           "Pair interactions per second = P(c) x passes / t, P(c) = unordered pairs with "
-          "r^2 < c^2; t = wall time per vdwsph RHS evaluation (`SphRhs::evaluate`, neighbor builds "
-          "included) or per LAMMPS step (Pair section). vdwsph: h0 = H0 = c, ADKE off, all terms "
-          f"on, 1 + 4 passes; LAMMPS: sph/rhosum + sph/taitwater, 2 passes, fix {a.integrator}. "
+          "r^2 < c^2; t = wall time per vdwsph RHS evaluation (`SphRhs::evaluate`; at rest its skin "
+          "lists are reused, no build) or per LAMMPS step (Pair section). vdwsph: h0 = H0 = c, ADKE off, all terms "
+          f"on, 1 + 3 passes; LAMMPS: sph/rhosum + sph/taitwater, 2 passes, fix {a.integrator}. "
           f"One thread each; medians over {a.rounds} rounds. Machine: {cpu_model()}, "
           f"{os.cpu_count()} cores shared (load average at start {load_start or '?'}, at end "
           f"{load_end}): wall times are noisy.", "",
@@ -230,14 +231,15 @@ def main():
                   f"{1e3 * l['pair_s_per_step_median']:.3g} | "
                   f"{l['pair_interactions_per_s'] / 1e6:.3g} | {r['ratio']:.2f} | "
                   f"{r['ratio_rounds_min']:.2f}-{r['ratio_rounds_max']:.2f} | {r['ratio_cpu']:.2f} |")
-    md += ["", "vdwsph's two neighbor-list builds per evaluation (inside its time above):", "",
-           "| N | cutoff | builds ms/eval | share of evaluate | ratio without the builds |",
+    md += ["", "vdwsph's list build, timed apart (at rest the evaluations above reuse the skin "
+           "lists; in a run a build is needed when a particle has moved half the skin):", "",
+           "| N | cutoff | build ms | build / evaluate | ratio with a build per evaluation |",
            "|---:|---:|---:|---:|---:|"]
     for r in rows:
         v = r["vdwsph"]
         md.append(f"| {r['n']} | {r['cutoff']:g} | {1e3 * v['neighbor_build_s_median']:.3g} | "
                   f"{v['neighbor_build_s_median'] / v['eval_s_median']:.0%} | "
-                  f"{r['ratio_without_vdwsph_builds']:.2f} |")
+                  f"{r['ratio_with_a_build_per_eval']:.2f} |")
     md += ["", "The paper's configuration (vdwsph only; h0 = 3.12, H0 = 6.24, ADKE on):", "",
            "| N | pilot pairs (h0) | final pairs (max(h,H)) | of which within h | "
            "pair interactions/eval | ms/eval | M pair/s |", "|---:|---:|---:|---:|---:|---:|---:|"]

@@ -13,12 +13,14 @@
 // The passes of SphRhs::evaluate (src/rhs.cpp as of this tool's writing; override with
 // --passes-pilot / --passes-final if the RHS is restructured):
 //   pilot list (radius h0):        pilot density (Eq. 10)                        1 pass
-//   final list (radius max(h, H)): density rho, rho^H; grad v and grad T (if viscosity or
-//                                  conduction); grad rho^H and lap rho^H (if korteweg);
-//                                  forces and heating                            up to 4 passes
-// plus two neighbor-list builds (pilot and final) per evaluation, which are inside the timed
-// evaluate() (LAMMPS's builds are in its Neigh section, not in Pair); their share is timed
-// separately here and reported as neighbor_build_s.
+//   final list (radius max(h, H)): density rho, rho^H                            1 pass
+//                                  grad v, grad T, grad rho^H and lap rho^H in one fused
+//                                  sweep (if viscosity, conduction or korteweg)  1 pass
+//                                  forces and heating                            1 pass
+// The candidate lists carry a skin and are reused while no particle has moved more than half of
+// it (src/rhs.cpp), so at rest, as here and as in LAMMPS's sph/stationary runs, the timed
+// evaluations build no list. The cost of the builds (LAMMPS: its Neigh section) is timed
+// separately with the same grid and list code and reported as neighbor_build_s.
 //
 // Usage: vdwsph_pair_timer --case FILE --side NX --box L --h0 H0 --H0 H0L [--adke on|off]
 //                          [--samples S] [--min-sample-s T] [--lammps-data FILE]
@@ -261,9 +263,8 @@ int run(const Options &o) {
   const auto &m = c.model;
   const int passes_pilot = o.passes_pilot >= 0 ? o.passes_pilot : 1;
   const int passes_final =
-      o.passes_final >= 0
-          ? o.passes_final
-          : 2 + ((m.viscosity || (m.conduction && m.energy)) ? 1 : 0) + (m.korteweg ? 1 : 0);
+      o.passes_final >= 0 ? o.passes_final
+                          : 2 + ((m.viscosity || (m.conduction && m.energy) || m.korteweg) ? 1 : 0);
   const long long p_pilot = unordered_pairs(pilot), p_final = unordered_pairs(final_list);
   const double pairs_per_eval = static_cast<double>(passes_pilot) * static_cast<double>(p_pilot) +
                                 static_cast<double>(passes_final) * static_cast<double>(p_final);

@@ -10,9 +10,10 @@
 //      content. Not |E0|: U = kB T - alpha rho nearly cancels near the critical point (T0 = 1.1,
 //      rho0 = 0.66 gives |E0| ~ 0.03 E_scale), where a drift relative to |E0| would flag
 //      round-off-sized changes.
-// Item 4 catches the tensile (pairing) instability: Lucy's kernel gradient vanishes as r -> 0
-// (dW/dr ∝ q (1-q)^2), so two particles pushed together feel no repulsion and stay glued; a
-// state can be finite and inside close packing and still be numerically broken.
+// Item 4 catches the pairing instability: the kernel gradient vanishes as r -> 0, so two particles
+// pushed together feel almost no repulsion and stay glued; a state can be finite and inside close
+// packing and still be numerically broken. Lucy's kernel (not positive definite in 2D) pairs in 24
+// of the paper's 35 drops, Wendland's C2 kernel in none (docs/pairing.md).
 // The first failing item is reported (in the order above); within an item, the worst particle.
 #pragma once
 

@@ -1,13 +1,22 @@
-// Lucy's quartic kernel in 2D (paper Sec. III, ref. [42]); support radius equal to h.
+// The smoothing kernels in 2D, support radius equal to the smoothing length h, q = r/h < 1.
 //
-//   W(r, h)  = 5 / (pi h^2) (1 + 3q)(1 - q)^3,   q = r/h < 1,  zero otherwise
-//   dW/dr    = -60 / (pi h^3) q (1 - q)^2
-//   ∫ W d^2x = 1;  grad_i W_ij = (dW/dr)(r_ij) x_ij / r_ij  with x_ij = x_i - x_j.
+// Lucy's quartic (the paper's, Sec. III, ref. [42]):
+//   W(r, h)  = 5 / (pi h^2) (1 + 3q)(1 - q)^3,   dW/dr = -60 / (pi h^3) q (1 - q)^2
+//   second moment ∫ r^2 W d^2x = 5 h^2 / 28
+// Wendland's C2 for 2D and 3D (Wendland 1995; Dehnen & Aly, MNRAS 425, 1068, 2012):
+//   W(r, h)  = 7 / (pi h^2) (1 + 4q)(1 - q)^4,   dW/dr = -140 / (pi h^3) q (1 - q)^3
+//   second moment ∫ r^2 W d^2x = 5 h^2 / 36
+// Both: ∫ W d^2x = 1, zero outside q < 1, grad_i W_ij = (dW/dr)(r_ij) x_ij/r_ij, x_ij = x_i - x_j.
 //
-// The same kernel is used with the short smoothing length h and the long range H.
+// Why two: Lucy's kernel is Wendland's C2 function for one dimension. In 2D its Fourier transform
+// changes sign, so SPH with it is open to the pairing instability at the neighbor numbers of the
+// paper's h0 = 4 dx (Dehnen & Aly 2012); the 2D Wendland C2 kernel has a positive transform and is
+// not. docs/pairing.md measures both on the paper's sweep. The same kernel is used with the short
+// smoothing length h and the long range H.
 #pragma once
 
 #include <numbers>
+#include <string_view>
 
 namespace vdw {
 
@@ -58,5 +67,76 @@ struct LucyKernel {
     return (-60.0 / std::numbers::pi) * (inv_h2 * inv_h2) * s * s;
   }
 };
+
+struct WendlandC2Kernel {
+  static double w(double r, double h) {
+    const double q = r / h;
+    if (q >= 1.0)
+      return 0.0;
+    const double s = 1.0 - q;
+    return 7.0 / (std::numbers::pi * h * h) * (1.0 + 4.0 * q) * (s * s) * (s * s);
+  }
+
+  static double dw_dr(double r, double h) {
+    const double q = r / h;
+    if (q >= 1.0)
+      return 0.0;
+    const double s = 1.0 - q;
+    return -140.0 / (std::numbers::pi * h * h * h) * q * s * s * s;
+  }
+
+  static double dw_dr_over_r(double r, double h) {
+    const double q = r / h;
+    if (q >= 1.0)
+      return 0.0;
+    const double s = 1.0 - q;
+    return -140.0 / (std::numbers::pi * h * h * h * h) * s * s * s;
+  }
+
+  static double w0(double h) { return 7.0 / (std::numbers::pi * h * h); }
+
+  static double w_inv(double r, double inv_h) {
+    const double q = r * inv_h;
+    if (q >= 1.0)
+      return 0.0;
+    const double s = 1.0 - q;
+    return (7.0 / std::numbers::pi) * (inv_h * inv_h) * (1.0 + 4.0 * q) * (s * s) * (s * s);
+  }
+  static double dw_dr_over_r_inv(double r, double inv_h) {
+    const double q = r * inv_h;
+    if (q >= 1.0)
+      return 0.0;
+    const double s = 1.0 - q;
+    const double inv_h2 = inv_h * inv_h;
+    return (-140.0 / std::numbers::pi) * (inv_h2 * inv_h2) * s * s * s;
+  }
+};
+
+// The case file's choice (kernel.type).
+enum class KernelType { lucy, wendland_c2 };
+
+constexpr std::string_view kernel_name(KernelType t) {
+  return t == KernelType::lucy ? "lucy" : "wendland-c2";
+}
+
+// Calls f with the kernel type as a value (LucyKernel{} or WendlandC2Kernel{}): the hot loops are
+// compiled once per kernel and the choice is made once per sweep, not per pair.
+template <class F> decltype(auto) with_kernel(KernelType t, F &&f) {
+  if (t == KernelType::wendland_c2)
+    return f(WendlandC2Kernel{});
+  return f(LucyKernel{});
+}
+
+// For the code outside the pair loops (analysis, plots, theory).
+inline double kernel_w(KernelType t, double r, double h) {
+  return with_kernel(t, [&](auto k) { return decltype(k)::w(r, h); });
+}
+inline double kernel_dw_dr(KernelType t, double r, double h) {
+  return with_kernel(t, [&](auto k) { return decltype(k)::dw_dr(r, h); });
+}
+// ∫ r^2 W(r, h) d^2x
+constexpr double kernel_second_moment(KernelType t, double h) {
+  return (t == KernelType::lucy ? 5.0 / 28.0 : 5.0 / 36.0) * h * h;
+}
 
 } // namespace vdw

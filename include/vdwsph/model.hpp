@@ -4,6 +4,7 @@
 
 #include "vdwsph/box.hpp"
 #include "vdwsph/eos.hpp"
+#include "vdwsph/kernel.hpp"
 
 #include <limits>
 
@@ -20,7 +21,8 @@ struct AdkeParameters {
 struct Model {
   PeriodicBox box{};
   VanDerWaals eos{};
-  double h0 = 3.12; // short smoothing length at t = 0 (support radius of Lucy's kernel)
+  KernelType kernel = KernelType::lucy; // the paper's; kernel.hpp
+  double h0 = 3.12; // short smoothing length at t = 0 (the kernel's support radius)
   double H0 = 6.24; // long range for cohesion and the Korteweg tensor
   AdkeParameters adke{};
 

@@ -21,11 +21,11 @@ struct Pair {
   struct Gradient {
     double x, y, dw_dr;
   };
-  Gradient grad_w(double s) const {
-    const double d = LucyKernel::dw_dr(r, s);
+  template <class Kernel = LucyKernel> Gradient grad_w(double s) const {
+    const double d = Kernel::dw_dr(r, s);
     return r > 0.0 ? Gradient{d * dx / r, d * dy / r, d} : Gradient{0.0, 0.0, 0.0};
   }
-  // The same from w_r = (dW/dr)/r (LucyKernel::dw_dr_over_r_inv): no division.
+  // The same from w_r = (dW/dr)/r (Kernel::dw_dr_over_r_inv): no division.
   Gradient grad_from(double w_r) const { return {w_r * dx, w_r * dy, w_r * r}; }
 };
 

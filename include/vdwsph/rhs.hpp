@@ -140,6 +140,11 @@ private:
   void evaluate_eos();
   void evaluate_gradients();
   void evaluate_forces(StateView &d) const;
+  // The same for one kernel (the functions above dispatch on model_.kernel).
+  template <class Kernel> void pilot_density_with(Kernel);
+  template <class Kernel> void density_sums_with(Kernel);
+  template <class Kernel> void evaluate_gradients_with(Kernel);
+  template <class Kernel> void evaluate_forces_with(StateView &d, Kernel) const;
 };
 
 } // namespace vdw

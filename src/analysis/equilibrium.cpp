@@ -16,7 +16,9 @@
 namespace vdw {
 
 EquilibriumSample equilibrium_sample(const DropAnalysis &a, double E_kinetic, double mass_total,
-                                     double T_mean, double kB) {
+                                     double T_mean, const VanDerWaals &eos) {
+  const double kB = eos.kB;
+  const double rho_c = Thermodynamics(eos).critical_point().rho_liquid; // = rho_vapor at T_c
   EquilibriumSample s;
   s.t = a.time;
   s.kinetic_ratio = E_kinetic / (mass_total * kB * T_mean);
@@ -28,8 +30,11 @@ EquilibriumSample equilibrium_sample(const DropAnalysis &a, double E_kinetic, do
   s.p_liquid = a.liquid.p;
   s.p_vapor = a.vapor.p;
   s.sigma = a.sigma;
-  s.drop = a.vapor_present && std::isfinite(s.R) && s.R > 0.0 && std::isfinite(s.T_liquid) &&
-           std::isfinite(s.T_vapor) && std::isfinite(s.rho_liquid);
+  // A drop is a liquid (denser than the critical density) inside the box, in a vapor (less
+  // dense): a box that has evaporated has a "liquid" core at vapor density and R beyond L/2.
+  s.drop = a.vapor_present && std::isfinite(s.R) && s.R > 0.0 && s.R < 0.5 * a.box_length &&
+           std::isfinite(s.T_liquid) && std::isfinite(s.T_vapor) && s.rho_liquid > rho_c &&
+           s.rho_vapor < rho_c;
   return s;
 }
 
@@ -226,7 +231,7 @@ bool EquilibriumRecorder::observe(const Snapshot &snap, double E_kinetic, double
     return false; // not a check time
   const DropAnalysis a = analyze_drop(snap, Thermodynamics(eos_));
   const double M = std::accumulate(snap.mass.begin(), snap.mass.end(), 0.0);
-  const bool holds = monitor_.add(equilibrium_sample(a, E_kinetic, M, T_mean, eos_.kB));
+  const bool holds = monitor_.add(equilibrium_sample(a, E_kinetic, M, T_mean, eos_));
   write_equilibrium_csv(dir_ / "equilibrium.csv", monitor_.samples());
   io::write_text_atomically(dir_ / "equilibrium.json", to_json(monitor_).dump(2) + "\n");
   return holds && spec_.stop;

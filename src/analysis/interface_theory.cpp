@@ -403,11 +403,12 @@ double lucy_second_moment(double H) {
   return 5.0 / 28.0 * H * H;
 }
 
-double cohesive_gradient_coefficient(double alpha, double H) {
+double cohesive_gradient_coefficient(double alpha, double H, KernelType kernel) {
   if (!(std::isfinite(alpha) && alpha > 0.0))
     throw std::invalid_argument("vdw::cohesive_gradient_coefficient: alpha = " + num(alpha) +
                                 " must be finite and > 0");
-  return 0.5 * alpha * lucy_second_moment(H);
+  const double mu2 = lucy_second_moment(H); // checks H
+  return 0.5 * alpha * (kernel == KernelType::lucy ? mu2 : kernel_second_moment(kernel, H));
 }
 
 double lucy_projected(double zeta, double H) {
@@ -429,19 +430,35 @@ double lucy_projected(double zeta, double H) {
          (i0 - 6.0 * i2 / H2 + 8.0 * i3 / (H2 * H) - 3.0 * i4 / (H2 * H2));
 }
 
+double kernel_projected(KernelType kernel, double zeta, double H) {
+  if (kernel == KernelType::lucy)
+    return lucy_projected(zeta, H);
+  if (!(std::isfinite(H) && H > 0.0))
+    throw std::invalid_argument("vdw::kernel_projected: H = " + num(H) + " must be finite and > 0");
+  const double a = std::fabs(zeta);
+  if (!(a < H))
+    return 0.0;
+  // 2 ∫_0^Y W(sqrt(zeta^2 + y^2)) dy, Y^2 = H^2 - zeta^2: a polynomial in r, smooth in y except
+  // near y = 0 for small zeta (r ~ |y|); 16 panels of 16-point Gauss give ~1e-12 (tested).
+  const double Y = std::sqrt((H - a) * (H + a));
+  return 2.0 *
+         integrate([&](double y) { return kernel_w(kernel, std::hypot(a, y), H); }, 0.0, Y, 16);
+}
+
 namespace {
 // ∫ W1(zeta) cosh(kappa zeta) d zeta: the symbol of the convolution for exponential tails.
-double lucy_cosh_transform(double kappa, double H) {
-  return 2.0 * integrate([&](double t) { return lucy_projected(t, H) * std::cosh(kappa * t); }, 0.0,
-                         H, 16);
+double cosh_transform(KernelType kernel, double kappa, double H) {
+  return 2.0 *
+         integrate([&](double t) { return kernel_projected(kernel, t, H) * std::cosh(kappa * t); },
+                   0.0, H, 16);
 }
 // Decay rate of rho - rho_side ∝ exp(-kappa |z|): mu' = 2 alpha (W^(kappa) - 1) + K kappa^2.
-double tail_rate(double mup, double alpha, double K, double H) {
-  const double Ktot = K + cohesive_gradient_coefficient(alpha, H);
+double tail_rate(double mup, double alpha, double K, double H, KernelType kernel) {
+  const double Ktot = K + cohesive_gradient_coefficient(alpha, H, kernel);
   double lo = 0.0, hi = std::sqrt(mup / Ktot); // f(hi) <= 0 since W^ - 1 >= kappa^2 mu2/4
   for (int it = 0; it < 100; ++it) {
     const double k = 0.5 * (lo + hi);
-    const double f = mup - 2.0 * alpha * (lucy_cosh_transform(k, H) - 1.0) - K * k * k;
+    const double f = mup - 2.0 * alpha * (cosh_transform(kernel, k, H) - 1.0) - K * k * k;
     (f > 0.0 ? lo : hi) = k;
   }
   return 0.5 * (lo + hi);
@@ -449,7 +466,7 @@ double tail_rate(double mup, double alpha, double K, double H) {
 } // namespace
 
 NonlocalInterface planar_interface_nonlocal(const Thermodynamics &th, double T, double K, double H,
-                                            double dz) {
+                                            double dz, KernelType kernel) {
   check_K("planar_interface_nonlocal", K, true);
   if (!(std::isfinite(H) && H > 0.0))
     throw std::invalid_argument("vdw::planar_interface_nonlocal: H = " + num(H) +
@@ -462,7 +479,8 @@ NonlocalInterface planar_interface_nonlocal(const Thermodynamics &th, double T, 
   if (!(std::isfinite(dz) && dz > 0.0 && dz <= 0.25 * H))
     throw std::invalid_argument("vdw::planar_interface_nonlocal: dz = " + num(dz) +
                                 " must lie in (0, H/4] = (0, " + num(0.25 * H) + "] (0: H/32)");
-  const double kv = tail_rate(mup_v, e.alpha, K, H), kl = tail_rate(mup_l, e.alpha, K, H);
+  const double kv = tail_rate(mup_v, e.alpha, K, H, kernel),
+               kl = tail_rate(mup_l, e.alpha, K, H, kernel);
   // Tails down to e^-30 of the density jump, beyond the kernel range of the core.
   const double Lv = 2.0 * H + 30.0 / kv, Ll = 2.0 * H + 30.0 / kl;
   const int nv = static_cast<int>(std::ceil(Lv / dz)), nl = static_cast<int>(std::ceil(Ll / dz));
@@ -475,7 +493,7 @@ NonlocalInterface planar_interface_nonlocal(const Thermodynamics &th, double T, 
   std::vector<double> w(M + 1);
   double wsum = 0.0;
   for (int m = 0; m <= M; ++m) {
-    w[m] = lucy_projected(m * dz, H) * dz;
+    w[m] = kernel_projected(kernel, m * dz, H) * dz;
     wsum += (m == 0 ? 1.0 : 2.0) * w[m];
   }
   for (double &v : w)
@@ -491,7 +509,7 @@ NonlocalInterface planar_interface_nonlocal(const Thermodynamics &th, double T, 
   std::vector<double> rho(N);
   {
     const PlanarInterface sg =
-        planar_interface(th, T, K + cohesive_gradient_coefficient(e.alpha, H), 400, 1e-8);
+        planar_interface(th, T, K + cohesive_gradient_coefficient(e.alpha, H, kernel), 400, 1e-8);
     for (int k = 0; k < N; ++k) {
       const double z = (k - kp) * dz + sg.z_half;
       if (z <= sg.z.front())

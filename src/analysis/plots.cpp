@@ -171,7 +171,7 @@ fs::path render_plot(const fs::path &dir, const std::string &name, const std::st
   return render(dir, name, data, script);
 }
 
-DensityGrid render_density_field(const Snapshot &snap, int n) {
+DensityGrid render_density_field(const Snapshot &snap, int n, KernelType kernel) {
   check_snapshot_xy(snap, "render_density_field");
   if (n < 1)
     throw std::invalid_argument("render_density_field: grid size n = " + std::to_string(n) +
@@ -210,7 +210,7 @@ DensityGrid render_density_field(const Snapshot &snap, int n) {
         const int i = ((i0 + ii) % n + n) % n;
         const double ddx = box.min_image((i + 0.5) * dx - snap.x[j]);
         g.values[static_cast<std::size_t>(k) * n + i] +=
-            snap.mass[j] * LucyKernel::w(std::hypot(ddx, ddy), h);
+            snap.mass[j] * kernel_w(kernel, std::hypot(ddx, ddy), h);
       }
     }
   }
@@ -245,11 +245,12 @@ fs::path plot_particles(const Snapshot &snap, const fs::path &out_dir, const std
 }
 
 fs::path plot_density_field(const Snapshot &snap, const fs::path &out_dir, const std::string &name,
-                            int n) {
+                            int n, KernelType kernel) {
   check_name(name);
-  const DensityGrid g = render_density_field(snap, n);
+  const DensityGrid g = render_density_field(snap, n, kernel);
   std::ostringstream d;
-  d << "# x y rho_SPH   (" << n << " x " << n << " grid, Lucy kernel with each particle's h)\n";
+  d << "# x y rho_SPH   (" << n << " x " << n << " grid, " << kernel_name(kernel)
+    << " kernel with each particle's h)\n";
   for (int k = 0; k < n; ++k) {
     for (int i = 0; i < n; ++i)
       d << g9((i + 0.5) * g.cell()) << ' ' << g9((k + 0.5) * g.cell()) << ' ' << g9(g(i, k))

@@ -29,6 +29,14 @@ VanDerWaals eos_of(const Snapshot &s) {
   return eos;
 }
 
+// The kernel likewise (echoed as a TOML string; absent before kernel.type existed: Lucy's).
+KernelType kernel_of(const Snapshot &s) {
+  auto it = s.case_echo.find("kernel.type");
+  return it != s.case_echo.end() && it->second.find("wendland-c2") != std::string::npos
+             ? KernelType::wendland_c2
+             : KernelType::lucy;
+}
+
 } // namespace
 
 nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options,
@@ -60,7 +68,7 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
         *log << "warning: gnuplot not found on PATH; no PNG plots written\n";
     } else {
       plot_particles(snap, out);
-      plot_density_field(snap, out);
+      plot_density_field(snap, out, "density_field", 200, kernel_of(snap));
       plot_profiles(a, out);
       plot_phase_diagram(a, thermo, out);
     }

@@ -346,14 +346,15 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
     std::sort(Hs.begin(), Hs.end());
     const double H_med = Hs.empty() ? base.model.H0 : Hs[Hs.size() / 2];
     const double K0 = base.model.K;
-    const double Kc = cohesive_gradient_coefficient(base.model.eos.alpha, H_med);
+    const KernelType kernel = base.model.kernel;
+    const double Kc = cohesive_gradient_coefficient(base.model.eos.alpha, H_med, kernel);
     d << "# theory: T sigma(K) sigma(K + K_coh(H_med)) sigma(K=1 + K_coh) sigma_nonlocal(K, H_med)\n";
     for (int k = 0; k <= 40; ++k) {
       const double T = 0.3 + (Tc - 0.3) * (k / 40.0) * 0.99;
       d << g(T, 8) << " " << g(square_gradient_sigma(th, T, K0), 8) << " "
         << g(square_gradient_sigma(th, T, K0 + Kc), 8) << " "
         << g(square_gradient_sigma(th, T, 1.0 + Kc), 8) << " "
-        << g(planar_interface_nonlocal(th, T, K0, H_med).sigma, 8) << "\n";
+        << g(planar_interface_nonlocal(th, T, K0, H_med, 0.0, kernel).sigma, 8) << "\n";
     }
     const int theory = static_cast<int>(series.size());
     gp << plot_preamble("fig5", 1000, 700)

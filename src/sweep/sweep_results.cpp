@@ -149,7 +149,7 @@ nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
             v["sigma_sg_K"] = square_gradient_sigma(th, T, c.model.K);
           const double K_coh = c.model.cohesion && std::isfinite(v["H_interface"])
                                    ? cohesive_gradient_coefficient(c.model.eos.alpha,
-                                                                   v["H_interface"])
+                                                                   v["H_interface"], c.model.kernel)
                                    : 0.0;
           const double K_tot = (c.model.korteweg ? c.model.K : 0.0) + K_coh;
           if (K_tot > 0.0)
@@ -157,7 +157,8 @@ nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
           if (c.model.cohesion && c.model.korteweg && c.model.K > 0.0 &&
               std::isfinite(v["H_interface"]))
             v["sigma_nonlocal"] =
-                planar_interface_nonlocal(th, T, c.model.K, v["H_interface"]).sigma;
+                planar_interface_nonlocal(th, T, c.model.K, v["H_interface"], 0.0, c.model.kernel)
+                    .sigma;
         }
       } catch (const std::exception &) {
         // No reference for this row (its case.toml or snapshot no longer reads): columns empty.

@@ -59,9 +59,11 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
   const bool same_case = fs::exists(case_file) && read_text(case_file) == expected;
   if (!same_case) {
     if (!force)
-      throw CaseError("sweep point '" + p.name + "': folder '" + plan.dir.string() +
-                      "' holds " + (fs::exists(case_file) ? "another case" : "no case.toml") +
-                      " than the sweep now generates; nothing was run. Use --force to re-run it, "
+      throw CaseError("sweep point '" + p.name + "': folder '" + plan.dir.string() + "' " +
+                      (fs::exists(case_file)
+                           ? "holds a case.toml that differs from the one the sweep now generates"
+                           : "is not empty but holds no case.toml") +
+                      "; nothing was run. Use --force to re-run it, "
                       "or another output folder");
     plan.note = "re-run: the folder held another case";
     return plan;

@@ -30,7 +30,7 @@ struct EquilibriumSample {
   double t = 0.0;
   double kinetic_ratio = 0.0; // E_kinetic / (M kB T_mean)
   double T_liquid = 0.0, T_vapor = 0.0, rho_liquid = 0.0, R = 0.0;
-  bool drop = false; // a drop with a vapor ring was found
+  bool drop = false; // a drop (rho_l > rho_c > rho_v, R < L/2) with a vapor ring was found
   // Not part of the criterion; averaged over the window for the results. sigma = R (p_l - p_v)
   // follows T_l with a gain of (R/sigma) dp/dT (~66 for the default drop), so it is the slowest
   // observable to settle: its window spread is reported beside its mean.
@@ -39,7 +39,7 @@ struct EquilibriumSample {
 
 // The sample of an analyzed state: E_kinetic, total mass M and T_mean from the diagnostics.
 EquilibriumSample equilibrium_sample(const DropAnalysis &a, double E_kinetic, double mass_total,
-                                     double T_mean, double kB);
+                                     double T_mean, const VanDerWaals &eos);
 
 struct EquilibriumStatus {
   bool reached = false;

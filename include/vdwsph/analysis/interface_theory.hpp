@@ -12,10 +12,12 @@
 //   T/T_c cohesion   : -alpha ∫∫ rho rho' W_H = -alpha ∫ rho^2 + (alpha mu2/4) ∫ |grad rho|^2 +
 //   O(H^4),
 //                mu2 = ∫ r^2 W_H d^2r = 5 H^2/28 (Lucy), so K_coh = alpha mu2/2 = 5 alpha H^2/56
+//                (Wendland C2: mu2 = 5 H^2/36, K_coh = 5 alpha H^2/72)
 //   Clapeyron  : -d ln p_coex / d(1/T) = T L / [p_coex (1/rho_v - 1/rho_l)] = L / (kB (Z_v - Z_l)),
 //                Z = p/(rho kB T); -> alpha/(beta kB) as T -> 0
 #pragma once
 
+#include "vdwsph/kernel.hpp"
 #include "vdwsph/thermo.hpp"
 
 #include <span>
@@ -53,15 +55,16 @@ double sigma_near_critical(const VanDerWaals &eos, double T, double K, int order
 
 // mu2 = ∫ r^2 W(r, H) d^2r = 5 H^2 / 28 for the 2D Lucy kernel of support H.
 double lucy_second_moment(double H);
-// K_coh = alpha mu2 / 2: the square-gradient coefficient of the cohesion -alpha sum_i m_i rho^H_i.
-// vdwsph's H = lambda H0 is adaptive: pass the H of the interface region. Both throw
-// std::invalid_argument for H (alpha) not finite and > 0.
-double cohesive_gradient_coefficient(double alpha, double H);
+// K_coh = alpha mu2 / 2: the square-gradient coefficient of the cohesion -alpha sum_i m_i rho^H_i,
+// mu2 the second moment of the run's kernel (kernel.hpp). vdwsph's H = lambda H0 is adaptive: pass
+// the H of the interface region. Both throw std::invalid_argument for H (alpha) not finite and > 0.
+double cohesive_gradient_coefficient(double alpha, double H, KernelType kernel = KernelType::lucy);
 
 // Bonus: the planar interface of the non-local functional (no gradient expansion of the cohesion)
 //   F = ∫ omega(rho) dz + (alpha/2) ∫∫ [rho(z) - rho(z')]^2 W1(z - z') dz dz' + (K/2) ∫ rho'^2 dz,
-// W1 the Lucy kernel of support H projected on a line, on a uniform grid of spacing dz (error
-// O(dz^2); dz = 0 picks H/32) by Newton, pinned at theta = 1/2 in the middle. sigma = F.
+// W1 the run's kernel (Lucy's by default) of support H projected on a line, on a uniform grid of
+// spacing dz (error O(dz^2); dz = 0 picks H/32) by Newton, pinned at theta = 1/2 in the middle.
+// sigma = F.
 struct NonlocalInterface {
   double T = 0.0, K = 0.0, H = 0.0, dz = 0.0;
   double rho_v = 0.0, rho_l = 0.0;
@@ -74,9 +77,11 @@ struct NonlocalInterface {
 // Throws as planar_interface, std::invalid_argument for H or dz out of range (dz <= H/4), and
 // std::runtime_error when Newton fails.
 NonlocalInterface planar_interface_nonlocal(const Thermodynamics &th, double T, double K, double H,
-                                            double dz = 0.0);
+                                            double dz = 0.0, KernelType kernel = KernelType::lucy);
 // W1(zeta) = ∫ W(sqrt(zeta^2 + y^2), H) dy (closed form), ∫ W1 = 1, ∫ zeta^2 W1 = mu2/2.
 double lucy_projected(double zeta, double H);
+// The same for either kernel (Wendland C2 by Gauss quadrature, ~1e-12).
+double kernel_projected(KernelType kernel, double zeta, double H);
 
 // Ordinary least squares y = intercept + slope x; standard errors s/sqrt(Sxx) and
 // s sqrt(1/n + xbar^2/Sxx), s^2 = RSS/(n - 2) (NaN for n = 2). Throws std::invalid_argument for

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "vdwsph/analysis/drop_analysis.hpp"
+#include "vdwsph/kernel.hpp"
 #include "vdwsph/snapshot.hpp"
 #include "vdwsph/thermo.hpp"
 
@@ -38,9 +39,10 @@ struct DensityGrid {
   double operator()(int i, int k) const { return values[static_cast<std::size_t>(k) * n + i]; }
 };
 
-// SPH interpolation of the density field (needs Snapshot.h). Throws std::invalid_argument for
-// n < 1, missing/non-positive h or inconsistent arrays.
-DensityGrid render_density_field(const Snapshot &snap, int n = 200);
+// SPH interpolation of the density field with the run's kernel (needs Snapshot.h). Throws
+// std::invalid_argument for n < 1, missing/non-positive h or inconsistent arrays.
+DensityGrid render_density_field(const Snapshot &snap, int n = 200,
+                                 KernelType kernel = KernelType::lucy);
 
 // Each returns the path of the PNG written. `name` is the file stem: letters, digits, '_', '-',
 // '.' only (it goes into a shell command and a gnuplot script); the folder is created if missing.
@@ -51,7 +53,8 @@ std::filesystem::path plot_particles(const Snapshot &snap, const std::filesystem
 
 // render_density_field drawn as an image with a color bar.
 std::filesystem::path plot_density_field(const Snapshot &snap, const std::filesystem::path &out_dir,
-                                         const std::string &name = "density_field", int n = 200);
+                                         const std::string &name = "density_field", int n = 200,
+                                         KernelType kernel = KernelType::lucy);
 
 // rho, p, T against r in three panels; R_equimolar as a vertical line on the rho panel and the
 // coexistence pressure at T_liquid as a horizontal line on the p panel (each when finite).

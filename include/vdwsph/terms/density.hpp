@@ -21,12 +21,14 @@ namespace vdw {
 
 struct DensitySum {
   // Contribution of j to rho_i for smoothing lengths s_i, s_j.
-  static double pair(const Pair& p, double m_j, double s_i, double s_j) {
-    return m_j * LucyKernel::w(p.r, 0.5 * (s_i + s_j));
+  template <class Kernel = LucyKernel>
+  static double pair(const Pair &p, double m_j, double s_i, double s_j) {
+    return m_j * Kernel::w(p.r, 0.5 * (s_i + s_j));
   }
-  // The same with 1/s_ij given (LucyKernel::w_inv).
-  static double pair_inv(const Pair& p, double m_j, double inv_s) {
-    return m_j * LucyKernel::w_inv(p.r, inv_s);
+  // The same with 1/s_ij given (Kernel::w_inv).
+  template <class Kernel = LucyKernel>
+  static double pair_inv(const Pair &p, double m_j, double inv_s) {
+    return m_j * Kernel::w_inv(p.r, inv_s);
   }
 };
 

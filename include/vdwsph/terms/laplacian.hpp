@@ -19,10 +19,10 @@ struct HessianSum {
   double lap = 0.0;        // -2 sum V df w
   double xx = 0.0, xy = 0.0, yy = 0.0;
 
-  void add(const Pair& p, double s, double volume, double df) {
+  template <class Kernel = LucyKernel> void add(const Pair &p, double s, double volume, double df) {
     if (p.r <= 0.0)
       return;
-    const double c = volume * df * LucyKernel::dw_dr_over_r(p.r, s);
+    const double c = volume * df * Kernel::dw_dr_over_r(p.r, s);
     const double nx = p.dx / p.r, ny = p.dy / p.r;
     lap += -2.0 * c;
     xx += c * (1.0 - 4.0 * nx * nx);
