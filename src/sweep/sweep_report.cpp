@@ -77,13 +77,24 @@ Row row_of(const nlohmann::json &j) {
 
 // Series: one per (mass, K), in increasing mass then K; gnuplot data blocks in that order.
 using SeriesKey = std::pair<double, double>;
-std::map<SeriesKey, std::vector<const Row *>> series_of(const std::vector<Row> &rows) {
+// With equilibrium_only, only the drops that reached equilibrium (the coexistence figures).
+std::map<SeriesKey, std::vector<const Row *>> series_of(const std::vector<Row> &rows,
+                                                        bool equilibrium_only = false) {
   std::map<SeriesKey, std::vector<const Row *>> s;
   for (const auto &r : rows)
-    s[{r.mass, r.K}].push_back(&r);
+    if (!equilibrium_only || r.equilibrium)
+      s[{r.mass, r.K}].push_back(&r);
   for (auto &[k, v] : s)
     std::sort(v.begin(), v.end(), [](const Row *a, const Row *b) { return a->T0 < b->T0; });
   return s;
+}
+
+// A run name inside a gnuplot enhanced-text title: '_' would start a subscript.
+std::string enhanced_literal(const std::string &s) {
+  std::string out;
+  for (char c : s)
+    out += c == '_' ? std::string("\\_") : std::string(1, c);
+  return out;
 }
 
 std::string series_title(const SeriesKey &k) { return "m = " + g(k.first, 3) + ", K = " + g(k.second, 3); }
@@ -202,6 +213,7 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   const double Tc = th.critical_point().T;
   Figures fig{out / "figures", log, {}};
   const auto series = series_of(rows);
+  const auto settled = series_of(rows, true); // Figs. 1b, 5, 6: coexistence states only
   nlohmann::json summary;
 
   // Fig. 1a: initial states on the phase diagram.
@@ -223,7 +235,7 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   {
     std::ostringstream d;
     d << phase_curves(th);
-    const std::string liq = series_plot(series, d, "fig1b.dat", "1:2", [](const Row &r) {
+    const std::string liq = series_plot(settled, d, "fig1b.dat", "1:2", [](const Row &r) {
       return g(r.rho_l, 8) + " " + g(r.T_l, 8) + " " + g(r.rho_v, 8) + " " + g(r.T_v, 8);
     });
     std::string vap = liq;
@@ -277,9 +289,9 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
         const int block = 2 + static_cast<int>(k);
         gp << "set size noratio\nunset key\nset xlabel 'density'\nset ylabel 'temperature'\n"
            << "set xrange [0:2]\nset yrange [0.2:" << g(std::max(1.25, Tc * 1.05)) << "]\n"
-           << "set title '" << r.name << ": T_l = " << g(r.T_l, 3) << ", rho_l = " << g(r.rho_l, 4)
-           << "'\nplot " << phase_curve_plot("fig2.dat") << ", 'fig2.dat' index " << block
-           << " using 3:4:3 with points pt 7 ps 0.5 lc palette\n"
+           << "set title '" << enhanced_literal(r.name) << ": T_l = " << g(r.T_l, 3)
+           << ", rho_l = " << g(r.rho_l, 4) << "'\nplot " << phase_curve_plot("fig2.dat")
+           << ", 'fig2.dat' index " << block << " using 3:4:3 with points pt 7 ps 0.5 lc palette\n"
            << "set size ratio -1\nset xlabel 'x'\nset ylabel 'y'\nset xrange [0:"
            << g(base.model.box.L) << "]\nset yrange [0:" << g(base.model.box.L) << "]\n"
            << "set title 'particles (colour: density)'\nplot 'fig2.dat' index " << block
@@ -334,9 +346,10 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   // Fig. 5: sigma(T) with the square-gradient theory.
   {
     std::ostringstream d, gp;
-    const std::string pts = series_plot(series, d, "fig5.dat", "1:2:3", [](const Row &r) {
-      return g(r.T_l, 8) + " " + g(r.sigma, 8) + " " + g(r.sigma_sd, 8);
-    }, "yerrorbars");
+    const std::string pts = series_plot(
+        settled, d, "fig5.dat", "1:2:3",
+        [](const Row &r) { return g(r.T_l, 8) + " " + g(r.sigma, 8) + " " + g(r.sigma_sd, 8); },
+        "yerrorbars");
     // Theory curves for the template's K and, with the cohesive coefficient, for the median H
     // of the interfaces measured.
     std::vector<double> Hs;
@@ -374,9 +387,10 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   // Fig. 6: R(T).
   {
     std::ostringstream d, gp;
-    const std::string pts = series_plot(series, d, "fig6.dat", "1:2:3", [](const Row &r) {
-      return g(r.T_l, 8) + " " + g(r.R, 8) + " " + g(r.R_sd, 8);
-    }, "yerrorbars");
+    const std::string pts = series_plot(
+        settled, d, "fig6.dat", "1:2:3",
+        [](const Row &r) { return g(r.T_l, 8) + " " + g(r.R, 8) + " " + g(r.R_sd, 8); },
+        "yerrorbars");
     gp << plot_preamble("fig6", 1000, 700)
        << "set xlabel 'T'\nset ylabel 'equimolar radius R (Eq. 27)'\nset key outside right\n"
        << "set title 'Fig. 6: equimolar radius against temperature'\nplot " << pts << "\n";
