@@ -78,9 +78,12 @@ HealthCheck::HealthCheck(HealthLimits limits, VanDerWaals eos, double lattice_sp
     throw std::invalid_argument("health: pair_floor must be >= 0 and the lattice spacing > 0");
 }
 
-HealthReport HealthCheck::check(const Snapshot &s) { return check(s, io::compute_diagnostics(s)); }
+HealthReport HealthCheck::check(const Snapshot &s, double E_gradient) {
+  return check(s, io::compute_diagnostics(s), E_gradient);
+}
 
-HealthReport HealthCheck::check(const Snapshot &s, const io::DiagnosticsRow &row) {
+HealthReport HealthCheck::check(const Snapshot &s, const io::DiagnosticsRow &row,
+                                double E_gradient) {
   const std::size_t n = s.size();
   for (const auto *v : {&s.y, &s.vx, &s.vy, &s.u, &s.rho, &s.rho_long, &s.T})
     if (v->size() != n)
@@ -159,8 +162,10 @@ HealthReport HealthCheck::check(const Snapshot &s, const io::DiagnosticsRow &row
     }
 
   // 5. Energy drift against the first checked state, relative to its gross energy content.
+  const double E = row.E_total + E_gradient;
   if (!has_E0_) {
-    E0_ = row.E_total;
+    E0_ = E;
+    E0_plain_ = row.E_total;
     E_scale_ = 0.0;
     for (std::size_t i = 0; i < n; ++i)
       E_scale_ += s.mass[i] * (0.5 * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i]) +
@@ -168,11 +173,16 @@ HealthReport HealthCheck::check(const Snapshot &s, const io::DiagnosticsRow &row
     E_scale_ = std::max(E_scale_, std::abs(E0_));
     has_E0_ = true;
   }
-  const double drift = std::abs(row.E_total - E0_) / std::max(E_scale_, 1e-300);
-  if (!std::isfinite(row.E_total) || drift > limits_.energy_drift) {
+  const double drift = std::abs(E - E0_) / std::max(E_scale_, 1e-300);
+  max_drift_ = std::max(max_drift_, drift);
+  max_drift_plain_ =
+      std::max(max_drift_plain_, std::abs(row.E_total - E0_plain_) / std::max(E_scale_, 1e-300));
+  if (!std::isfinite(E) || drift > limits_.energy_drift) {
     std::ostringstream lim;
-    lim << "must stay <= " << limits_.energy_drift << "; E = " << row.E_total << ", E0 = " << E0_
-        << ", E_scale = " << E_scale_;
+    lim << "must stay <= " << limits_.energy_drift << "; E = " << E;
+    if (E_gradient != 0.0)
+      lim << " (of which Korteweg gradient energy " << E_gradient << ")";
+    lim << ", E0 = " << E0_ << ", E_scale = " << E_scale_;
     r.ok = false;
     r.quantity = "energy drift |E - E0|/E_scale";
     r.value = drift;

@@ -81,6 +81,20 @@ Snapshot make_snapshot(SphRhs &rhs, std::span<const double> y, double t, std::in
   return out;
 }
 
+// The Korteweg gradient energy E_K = sum m K |grad rho^H|^2 / (2 rho^H) of the state the RHS's
+// fields were last computed for (health.hpp, check 5); 0 without the Korteweg stress.
+double gradient_energy(const SphRhs &rhs, const Model &m) {
+  if (!m.korteweg || m.K == 0.0)
+    return 0.0;
+  const auto &f = rhs.fields();
+  const auto mass = rhs.mass();
+  double E = 0.0;
+  for (std::size_t i = 0; i < f.rho_long.size(); ++i)
+    E += mass[i] * 0.5 * m.K * (f.drho_dx[i] * f.drho_dx[i] + f.drho_dy[i] * f.drho_dy[i]) /
+         f.rho_long[i];
+  return E;
+}
+
 Scene build_scene(const Case &c) {
   auto init = square_lattice(c);
   Scene s;
@@ -205,7 +219,8 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     const io::Checkpoint &ck = restart->checkpoint;
     // The health check's references (E0, energy scale, pair floor) come from the first checked
     // state: the initial one, rebuilt here exactly as the first run checked it.
-    health.check(make_snapshot(rhs, integ.state(), integ.time(), 0, c));
+    const Snapshot initial = make_snapshot(rhs, integ.state(), integ.time(), 0, c);
+    health.check(initial, gradient_energy(rhs, c.model));
     try {
       integ.restore(ck.integrator);
     } catch (const std::invalid_argument &e) {
@@ -309,7 +324,7 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     append_row(row);
     if (!fault.empty())
       stop(snap, fault);
-    const HealthReport report = health.check(snap, row);
+    const HealthReport report = health.check(snap, row, gradient_energy(rhs, c.model));
     if (!report.ok)
       stop(snap, report.describe());
     if (equilibrium.observe(snap, row.E_kinetic, row.T_mean)) {
@@ -401,6 +416,11 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
   }
   fill_summary();
   auto stats = to_json(sum);
+  // Check 5's balance over the checks of this invocation (health.hpp).
+  stats["energy_balance"] = {
+      {"max_drift", health.max_energy_drift()},
+      {"max_drift_without_gradient_energy", health.max_energy_drift_without_gradient_energy()},
+      {"limit", health.limits().energy_drift}};
   if (equilibrium.enabled()) {
     stats["equilibrium"] = equilibrium.json();
     if (opt.log)

@@ -165,6 +165,26 @@ BOOST_AUTO_TEST_CASE(energy_jump_is_detected_and_small_drift_is_not) {
   BOOST_TEST(contains(r.describe(), "t = 7: energy drift"), r.describe());
 }
 
+// With the Korteweg stress the balance is E + E_K (health.hpp): a rise of U that the gradient
+// energy gives back is no drift, the same rise without it is; the drift without E_K is recorded.
+BOOST_AUTO_TEST_CASE(gradient_energy_counts_in_the_energy_balance) {
+  auto h = checker();
+  const auto s0 = patch();
+  const double EK0 = 0.2 * 9.952; // any value: only its change matters
+  BOOST_TEST(h.check(s0, EK0).ok);
+  auto s = s0;
+  s.time = 3.0;
+  for (auto &u : s.u)
+    u += 0.015 * h.energy_scale() / (4 * 0.8);               // +1.5 % in U ...
+  const auto r = h.check(s, EK0 - 0.015 * h.energy_scale()); // ... taken from E_K
+  BOOST_TEST(r.ok, r.describe());
+  BOOST_TEST(h.max_energy_drift() < 1e-12); // sums of 4 terms ~1: round-off ~1e-15
+  BOOST_TEST(std::abs(h.max_energy_drift_without_gradient_energy() - 0.015) < 1e-12);
+  const auto bad = h.check(s, EK0); // E_K unchanged: the 1.5 % is a drift
+  BOOST_TEST(!bad.ok);
+  BOOST_TEST(contains(bad.limit, "Korteweg gradient energy"), bad.limit);
+}
+
 BOOST_AUTO_TEST_CASE(disabled_check_passes_everything) {
   auto s = patch();
   s.T[0] = -1.0;

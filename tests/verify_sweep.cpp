@@ -56,8 +56,10 @@ BOOST_AUTO_TEST_CASE(reduced_sweep_reproduces_the_papers_trends) {
     BOOST_TEST(verdict(std::abs(p.rho_dev) < 0.02, "rho_l within 2 % of the binodal at T_l = " +
                                                        std::to_string(p.T)));
   // sigma positive and falling with T, R falling with T (one mass: the paper's sequences): the
-  // least-squares slope against T is negative. One run's sigma has a chaos floor of ~12 %
-  // (docs/integrator_studies.md), so only the trend over the whole range is asserted.
+  // least-squares slope against T is negative. One run's sigma has a chaos floor of ~12 % in the
+  // 900-particle drop (docs/integrator_studies.md), so only the trend over the whole range is
+  // asserted; square-gradient theory with K + K_coh falls by ~48 % over it (2.80 to 1.46), and
+  // the 3,600-particle drops measured 1.74, 1.60, 1.42 (verification/sweep_report.md).
   std::vector<double> T, s, R, pv;
   for (const auto &p : pts) {
     T.push_back(p.T);
@@ -72,9 +74,10 @@ BOOST_AUTO_TEST_CASE(reduced_sweep_reproduces_the_papers_trends) {
   BOOST_TEST(verdict(fr.slope < 0, "R falls with T (slope " + std::to_string(fr.slope) + ")"));
   // Clausius-Clapeyron: ln p_v linear in 1/T. The exact binodal gives Delta H / kB = 4.0-4.2 over
   // the temperatures of these drops (interface_theory.hpp, exact_clapeyron_fit); the SPH vapor is
-  // resolved by ~one particle per kernel and reads 10-20 % low, a bias that varies between drops
-  // by its particle count, so the slope is asserted within [2, 6] (the paper's fits, 2.08 and
-  // 3.4, lie inside; a wrong sign or a non-activated law do not) and r^2 >= 0.9.
+  // resolved by a few particles per kernel and its density is off by a T-dependent bias (+44 % at
+  // T = 0.60 to -14 % at 0.77 in these drops; the full sweep's fit gives 2.05), so the slope is
+  // asserted within [2, 6] (the paper's fits, 2.08 and 3.4, lie inside; a wrong sign or a
+  // non-activated law do not) and r^2 >= 0.9.
   const LineFit cc = clapeyron_fit(T, pv);
   const double dH = -cc.slope;
   BOOST_TEST(verdict(dH > 2.0 && dH < 6.0, "Delta H_vap / kB = " + std::to_string(dH) +

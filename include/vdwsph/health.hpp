@@ -6,6 +6,10 @@
 //   3. T_i > 0 and finite                                  (Eq. 8 inverted: T = (U + alpha rho)/kB)
 //   4. min_{i<j} |x_i - x_j| >= pair_floor * lattice spacing (periodic minimum image)
 //   5. |E - E0| / E_scale <= energy_drift                  (E = sum m (v^2/2 + U), Eqs. 3-4, 12)
+//      With the Korteweg stress on, E also holds its gradient energy E_K = sum m K |grad rho^H|^2
+//      / (2 rho^H): Eq. 12 leaves the Korteweg work out of U (docs/deviations.md §4), and that
+//      work is what E_K loses, so sum m (v^2/2 + U) + E_K is the conserved balance (to the
+//      discretization error; docs/stability.md measures it).
 //      E_scale = sum m (v^2/2 + kB T + alpha rho^H) of the first checked state: the gross energy
 //      content. Not |E0|: U = kB T - alpha rho nearly cancels near the critical point (T0 = 1.1,
 //      rho0 = 0.66 gives |E0| ~ 0.03 E_scale), where a drift relative to |E0| would flag
@@ -60,15 +64,20 @@ public:
   // lattice_spacing: the initial lattice spacing Δx of the case (the pair floor's unit).
   HealthCheck(HealthLimits limits, VanDerWaals eos, double lattice_spacing);
 
-  // The first call fixes the reference energy E0 (from row.E_total, or from s when the row is
-  // not given). Throws std::invalid_argument when the snapshot's arrays differ in length.
-  HealthReport check(const Snapshot &s, const io::DiagnosticsRow &row);
-  HealthReport check(const Snapshot &s);
+  // The first call fixes the reference energy E0 (from row.E_total + E_gradient, or from s when
+  // the row is not given). E_gradient: the Korteweg gradient energy E_K of s (0 without it).
+  // Throws std::invalid_argument when the snapshot's arrays differ in length.
+  HealthReport check(const Snapshot &s, const io::DiagnosticsRow &row, double E_gradient = 0.0);
+  HealthReport check(const Snapshot &s, double E_gradient = 0.0);
 
   const HealthLimits &limits() const { return limits_; }
   bool has_reference() const { return has_E0_; }
   double reference_energy() const { return E0_; }
   double energy_scale() const { return E_scale_; }
+  // Largest |E - E0|/E_scale seen so far (check 5's balance), and the same without the
+  // Korteweg gradient energy (what the check measured before it counted E_K).
+  double max_energy_drift() const { return max_drift_; }
+  double max_energy_drift_without_gradient_energy() const { return max_drift_plain_; }
   // pair_floor x spacing, lowered at the first check to half the initial closest distance when
   // the initial state is already closer (a lattice jitter >= 0.9 can place pairs that close).
   double pair_floor_distance() const { return floor_; }
@@ -78,7 +87,8 @@ private:
   VanDerWaals eos_;
   double spacing_;
   double floor_;
-  double E0_ = 0.0, E_scale_ = 0.0;
+  double E0_ = 0.0, E_scale_ = 0.0, E0_plain_ = 0.0;
+  double max_drift_ = 0.0, max_drift_plain_ = 0.0;
   bool has_E0_ = false;
 };
 
