@@ -1,6 +1,7 @@
 #define BOOST_TEST_MODULE equilibrium
 #include <boost/test/unit_test.hpp>
 
+#include "vdwsph/analysis/drop_analysis.hpp"
 #include "vdwsph/analysis/equilibrium.hpp"
 #include "vdwsph/case.hpp"
 
@@ -157,4 +158,34 @@ BOOST_AUTO_TEST_CASE(case_keys_are_checked) {
   BOOST_TEST(short_window.find("must be >= equilibrium.check_every") != std::string::npos);
   BOOST_TEST(error_of({"equilibrium.kinetic_tol=0"}).find("(0, 1)") != std::string::npos);
   BOOST_TEST(error_of({"equilibrium.colour=1"}).find("colour") != std::string::npos);
+}
+
+// equilibrium_sample's "drop": a liquid denser than the critical density (rho_c = 1/(3 beta) =
+// 2/3 here) inside the box (R < L/2), in a vapor less dense than rho_c. An evaporated box, whose
+// "liquid" core is at vapor density and whose equimolar R exceeds L/2 (R = 121 in a box of 60,
+// measured: verification/sweep_report.md), is not a drop.
+BOOST_AUTO_TEST_CASE(a_drop_is_a_liquid_inside_the_box_in_its_vapor) {
+  const VanDerWaals eos{1.0, 2.0, 0.5};
+  DropAnalysis a;
+  a.box_length = 60.0;
+  a.vapor_present = true;
+  a.liquid.rho = 1.61;
+  a.liquid.T = a.vapor.T = 0.64;
+  a.vapor.rho = 0.02;
+  a.R_equimolar = 11.7;
+  BOOST_TEST(equilibrium_sample(a, 0.1, 720.0, 0.64, eos).drop);
+  auto evaporated = a;
+  evaporated.liquid.rho = 0.071;
+  evaporated.vapor.rho = 0.063;
+  evaporated.R_equimolar = 121.0;
+  BOOST_TEST(!equilibrium_sample(evaporated, 0.1, 720.0, 0.82, eos).drop);
+  auto outside = a;
+  outside.R_equimolar = 30.0; // L/2: the drop touches its periodic images
+  BOOST_TEST(!equilibrium_sample(outside, 0.1, 720.0, 0.64, eos).drop);
+  auto dense_vapor = a;
+  dense_vapor.vapor.rho = 0.7; // above rho_c: no vapor phase
+  BOOST_TEST(!equilibrium_sample(dense_vapor, 0.1, 720.0, 0.64, eos).drop);
+  auto no_vapor = a;
+  no_vapor.vapor_present = false;
+  BOOST_TEST(!equilibrium_sample(no_vapor, 0.1, 720.0, 0.64, eos).drop);
 }
