@@ -1,6 +1,7 @@
 #define BOOST_TEST_MODULE neighbors
 #include <boost/test/unit_test.hpp>
 
+#include "neighbor_rows.hpp"
 #include "vdwsph/neighbors.hpp"
 
 #include <algorithm>
@@ -12,17 +13,7 @@ using namespace vdw;
 
 namespace {
 
-std::vector<std::vector<std::tuple<int, double, double>>> rows(const NeighborList& nl) {
-  std::vector<std::vector<std::tuple<int, double, double>>> out(nl.rows());
-  for (std::size_t i = 0; i < nl.rows(); ++i) {
-    for (auto k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) {
-      const auto uk = static_cast<std::size_t>(k);
-      out[i].emplace_back(nl.j[uk], nl.dx[uk], nl.dy[uk]);
-    }
-    std::sort(out[i].begin(), out[i].end());
-  }
-  return out;
-}
+using test::sorted_rows;
 
 // Random particles in the box with radii spread over [r_lo, r_hi]: the criterion
 // r < (R_i + R_j)/2 with unequal radii, pairs across the periodic boundary, and (for r_hi near L/2)
@@ -44,9 +35,9 @@ void compare_with_brute_force(double L, std::size_t n, double r_lo, double r_hi,
   build_neighbor_list(box, grid, x, y, r, fast);
   build_neighbor_list_brute_force(box, x, y, r, brute);
   BOOST_TEST(fast.pairs() == brute.pairs());
-  BOOST_TEST((rows(fast) == rows(brute)));
+  BOOST_TEST((sorted_rows(fast) == sorted_rows(brute)));
   // The list is symmetric: j in row i <=> i in row j, with opposite displacement (exactly).
-  const auto rw = rows(fast);
+  const auto rw = sorted_rows(fast);
   for (std::size_t i = 0; i < n; ++i)
     for (auto& [j, dx, dy] : rw[i]) {
       const auto& other = rw[static_cast<std::size_t>(j)];

@@ -7,6 +7,7 @@
 #define BOOST_TEST_MODULE rhs_neighbor_reuse
 #include <boost/test/unit_test.hpp>
 
+#include "neighbor_rows.hpp"
 #include "scene_fixture.hpp"
 
 #include "vdwsph/neighbors.hpp"
@@ -42,18 +43,7 @@ void drift(const SphRhs &rhs, std::vector<double> &y, double dt, double shift = 
   v.x.array() += shift;
 }
 
-using Rows = std::vector<std::vector<std::tuple<int, double, double>>>;
-Rows sorted_rows(const NeighborList &nl) {
-  Rows out(nl.rows());
-  for (std::size_t i = 0; i < nl.rows(); ++i) {
-    for (auto k = nl.offsets[i]; k < nl.offsets[i + 1]; ++k) {
-      const auto uk = static_cast<std::size_t>(k);
-      out[i].emplace_back(nl.j[uk], nl.dx[uk], nl.dy[uk]);
-    }
-    std::sort(out[i].begin(), out[i].end());
-  }
-  return out;
-}
+using test::sorted_rows;
 
 } // namespace
 
