@@ -24,6 +24,39 @@ if(VDWSPH_SANITIZE)
   # (src/io/h5part.cpp); silenced here only, so VDWSPH_WERROR still works with the sanitizers.
   add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()
+# Instruction set: the pair loops run one SIMD lane per particle row (include/vdwsph/simd.hpp),
+# 4 lanes with AVX2 and 2 with the SSE2 baseline. "auto" builds for x86-64-v3 (AVX2 + FMA) when
+# the compiler targets it and this machine runs it, else for the compiler's default; "none" keeps
+# the default; any other value is passed to -march. The results are bitwise the same for every
+# choice: -ffp-contract=off keeps a * b + c as two rounded operations in scalar and vector code.
+# Applied directory-wide, so that the library and the tests inline the same lane width.
+set(VDWSPH_ARCH "auto" CACHE STRING "-march for every target: auto, none, or a -march value")
+if(VDWSPH_ARCH STREQUAL "auto")
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+  check_cxx_source_runs([=[
+    #include <immintrin.h>
+    int main() {
+      volatile double a = 1.5;
+      __m256d v = _mm256_fmadd_pd(_mm256_set1_pd(a), _mm256_set1_pd(2.0), _mm256_set1_pd(1.0));
+      return _mm256_cvtsd_f64(v) == 4.0 ? 0 : 1;
+    }]=] VDWSPH_RUNS_X86_64_V3)
+  unset(CMAKE_REQUIRED_FLAGS)
+  set(VDWSPH_MARCH "")
+  if(VDWSPH_RUNS_X86_64_V3)
+    set(VDWSPH_MARCH "x86-64-v3")
+  endif()
+elseif(VDWSPH_ARCH STREQUAL "none")
+  set(VDWSPH_MARCH "")
+else()
+  set(VDWSPH_MARCH "${VDWSPH_ARCH}")
+endif()
+if(VDWSPH_MARCH)
+  add_compile_options(-march=${VDWSPH_MARCH})
+endif()
+add_compile_options(-ffp-contract=off)
+message(STATUS "vdwsph: -march=${VDWSPH_MARCH} (VDWSPH_ARCH=${VDWSPH_ARCH}), -ffp-contract=off")
+
 if(VDWSPH_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "VDWSPH_FUZZ needs clang++ (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()

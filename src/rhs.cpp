@@ -1,6 +1,6 @@
 #include "vdwsph/rhs.hpp"
 
-#include "vdwsph/pair_loop.hpp"
+#include "vdwsph/lane_pairs.hpp"
 #include "vdwsph/terms/cohesion.hpp"
 #include "vdwsph/terms/density.hpp"
 #include "vdwsph/terms/gradient.hpp"
@@ -136,6 +136,8 @@ void SphRhs::build_list() {
   // Rows in state order: visit the particles by state index (rank_ maps it to internal).
   build_candidate_lists(model_.box, grid_, x_, y_, list_radius_, pilot_radius_, rank_, list_,
                         pilot_list_, list_scratch_);
+  list_lanes_.assign(list_, true);
+  pilot_lanes_.assign(pilot_list_, false);
   std::copy(x_.begin(), x_.end(), x_build_.begin());
   std::copy(y_.begin(), y_.end(), y_build_.begin());
   list_valid_ = true;
@@ -187,15 +189,17 @@ void SphRhs::neighbors_and_density(const ConstStateView &s) {
 template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   const std::size_t n = mass_.size();
   auto &f = work_;
-  const double h0 = model_.h0, h0_sq = h0 * h0, inv_h0 = 1.0 / h0;
+  const double h0 = model_.h0, h0_sq = h0 * h0;
+  const Lanes inv_h0(1.0 / h0);
   const double *m = m_.data();
-  gather_candidates<double>(
-      pilot_list_, model_.box, x_.data(), y_.data(),
-      [&](double &acc, std::size_t, std::size_t j, double, double, double r2) {
-        if (r2 < h0_sq)
-          acc += m[j] * Kernel::w_inv(std::sqrt(r2), inv_h0);
+  sweep_candidates<Lanes>(
+      pilot_lanes_, model_.box, x_.data(), y_.data(), [](const LaneIndex &) { return 0; },
+      [&](Lanes &acc, int, const LaneIndex &j, const Lanes &, const Lanes &, const Lanes &r2,
+          const LaneMask &valid) VDWSPH_INLINE {
+        acc +=
+            zero_where(!(valid && r2 < h0_sq), gather(m, j) * Kernel::w_inv(lane_sqrt(r2), inv_h0));
       },
-      [&](std::size_t i, double acc) { f.rho_pilot[i] = acc; });
+      [&](std::size_t i, const Lanes &acc, std::size_t l) { f.rho_pilot[i] = acc[l]; });
 
   // The geometric mean is summed in state order, so that it does not depend on the cell order.
   if (model_.adke.enabled) {
@@ -220,30 +224,46 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   }
 }
 
+// rho (h_ij) and rho^H (H_ij), Eq. 10; stores each pair's geometry and (dW/dr)/r in both ranges
+// for the sweeps that follow (lane_pairs.hpp).
 template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   auto &f = work_;
   const bool long_range = model_.needs_long_range();
   const bool H_is_2h = long_is_twice_short_;
   const double *m = m_.data(), *R = support_.data(), *h = f.h.data(), *H = f.H.data();
   struct Rho {
-    double rho = 0.0, rho_long = 0.0;
+    Lanes rho, rho_long;
   };
-  gather_candidates<Rho>(
-      list_, model_.box, x_.data(), y_.data(),
-      [&](Rho &acc, std::size_t i, std::size_t j, double dx, double dy, double r2) {
-        const double cut = 0.5 * (R[i] + R[j]);
-        if (r2 >= cut * cut)
-          return;
-        const Pair p{i, j, dx, dy, std::sqrt(r2)};
-        const double inv_h = 2.0 / (h[i] + h[j]); // 1/h_ij
-        acc.rho += DensitySum::pair_inv<Kernel>(p, m[j], inv_h);
-        if (long_range)
-          acc.rho_long +=
-              DensitySum::pair_inv<Kernel>(p, m[j], H_is_2h ? 0.5 * inv_h : 2.0 / (H[i] + H[j]));
+  struct Own {
+    Lanes R, h, H;
+  };
+  sweep_candidates<Rho>(
+      list_lanes_, model_.box, x_.data(), y_.data(),
+      [&](const LaneIndex &i) {
+        return Own{gather(R, i), gather(h, i), gather(H, i)};
       },
-      [&](std::size_t i, const Rho &acc) {
-        f.rho[i] = acc.rho;
-        f.rho_long[i] = long_range ? acc.rho_long : acc.rho;
+      [&](Rho &acc, const Own &i, const LaneIndex &j, const Lanes &, const Lanes &, const Lanes &r2,
+          const LaneMask &valid) VDWSPH_INLINE {
+        const Lanes cut = 0.5 * (i.R + gather(R, j));
+        const LaneMask in = valid && r2 < cut * cut * prefilter;
+        const Lanes r = lane_sqrt(r2), m_j = gather(m, j);
+        const Lanes inv_h = 2.0 / (i.h + gather(h, j)); // 1/h_ij
+        const LaneMask in_short = in && r * inv_h < 1.0;
+        acc.rho += zero_where(!in_short, m_j * Kernel::w_inv(r, inv_h));
+        // The gradients have no self term: the weights of i itself (r = 0) are 0.
+        PairWeights w{zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
+                      Lanes(0.0)};
+        if (long_range) {
+          const Lanes inv_H = H_is_2h ? 0.5 * inv_h : 2.0 / (i.H + gather(H, j));
+          const LaneMask in_long = in && r * inv_H < 1.0;
+          acc.rho_long += zero_where(!in_long, m_j * Kernel::w_inv(r, inv_H));
+          w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
+        }
+        return w;
+      },
+      [&](std::size_t i, const Rho &acc, std::size_t l) {
+        f.rho[i] = acc.rho[l];
+        f.rho_long[i] = long_range ? acc.rho_long[l] : acc.rho[l];
         ops_.vol_long[i] = m[i] / f.rho_long[i]; // V_j of the Korteweg gradients
       });
 }
@@ -286,49 +306,48 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
   // own accumulator, so fusing changes no result.
   if (need_grad_v || need_grad_T || korteweg) {
     struct Acc {
-      VectorGradient gv;
-      ScalarGradient gT, grho;
-      LaplacianSum lap;
+      VectorGradientOf<Lanes> gv;
+      ScalarGradientOf<Lanes> gT, grho;
+      LaplacianSumOf<Lanes> lap;
     };
-    const double *vx = vx_.data(), *vy = vy_.data(), *m = m_.data(), *R = support_.data();
-    const double *h = f.h.data(), *H = f.H.data(), *rho = f.rho.data(), *T = f.T.data();
+    struct Own {
+      Lanes vx, vy, rho, T, rhoH;
+    };
+    const double *vx = vx_.data(), *vy = vy_.data(), *m = m_.data();
+    const double *rho = f.rho.data(), *T = f.T.data();
     const double *rhoH = f.rho_long.data(), *vol_long = ops_.vol_long.data();
-    const bool H_is_2h = long_is_twice_short_;
-    gather_candidates<Acc>(
-        list_, model_.box, x_.data(), y_.data(),
-        [&](Acc &acc, std::size_t i, std::size_t j, double dx, double dy, double r2) {
-          const double cut = 0.5 * (R[i] + R[j]);
-          if (r2 >= cut * cut * prefilter || r2 == 0.0)
-            return;
-          const Pair p{i, j, dx, dy, std::sqrt(r2)};
-          const double inv_h = 2.0 / (h[i] + h[j]); // 1/h_ij
-          if ((need_grad_v || need_grad_T) && p.r * inv_h < 1.0) {
-            const auto g = p.grad_from(Kernel::dw_dr_over_r_inv(p.r, inv_h));
-            const double vol = m[j] / (0.5 * (rho[i] + rho[j])); // Eq. 14: m_j/rho_ij
+    sweep_stored<Acc>(
+        list_lanes_,
+        [&](const LaneIndex &i) {
+          return Own{gather(vx, i), gather(vy, i), gather(rho, i), gather(T, i), gather(rhoH, i)};
+        },
+        [&](Acc &acc, const Own &i, const LaneIndex &j, const Lanes &dx, const Lanes &dy,
+            const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+          if (need_grad_v || need_grad_T) {
+            const auto g = gradient_from(w_short, dx, dy);
+            const Lanes vol = gather(m, j) / (0.5 * (i.rho + gather(rho, j))); // Eq. 14
             if (need_grad_v)
-              acc.gv.add(g, vol, vx[j] - vx[i], vy[j] - vy[i]);
+              acc.gv.add(g, vol, gather(vx, j) - i.vx, gather(vy, j) - i.vy);
             if (need_grad_T)
-              acc.gT.add(g, vol, T[j] - T[i]);
+              acc.gT.add(g, vol, gather(T, j) - i.T);
           }
-          const double inv_H = H_is_2h ? 0.5 * inv_h : 2.0 / (H[i] + H[j]);
-          if (korteweg && p.r * inv_H < 1.0) {
-            const double vol = vol_long[j]; // m_j / rho^H_j
-            const double drho = rhoH[j] - rhoH[i];
-            const double w_r = Kernel::dw_dr_over_r_inv(p.r, inv_H);
-            acc.grho.add(p.grad_from(w_r), vol, drho);
-            acc.lap.add(w_r, vol, drho);
+          if (korteweg) {
+            const Lanes vol = gather(vol_long, j); // m_j / rho^H_j
+            const Lanes drho = gather(rhoH, j) - i.rhoH;
+            acc.grho.add(gradient_from(w_long, dx, dy), vol, drho);
+            acc.lap.add(w_long, vol, drho);
           }
         },
-        [&](std::size_t i, const Acc &acc) {
-          f.dvx_dx[i] = acc.gv.xx;
-          f.dvx_dy[i] = acc.gv.xy;
-          f.dvy_dx[i] = acc.gv.yx;
-          f.dvy_dy[i] = acc.gv.yy;
-          f.dT_dx[i] = acc.gT.x;
-          f.dT_dy[i] = acc.gT.y;
-          f.drho_dx[i] = acc.grho.x;
-          f.drho_dy[i] = acc.grho.y;
-          f.lap_rho[i] = acc.lap.lap;
+        [&](std::size_t i, const Acc &acc, std::size_t l) {
+          f.dvx_dx[i] = acc.gv.xx[l];
+          f.dvx_dy[i] = acc.gv.xy[l];
+          f.dvy_dx[i] = acc.gv.yx[l];
+          f.dvy_dy[i] = acc.gv.yy[l];
+          f.dT_dx[i] = acc.gT.x[l];
+          f.dT_dy[i] = acc.gT.y[l];
+          f.drho_dx[i] = acc.grho.x[l];
+          f.drho_dy[i] = acc.grho.y[l];
+          f.lap_rho[i] = acc.lap.lap[l];
         });
   }
   const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
@@ -370,53 +389,57 @@ template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) 
   const bool cohesion = model_.cohesion;
   const bool korteweg = model_.korteweg;
   const double alpha = model_.eos.alpha;
-  const bool H_is_2h = long_is_twice_short_;
   // Raw views: the compiler then keeps the base pointers in registers across the sweep.
-  const double *vx = vx_.data(), *vy = vy_.data(), *m = m_.data(), *R = support_.data();
-  const double *h = work_.h.data(), *H = work_.H.data();
+  const double *vx = vx_.data(), *vy = vy_.data(), *m = m_.data();
   const double *sxx = ops_.s_xx.data(), *sxy = ops_.s_xy.data(), *syy = ops_.s_yy.data();
   const double *kxx = ops_.k_xx.data(), *kxy = ops_.k_xy.data(), *kyy = ops_.k_yy.data();
   const double *qx = ops_.q_x.data(), *qy = ops_.q_y.data();
   struct Acc {
-    StressDivergence stress, capillary;
-    CohesiveForce cohesive;
-    HeatConduction heat;
+    StressDivergenceOf<Lanes> stress, capillary;
+    CohesiveForceOf<Lanes> cohesive;
+    HeatConductionOf<Lanes> heat;
   };
-  gather_candidates<Acc>(
-      list_, model_.box, x_.data(), y_.data(),
-      [&](Acc &acc, std::size_t i, std::size_t j, double dx, double dy, double r2) {
-        const double cut = 0.5 * (R[i] + R[j]);
-        if (r2 >= cut * cut || r2 == 0.0)
-          return;
-        const Pair p{i, j, dx, dy, std::sqrt(r2)};
-        const double dvx = vx[j] - vx[i], dvy = vy[j] - vy[i];
-        const double m_j = m[j];
-        const double inv_h = 2.0 / (h[i] + h[j]); // 1/h_ij
-        if (p.r * inv_h < 1.0) {
-          const auto g = p.grad_from(Kernel::dw_dr_over_r_inv(p.r, inv_h));
-          acc.stress.add(g, m_j, {sxx[i], sxy[i], syy[i]}, {sxx[j], sxy[j], syy[j]}, dvx, dvy,
+  struct Own {
+    Lanes vx, vy;
+    SymmetricTensorOf<Lanes> s, k;
+    Lanes qx, qy;
+  };
+  sweep_stored<Acc>(
+      list_lanes_,
+      [&](const LaneIndex &i) {
+        return Own{gather(vx, i),
+                   gather(vy, i),
+                   {gather(sxx, i), gather(sxy, i), gather(syy, i)},
+                   {gather(kxx, i), gather(kxy, i), gather(kyy, i)},
+                   gather(qx, i),
+                   gather(qy, i)};
+      },
+      [&](Acc &acc, const Own &i, const LaneIndex &j, const Lanes &dx, const Lanes &dy,
+          const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+        const Lanes dvx = gather(vx, j) - i.vx, dvy = gather(vy, j) - i.vy;
+        const Lanes m_j = gather(m, j);
+        {
+          const auto g = gradient_from(w_short, dx, dy);
+          acc.stress.add(g, m_j, i.s, {gather(sxx, j), gather(sxy, j), gather(syy, j)}, dvx, dvy,
                          energy);
           if (conduction)
-            acc.heat.add(g, m_j, qx[i], qy[i], qx[j], qy[j]);
+            acc.heat.add(g, m_j, i.qx, i.qy, gather(qx, j), gather(qy, j));
         }
         if (cohesion || korteweg) {
-          const double inv_H = H_is_2h ? 0.5 * inv_h : 2.0 / (H[i] + H[j]);
-          if (p.r * inv_H < 1.0) {
-            const auto g = p.grad_from(Kernel::dw_dr_over_r_inv(p.r, inv_H));
-            if (cohesion)
-              acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
-            if (korteweg)
-              acc.capillary.add(g, m_j, {kxx[i], kxy[i], kyy[i]}, {kxx[j], kxy[j], kyy[j]}, dvx,
-                                dvy, false); // Eq. 12 has no Korteweg work term
-          }
+          const auto g = gradient_from(w_long, dx, dy);
+          if (cohesion)
+            acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
+          if (korteweg)
+            acc.capillary.add(g, m_j, i.k, {gather(kxx, j), gather(kxy, j), gather(kyy, j)}, dvx,
+                              dvy, false); // Eq. 12 has no Korteweg work term
         }
       },
-      [&](std::size_t k, const Acc &acc) {
+      [&](std::size_t k, const Acc &acc, std::size_t l) {
         const auto i = static_cast<Eigen::Index>(order_[k]);
-        d.vx[i] = acc.stress.ax + acc.cohesive.ax + acc.capillary.ax;
-        d.vy[i] = acc.stress.ay + acc.cohesive.ay + acc.capillary.ay;
+        d.vx[i] = acc.stress.ax[l] + acc.cohesive.ax[l] + acc.capillary.ax[l];
+        d.vy[i] = acc.stress.ay[l] + acc.cohesive.ay[l] + acc.capillary.ay[l];
         if (energy)
-          d.u[i] = acc.stress.du + acc.cohesive.du + acc.heat.du;
+          d.u[i] = acc.stress.du[l] + acc.cohesive.du[l] + acc.heat.du[l];
       });
 }
 

@@ -15,6 +15,8 @@
 // smoothing length h and the long range H.
 #pragma once
 
+#include "vdwsph/simd.hpp"
+
 #include <numbers>
 #include <string_view>
 
@@ -51,20 +53,18 @@ struct LucyKernel {
   // The same from the inverse smoothing length, for the pair loops: one division per pair and
   // smoothing length (1/h_ij) instead of two to four. Equal to w and dw_dr_over_r up to rounding
   // (a few ulp); grad_i W_ij = dw_dr_over_r * x_ij needs no division by r.
-  static double w_inv(double r, double inv_h) {
-    const double q = r * inv_h;
-    if (q >= 1.0)
-      return 0.0;
-    const double s = 1.0 - q;
-    return (5.0 / std::numbers::pi) * (inv_h * inv_h) * (1.0 + 3.0 * q) * s * s * s;
+  // T is double or Lanes (simd.hpp): the same operations lane by lane.
+  template <class T> static T w_inv(T r, T inv_h) {
+    const T q = r * inv_h;
+    const T s = 1.0 - q;
+    return zero_where(q >= 1.0,
+                      (5.0 / std::numbers::pi) * (inv_h * inv_h) * (1.0 + 3.0 * q) * s * s * s);
   }
-  static double dw_dr_over_r_inv(double r, double inv_h) {
-    const double q = r * inv_h;
-    if (q >= 1.0)
-      return 0.0;
-    const double s = 1.0 - q;
-    const double inv_h2 = inv_h * inv_h;
-    return (-60.0 / std::numbers::pi) * (inv_h2 * inv_h2) * s * s;
+  template <class T> static T dw_dr_over_r_inv(T r, T inv_h) {
+    const T q = r * inv_h;
+    const T s = 1.0 - q;
+    const T inv_h2 = inv_h * inv_h;
+    return zero_where(q >= 1.0, (-60.0 / std::numbers::pi) * (inv_h2 * inv_h2) * s * s);
   }
 };
 
@@ -95,20 +95,17 @@ struct WendlandC2Kernel {
 
   static double w0(double h) { return 7.0 / (std::numbers::pi * h * h); }
 
-  static double w_inv(double r, double inv_h) {
-    const double q = r * inv_h;
-    if (q >= 1.0)
-      return 0.0;
-    const double s = 1.0 - q;
-    return (7.0 / std::numbers::pi) * (inv_h * inv_h) * (1.0 + 4.0 * q) * (s * s) * (s * s);
+  template <class T> static T w_inv(T r, T inv_h) {
+    const T q = r * inv_h;
+    const T s = 1.0 - q;
+    return zero_where(q >= 1.0, (7.0 / std::numbers::pi) * (inv_h * inv_h) * (1.0 + 4.0 * q) *
+                                    (s * s) * (s * s));
   }
-  static double dw_dr_over_r_inv(double r, double inv_h) {
-    const double q = r * inv_h;
-    if (q >= 1.0)
-      return 0.0;
-    const double s = 1.0 - q;
-    const double inv_h2 = inv_h * inv_h;
-    return (-140.0 / std::numbers::pi) * (inv_h2 * inv_h2) * s * s * s;
+  template <class T> static T dw_dr_over_r_inv(T r, T inv_h) {
+    const T q = r * inv_h;
+    const T s = 1.0 - q;
+    const T inv_h2 = inv_h * inv_h;
+    return zero_where(q >= 1.0, (-140.0 / std::numbers::pi) * (inv_h2 * inv_h2) * s * s * s);
   }
 };
 

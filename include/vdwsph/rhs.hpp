@@ -18,13 +18,19 @@
 // for every i (R_i the current support); this is checked at every call, with h0 on the pilot
 // sub-list (radii h0 + s) before the pilot sum and with the adaptive R_i once they are known, and
 // the list is rebuilt when it fails (re-sorted into cells after a displacement failure). Each row
-// is sorted by the partner's index in the state and every pair loop tests the exact cutoff with the
-// current positions, so each sum runs over the same pairs in the same order whatever the list, the
-// skin or the internal particle order: f with a reused list is bitwise f with a fresh one
+// is sorted by the partner's index in the state and the density sweep tests the exact cutoffs with
+// the current positions, so each sum runs over the same pairs in the same order whatever the list,
+// the skin or the internal particle order: f with a reused list is bitwise f with a fresh one
 // (tests/test_rhs_neighbor_reuse.cpp).
+//
+// The sweeps run in SIMD lanes, one particle row per lane (lane_pairs.hpp): the result is bitwise
+// that of a scalar loop. The density sweep stores each candidate pair's geometry and its kernel
+// weights (dW/dr)/r at h_ij and H_ij, zero where the pair is out of range; the gradient and force
+// sweeps read them instead of recomputing distances, square roots and kernels.
 #pragma once
 
 #include "vdwsph/derived_fields.hpp"
+#include "vdwsph/lane_pairs.hpp"
 #include "vdwsph/model.hpp"
 #include "vdwsph/neighbors.hpp"
 #include "vdwsph/state.hpp"
@@ -114,6 +120,7 @@ private:
   CellGrid grid_;
   CandidateList list_, pilot_list_; // pilot_list_: the pairs of list_ within the pilot radii
   CandidateScratch list_scratch_;
+  LaneList list_lanes_, pilot_lanes_; // the two lists laid out for the lanes (lane_pairs.hpp)
   std::vector<double> list_radius_, pilot_radius_; // R^l_k and min(h0 + s, L/2)
   std::vector<double> x_build_, y_build_;          // the positions of the build
   bool list_valid_ = false, rebuild_every_call_ = false;

@@ -12,16 +12,18 @@
 
 namespace vdw {
 
-struct CohesiveForce {
-  double ax = 0.0, ay = 0.0, du = 0.0;
+// T is double or Lanes (simd.hpp), the same algebra per lane.
+template <class T> struct CohesiveForceOf {
+  T ax{}, ay{}, du{};
 
-  void add(const Pair::Gradient& g, double alpha, double m_j, double dvx, double dvy,
-           bool with_heating) {
+  void add(const PairGradient<T> &g, double alpha, T m_j, T dvx, T dvy, bool with_heating) {
     ax += 2.0 * alpha * m_j * g.x;
     ay += 2.0 * alpha * m_j * g.y;
     if (with_heating)
       du += alpha * m_j * (dvx * g.x + dvy * g.y);
   }
 };
+
+using CohesiveForce = CohesiveForceOf<double>;
 
 } // namespace vdw

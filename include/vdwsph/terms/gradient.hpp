@@ -15,22 +15,26 @@
 
 namespace vdw {
 
-struct ScalarGradient {
-  double x = 0.0, y = 0.0;
-  void add(const Pair::Gradient& g, double volume, double df) {
+// T is double or Lanes (simd.hpp), the same algebra per lane.
+template <class T> struct ScalarGradientOf {
+  T x{}, y{};
+  void add(const PairGradient<T> &g, T volume, T df) {
     x += volume * df * g.x;
     y += volume * df * g.y;
   }
 };
 
-struct VectorGradient {
-  double xx = 0.0, xy = 0.0, yx = 0.0, yy = 0.0; // (grad v)^{ab} = d v^a / d x^b
-  void add(const Pair::Gradient& g, double volume, double dvx, double dvy) {
+template <class T> struct VectorGradientOf {
+  T xx{}, xy{}, yx{}, yy{}; // (grad v)^{ab} = d v^a / d x^b
+  void add(const PairGradient<T> &g, T volume, T dvx, T dvy) {
     xx += volume * dvx * g.x;
     xy += volume * dvx * g.y;
     yx += volume * dvy * g.x;
     yy += volume * dvy * g.y;
   }
 };
+
+using ScalarGradient = ScalarGradientOf<double>;
+using VectorGradient = VectorGradientOf<double>;
 
 } // namespace vdw

@@ -10,13 +10,16 @@
 
 namespace vdw {
 
-struct HeatConduction {
-  double du = 0.0;
+// T is double or Lanes (simd.hpp), the same algebra per lane.
+template <class T> struct HeatConductionOf {
+  T du{};
 
   // qi, qj are q/rho^2 of the two particles.
-  void add(const Pair::Gradient& g, double m_j, double qix, double qiy, double qjx, double qjy) {
+  void add(const PairGradient<T> &g, T m_j, T qix, T qiy, T qjx, T qjy) {
     du -= m_j * ((qix + qjx) * g.x + (qiy + qjy) * g.y);
   }
 };
+
+using HeatConduction = HeatConductionOf<double>;
 
 } // namespace vdw

@@ -33,9 +33,10 @@ struct HessianSum {
 
 // The Laplacian alone (the RHS needs no other second derivative): the `lap` of HessianSum, from
 // the pair's w_ij = W'(r)/r already computed for the gradient.
-struct LaplacianSum {
-  double lap = 0.0;
-  void add(double w_r, double volume, double df) { lap += -2.0 * (volume * df * w_r); }
+template <class T> struct LaplacianSumOf {
+  T lap{};
+  void add(T w_r, T volume, T df) { lap += -2.0 * (volume * df * w_r); }
 };
+using LaplacianSum = LaplacianSumOf<double>;
 
 } // namespace vdw

@@ -14,20 +14,23 @@
 
 namespace vdw {
 
-struct StressDivergence {
-  double ax = 0.0, ay = 0.0, du = 0.0;
+// T is double or Lanes (simd.hpp), the same algebra per lane.
+template <class T> struct StressDivergenceOf {
+  T ax{}, ay{}, du{};
 
   // `si`, `sj` are S/rho^2 of the two particles; dv = v_j - v_i.
-  void add(const Pair::Gradient& g, double m_j, const SymmetricTensor& si,
-           const SymmetricTensor& sj, double dvx, double dvy, bool with_work) {
-    const double sxx = si.xx + sj.xx, sxy = si.xy + sj.xy, syy = si.yy + sj.yy;
-    const double fx = sxx * g.x + sxy * g.y;
-    const double fy = sxy * g.x + syy * g.y;
+  void add(const PairGradient<T> &g, T m_j, const SymmetricTensorOf<T> &si,
+           const SymmetricTensorOf<T> &sj, T dvx, T dvy, bool with_work) {
+    const T sxx = si.xx + sj.xx, sxy = si.xy + sj.xy, syy = si.yy + sj.yy;
+    const T fx = sxx * g.x + sxy * g.y;
+    const T fy = sxy * g.x + syy * g.y;
     ax += m_j * fx;
     ay += m_j * fy;
     if (with_work)
       du += 0.5 * m_j * (dvx * fx + dvy * fy);
   }
 };
+
+using StressDivergence = StressDivergenceOf<double>;
 
 } // namespace vdw

@@ -7,9 +7,8 @@
 
 namespace vdw {
 
-struct SymmetricTensor {
-  double xx = 0.0, xy = 0.0, yy = 0.0;
-};
+template <class T> struct SymmetricTensorOf { T xx{}, xy{}, yy{}; };
+using SymmetricTensor = SymmetricTensorOf<double>;
 
 struct ViscousStress {
   double eta, zeta;

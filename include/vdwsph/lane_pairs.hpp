@@ -1,0 +1,146 @@
+// The RHS's pair loops, lane_count rows at a time (simd.hpp): lane l of a group of rows walks row
+// l in list order, so each row is summed term by term as a scalar loop would sum it, and the
+// result is bitwise independent of the lane and thread counts. Rows are independent (gather form:
+// each row's accumulator is private), so the OpenMP loop over groups has no write conflicts.
+//
+// The candidate rows are laid out for the lanes once per list build (LaneList: step t of the
+// group's lane l in slot first + t W + l, so a step's partners are one vector load). Two loops:
+//   sweep_candidates  computes each pair's geometry from the positions. The density sweep also
+//                     stores it, with the pair's kernel weights, in the list's slots.
+//   sweep_stored      the later sweeps of the same evaluation, which load geometry and weights
+//                     instead of recomputing them (the weights are 0 where a pair is out of range,
+//                     so those slots add +0).
+#pragma once
+
+#include "vdwsph/box.hpp"
+#include "vdwsph/neighbors.hpp"
+#include "vdwsph/simd.hpp"
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+#include <vector>
+
+namespace vdw {
+
+// The minimum image of PeriodicBox::min_image_near, lane by lane.
+inline Lanes min_image_near(const PeriodicBox &box, const Lanes &d) {
+  const double half = 0.5 * box.L;
+  Lanes r = d;
+  where(d > half, r) = d - box.L;
+  where(d < -half, r) = d + box.L;
+  return r;
+}
+
+// A CandidateList in lanes. Group g holds rows g W ... g W + W - 1 (W = lane_count; a short last
+// group repeats its last row in lanes that store nothing) and steps[g] steps, its longest row.
+// A row shorter than that is padded with its own index, and `valid` marks its real entries.
+// The per-slot geometry and weights are written by the density sweep of each evaluation.
+struct LaneList {
+  std::size_t rows = 0;
+  std::vector<std::int64_t> first;     // per group: its first slot
+  std::vector<std::int32_t> steps;     // per group
+  std::vector<double> length;          // per row (lanes compare it with the step)
+  std::vector<std::int32_t> j;         // per slot
+  std::vector<double> dx, dy;          // per slot: x_i - x_j (minimum image)
+  std::vector<double> w_short, w_long; // per slot: (dW/dr)/r at h_ij and H_ij, 0 out of range
+
+  // Lays out `list`; with_geometry sizes the per-slot geometry too.
+  void assign(const CandidateList &list, bool with_geometry);
+  std::size_t groups() const { return steps.size(); }
+  LaneIndex group_rows(std::size_t g) const {
+    LaneIndex r{};
+    for (std::size_t l = 0; l < lane_count; ++l)
+      r[l] = static_cast<std::int32_t>(std::min(g * lane_count + l, rows - 1));
+    return r;
+  }
+};
+
+// The kernel weights the density sweep stores for the sweeps after it.
+struct PairWeights {
+  Lanes w_short, w_long;
+};
+
+namespace detail {
+
+template <class Acc, class StoreFn>
+void store_lanes(const LaneList &list, std::size_t g, const LaneIndex &rows, const Acc &acc,
+                 StoreFn &store) {
+  for (std::size_t l = 0; l < lane_count && g * lane_count + l < list.rows; ++l)
+    store(static_cast<std::size_t>(rows[l]), acc, l);
+}
+
+inline Lanes load(const std::vector<double> &v, std::size_t s) {
+  return Lanes(&v[s], stdx::element_aligned);
+}
+
+} // namespace detail
+
+// For each group, own(rows) loads what the pair function needs of the rows' own particles; then
+// pair(acc, own, j, dx, dy, r2, valid) sees each row's partners in list order (itself included)
+// and applies its own cutoff, the list being a superset. If pair returns PairWeights, they and
+// the geometry are stored in the list's slots (sweep_stored). store(i, acc, l) writes row i.
+template <class Acc, class OwnFn, class PairFn, class StoreFn>
+void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *x, const double *y,
+                      OwnFn &&own, PairFn &&pair, StoreFn &&store) {
+  const auto groups = static_cast<std::ptrdiff_t>(list.groups());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
+    const auto g = static_cast<std::size_t>(sg);
+    const LaneIndex rows = list.group_rows(g);
+    const Lanes length = gather(list.length.data(), rows);
+    const Lanes xi = gather(x, rows), yi = gather(y, rows);
+    const auto mine = own(rows);
+    Acc acc{};
+    LaneIndex j{};
+    constexpr bool stores =
+        !std::is_void_v<decltype(pair(acc, mine, j, Lanes(), Lanes(), Lanes(), LaneMask()))>;
+    const auto slot0 = static_cast<std::size_t>(list.first[g]);
+    const auto steps = static_cast<std::size_t>(list.steps[g]);
+    for (std::size_t t = 0; t < steps; ++t) {
+      const std::size_t s = slot0 + t * lane_count;
+      std::memcpy(j.data(), &list.j[s], sizeof j);
+      const LaneMask valid = Lanes(static_cast<double>(t)) < length;
+      const Lanes dx = min_image_near(box, xi - gather(x, j));
+      const Lanes dy = min_image_near(box, yi - gather(y, j));
+      if constexpr (stores) {
+        const PairWeights w = pair(acc, mine, j, dx, dy, dx * dx + dy * dy, valid);
+        dx.copy_to(&list.dx[s], stdx::element_aligned);
+        dy.copy_to(&list.dy[s], stdx::element_aligned);
+        w.w_short.copy_to(&list.w_short[s], stdx::element_aligned);
+        w.w_long.copy_to(&list.w_long[s], stdx::element_aligned);
+      } else {
+        pair(acc, mine, j, dx, dy, dx * dx + dy * dy, valid);
+      }
+    }
+    detail::store_lanes(list, g, rows, acc, store);
+  }
+}
+
+// Over the slots that the density sweep of this evaluation filled:
+// pair(acc, own, j, dx, dy, w_short, w_long); own and store as above.
+template <class Acc, class OwnFn, class PairFn, class StoreFn>
+void sweep_stored(const LaneList &list, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
+  const auto groups = static_cast<std::ptrdiff_t>(list.groups());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
+    const auto g = static_cast<std::size_t>(sg);
+    const LaneIndex rows = list.group_rows(g);
+    const auto mine = own(rows);
+    Acc acc{};
+    LaneIndex j{};
+    const auto slot0 = static_cast<std::size_t>(list.first[g]);
+    const auto steps = static_cast<std::size_t>(list.steps[g]);
+    for (std::size_t t = 0; t < steps; ++t) {
+      const std::size_t s = slot0 + t * lane_count;
+      std::memcpy(j.data(), &list.j[s], sizeof j);
+      pair(acc, mine, j, detail::load(list.dx, s), detail::load(list.dy, s),
+           detail::load(list.w_short, s), detail::load(list.w_long, s));
+    }
+    detail::store_lanes(list, g, rows, acc, store);
+  }
+}
+
+} // namespace vdw

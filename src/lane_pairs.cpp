@@ -1,0 +1,55 @@
+#include "vdwsph/lane_pairs.hpp"
+
+namespace vdw {
+
+namespace {
+
+// The slot count changes with the grouping of the rows even when the list does not grow: a
+// quarter of headroom lets later builds reuse the buffers (no allocation inside the RHS).
+template <class T> void fit(std::vector<T> &v, std::size_t n) {
+  if (n > v.capacity())
+    v.reserve(n + n / 4);
+  v.resize(n);
+}
+
+} // namespace
+
+void LaneList::assign(const CandidateList &list, bool with_geometry) {
+  rows = list.rows();
+  const std::size_t groups = (rows + lane_count - 1) / lane_count;
+  first.resize(groups);
+  steps.resize(groups);
+  length.resize(rows);
+  std::int64_t total = 0;
+  for (std::size_t g = 0; g < groups; ++g) {
+    first[g] = total;
+    std::int64_t longest = 0;
+    for (std::size_t i = g * lane_count; i < std::min(rows, (g + 1) * lane_count); ++i)
+      longest = std::max(longest, list.offsets[i + 1] - list.offsets[i]);
+    steps[g] = static_cast<std::int32_t>(longest);
+    total += longest * static_cast<std::int64_t>(lane_count);
+  }
+  const auto slots = static_cast<std::size_t>(total);
+  fit(j, slots);
+  const auto sgroups = static_cast<std::ptrdiff_t>(groups);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t sg = 0; sg < sgroups; ++sg) {
+    const auto g = static_cast<std::size_t>(sg);
+    const LaneIndex r = group_rows(g);
+    for (std::size_t l = 0; l < lane_count; ++l) {
+      const auto i = static_cast<std::size_t>(r[l]);
+      const bool real = g * lane_count + l < rows;
+      const std::int64_t begin = list.offsets[i];
+      const std::int64_t n = real ? list.offsets[i + 1] - begin : 0;
+      if (real)
+        length[i] = static_cast<double>(n);
+      for (std::int64_t t = 0; t < steps[g]; ++t)
+        j[static_cast<std::size_t>(first[g] + t * static_cast<std::int64_t>(lane_count)) + l] =
+            t < n ? list.j[static_cast<std::size_t>(begin + t)] : r[l];
+    }
+  }
+  for (auto *v : {&dx, &dy, &w_short, &w_long})
+    fit(*v, with_geometry ? slots : 0);
+}
+
+} // namespace vdw

@@ -1,0 +1,153 @@
+// The lane loops (include/vdwsph/lane_pairs.hpp) against plain scalar loops over the same rows:
+// the layout keeps every row's entries in order, and a sweep in lanes gives bitwise the sums of a
+// scalar loop, with rows of unequal length, a last group shorter than the lane count, masked
+// terms, and the geometry and weights that the density sweep stores for the later sweeps.
+#define BOOST_TEST_MODULE lane_pairs
+#include <boost/test/unit_test.hpp>
+
+#include "vdwsph/kernel.hpp"
+#include "vdwsph/lane_pairs.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+using namespace vdw;
+
+namespace {
+
+struct Scene {
+  PeriodicBox box{20.0};
+  std::vector<double> x, y, radius, m;
+  CandidateList list, inner;
+};
+
+// Random particles with unequal radii (rows of unequal length, pairs across the boundary); the
+// count is not a multiple of the lane count, so the last group is short.
+Scene make_scene(std::size_t n, unsigned seed) {
+  Scene s;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> pos(0.0, s.box.L), rad(1.0, 3.0), mass(0.5, 1.5);
+  for (std::size_t i = 0; i < n; ++i) {
+    s.x.push_back(pos(rng));
+    s.y.push_back(pos(rng));
+    s.radius.push_back(rad(rng));
+    s.m.push_back(mass(rng));
+  }
+  CellGrid grid;
+  grid.build(s.box, s.x, s.y, 1.0);
+  grid.set_radii(s.radius);
+  std::vector<std::int32_t> visit(n);
+  for (std::size_t i = 0; i < n; ++i)
+    visit[i] = static_cast<std::int32_t>(i);
+  CandidateScratch scratch;
+  build_candidate_lists(s.box, grid, s.x, s.y, s.radius, s.radius, visit, s.list, s.inner, scratch);
+  return s;
+}
+
+// Each pair's smoothing length: h_ij = (R_i + R_j)/2 scaled by 0.8, so that some listed pairs
+// are out of range and their terms are masked.
+double inv_h(const Scene &s, std::size_t i, std::size_t j) {
+  return 2.0 / (0.8 * (s.radius[i] + s.radius[j]));
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(layout_keeps_each_row_in_order) {
+  const auto s = make_scene(203, 1);
+  LaneList lanes;
+  lanes.assign(s.list, false);
+  BOOST_TEST(lanes.rows == s.list.rows());
+  for (std::size_t g = 0; g < lanes.groups(); ++g)
+    for (std::size_t l = 0; l < lane_count && g * lane_count + l < lanes.rows; ++l) {
+      const std::size_t i = g * lane_count + l;
+      const auto begin = s.list.offsets[i], n = s.list.offsets[i + 1] - begin;
+      BOOST_TEST(lanes.length[i] == static_cast<double>(n));
+      for (std::int64_t t = 0; t < lanes.steps[g]; ++t) {
+        const auto slot =
+            static_cast<std::size_t>(lanes.first[g]) + static_cast<std::size_t>(t) * lane_count + l;
+        const std::int32_t want = t < n ? s.list.j[static_cast<std::size_t>(begin + t)]
+                                        : static_cast<std::int32_t>(i); // padding: the row
+        BOOST_TEST(lanes.j[slot] == want);
+      }
+    }
+}
+
+BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
+  const auto s = make_scene(203, 2);
+  const std::size_t n = s.x.size();
+  // Scalar reference: a density sum with a kernel cutoff, and a gradient sum over the same pairs.
+  std::vector<double> rho_ref(n, 0.0), gx_ref(n, 0.0), gy_ref(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    double rho = 0.0, gx = 0.0, gy = 0.0;
+    for (auto k = s.list.offsets[i]; k < s.list.offsets[i + 1]; ++k) {
+      const auto j = static_cast<std::size_t>(s.list.j[static_cast<std::size_t>(k)]);
+      const double dx = s.box.min_image_near(s.x[i] - s.x[j]);
+      const double dy = s.box.min_image_near(s.y[i] - s.y[j]);
+      const double r = std::sqrt(dx * dx + dy * dy), ih = inv_h(s, i, j);
+      if (r * ih >= 1.0)
+        continue;
+      rho += s.m[j] * LucyKernel::w_inv(r, ih);
+      if (r > 0.0) {
+        const double w_r = LucyKernel::dw_dr_over_r_inv(r, ih);
+        gx += s.m[j] * (w_r * dx);
+        gy += s.m[j] * (w_r * dy);
+      }
+    }
+    rho_ref[i] = rho;
+    gx_ref[i] = gx;
+    gy_ref[i] = gy;
+  }
+
+  LaneList lanes;
+  lanes.assign(s.list, true);
+  std::vector<double> rho(n, -1.0), gx(n, -1.0), gy(n, -1.0);
+  const double *radius = s.radius.data(), *m = s.m.data();
+  sweep_candidates<Lanes>(
+      lanes, s.box, s.x.data(), s.y.data(), [&](const LaneIndex &i) { return gather(radius, i); },
+      [&](Lanes &acc, const Lanes &R_i, const LaneIndex &j, const Lanes &, const Lanes &,
+          const Lanes &r2, const LaneMask &valid) {
+        const Lanes r = lane_sqrt(r2), ih = 2.0 / (0.8 * (R_i + gather(radius, j)));
+        const LaneMask in = valid && r * ih < 1.0;
+        acc += zero_where(!in, gather(m, j) * LucyKernel::w_inv(r, ih));
+        return PairWeights{zero_where(!(in && r2 != 0.0), LucyKernel::dw_dr_over_r_inv(r, ih)),
+                           Lanes(0.0)};
+      },
+      [&](std::size_t i, const Lanes &acc, std::size_t l) { rho[i] = acc[l]; });
+  struct Grad {
+    Lanes x, y;
+  };
+  sweep_stored<Grad>(
+      lanes, [](const LaneIndex &) { return 0; },
+      [&](Grad &acc, int, const LaneIndex &j, const Lanes &dx, const Lanes &dy,
+          const Lanes &w_short, const Lanes &) {
+        acc.x += gather(m, j) * (w_short * dx);
+        acc.y += gather(m, j) * (w_short * dy);
+      },
+      [&](std::size_t i, const Grad &acc, std::size_t l) {
+        gx[i] = acc.x[l];
+        gy[i] = acc.y[l];
+      });
+  // Bitwise: memcmp, so that -0 against +0 would fail too.
+  BOOST_TEST(std::memcmp(rho.data(), rho_ref.data(), n * sizeof(double)) == 0);
+  BOOST_TEST(std::memcmp(gx.data(), gx_ref.data(), n * sizeof(double)) == 0);
+  BOOST_TEST(std::memcmp(gy.data(), gy_ref.data(), n * sizeof(double)) == 0);
+  double rho_sum = 0.0;
+  for (double v : rho)
+    rho_sum += v;
+  BOOST_TEST(rho_sum > 0.0); // the sums did real work
+}
+
+BOOST_AUTO_TEST_CASE(masked_terms_leave_sums_unchanged) {
+  // zero_where gives +0; an accumulator that starts at +0 is never -0, so adding the masked
+  // +0 or a product that rounds to -0 leaves it bitwise as it was.
+  const Lanes v(-3.0);
+  const Lanes z = zero_where(v < 0.0, v);
+  for (std::size_t l = 0; l < lane_count; ++l)
+    BOOST_TEST(!std::signbit(z[l]));
+  Lanes acc(0.0);
+  acc += Lanes(-0.0);
+  for (std::size_t l = 0; l < lane_count; ++l)
+    BOOST_TEST(!std::signbit(acc[l]));
+}
