@@ -25,14 +25,24 @@ if(VDWSPH_SANITIZE)
   add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()
 # Instruction set: the pair loops run one SIMD lane per particle row (include/vdwsph/simd.hpp),
-# 4 lanes with AVX2 and 2 with the SSE2 baseline. "auto" builds for x86-64-v3 (AVX2 + FMA) when
-# the compiler targets it and this machine runs it, else for the compiler's default; "none" keeps
-# the default; any other value is passed to -march. The results are bitwise the same for every
-# choice: -ffp-contract=off keeps a * b + c as two rounded operations in scalar and vector code.
-# Applied directory-wide, so that the library and the tests inline the same lane width.
+# 8 lanes with AVX-512, 4 with AVX2 and 2 with the SSE2 baseline. "auto" builds for the widest of
+# x86-64-v4 (AVX-512) and x86-64-v3 (AVX2 + FMA) that the compiler targets and this machine runs,
+# else for the compiler's default; "none" keeps the default; any other value is passed to -march.
+# The results are bitwise the same for every choice: -ffp-contract=off keeps a * b + c as two
+# rounded operations in scalar and vector code. Applied directory-wide, so that the library and
+# the tests inline the same lane width. (valgrind stops on AVX-512: profile with x86-64-v3.)
 set(VDWSPH_ARCH "auto" CACHE STRING "-march for every target: auto, none, or a -march value")
 if(VDWSPH_ARCH STREQUAL "auto")
   include(CheckCXXSourceRuns)
+  set(VDWSPH_MARCH "")
+  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v4")
+  check_cxx_source_runs([=[
+    #include <immintrin.h>
+    int main() {
+      volatile double a = 1.5;
+      __m512d v = _mm512_fmadd_pd(_mm512_set1_pd(a), _mm512_set1_pd(2.0), _mm512_set1_pd(1.0));
+      return _mm512_reduce_add_pd(v) == 32.0 ? 0 : 1;
+    }]=] VDWSPH_RUNS_X86_64_V4)
   set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
   check_cxx_source_runs([=[
     #include <immintrin.h>
@@ -42,8 +52,9 @@ if(VDWSPH_ARCH STREQUAL "auto")
       return _mm256_cvtsd_f64(v) == 4.0 ? 0 : 1;
     }]=] VDWSPH_RUNS_X86_64_V3)
   unset(CMAKE_REQUIRED_FLAGS)
-  set(VDWSPH_MARCH "")
-  if(VDWSPH_RUNS_X86_64_V3)
+  if(VDWSPH_RUNS_X86_64_V4)
+    set(VDWSPH_MARCH "x86-64-v4")
+  elseif(VDWSPH_RUNS_X86_64_V3)
     set(VDWSPH_MARCH "x86-64-v3")
   endif()
 elseif(VDWSPH_ARCH STREQUAL "none")
@@ -93,6 +104,12 @@ if(VDWSPH_WERROR)
   list(APPEND VDWSPH_WARNINGS -Werror)
 endif()
 target_compile_options(vdwsph_lib PRIVATE ${VDWSPH_WARNINGS})
+# GCC 12 reports _mm256_undefined_pd inside Eigen's AVX-512 matrix-product packing (the dense
+# solves of the planar interface theory) as maybe-uninitialized: a false positive in system headers.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND VDWSPH_MARCH MATCHES "v4|avx512|native")
+  set_source_files_properties(src/analysis/interface_theory.cpp PROPERTIES
+    COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
 target_compile_definitions(vdwsph_lib PUBLIC
   VDWSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -6,10 +6,13 @@
 # fetches the same upstream version (apt-get source lammps, bookworm: 20220106.git7586adbb6a) and
 # configures it with -D PKG_SPH=on.
 #
-# Flags: CMAKE_BUILD_TYPE=Release (-O3 -DNDEBUG), no -march/-mtune, the same g++ as vdwsph's own
-# Release build (CMakeLists.txt sets no -march), so the comparison is one compiler, one flag set.
-# (Debian's package itself uses dpkg-buildflags, -O2.) Serial: no MPI, no OpenMP; the comparison
-# runs both codes on one thread.
+# Flags: CMAKE_BUILD_TYPE=Release (-O3 -DNDEBUG) with the same g++ as vdwsph's own Release build,
+# and the same instruction set: VDWSPH_LAMMPS_MARCH (lammps_compare.sh passes the -march of the
+# vdwsph build it compares; vdwsph's CMakeLists.txt picks x86-64-v3 where the machine runs it)
+# adds -march=VALUE -ffp-contract=off, vdwsph's own pair, into its own build and binary
+# (bin/lmp_sph-VALUE); unset, no -march (bin/lmp_sph). One compiler, one flag set. (Debian's
+# package itself uses dpkg-buildflags, -O2.) Serial: no MPI, no OpenMP; the comparison runs both
+# codes on one thread.
 #
 # The source index comes from a private apt configuration (a deb-src line for the archive that
 # /etc/apt/sources.list.d/debian.sources names, lists kept in the cache): nothing under /etc/apt
@@ -18,13 +21,17 @@
 # Usage: scripts/lammps_build.sh            (prints the binary's path on its last line)
 # Env:   VDWSPH_LAMMPS_CACHE  cache folder (default ~/.cache/vdwsph/lammps)
 #        VDWSPH_LAMMPS_JOBS   parallel compile jobs (default 2)
+#        VDWSPH_LAMMPS_MARCH  -march value (default none)
 #        VDWSPH_DEBIAN_MIRROR archive URI (default: the first deb.debian.org-style URI of the
 #                             system's sources, else http://deb.debian.org/debian)
 set -euo pipefail
 
 cache="${VDWSPH_LAMMPS_CACHE:-$HOME/.cache/vdwsph/lammps}"
 jobs="${VDWSPH_LAMMPS_JOBS:-2}"
-bin="$cache/bin/lmp_sph"
+march="${VDWSPH_LAMMPS_MARCH:-}"
+bin="$cache/bin/lmp_sph${march:+-$march}"
+builddir="$cache/build${march:+-$march}"
+arch_flags="${march:+-march=$march -ffp-contract=off}"
 
 log() { echo "[lammps_build] $*" >&2; }
 
@@ -77,20 +84,21 @@ if [[ -z "$srcdir" || ! -f "$srcdir/src/SPH/pair_sph_taitwater.cpp" ]]; then
   }
 fi
 
-log "configuring $srcdir (PKG_SPH=on, Release, serial)"
-cmake -S "$srcdir/cmake" -B "$cache/build" -D CMAKE_BUILD_TYPE=Release -D CMAKE_CXX_COMPILER=g++ \
+log "configuring $srcdir (PKG_SPH=on, Release, serial, flags '$arch_flags')"
+cmake -S "$srcdir/cmake" -B "$builddir" -D CMAKE_BUILD_TYPE=Release -D CMAKE_CXX_COMPILER=g++ \
+  -D CMAKE_CXX_FLAGS="$arch_flags" \
   -D PKG_SPH=on -D BUILD_MPI=off -D BUILD_OMP=off -D BUILD_SHARED_LIBS=off -D BUILD_TOOLS=off \
   -D WITH_JPEG=off -D WITH_PNG=off -D WITH_GZIP=off -D WITH_FFMPEG=off -D LAMMPS_MACHINE=sph \
   >"$cache/configure.log" 2>&1 || {
   tail -n 30 "$cache/configure.log" >&2
   exit 1
 }
-log "building with -j$jobs (log: $cache/build.log)"
-nice cmake --build "$cache/build" -j"$jobs" >"$cache/build.log" 2>&1 || {
-  tail -n 30 "$cache/build.log" >&2
+log "building with -j$jobs (log: $builddir.log)"
+nice cmake --build "$builddir" -j"$jobs" >"$builddir.log" 2>&1 || {
+  tail -n 30 "$builddir.log" >&2
   exit 1
 }
-cp "$cache/build/lmp_sph" "$bin.tmp" && mv "$bin.tmp" "$bin"
+cp "$builddir/lmp_sph" "$bin.tmp" && mv "$bin.tmp" "$bin"
 has_sph "$bin" || {
   echo "lammps_build.sh: $bin has no pair style sph/taitwater" >&2
   exit 1

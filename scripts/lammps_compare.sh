@@ -26,12 +26,16 @@
 #
 # Usage: scripts/lammps_compare.sh [BUILD_DIR] [--sizes "900 3600 14400"] [--cutoffs "3.12 6.24"]
 #                                  [--rounds R] [--out DIR] [--integrator sph/stationary|sph]
+#                                  [--skin S]
 #   BUILD_DIR  a configured vdwsph Release build dir (default build/); its vdwsph_lib is rebuilt
 #              (nice, -j2) unless VDWSPH_SKIP_LIB_BUILD=1, so the timer and the library it links
 #              are compiled from the same headers.
 #   --rounds   the whole size x cutoff sweep is repeated R times (default 3), the two codes
 #              alternating, and medians are taken over rounds: a shared machine's load moves.
 #   --out      results folder (default BUILD_DIR/lammps_compare): results.json, results.md, raw/.
+#   --skin     the neighbor skin of both codes (default 0.1: LAMMPS's `neighbor 0.1 bin`, and
+#              vdwsph's candidate lists through the timer's --skin; the RHS's own default is
+#              0.1 h0). Both lists then hold the pairs within c + skin, which the loops test.
 # Env: VDWSPH_LAMMPS_CACHE (see scripts/lammps_build.sh).
 set -euo pipefail
 
@@ -42,6 +46,7 @@ cutoffs="3.12 6.24"
 rounds=3
 out=""
 integrator="sph/stationary"
+skin=0.1
 while [[ $# -gt 0 ]]; do
   case "$1" in
   --sizes) sizes="$2"; shift 2 ;;
@@ -49,6 +54,7 @@ while [[ $# -gt 0 ]]; do
   --rounds) rounds="$2"; shift 2 ;;
   --out) out="$2"; shift 2 ;;
   --integrator) integrator="$2"; shift 2 ;;
+  --skin) skin="$2"; shift 2 ;;
   -h | --help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
   -*) echo "lammps_compare.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   *) build="$(cd "$1" && pwd)"; shift ;;
@@ -70,8 +76,11 @@ mkdir -p "$out/raw"
 cat /proc/loadavg >"$out/raw/load_start.txt"
 log() { echo "[lammps_compare] $*" >&2; }
 
-# 1. LAMMPS (cached).
-lmp=$("$root/scripts/lammps_build.sh" | tail -n 1)
+# 1. LAMMPS (cached), built for the instruction set of the vdwsph build it is compared with.
+march=$(sed -n 's/^CXX_FLAGS = //p' "$build/CMakeFiles/vdwsph_lib.dir/flags.make" 2>/dev/null |
+  grep -o -- '-march=[^ ]*' | head -n 1 | cut -d= -f2 || true)
+log "LAMMPS with -march=${march:-(none)}, as $build"
+lmp=$(VDWSPH_LAMMPS_MARCH="$march" "$root/scripts/lammps_build.sh" | tail -n 1)
 
 # 2. vdwsph library and the timer, compiled with the library's own flags (minus -Werror).
 # A source edited while the build runs can leave an object compiled from the old header but
@@ -120,6 +129,7 @@ for ((r = 1; r <= rounds; ++r)); do
       tag="n${n}_c${c}_r${r}"
       log "round $r: N = $n, cutoff $c (box $L)"
       "$timer" --case "$case_file" --side "$side" --box "$L" --h0 "$c" --H0 "$c" --adke off \
+        --skin "$skin" \
         --lammps-data "$out/raw/$n.data" >"$out/raw/vdwsph_$tag.json"
       # Steps for about 0.3 s per repetition at 30 M pair interactions/s.
       pairs=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['pairs_brute_force_h0'])" "$out/raw/vdwsph_$tag.json")
@@ -127,7 +137,7 @@ for ((r = 1; r <= rounds; ++r)); do
       rho0=$(python3 -c "print(0.8 / 0.78**2)")
       "$lmp" -in "$root/bench/lammps/sph_pair.in" -log none -screen "$out/raw/lammps_$tag.log" \
         -var data "$out/raw/$n.data" -var cut "$c" -var rho0 "$rho0" -var steps "$steps" \
-        -var reps 5 -var integrator "$integrator"
+        -var reps 5 -var integrator "$integrator" -var skin "$skin"
     done
     # The paper's configuration (vdwsph only): h0 = 3.12, H0 = 2 h0, ADKE on.
     "$timer" --case "$case_file" --side "$side" --box "$L" --h0 3.12 --H0 6.24 --adke on \

@@ -44,7 +44,8 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
   skin_ = 0.1 * model_.h0;
   // H_i = lambda_i H0 = 2 (lambda_i h0) = 2 h_i exactly when H0 = 2 h0 (the paper's choice):
   // scaling by 2 is exact, so 1/H_ij = (1/h_ij)/2 bitwise and the pair loops save a division.
-  long_is_twice_short_ = model_.H0 == 2.0 * model_.h0;
+  // With H0 = h0 the two ranges are the same: 1/H_ij = 1/h_ij, and rho^H = rho bitwise.
+  long_over_short_ = model_.H0 == 2.0 * model_.h0 ? 0.5 : (model_.H0 == model_.h0 ? 1.0 : 0.0);
   work_.resize(n);
   fields_.resize(n);
   order_.resize(n);
@@ -55,9 +56,9 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
                   &y_build_, &state_a_, &state_b_})
     v->assign(n, 0.0);
   u_.assign(model_.energy ? n : 0, 0.0);
-  for (auto *v : {&ops_.s_xx, &ops_.s_xy, &ops_.s_yy, &ops_.k_xx, &ops_.k_xy, &ops_.k_yy, &ops_.q_x,
-                  &ops_.q_y, &ops_.vol_long})
-    v->assign(n, 0.0);
+  vol_long_.assign(n, 0.0);
+  gradient_record_.assign(n * gradient_stride, 0.0);
+  force_record_.assign(n * force_stride, 0.0);
   support_state_.assign(n, model_.h0);
 }
 
@@ -229,7 +230,8 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
 template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   auto &f = work_;
   const bool long_range = model_.needs_long_range();
-  const bool H_is_2h = long_is_twice_short_;
+  const double scale = long_over_short_; // 1/H_ij = scale / h_ij where exact, else 0
+  const bool same = scale == 1.0;
   const double *m = m_.data(), *R = support_.data(), *h = f.h.data(), *H = f.H.data();
   struct Rho {
     Lanes rho, rho_long;
@@ -253,8 +255,10 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
         // The gradients have no self term: the weights of i itself (r = 0) are 0.
         PairWeights w{zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
                       Lanes(0.0)};
-        if (long_range) {
-          const Lanes inv_H = H_is_2h ? 0.5 * inv_h : 2.0 / (i.H + gather(H, j));
+        if (long_range && same) {
+          w.w_long = w.w_short;
+        } else if (long_range) {
+          const Lanes inv_H = scale != 0.0 ? scale * inv_h : 2.0 / (i.H + gather(H, j));
           const LaneMask in_long = in && r * inv_H < 1.0;
           acc.rho_long += zero_where(!in_long, m_j * Kernel::w_inv(r, inv_H));
           w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
@@ -263,8 +267,8 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
       },
       [&](std::size_t i, const Rho &acc, std::size_t l) {
         f.rho[i] = acc.rho[l];
-        f.rho_long[i] = long_range ? acc.rho_long[l] : acc.rho[l];
-        ops_.vol_long[i] = m[i] / f.rho_long[i]; // V_j of the Korteweg gradients
+        f.rho_long[i] = long_range && !same ? acc.rho_long[l] : acc.rho[l];
+        vol_long_[i] = m[i] / f.rho_long[i]; // V_j of the Korteweg gradients
       });
 }
 
@@ -313,29 +317,39 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
     struct Own {
       Lanes vx, vy, rho, T, rhoH;
     };
-    const double *vx = vx_.data(), *vy = vy_.data(), *m = m_.data();
-    const double *rho = f.rho.data(), *T = f.T.data();
-    const double *rhoH = f.rho_long.data(), *vol_long = ops_.vol_long.data();
+    // The partner's fields, one record per particle (rhs.hpp).
+    double *rec = gradient_record_.data();
+    const auto n = static_cast<std::ptrdiff_t>(mass_.size());
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+      const auto k = static_cast<std::size_t>(sk);
+      double *r = rec + k * gradient_stride;
+      r[0] = vx_[k], r[1] = vy_[k], r[2] = m_[k], r[3] = f.rho[k];
+      r[4] = f.T[k], r[5] = vol_long_[k], r[6] = f.rho_long[k];
+    }
+    constexpr std::size_t stride = gradient_stride;
     sweep_stored<Acc>(
         list_lanes_,
         [&](const LaneIndex &i) {
-          return Own{gather(vx, i), gather(vy, i), gather(rho, i), gather(T, i), gather(rhoH, i)};
+          const QuadLanes a = gather_quad(rec, stride, i), b = gather_quad(rec + 4, stride, i);
+          return Own{a.a, a.b, a.d, b.a, b.c};
         },
         [&](Acc &acc, const Own &i, const LaneIndex &j, const Lanes &dx, const Lanes &dy,
             const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+          const QuadLanes a = gather_quad(rec, stride, j);     // vx, vy, m, rho
+          const QuadLanes b = gather_quad(rec + 4, stride, j); // T, m/rho^H, rho^H
           if (need_grad_v || need_grad_T) {
             const auto g = gradient_from(w_short, dx, dy);
-            const Lanes vol = gather(m, j) / (0.5 * (i.rho + gather(rho, j))); // Eq. 14
+            const Lanes vol = a.c / (0.5 * (i.rho + a.d)); // Eq. 14: m_j/rho_ij
             if (need_grad_v)
-              acc.gv.add(g, vol, gather(vx, j) - i.vx, gather(vy, j) - i.vy);
+              acc.gv.add(g, vol, a.a - i.vx, a.b - i.vy);
             if (need_grad_T)
-              acc.gT.add(g, vol, gather(T, j) - i.T);
+              acc.gT.add(g, vol, b.a - i.T);
           }
           if (korteweg) {
-            const Lanes vol = gather(vol_long, j); // m_j / rho^H_j
-            const Lanes drho = gather(rhoH, j) - i.rhoH;
-            acc.grho.add(gradient_from(w_long, dx, dy), vol, drho);
-            acc.lap.add(w_long, vol, drho);
+            const Lanes drho = b.c - i.rhoH;
+            acc.grho.add(gradient_from(w_long, dx, dy), b.b, drho); // V_j = m_j / rho^H_j
+            acc.lap.add(w_long, b.b, drho);
           }
         },
         [&](std::size_t i, const Acc &acc, std::size_t l) {
@@ -354,7 +368,7 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
                            model_.viscosity ? model_.zeta : 0.0};
   const KortewegTensor kort{model_.K};
   const double kappa = model_.kappa;
-  auto &o = ops_;
+  double *rec = force_record_.data();
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t si = 0; si < n; ++si) {
@@ -365,20 +379,22 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
     f.syy[i] = st.yy;
     // The force sweep's per-particle operands: S/rho^2, K/(rho^H)^2, q/rho^2.
     const double rho2 = f.rho[i] * f.rho[i];
-    o.s_xx[i] = st.xx / rho2;
-    o.s_xy[i] = st.xy / rho2;
-    o.s_yy[i] = st.yy / rho2;
-    o.q_x[i] = -kappa * f.dT_dx[i] / rho2;
-    o.q_y[i] = -kappa * f.dT_dy[i] / rho2;
+    double *r = rec + i * force_stride;
+    r[0] = vx_[i], r[1] = vy_[i], r[2] = m_[i];
+    r[3] = -kappa * f.dT_dx[i] / rho2;
+    r[4] = -kappa * f.dT_dy[i] / rho2;
+    r[5] = st.xx / rho2;
+    r[6] = st.xy / rho2;
+    r[7] = st.yy / rho2;
     if (model_.korteweg) {
       const auto k = kort(f.rho_long[i], f.drho_dx[i], f.drho_dy[i], f.lap_rho[i]);
       f.kxx[i] = k.xx;
       f.kxy[i] = k.xy;
       f.kyy[i] = k.yy;
       const double rhoH2 = f.rho_long[i] * f.rho_long[i];
-      o.k_xx[i] = k.xx / rhoH2;
-      o.k_xy[i] = k.xy / rhoH2;
-      o.k_yy[i] = k.yy / rhoH2;
+      r[8] = k.xx / rhoH2;
+      r[9] = k.xy / rhoH2;
+      r[10] = k.yy / rhoH2;
     }
   }
 }
@@ -389,49 +405,43 @@ template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) 
   const bool cohesion = model_.cohesion;
   const bool korteweg = model_.korteweg;
   const double alpha = model_.eos.alpha;
-  // Raw views: the compiler then keeps the base pointers in registers across the sweep.
-  const double *vx = vx_.data(), *vy = vy_.data(), *m = m_.data();
-  const double *sxx = ops_.s_xx.data(), *sxy = ops_.s_xy.data(), *syy = ops_.s_yy.data();
-  const double *kxx = ops_.k_xx.data(), *kxy = ops_.k_xy.data(), *kyy = ops_.k_yy.data();
-  const double *qx = ops_.q_x.data(), *qy = ops_.q_y.data();
+  // The partner's fields, one record per particle (rhs.hpp), filled by evaluate_gradients.
+  const double *rec = force_record_.data();
+  constexpr std::size_t stride = force_stride;
   struct Acc {
     StressDivergenceOf<Lanes> stress, capillary;
     CohesiveForceOf<Lanes> cohesive;
     HeatConductionOf<Lanes> heat;
   };
   struct Own {
-    Lanes vx, vy;
-    SymmetricTensorOf<Lanes> s, k;
-    Lanes qx, qy;
+    QuadLanes a, b, c; // vx, vy, m, q_x | q_y, S_xx, S_xy, S_yy | K_xx, K_xy, K_yy
   };
   sweep_stored<Acc>(
       list_lanes_,
       [&](const LaneIndex &i) {
-        return Own{gather(vx, i),
-                   gather(vy, i),
-                   {gather(sxx, i), gather(sxy, i), gather(syy, i)},
-                   {gather(kxx, i), gather(kxy, i), gather(kyy, i)},
-                   gather(qx, i),
-                   gather(qy, i)};
+        return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
+                   gather_quad(rec + 8, stride, i)};
       },
       [&](Acc &acc, const Own &i, const LaneIndex &j, const Lanes &dx, const Lanes &dy,
           const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
-        const Lanes dvx = gather(vx, j) - i.vx, dvy = gather(vy, j) - i.vy;
-        const Lanes m_j = gather(m, j);
+        const QuadLanes a = gather_quad(rec, stride, j), b = gather_quad(rec + 4, stride, j);
+        const Lanes dvx = a.a - i.a.a, dvy = a.b - i.a.b;
+        const Lanes m_j = a.c;
         {
           const auto g = gradient_from(w_short, dx, dy);
-          acc.stress.add(g, m_j, i.s, {gather(sxx, j), gather(sxy, j), gather(syy, j)}, dvx, dvy,
-                         energy);
+          acc.stress.add(g, m_j, {i.b.b, i.b.c, i.b.d}, {b.b, b.c, b.d}, dvx, dvy, energy);
           if (conduction)
-            acc.heat.add(g, m_j, i.qx, i.qy, gather(qx, j), gather(qy, j));
+            acc.heat.add(g, m_j, i.a.d, i.b.a, a.d, b.a);
         }
         if (cohesion || korteweg) {
           const auto g = gradient_from(w_long, dx, dy);
           if (cohesion)
             acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
-          if (korteweg)
-            acc.capillary.add(g, m_j, i.k, {gather(kxx, j), gather(kxy, j), gather(kyy, j)}, dvx,
-                              dvy, false); // Eq. 12 has no Korteweg work term
+          if (korteweg) {
+            const QuadLanes c = gather_quad(rec + 8, stride, j);
+            acc.capillary.add(g, m_j, {i.c.a, i.c.b, i.c.c}, {c.a, c.b, c.c}, dvx, dvy,
+                              false); // Eq. 12 has no Korteweg work term
+          }
         }
       },
       [&](std::size_t k, const Acc &acc, std::size_t l) {

@@ -23,7 +23,9 @@
 // separately with the same grid and list code and reported as neighbor_build_s.
 //
 // Usage: vdwsph_pair_timer --case FILE --side NX --box L --h0 H0 --H0 H0L [--adke on|off]
-//                          [--samples S] [--min-sample-s T] [--lammps-data FILE]
+//                          [--samples S] [--min-sample-s T] [--lammps-data FILE] [--skin S]
+// --skin sets the candidate lists' skin (default 0.1 h0); lammps_compare.sh gives both codes the
+// same skin, LAMMPS's `neighbor SKIN bin`.
 // Prints one JSON object on stdout.
 #include "vdwsph/case.hpp"
 #include "vdwsph/initial_conditions.hpp"
@@ -67,16 +69,18 @@ struct Options {
   double h0 = 3.12, H0 = 6.24;
   bool adke = false;
   int samples = 7;
+  double skin = -1.0; // < 0: the RHS's default, 0.1 h0
   double min_sample_s = 0.2;
   int passes_pilot = -1, passes_final = -1; // -1: from the model (see the header)
   std::string lammps_data;
 };
 
 [[noreturn]] void usage(const std::string &why) {
-  throw std::invalid_argument("vdwsph_pair_timer: " + why +
-                              " (options: --case FILE --side N --box L --h0 X --H0 X --adke on|off"
-                              " --samples S --min-sample-s T --passes-pilot K --passes-final K"
-                              " --lammps-data FILE)");
+  throw std::invalid_argument(
+      "vdwsph_pair_timer: " + why +
+      " (options: --case FILE --side N --box L --h0 X --H0 X --adke on|off"
+      " --samples S --min-sample-s T --passes-pilot K --passes-final K --skin S"
+      " --lammps-data FILE)");
 }
 
 double to_number(const std::string &key, const std::string &v) {
@@ -130,7 +134,11 @@ Options parse(int argc, char **argv) {
       o.passes_final = to_int(key, v);
     else if (key == "--lammps-data")
       o.lammps_data = v;
-    else
+    else if (key == "--skin") {
+      o.skin = std::stod(v);
+      if (!(o.skin >= 0.0))
+        usage("--skin must be >= 0, got '" + v + "'");
+    } else
       usage("unknown option " + key);
   }
   if (o.side < 2 || o.samples < 1 || !(o.min_sample_s > 0.0))
@@ -199,6 +207,8 @@ int run(const Options &o) {
   auto init = vdw::square_lattice(c);
   const std::size_t n = init.mass.size();
   vdw::SphRhs rhs(c.model, init.mass);
+  if (o.skin >= 0.0)
+    rhs.set_neighbor_skin(o.skin); // the same skin as LAMMPS's `neighbor SKIN bin`
   rhs.set_uniform_temperature(init.y.data(), c.T0);
   std::vector<double> ydot(init.y.size());
 
@@ -284,6 +294,7 @@ int run(const Options &o) {
       {"h0", m.h0},
       {"H0", m.H0},
       {"adke", m.adke.enabled},
+      {"skin", rhs.neighbor_skin()},
       {"threads", threads},
       {"pairs_pilot_list", p_pilot},
       {"pairs_final_list", p_final},

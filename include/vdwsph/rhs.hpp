@@ -109,13 +109,16 @@ private:
   std::vector<std::int32_t> order_, rank_;      // internal -> state, state -> internal
   std::vector<double> x_, y_, vx_, vy_, u_, m_; // u_ empty for an isothermal scene
   DerivedFields work_;
-  // Per-particle operands of the force sweep, computed once per call rather than per pair:
-  // S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp, heat_conduction.hpp).
-  struct ForceOperands {
-    std::vector<double> s_xx, s_xy, s_yy, k_xx, k_xy, k_yy, q_x, q_y;
-    std::vector<double> vol_long; // m/rho^H, the volume of the Korteweg gradients
-  } ops_;
-  bool long_is_twice_short_ = false; // H0 == 2 h0: 1/H_ij = (1/h_ij)/2 exactly
+  std::vector<double> vol_long_; // m/rho^H, the volume of the Korteweg gradients
+  // What the gradient and force sweeps read of a partner, packed per particle once per call so that
+  // its fields are two or three 32-byte loads (simd.hpp: gather_quad); the force sweep's operands
+  // S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp, heat_conduction.hpp)
+  // are computed once per particle rather than per pair:
+  //   gradient record  vx, vy, m, rho | T, m/rho^H, rho^H, -
+  //   force record     vx, vy, m, q_x | q_y, S_xx, S_xy, S_yy | K_xx, K_xy, K_yy, -
+  static constexpr std::size_t gradient_stride = 8, force_stride = 12;
+  std::vector<double> gradient_record_, force_record_;
+  double long_over_short_ = 0.0;     // 1/H_ij = this / h_ij exactly: 0.5 (H0 = 2 h0), 1, else 0
   std::vector<double> support_;      // R_k = max(h_k, H_k) (h_k without the long range)
   CellGrid grid_;
   CandidateList list_, pilot_list_; // pilot_list_: the pairs of list_ within the pilot radii

@@ -19,12 +19,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <experimental/simd>
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 namespace vdw {
 
 namespace stdx = std::experimental;
 
-// 4 lanes with AVX2 (x86-64-v3), 2 with the SSE2 baseline.
+// 8 lanes with AVX-512 (x86-64-v4), 4 with AVX2 (x86-64-v3), 2 with the SSE2 baseline.
 using Lanes = stdx::native_simd<double>;
 using LaneMask = Lanes::mask_type;
 inline constexpr std::size_t lane_count = Lanes::size();
@@ -39,6 +42,58 @@ inline Lanes gather(const double *base, const LaneIndex &index) {
 // (GCC otherwise calls the larger ones out of line): `[&](...) VDWSPH_INLINE { ... }`.
 #define VDWSPH_INLINE __attribute__((always_inline))
 
+// Four consecutive fields of a particle record (base + index * stride): one 32-byte load per lane
+// and a 4 x 4 transpose instead of one load per field and lane. Exact: the values are moved, not
+// computed.
+struct QuadLanes {
+  Lanes a, b, c, d;
+};
+#if defined(__AVX__)
+namespace detail {
+// Rows first..first+3 of the records, transposed: out[k] holds field k of the four rows.
+inline void transpose_quads(const double *base, std::size_t stride, const LaneIndex &index,
+                            std::size_t first, __m256d out[4]) {
+  auto row = [&](std::size_t l) {
+    return _mm256_loadu_pd(base + static_cast<std::size_t>(index[first + l]) * stride);
+  };
+  const __m256d r0 = row(0), r1 = row(1), r2 = row(2), r3 = row(3);
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  out[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+  out[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+  out[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+  out[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+} // namespace detail
+#endif
+
+// (native_simd<double> is as wide as the widest of these instruction sets the build targets.)
+inline QuadLanes gather_quad(const double *base, std::size_t stride, const LaneIndex &index) {
+#if defined(__AVX512F__)
+  static_assert(lane_count == 8);
+  __m256d lo[4], hi[4];
+  detail::transpose_quads(base, stride, index, 0, lo);
+  detail::transpose_quads(base, stride, index, 4, hi);
+  // Concatenation without _mm512_castpd256_pd512, whose undefined upper half GCC 12 reports as
+  // maybe-uninitialized.
+  auto join = [&](int k) {
+    return Lanes(
+        static_cast<__m512d>(__builtin_shufflevector(lo[k], hi[k], 0, 1, 2, 3, 4, 5, 6, 7)));
+  };
+  return {join(0), join(1), join(2), join(3)};
+#elif defined(__AVX__)
+  static_assert(lane_count == 4);
+  __m256d f[4];
+  detail::transpose_quads(base, stride, index, 0, f);
+  return {Lanes(f[0]), Lanes(f[1]), Lanes(f[2]), Lanes(f[3])};
+#else
+  auto field = [&](std::size_t k) {
+    return Lanes([&](auto l) { return base[static_cast<std::size_t>(index[l]) * stride + k]; });
+  };
+  return {field(0), field(1), field(2), field(3)};
+#endif
+}
+
 // v where c is false, +0 where it is true: the scalar code's `c ? 0.0 : v`, lane by lane.
 inline double zero_where(bool c, double v) { return c ? 0.0 : v; }
 inline Lanes zero_where(const LaneMask &c, Lanes v) {
@@ -47,6 +102,14 @@ inline Lanes zero_where(const LaneMask &c, Lanes v) {
 }
 
 inline double lane_sqrt(double v) { return std::sqrt(v); }
-inline Lanes lane_sqrt(const Lanes &v) { return stdx::sqrt(v); }
+inline Lanes lane_sqrt(const Lanes &v) {
+#if defined(__AVX512F__)
+  // The same vsqrtpd; the zero-masked form avoids _mm512_undefined_pd, which GCC 12 reports as
+  // maybe-uninitialized inside stdx::sqrt.
+  return Lanes(_mm512_maskz_sqrt_pd(0xFF, static_cast<__m512d>(v)));
+#else
+  return stdx::sqrt(v);
+#endif
+}
 
 } // namespace vdw
