@@ -35,28 +35,27 @@ set(VDWSPH_ARCH "auto" CACHE STRING "-march for every target: auto, none, or a -
 if(VDWSPH_ARCH STREQUAL "auto")
   include(CheckCXXSourceRuns)
   set(VDWSPH_MARCH "")
-  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v4")
-  check_cxx_source_runs([=[
-    #include <immintrin.h>
-    int main() {
-      volatile double a = 1.5;
-      __m512d v = _mm512_fmadd_pd(_mm512_set1_pd(a), _mm512_set1_pd(2.0), _mm512_set1_pd(1.0));
-      return _mm512_reduce_add_pd(v) == 32.0 ? 0 : 1;
-    }]=] VDWSPH_RUNS_X86_64_V4)
-  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
-  check_cxx_source_runs([=[
-    #include <immintrin.h>
-    int main() {
-      volatile double a = 1.5;
-      __m256d v = _mm256_fmadd_pd(_mm256_set1_pd(a), _mm256_set1_pd(2.0), _mm256_set1_pd(1.0));
-      return _mm256_cvtsd_f64(v) == 4.0 ? 0 : 1;
-    }]=] VDWSPH_RUNS_X86_64_V3)
-  unset(CMAKE_REQUIRED_FLAGS)
-  if(VDWSPH_RUNS_X86_64_V4)
-    set(VDWSPH_MARCH "x86-64-v4")
-  elseif(VDWSPH_RUNS_X86_64_V3)
-    set(VDWSPH_MARCH "x86-64-v3")
-  endif()
+  # A fused multiply-add in the level's widest vectors: compiles and runs only where it is supported.
+  foreach(level_bits IN ITEMS "v4;512;_mm512_reduce_add_pd(v) == 32.0"
+                              "v3;256;_mm256_cvtsd_f64(v) == 4.0")
+    list(GET level_bits 0 level)
+    list(GET level_bits 1 bits)
+    list(GET level_bits 2 check)
+    set(CMAKE_REQUIRED_FLAGS "-march=x86-64-${level}")
+    check_cxx_source_runs("
+      #include <immintrin.h>
+      int main() {
+        volatile double a = 1.5;
+        __m${bits}d v = _mm${bits}_fmadd_pd(_mm${bits}_set1_pd(a), _mm${bits}_set1_pd(2.0),
+                                           _mm${bits}_set1_pd(1.0));
+        return ${check} ? 0 : 1;
+      }" VDWSPH_RUNS_X86_64_${level})
+    unset(CMAKE_REQUIRED_FLAGS)
+    if(VDWSPH_RUNS_X86_64_${level})
+      set(VDWSPH_MARCH "x86-64-${level}")
+      break()
+    endif()
+  endforeach()
 elseif(VDWSPH_ARCH STREQUAL "none")
   set(VDWSPH_MARCH "")
 else()

@@ -15,6 +15,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 
 namespace vdw {
 
@@ -57,6 +58,7 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
     v->assign(n, 0.0);
   u_.assign(model_.energy ? n : 0, 0.0);
   vol_long_.assign(n, 0.0);
+  particle_record_.assign(n * particle_stride, 0.0);
   gradient_record_.assign(n * gradient_stride, 0.0);
   force_record_.assign(n * force_stride, 0.0);
   support_state_.assign(n, model_.h0);
@@ -84,6 +86,8 @@ void SphRhs::load_state(const ConstStateView &s) {
       bad = std::min(bad, static_cast<std::ptrdiff_t>(i));
     x_[k] = model_.box.wrap(s.x[i]);
     y_[k] = model_.box.wrap(s.y[i]);
+    double *r = &particle_record_[k * particle_stride];
+    r[0] = x_[k], r[1] = y_[k], r[2] = m_[k];
     vx_[k] = s.vx[i];
     vy_[k] = s.vy[i];
     if (energy)
@@ -192,13 +196,12 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   auto &f = work_;
   const double h0 = model_.h0, h0_sq = h0 * h0;
   const Lanes inv_h0(1.0 / h0);
-  const double *m = m_.data();
   sweep_candidates<Lanes>(
-      pilot_lanes_, model_.box, x_.data(), y_.data(), [](const LaneIndex &) { return 0; },
-      [&](Lanes &acc, int, const LaneIndex &j, const Lanes &, const Lanes &, const Lanes &r2,
-          const LaneMask &valid) VDWSPH_INLINE {
-        acc +=
-            zero_where(!(valid && r2 < h0_sq), gather(m, j) * Kernel::w_inv(lane_sqrt(r2), inv_h0));
+      pilot_lanes_, model_.box, particle_record_.data(), particle_stride,
+      [](const LaneIndex &) { return 0; },
+      [&](Lanes &acc, int, const LaneIndex &, const QuadLanes &p, const Lanes &, const Lanes &,
+          const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
+        acc += zero_where(!(valid && r2 < h0_sq), p.c * Kernel::w_inv(lane_sqrt(r2), inv_h0));
       },
       [&](std::size_t i, const Lanes &acc, std::size_t l) { f.rho_pilot[i] = acc[l]; });
 
@@ -221,6 +224,8 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
     f.h[k] = f.lambda[k] * model_.h0;
     f.H[k] = f.lambda[k] * model_.H0;
     support_[k] = long_range ? std::max(f.h[k], f.H[k]) : f.h[k];
+    double *r = &particle_record_[k * particle_stride];
+    r[3] = support_[k], r[4] = f.h[k], r[5] = f.H[k];
     support_state_[static_cast<std::size_t>(order_[k])] = support_[k];
   }
 }
@@ -232,24 +237,25 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   const bool long_range = model_.needs_long_range();
   const double scale = long_over_short_; // 1/H_ij = scale / h_ij where exact, else 0
   const bool same = scale == 1.0;
-  const double *m = m_.data(), *R = support_.data(), *h = f.h.data(), *H = f.H.data();
+  const double *m = m_.data(), *rec = particle_record_.data();
+  constexpr std::size_t stride = particle_stride;
   struct Rho {
     Lanes rho, rho_long;
   };
-  struct Own {
-    Lanes R, h, H;
-  };
   sweep_candidates<Rho>(
-      list_lanes_, model_.box, x_.data(), y_.data(),
+      list_lanes_, model_.box, rec, stride,
       [&](const LaneIndex &i) {
-        return Own{gather(R, i), gather(h, i), gather(H, i)};
+        return std::pair{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i)};
       },
-      [&](Rho &acc, const Own &i, const LaneIndex &j, const Lanes &, const Lanes &, const Lanes &r2,
+      [&](Rho &acc, const std::pair<QuadLanes, QuadLanes> &own, const LaneIndex &j,
+          const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
           const LaneMask &valid) VDWSPH_INLINE {
-        const Lanes cut = 0.5 * (i.R + gather(R, j));
+        // own and p: x, y, m, R | h, H of the rows and of their partners
+        const QuadLanes q = gather_quad(rec + 4, stride, j);
+        const Lanes cut = 0.5 * (own.first.d + p.d);
         const LaneMask in = valid && r2 < cut * cut * prefilter;
-        const Lanes r = lane_sqrt(r2), m_j = gather(m, j);
-        const Lanes inv_h = 2.0 / (i.h + gather(h, j)); // 1/h_ij
+        const Lanes r = lane_sqrt(r2), m_j = p.c;
+        const Lanes inv_h = 2.0 / (own.second.a + q.a); // 1/h_ij
         const LaneMask in_short = in && r * inv_h < 1.0;
         acc.rho += zero_where(!in_short, m_j * Kernel::w_inv(r, inv_h));
         // The gradients have no self term: the weights of i itself (r = 0) are 0.
@@ -258,7 +264,7 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
         if (long_range && same) {
           w.w_long = w.w_short;
         } else if (long_range) {
-          const Lanes inv_H = scale != 0.0 ? scale * inv_h : 2.0 / (i.H + gather(H, j));
+          const Lanes inv_H = scale != 0.0 ? scale * inv_h : 2.0 / (own.second.b + q.b);
           const LaneMask in_long = in && r * inv_H < 1.0;
           acc.rho_long += zero_where(!in_long, m_j * Kernel::w_inv(r, inv_H));
           w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));

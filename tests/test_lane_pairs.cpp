@@ -103,12 +103,21 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
   LaneList lanes;
   lanes.assign(s.list, true);
   std::vector<double> rho(n, -1.0), gx(n, -1.0), gy(n, -1.0);
-  const double *radius = s.radius.data(), *m = s.m.data();
+  const double *m = s.m.data();
+  // The sweep's particle records: x, y, radius, - (gather_quad reads four fields).
+  constexpr std::size_t stride = 4;
+  std::vector<double> record(n * stride, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    record[i * stride] = s.x[i];
+    record[i * stride + 1] = s.y[i];
+    record[i * stride + 2] = s.radius[i];
+  }
   sweep_candidates<Lanes>(
-      lanes, s.box, s.x.data(), s.y.data(), [&](const LaneIndex &i) { return gather(radius, i); },
-      [&](Lanes &acc, const Lanes &R_i, const LaneIndex &j, const Lanes &, const Lanes &,
-          const Lanes &r2, const LaneMask &valid) {
-        const Lanes r = lane_sqrt(r2), ih = 2.0 / (0.8 * (R_i + gather(radius, j)));
+      lanes, s.box, record.data(), stride,
+      [&](const LaneIndex &i) { return gather_quad(record.data(), stride, i).c; },
+      [&](Lanes &acc, const Lanes &R_i, const LaneIndex &j, const QuadLanes &p, const Lanes &,
+          const Lanes &, const Lanes &r2, const LaneMask &valid) {
+        const Lanes r = lane_sqrt(r2), ih = 2.0 / (0.8 * (R_i + p.c));
         const LaneMask in = valid && r * ih < 1.0;
         acc += zero_where(!in, gather(m, j) * LucyKernel::w_inv(r, ih));
         return PairWeights{zero_where(!(in && r2 != 0.0), LucyKernel::dw_dr_over_r_inv(r, ih)),

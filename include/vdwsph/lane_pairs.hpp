@@ -78,41 +78,45 @@ inline Lanes load(const std::vector<double> &v, std::size_t s) {
 
 } // namespace detail
 
-// For each group, own(rows) loads what the pair function needs of the rows' own particles; then
-// pair(acc, own, j, dx, dy, r2, valid) sees each row's partners in list order (itself included)
-// and applies its own cutoff, the list being a superset. If pair returns PairWeights, they and
-// the geometry are stored in the list's slots (sweep_stored). store(i, acc, l) writes row i.
+// Positions come from per-particle records (`record` + i * stride: x, y and two more fields, read
+// with gather_quad). For each group, own(rows) loads what the pair function needs of the rows' own
+// particles; then pair(acc, own, j, p, dx, dy, r2, valid) sees each row's partners in list order
+// (itself included), p being the partners' first four record fields, and applies its own cutoff,
+// the list being a superset. If pair returns PairWeights, they and the geometry are stored in the
+// list's slots (sweep_stored). store(i, acc, l) writes row i.
 template <class Acc, class OwnFn, class PairFn, class StoreFn>
-void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *x, const double *y,
-                      OwnFn &&own, PairFn &&pair, StoreFn &&store) {
+void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *record,
+                      std::size_t stride, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
   const auto groups = static_cast<std::ptrdiff_t>(list.groups());
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
     const auto g = static_cast<std::size_t>(sg);
     const LaneIndex rows = list.group_rows(g);
     const Lanes length = gather(list.length.data(), rows);
-    const Lanes xi = gather(x, rows), yi = gather(y, rows);
+    const QuadLanes mine_xy = gather_quad(record, stride, rows);
+    const Lanes xi = mine_xy.a, yi = mine_xy.b;
     const auto mine = own(rows);
     Acc acc{};
     LaneIndex j{};
-    constexpr bool stores =
-        !std::is_void_v<decltype(pair(acc, mine, j, Lanes(), Lanes(), Lanes(), LaneMask()))>;
+    constexpr bool stores = !std::is_void_v<decltype(pair(acc, mine, j, QuadLanes(), Lanes(),
+                                                          Lanes(), Lanes(), LaneMask()))>;
     const auto slot0 = static_cast<std::size_t>(list.first[g]);
     const auto steps = static_cast<std::size_t>(list.steps[g]);
     for (std::size_t t = 0; t < steps; ++t) {
       const std::size_t s = slot0 + t * lane_count;
       std::memcpy(j.data(), &list.j[s], sizeof j);
       const LaneMask valid = Lanes(static_cast<double>(t)) < length;
-      const Lanes dx = min_image_near(box, xi - gather(x, j));
-      const Lanes dy = min_image_near(box, yi - gather(y, j));
+      const QuadLanes p = gather_quad(record, stride, j);
+      const Lanes dx = min_image_near(box, xi - p.a);
+      const Lanes dy = min_image_near(box, yi - p.b);
       if constexpr (stores) {
-        const PairWeights w = pair(acc, mine, j, dx, dy, dx * dx + dy * dy, valid);
+        const PairWeights w = pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
         dx.copy_to(&list.dx[s], stdx::element_aligned);
         dy.copy_to(&list.dy[s], stdx::element_aligned);
         w.w_short.copy_to(&list.w_short[s], stdx::element_aligned);
         w.w_long.copy_to(&list.w_long[s], stdx::element_aligned);
       } else {
-        pair(acc, mine, j, dx, dy, dx * dx + dy * dy, valid);
+        pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
       }
     }
     detail::store_lanes(list, g, rows, acc, store);

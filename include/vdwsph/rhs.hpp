@@ -110,14 +110,15 @@ private:
   std::vector<double> x_, y_, vx_, vy_, u_, m_; // u_ empty for an isothermal scene
   DerivedFields work_;
   std::vector<double> vol_long_; // m/rho^H, the volume of the Korteweg gradients
-  // What the gradient and force sweeps read of a partner, packed per particle once per call so that
-  // its fields are two or three 32-byte loads (simd.hpp: gather_quad); the force sweep's operands
-  // S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp, heat_conduction.hpp)
-  // are computed once per particle rather than per pair:
+  // What the density, gradient and force sweeps read of a partner, packed per particle once per
+  // call so that its fields are two or three 32-byte loads (simd.hpp: gather_quad); the force
+  // sweep's operands S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp,
+  // heat_conduction.hpp) are computed once per particle rather than per pair:
   //   gradient record  vx, vy, m, rho | T, m/rho^H, rho^H, -
   //   force record     vx, vy, m, q_x | q_y, S_xx, S_xy, S_yy | K_xx, K_xy, K_yy, -
-  static constexpr std::size_t gradient_stride = 8, force_stride = 12;
-  std::vector<double> gradient_record_, force_record_;
+  //   particle record  x, y, m, R | h, H, -, -      (load_state, pilot_density_and_radii)
+  static constexpr std::size_t particle_stride = 8, gradient_stride = 8, force_stride = 12;
+  std::vector<double> particle_record_, gradient_record_, force_record_;
   double long_over_short_ = 0.0;     // 1/H_ij = this / h_ij exactly: 0.5 (H0 = 2 h0), 1, else 0
   std::vector<double> support_;      // R_k = max(h_k, H_k) (h_k without the long range)
   CellGrid grid_;
