@@ -48,8 +48,7 @@ void LaneList::assign(const CandidateList &list, bool with_geometry) {
             t < n ? list.j[static_cast<std::size_t>(begin + t)] : r[l];
     }
   }
-  for (auto *v : {&dx, &dy, &w_short, &w_long})
-    fit(*v, with_geometry ? slots : 0);
+  fit(geometry, with_geometry ? slots * fields : 0);
 }
 
 } // namespace vdw

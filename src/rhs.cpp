@@ -142,6 +142,7 @@ void SphRhs::build_list() {
   build_candidate_lists(model_.box, grid_, x_, y_, list_radius_, pilot_radius_, rank_, list_,
                         pilot_list_, list_scratch_);
   list_lanes_.assign(list_, true);
+  list_lanes_.long_is_short = long_over_short_ == 1.0 || !model_.needs_long_range();
   pilot_lanes_.assign(pilot_list_, false);
   std::copy(x_.begin(), x_.end(), x_build_.begin());
   std::copy(y_.begin(), y_.end(), y_build_.begin());
@@ -335,13 +336,13 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
     }
     constexpr std::size_t stride = gradient_stride;
     sweep_stored<Acc>(
-        list_lanes_,
+        list_lanes_, model_.box, particle_record_.data(), particle_stride,
         [&](const LaneIndex &i) {
           const QuadLanes a = gather_quad(rec, stride, i), b = gather_quad(rec + 4, stride, i);
           return Own{a.a, a.b, a.d, b.a, b.c};
         },
-        [&](Acc &acc, const Own &i, const LaneIndex &j, const Lanes &dx, const Lanes &dy,
-            const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+        [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &, const Lanes &dx,
+            const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
           const QuadLanes a = gather_quad(rec, stride, j);     // vx, vy, m, rho
           const QuadLanes b = gather_quad(rec + 4, stride, j); // T, m/rho^H, rho^H
           if (need_grad_v || need_grad_T) {
@@ -423,13 +424,13 @@ template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) 
     QuadLanes a, b, c; // vx, vy, m, q_x | q_y, S_xx, S_xy, S_yy | K_xx, K_xy, K_yy
   };
   sweep_stored<Acc>(
-      list_lanes_,
+      list_lanes_, model_.box, particle_record_.data(), particle_stride,
       [&](const LaneIndex &i) {
         return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
                    gather_quad(rec + 8, stride, i)};
       },
-      [&](Acc &acc, const Own &i, const LaneIndex &j, const Lanes &dx, const Lanes &dy,
-          const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+      [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &, const Lanes &dx,
+          const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
         const QuadLanes a = gather_quad(rec, stride, j), b = gather_quad(rec + 4, stride, j);
         const Lanes dvx = a.a - i.a.a, dvy = a.b - i.a.b;
         const Lanes m_j = a.c;

@@ -128,8 +128,8 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
     Lanes x, y;
   };
   sweep_stored<Grad>(
-      lanes, [](const LaneIndex &) { return 0; },
-      [&](Grad &acc, int, const LaneIndex &j, const Lanes &dx, const Lanes &dy,
+      lanes, s.box, record.data(), stride, [](const LaneIndex &) { return 0; },
+      [&](Grad &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &dx, const Lanes &dy,
           const Lanes &w_short, const Lanes &) {
         acc.x += gather(m, j) * (w_short * dx);
         acc.y += gather(m, j) * (w_short * dy);

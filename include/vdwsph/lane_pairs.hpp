@@ -6,10 +6,12 @@
 // The candidate rows are laid out for the lanes once per list build (LaneList: step t of the
 // group's lane l in slot first + t W + l, so a step's partners are one vector load). Two loops:
 //   sweep_candidates  computes each pair's geometry from the positions. The density sweep also
-//                     stores it, with the pair's kernel weights, in the list's slots.
-//   sweep_stored      the later sweeps of the same evaluation, which load geometry and weights
-//                     instead of recomputing them (the weights are 0 where a pair is out of range,
-//                     so those slots add +0).
+//                     stores the pair's kernel weights in the list's slots.
+//   sweep_stored      the later sweeps of the same evaluation, which load the weights instead of
+//                     recomputing distances, square roots and kernels (the weights are 0 where a
+//                     pair is out of range, so those slots add +0). The displacement is recomputed
+//                     from the positions, exactly as the density sweep computed it: one more
+//                     record read from cache is cheaper than two more streams from memory.
 #pragma once
 
 #include "vdwsph/box.hpp"
@@ -44,8 +46,12 @@ struct LaneList {
   std::vector<std::int32_t> steps;     // per group
   std::vector<double> length;          // per row (lanes compare it with the step)
   std::vector<std::int32_t> j;         // per slot
-  std::vector<double> dx, dy;          // per slot: x_i - x_j (minimum image)
-  std::vector<double> w_short, w_long; // per slot: (dW/dr)/r at h_ij and H_ij, 0 out of range
+  // Per step (lane_count slots), side by side in one stream: (dW/dr)/r at h_ij and at H_ij, 0 out
+  // of range; the second is neither written nor read when the two ranges are the same
+  // (long_is_short), and the sweeps are given the first twice.
+  std::vector<double> geometry;
+  bool long_is_short = false;
+  static constexpr std::size_t fields = 2;
 
   // Lays out `list`; with_geometry sizes the per-slot geometry too.
   void assign(const CandidateList &list, bool with_geometry);
@@ -72,8 +78,12 @@ void store_lanes(const LaneList &list, std::size_t g, const LaneIndex &rows, con
     store(static_cast<std::size_t>(rows[l]), acc, l);
 }
 
-inline Lanes load(const std::vector<double> &v, std::size_t s) {
-  return Lanes(&v[s], stdx::element_aligned);
+// Field k of the step that starts at slot s.
+inline double *field(std::vector<double> &geometry, std::size_t s, std::size_t k) {
+  return &geometry[s * LaneList::fields + k * lane_count];
+}
+inline Lanes load(const std::vector<double> &geometry, std::size_t s, std::size_t k) {
+  return Lanes(&geometry[s * LaneList::fields + k * lane_count], stdx::element_aligned);
 }
 
 } // namespace detail
@@ -111,10 +121,9 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
       const Lanes dy = min_image_near(box, yi - p.b);
       if constexpr (stores) {
         const PairWeights w = pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
-        dx.copy_to(&list.dx[s], stdx::element_aligned);
-        dy.copy_to(&list.dy[s], stdx::element_aligned);
-        w.w_short.copy_to(&list.w_short[s], stdx::element_aligned);
-        w.w_long.copy_to(&list.w_long[s], stdx::element_aligned);
+        w.w_short.copy_to(detail::field(list.geometry, s, 0), stdx::element_aligned);
+        if (!list.long_is_short)
+          w.w_long.copy_to(detail::field(list.geometry, s, 1), stdx::element_aligned);
       } else {
         pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
       }
@@ -123,28 +132,42 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
   }
 }
 
-// Over the slots that the density sweep of this evaluation filled:
-// pair(acc, own, j, dx, dy, w_short, w_long); own and store as above.
+// Over the slots that the density sweep of this evaluation filled, positions from the same records
+// as there: pair(acc, own, j, p, dx, dy, w_short, w_long); own and store as above.
 template <class Acc, class OwnFn, class PairFn, class StoreFn>
-void sweep_stored(const LaneList &list, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
-  const auto groups = static_cast<std::ptrdiff_t>(list.groups());
+void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *record,
+                  std::size_t stride, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
+  auto sweep = [&](auto long_is_short) {
+    const auto groups = static_cast<std::ptrdiff_t>(list.groups());
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
-    const auto g = static_cast<std::size_t>(sg);
-    const LaneIndex rows = list.group_rows(g);
-    const auto mine = own(rows);
-    Acc acc{};
-    LaneIndex j{};
-    const auto slot0 = static_cast<std::size_t>(list.first[g]);
-    const auto steps = static_cast<std::size_t>(list.steps[g]);
-    for (std::size_t t = 0; t < steps; ++t) {
-      const std::size_t s = slot0 + t * lane_count;
-      std::memcpy(j.data(), &list.j[s], sizeof j);
-      pair(acc, mine, j, detail::load(list.dx, s), detail::load(list.dy, s),
-           detail::load(list.w_short, s), detail::load(list.w_long, s));
+    for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
+      const auto g = static_cast<std::size_t>(sg);
+      const LaneIndex rows = list.group_rows(g);
+      const QuadLanes mine_xy = gather_quad(record, stride, rows);
+      const auto mine = own(rows);
+      Acc acc{};
+      LaneIndex j{};
+      const auto slot0 = static_cast<std::size_t>(list.first[g]);
+      const auto steps = static_cast<std::size_t>(list.steps[g]);
+      for (std::size_t t = 0; t < steps; ++t) {
+        const std::size_t s = slot0 + t * lane_count;
+        std::memcpy(j.data(), &list.j[s], sizeof j);
+        const QuadLanes p = gather_quad(record, stride, j);
+        const Lanes dx = min_image_near(box, mine_xy.a - p.a);
+        const Lanes dy = min_image_near(box, mine_xy.b - p.b);
+        const Lanes w_short = detail::load(list.geometry, s, 0);
+        if constexpr (decltype(long_is_short)::value)
+          pair(acc, mine, j, p, dx, dy, w_short, w_short);
+        else
+          pair(acc, mine, j, p, dx, dy, w_short, detail::load(list.geometry, s, 1));
+      }
+      detail::store_lanes(list, g, rows, acc, store);
     }
-    detail::store_lanes(list, g, rows, acc, store);
-  }
+  };
+  if (list.long_is_short)
+    sweep(std::true_type{});
+  else
+    sweep(std::false_type{});
 }
 
 } // namespace vdw
