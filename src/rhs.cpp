@@ -207,18 +207,24 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
       [&](std::size_t i, const Lanes &acc, std::size_t l) { f.rho_pilot[i] = acc[l]; });
 
   // The geometric mean is summed in state order, so that it does not depend on the cell order.
+  const auto sn = static_cast<std::ptrdiff_t>(n);
   if (model_.adke.enabled) {
-    for (std::size_t k = 0; k < n; ++k)
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
+      const auto k = static_cast<std::size_t>(sk);
       state_a_[static_cast<std::size_t>(order_[k])] = f.rho_pilot[k];
+    }
     f.log_geometric_mean = AdaptiveKernel::bandwidth_factors(model_, state_a_, state_b_);
-    for (std::size_t k = 0; k < n; ++k)
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
+      const auto k = static_cast<std::size_t>(sk);
       f.lambda[k] = state_b_[static_cast<std::size_t>(order_[k])];
+    }
   } else {
     std::fill(f.lambda.begin(), f.lambda.end(), 1.0);
     f.log_geometric_mean = 0.0;
   }
   const bool long_range = model_.needs_long_range();
-  const auto sn = static_cast<std::ptrdiff_t>(n);
 #pragma omp parallel for schedule(static)
   for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
     const auto k = static_cast<std::size_t>(sk);

@@ -28,7 +28,7 @@
 namespace vdw {
 
 // The minimum image of PeriodicBox::min_image_near, lane by lane.
-inline Lanes min_image_near(const PeriodicBox &box, const Lanes &d) {
+VDWSPH_INLINE inline Lanes min_image_near(const PeriodicBox &box, const Lanes &d) {
   const double half = 0.5 * box.L;
   Lanes r = d;
   where(d > half, r) = d - box.L;
@@ -42,10 +42,10 @@ inline Lanes min_image_near(const PeriodicBox &box, const Lanes &d) {
 // The per-slot geometry and weights are written by the density sweep of each evaluation.
 struct LaneList {
   std::size_t rows = 0;
-  std::vector<std::int64_t> first;     // per group: its first slot
-  std::vector<std::int32_t> steps;     // per group
-  std::vector<double> length;          // per row (lanes compare it with the step)
-  std::vector<std::int32_t> j;         // per slot
+  std::vector<std::int64_t> first; // per group: its first slot
+  std::vector<std::int32_t> steps; // per group
+  std::vector<double> length;      // per row (lanes compare it with the step)
+  std::vector<std::int32_t> j;     // per slot
   // Per step (lane_count slots), side by side in one stream: (dW/dr)/r at h_ij and at H_ij, 0 out
   // of range; the second is neither written nor read when the two ranges are the same
   // (long_is_short), and the sweeps are given the first twice.
@@ -79,10 +79,10 @@ void store_lanes(const LaneList &list, std::size_t g, const LaneIndex &rows, con
 }
 
 // Field k of the step that starts at slot s.
-inline double *field(std::vector<double> &geometry, std::size_t s, std::size_t k) {
+VDWSPH_INLINE inline double *field(std::vector<double> &geometry, std::size_t s, std::size_t k) {
   return &geometry[s * LaneList::fields + k * lane_count];
 }
-inline Lanes load(const std::vector<double> &geometry, std::size_t s, std::size_t k) {
+VDWSPH_INLINE inline Lanes load(const std::vector<double> &geometry, std::size_t s, std::size_t k) {
   return Lanes(&geometry[s * LaneList::fields + k * lane_count], stdx::element_aligned);
 }
 

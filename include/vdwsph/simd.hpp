@@ -23,6 +23,10 @@
 #include <immintrin.h>
 #endif
 
+// The pair functions and these helpers must be inlined into the lane loops, where their lanes stay
+// in registers (GCC otherwise calls some of them out of line): `[&](...) VDWSPH_INLINE { ... }`.
+#define VDWSPH_INLINE __attribute__((always_inline))
+
 namespace vdw {
 
 namespace stdx = std::experimental;
@@ -34,13 +38,9 @@ inline constexpr std::size_t lane_count = Lanes::size();
 // The particle (or partner) index of each lane.
 using LaneIndex = std::array<std::int32_t, lane_count>;
 
-inline Lanes gather(const double *base, const LaneIndex &index) {
+VDWSPH_INLINE inline Lanes gather(const double *base, const LaneIndex &index) {
   return Lanes([&](auto l) { return base[index[l]]; });
 }
-
-// The pair functions must be inlined into the lane loop, where their lanes stay in registers
-// (GCC otherwise calls the larger ones out of line): `[&](...) VDWSPH_INLINE { ... }`.
-#define VDWSPH_INLINE __attribute__((always_inline))
 
 // Four consecutive fields of a particle record (base + index * stride): one 32-byte load per lane
 // and a 4 x 4 transpose instead of one load per field and lane. Exact: the values are moved, not
@@ -51,8 +51,9 @@ struct QuadLanes {
 #if defined(__AVX__)
 namespace detail {
 // Rows first..first+3 of the records, transposed: out[k] holds field k of the four rows.
-inline void transpose_quads(const double *base, std::size_t stride, const LaneIndex &index,
-                            std::size_t first, __m256d out[4]) {
+VDWSPH_INLINE inline void transpose_quads(const double *base, std::size_t stride,
+                                          const LaneIndex &index, std::size_t first,
+                                          __m256d out[4]) {
   auto row = [&](std::size_t l) {
     return _mm256_loadu_pd(base + static_cast<std::size_t>(index[first + l]) * stride);
   };
@@ -68,7 +69,8 @@ inline void transpose_quads(const double *base, std::size_t stride, const LaneIn
 #endif
 
 // (native_simd<double> is as wide as the widest of these instruction sets the build targets.)
-inline QuadLanes gather_quad(const double *base, std::size_t stride, const LaneIndex &index) {
+VDWSPH_INLINE inline QuadLanes gather_quad(const double *base, std::size_t stride,
+                                           const LaneIndex &index) {
 #if defined(__AVX512F__)
   static_assert(lane_count == 8);
   __m256d lo[4], hi[4];
@@ -96,13 +98,13 @@ inline QuadLanes gather_quad(const double *base, std::size_t stride, const LaneI
 
 // v where c is false, +0 where it is true: the scalar code's `c ? 0.0 : v`, lane by lane.
 inline double zero_where(bool c, double v) { return c ? 0.0 : v; }
-inline Lanes zero_where(const LaneMask &c, Lanes v) {
+VDWSPH_INLINE inline Lanes zero_where(const LaneMask &c, Lanes v) {
   where(c, v) = 0.0;
   return v;
 }
 
 inline double lane_sqrt(double v) { return std::sqrt(v); }
-inline Lanes lane_sqrt(const Lanes &v) {
+VDWSPH_INLINE inline Lanes lane_sqrt(const Lanes &v) {
 #if defined(__AVX512F__)
   // The same vsqrtpd; the zero-masked form avoids _mm512_undefined_pd, which GCC 12 reports as
   // maybe-uninitialized inside stdx::sqrt.

@@ -14,16 +14,22 @@ double AdaptiveKernel::lambda_cap(const Model& model) {
 
 double AdaptiveKernel::bandwidth_factors(const Model& model, std::span<const double> rho_pilot,
                                          std::span<double> lambda) {
-  const std::size_t n = rho_pilot.size();
+  // The logarithms and the factors in parallel (lambda holds the logarithms meanwhile); the sum
+  // in index order, so that the result does not depend on the thread count.
+  const auto n = static_cast<std::ptrdiff_t>(rho_pilot.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i)
+    lambda[static_cast<std::size_t>(i)] = std::log(rho_pilot[static_cast<std::size_t>(i)]);
   double sum_log = 0.0;
-  for (double r : rho_pilot)
-    sum_log += std::log(r);
+  for (std::ptrdiff_t i = 0; i < n; ++i)
+    sum_log += lambda[static_cast<std::size_t>(i)];
   const double log_g = n ? sum_log / static_cast<double>(n) : 0.0;
   const double cap = lambda_cap(model);
   const auto& a = model.adke;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double l = a.k * std::exp(-a.epsilon * (std::log(rho_pilot[i]) - log_g));
-    lambda[i] = std::clamp(l, a.lambda_min, cap);
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    auto& l = lambda[static_cast<std::size_t>(i)];
+    l = std::clamp(a.k * std::exp(-a.epsilon * (l - log_g)), a.lambda_min, cap);
   }
   return log_g;
 }
