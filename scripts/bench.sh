@@ -14,7 +14,7 @@
 #       each phase and one Verlet-PC step at N = 900 S^2 (default S = 2, N = 3,600) and writes
 #       bench/results/callgrind_NAME.json. DIR must be built with -march=x86-64-v3 (valgrind stops
 #       on AVX-512 instructions), e.g.
-#       cmake -S . -B build-cg -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="-march=x86-64-v3 -g"
+#       cmake -S . -B build-cg -DCMAKE_BUILD_TYPE=Release -DVDWSPH_ARCH=x86-64-v3 -DCMAKE_CXX_FLAGS=-g
 #
 # Then scripts/bench_report.py regenerates the tables and the plot of docs/performance.md.
 set -euo pipefail
