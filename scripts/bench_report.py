@@ -399,6 +399,8 @@ def main():
                                      ("baseline rerun, 2 threads", rerun2),
                                      ("now, 1 thread", cur1), ("now, 2 threads", cur2)]),
         "### Paired before/after and thread speed-up (the fair wall-clock comparison)",
+        "Of the first optimization stop: \"now\" in this table is that stop's scalar RHS "
+        "(commit f805898), not the lanes; the second stop's rounds are in the section \"Lanes\".",
         section_paired(paired),
         "### Benchmark table (now)",
         "Medians of the repetitions, milliseconds per call (per step for `step_*`); cv = "
