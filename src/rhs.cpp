@@ -202,7 +202,8 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
       [](const LaneIndex &) { return 0; },
       [&](Lanes &acc, int, const LaneIndex &, const QuadLanes &p, const Lanes &, const Lanes &,
           const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
-        acc += zero_where(!(valid && r2 < h0_sq), p.c * Kernel::w_inv(lane_sqrt(r2), inv_h0));
+        acc += zero_where(!(valid && r2 < h0_sq),
+                          DensitySum::term<Kernel>(p.c, lane_sqrt(r2), inv_h0));
       },
       [&](std::size_t i, const Lanes &acc, std::size_t l) { f.rho_pilot[i] = acc[l]; });
 
@@ -264,7 +265,7 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
         const Lanes r = lane_sqrt(r2), m_j = p.c;
         const Lanes inv_h = 2.0 / (own.second.a + q.a); // 1/h_ij
         const LaneMask in_short = in && r * inv_h < 1.0;
-        acc.rho += zero_where(!in_short, m_j * Kernel::w_inv(r, inv_h));
+        acc.rho += zero_where(!in_short, DensitySum::term<Kernel>(m_j, r, inv_h));
         // The gradients have no self term: the weights of i itself (r = 0) are 0.
         PairWeights w{zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
                       Lanes(0.0)};
@@ -273,7 +274,7 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
         } else if (long_range) {
           const Lanes inv_H = scale != 0.0 ? scale * inv_h : 2.0 / (own.second.b + q.b);
           const LaneMask in_long = in && r * inv_H < 1.0;
-          acc.rho_long += zero_where(!in_long, m_j * Kernel::w_inv(r, inv_H));
+          acc.rho_long += zero_where(!in_long, DensitySum::term<Kernel>(m_j, r, inv_H));
           w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
         }
         return w;

@@ -32,7 +32,6 @@ struct Pair {
     const double d = Kernel::dw_dr(r, s);
     return r > 0.0 ? Gradient{d * dx / r, d * dy / r} : Gradient{0.0, 0.0};
   }
-  Gradient grad_from(double w_r) const { return gradient_from(w_r, dx, dy); }
 };
 
 template <class Acc, class PairFn, class StoreFn>

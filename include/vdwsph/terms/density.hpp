@@ -13,22 +13,15 @@
 
 #include "vdwsph/kernel.hpp"
 #include "vdwsph/model.hpp"
-#include "vdwsph/pair_loop.hpp"
 
 #include <span>
 
 namespace vdw {
 
 struct DensitySum {
-  // Contribution of j to rho_i for smoothing lengths s_i, s_j.
-  template <class Kernel = LucyKernel>
-  static double pair(const Pair &p, double m_j, double s_i, double s_j) {
-    return m_j * Kernel::w(p.r, 0.5 * (s_i + s_j));
-  }
-  // The same with 1/s_ij given (Kernel::w_inv).
-  template <class Kernel = LucyKernel>
-  static double pair_inv(const Pair &p, double m_j, double inv_s) {
-    return m_j * Kernel::w_inv(p.r, inv_s);
+  // Contribution of j to rho_i (Eq. 10) with 1/s_ij given (Kernel::w_inv); T is double or Lanes.
+  template <class Kernel, class T> static T term(const T &m_j, const T &r, const T &inv_s) {
+    return m_j * Kernel::w_inv(r, inv_s);
   }
 };
 
