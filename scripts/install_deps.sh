@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake
-  libsundials-dev libeigen3-dev libhdf5-dev libboost-test-dev
+  libsundials-dev libeigen3-dev libhdf5-dev hdf5-tools libboost-test-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   gnuplot-nox
 )
