@@ -49,6 +49,8 @@ void LaneList::assign(const CandidateList &list, bool with_geometry) {
     }
   }
   fit(geometry, with_geometry ? slots * fields : 0);
+  streams =
+      slots * (sizeof(std::int32_t) + (with_geometry ? fields * sizeof(double) : 0)) > cache_bytes;
 }
 
 } // namespace vdw

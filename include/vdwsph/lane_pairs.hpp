@@ -51,7 +51,14 @@ struct LaneList {
   // (long_is_short), and the sweeps are given the first twice.
   std::vector<double> geometry;
   bool long_is_short = false;
+  // Set by assign when the slots' indices and weights exceed cache_bytes: the sweeps then prefetch
+  // them prefetch_steps ahead, which the hardware prefetcher alone does not do far enough for a
+  // loop this busy (docs/performance.md, "Prefetching"); below it they stay in cache and the
+  // prefetches would only cost instructions.
+  bool streams = false;
   static constexpr std::size_t fields = 2;
+  static constexpr std::size_t cache_bytes = std::size_t{4} << 20;
+  static constexpr std::size_t prefetch_steps = 16;
 
   // Lays out `list`; with_geometry sizes the per-slot geometry too.
   void assign(const CandidateList &list, bool with_geometry);
@@ -86,6 +93,22 @@ VDWSPH_INLINE inline Lanes load(const std::vector<double> &geometry, std::size_t
   return Lanes(&geometry[s * LaneList::fields + k * lane_count], stdx::element_aligned);
 }
 
+// Prefetches the partner indices and the weights of the step prefetch_steps after slot s (for
+// writing when `write`); a hint only, so an address past the end is harmless.
+template <bool write>
+VDWSPH_INLINE inline void prefetch_step(const LaneList &list, std::size_t s, bool both_fields) {
+  const std::size_t ahead = s + LaneList::prefetch_steps * lane_count;
+  auto at = [](const void *base, std::size_t bytes) {
+    return reinterpret_cast<const void *>(reinterpret_cast<std::uintptr_t>(base) + bytes);
+  };
+  constexpr std::size_t step_bytes = lane_count * sizeof(double);
+  if (!list.geometry.empty())
+    for (std::size_t b = 0; b < (both_fields ? 2 : 1) * step_bytes; b += 64)
+      __builtin_prefetch(at(list.geometry.data(), ahead * LaneList::fields * sizeof(double) + b),
+                         write ? 1 : 0, 0);
+  __builtin_prefetch(at(list.j.data(), ahead * sizeof(std::int32_t)), 0, 0);
+}
+
 } // namespace detail
 
 // Positions come from per-particle records (`record` + i * stride: x, y and two more fields, read
@@ -114,6 +137,8 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
     const auto steps = static_cast<std::size_t>(list.steps[g]);
     for (std::size_t t = 0; t < steps; ++t) {
       const std::size_t s = slot0 + t * lane_count;
+      if (list.streams)
+        detail::prefetch_step<stores>(list, s, !list.long_is_short);
       std::memcpy(j.data(), &list.j[s], sizeof j);
       const LaneMask valid = Lanes(static_cast<double>(t)) < length;
       const QuadLanes p = gather_quad(record, stride, j);
@@ -151,6 +176,8 @@ void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *re
       const auto steps = static_cast<std::size_t>(list.steps[g]);
       for (std::size_t t = 0; t < steps; ++t) {
         const std::size_t s = slot0 + t * lane_count;
+        if (list.streams)
+          detail::prefetch_step<false>(list, s, !decltype(long_is_short)::value);
         std::memcpy(j.data(), &list.j[s], sizeof j);
         const QuadLanes p = gather_quad(record, stride, j);
         const Lanes dx = min_image_near(box, mine_xy.a - p.a);
