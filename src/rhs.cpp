@@ -205,7 +205,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
         acc += zero_where(!(valid && r2 < h0_sq),
                           DensitySum::term<Kernel>(p.c, lane_sqrt(r2), inv_h0));
       },
-      [&](std::size_t i, const Lanes &acc, std::size_t l) { f.rho_pilot[i] = acc[l]; });
+      [&](const GroupRows &rows, const Lanes &acc) { rows.put(f.rho_pilot.data(), acc); });
 
   // The geometric mean is summed in state order, so that it does not depend on the cell order.
   const auto sn = static_cast<std::ptrdiff_t>(n);
@@ -279,10 +279,11 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
         }
         return w;
       },
-      [&](std::size_t i, const Rho &acc, std::size_t l) {
-        f.rho[i] = acc.rho[l];
-        f.rho_long[i] = long_range && !same ? acc.rho_long[l] : acc.rho[l];
-        vol_long_[i] = m[i] / f.rho_long[i]; // V_j of the Korteweg gradients
+      [&](const GroupRows &rows, const Rho &acc) {
+        const Lanes &rho_long = long_range && !same ? acc.rho_long : acc.rho;
+        rows.put(f.rho.data(), acc.rho);
+        rows.put(f.rho_long.data(), rho_long);
+        rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
       });
 }
 
@@ -366,16 +367,16 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
             acc.lap.add(w_long, b.b, drho);
           }
         },
-        [&](std::size_t i, const Acc &acc, std::size_t l) {
-          f.dvx_dx[i] = acc.gv.xx[l];
-          f.dvx_dy[i] = acc.gv.xy[l];
-          f.dvy_dx[i] = acc.gv.yx[l];
-          f.dvy_dy[i] = acc.gv.yy[l];
-          f.dT_dx[i] = acc.gT.x[l];
-          f.dT_dy[i] = acc.gT.y[l];
-          f.drho_dx[i] = acc.grho.x[l];
-          f.drho_dy[i] = acc.grho.y[l];
-          f.lap_rho[i] = acc.lap.lap[l];
+        [&](const GroupRows &rows, const Acc &acc) {
+          rows.put(f.dvx_dx.data(), acc.gv.xx);
+          rows.put(f.dvx_dy.data(), acc.gv.xy);
+          rows.put(f.dvy_dx.data(), acc.gv.yx);
+          rows.put(f.dvy_dy.data(), acc.gv.yy);
+          rows.put(f.dT_dx.data(), acc.gT.x);
+          rows.put(f.dT_dy.data(), acc.gT.y);
+          rows.put(f.drho_dx.data(), acc.grho.x);
+          rows.put(f.drho_dy.data(), acc.grho.y);
+          rows.put(f.lap_rho.data(), acc.lap.lap);
         });
   }
   const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
@@ -458,12 +459,17 @@ template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) 
           }
         }
       },
-      [&](std::size_t k, const Acc &acc, std::size_t l) {
-        const auto i = static_cast<Eigen::Index>(order_[k]);
-        d.vx[i] = acc.stress.ax[l] + acc.cohesive.ax[l] + acc.capillary.ax[l];
-        d.vy[i] = acc.stress.ay[l] + acc.cohesive.ay[l] + acc.capillary.ay[l];
-        if (energy)
-          d.u[i] = acc.stress.du[l] + acc.cohesive.du[l] + acc.heat.du[l];
+      [&](const GroupRows &rows, const Acc &acc) {
+        const Lanes ax = acc.stress.ax + acc.cohesive.ax + acc.capillary.ax;
+        const Lanes ay = acc.stress.ay + acc.cohesive.ay + acc.capillary.ay;
+        const Lanes du = acc.stress.du + acc.cohesive.du + acc.heat.du;
+        rows.each([&](std::size_t k, std::size_t l) {
+          const auto i = static_cast<Eigen::Index>(order_[k]);
+          d.vx[i] = ax[l];
+          d.vy[i] = ay[l];
+          if (energy)
+            d.u[i] = du[l];
+        });
       });
 }
 

@@ -123,7 +123,7 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
         return PairWeights{zero_where(!(in && r2 != 0.0), LucyKernel::dw_dr_over_r_inv(r, ih)),
                            Lanes(0.0)};
       },
-      [&](std::size_t i, const Lanes &acc, std::size_t l) { rho[i] = acc[l]; });
+      [&](const GroupRows &rows, const Lanes &acc) { rows.put(rho.data(), acc); });
   struct Grad {
     Lanes x, y;
   };
@@ -134,9 +134,9 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
         acc.x += gather(m, j) * (w_short * dx);
         acc.y += gather(m, j) * (w_short * dy);
       },
-      [&](std::size_t i, const Grad &acc, std::size_t l) {
-        gx[i] = acc.x[l];
-        gy[i] = acc.y[l];
+      [&](const GroupRows &rows, const Grad &acc) {
+        rows.put(gx.data(), acc.x);
+        rows.put(gy.data(), acc.y);
       });
   // Bitwise: memcmp, so that -0 against +0 would fail too.
   BOOST_TEST(std::memcmp(rho.data(), rho_ref.data(), n * sizeof(double)) == 0);

@@ -76,13 +76,34 @@ struct PairWeights {
   Lanes w_short, w_long;
 };
 
+// The rows of one group, consecutive (rows first ... first + count - 1, lane l holding row
+// first + l), as the sweeps hand them to their store functions: put() writes a lane value per row,
+// with one vector store when the group is full; each(f) calls f(row, lane) for every row.
+struct GroupRows {
+  std::size_t first = 0, count = 0;
+  VDWSPH_INLINE void put(double *out, const Lanes &v) const {
+    if (count == lane_count)
+      v.copy_to(out + first, stdx::element_aligned);
+    else
+      for (std::size_t l = 0; l < count; ++l)
+        out[first + l] = v[l];
+  }
+  VDWSPH_INLINE Lanes get(const double *in) const {
+    if (count == lane_count)
+      return Lanes(in + first, stdx::element_aligned);
+    return Lanes([&](auto l) { return in[first + std::min<std::size_t>(l, count - 1)]; });
+  }
+  template <class F> VDWSPH_INLINE void each(F &&f) const {
+    for (std::size_t l = 0; l < count; ++l)
+      f(first + l, l);
+  }
+};
+
 namespace detail {
 
-template <class Acc, class StoreFn>
-void store_lanes(const LaneList &list, std::size_t g, const LaneIndex &rows, const Acc &acc,
-                 StoreFn &store) {
-  for (std::size_t l = 0; l < lane_count && g * lane_count + l < list.rows; ++l)
-    store(static_cast<std::size_t>(rows[l]), acc, l);
+VDWSPH_INLINE inline GroupRows group_of(const LaneList &list, std::size_t g) {
+  const std::size_t first = g * lane_count;
+  return {first, std::min(lane_count, list.rows - first)};
 }
 
 // Field k of the step that starts at slot s.
@@ -116,7 +137,7 @@ VDWSPH_INLINE inline void prefetch_step(const LaneList &list, std::size_t s, boo
 // particles; then pair(acc, own, j, p, dx, dy, r2, valid) sees each row's partners in list order
 // (itself included), p being the partners' first four record fields, and applies its own cutoff,
 // the list being a superset. If pair returns PairWeights, they and the geometry are stored in the
-// list's slots (sweep_stored). store(i, acc, l) writes row i.
+// list's slots (sweep_stored). store(rows, acc) writes the group's rows (GroupRows).
 template <class Acc, class OwnFn, class PairFn, class StoreFn>
 void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *record,
                       std::size_t stride, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
@@ -153,7 +174,7 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
         pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
       }
     }
-    detail::store_lanes(list, g, rows, acc, store);
+    store(detail::group_of(list, g), acc);
   }
 }
 
@@ -188,7 +209,7 @@ void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *re
         else
           pair(acc, mine, j, p, dx, dy, w_short, detail::load(list.geometry, s, 1));
       }
-      detail::store_lanes(list, g, rows, acc, store);
+      store(detail::group_of(list, g), acc);
     }
   };
   if (list.long_is_short)
