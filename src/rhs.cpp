@@ -191,21 +191,23 @@ void SphRhs::neighbors_and_density(const ConstStateView &s) {
   density_sums();
 }
 
-// Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24).
+// Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24). Without ADKE the
+// pilot density is the density itself (h = h0): density_sums copies it instead of a second sum.
 template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   const std::size_t n = mass_.size();
   auto &f = work_;
   const double h0 = model_.h0, h0_sq = h0 * h0;
   const Lanes inv_h0(1.0 / h0);
-  sweep_candidates<Lanes>(
-      pilot_lanes_, model_.box, particle_record_.data(), particle_stride,
-      [](const LaneIndex &) { return 0; },
-      [&](Lanes &acc, int, const LaneIndex &, const QuadLanes &p, const Lanes &, const Lanes &,
-          const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
-        acc += zero_where(!(valid && r2 < h0_sq),
-                          DensitySum::term<Kernel>(p.c, lane_sqrt(r2), inv_h0));
-      },
-      [&](const GroupRows &rows, const Lanes &acc) { rows.put(f.rho_pilot.data(), acc); });
+  if (model_.adke.enabled)
+    sweep_candidates<Lanes>(
+        pilot_lanes_, model_.box, particle_record_.data(), particle_stride,
+        [](const LaneIndex &) { return 0; },
+        [&](Lanes &acc, int, const LaneIndex &, const QuadLanes &p, const Lanes &, const Lanes &,
+            const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
+          acc += zero_where(!(valid && r2 < h0_sq),
+                            DensitySum::term<Kernel>(p.c, lane_sqrt(r2), inv_h0));
+        },
+        [&](const GroupRows &rows, const Lanes &acc) { rows.put(f.rho_pilot.data(), acc); });
 
   // The geometric mean is summed in state order, so that it does not depend on the cell order.
   const auto sn = static_cast<std::ptrdiff_t>(n);
@@ -282,6 +284,8 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
       [&](const GroupRows &rows, const Rho &acc) {
         const Lanes &rho_long = long_range && !same ? acc.rho_long : acc.rho;
         rows.put(f.rho.data(), acc.rho);
+        if (!model_.adke.enabled)
+          rows.put(f.rho_pilot.data(), acc.rho);
         rows.put(f.rho_long.data(), rho_long);
         rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
       });

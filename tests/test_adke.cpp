@@ -3,6 +3,9 @@
 
 #include "vdwsph/terms/density.hpp"
 
+#include "scene_fixture.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -46,4 +49,27 @@ BOOST_AUTO_TEST_CASE(lambda_is_capped_so_supports_stay_below_half_the_box) {
   AdaptiveKernel::bandwidth_factors(m, rho, lambda);
   for (double l : lambda)
     BOOST_TEST_REQUIRE((l >= 1.5 && l <= 2.0));
+}
+
+// Without ADKE the RHS does not sum the pilot density a second time: it reports rho, which is
+// then the same sum (Eq. 10 with h_ij = h0, in the same row order). It must equal the pilot sum
+// that the ADKE run makes: the two differ only where a pair sits at r = h0 to rounding, where the
+// kernel is 0 to ~1e-45, so 1e-14 relative (the sums' own rounding is not involved: same terms,
+// same order).
+BOOST_AUTO_TEST_CASE(pilot_density_without_adke_is_the_pilot_sum) {
+  auto with = test::perturbed_scene();
+  auto without = test::perturbed_scene({"adke.enabled=false"});
+  std::vector<double> ydot(with.init.y.size());
+  with.rhs.evaluate(0.0, with.init.y.data(), ydot.data());
+  without.rhs.evaluate(0.0, without.init.y.data(), ydot.data());
+  const auto &a = with.rhs.fields(), &b = without.rhs.fields();
+  BOOST_TEST(a.rho_pilot.size() == b.rho_pilot.size());
+  double spread = 0.0;
+  for (std::size_t i = 0; i < a.rho_pilot.size(); ++i) {
+    BOOST_TEST(b.rho_pilot[i] == a.rho_pilot[i], boost::test_tools::tolerance(1e-14));
+    BOOST_TEST(b.rho[i] == b.rho_pilot[i]);
+    BOOST_TEST(b.h[i] == without.c.model.h0);
+    spread = std::max(spread, std::abs(a.lambda[i] - 1.0));
+  }
+  BOOST_TEST(spread > 0.05); // the ADKE run did adapt: its pilot density is not its rho
 }

@@ -12,7 +12,8 @@
 //
 // The passes of SphRhs::evaluate (src/rhs.cpp as of this tool's writing; override with
 // --passes-pilot / --passes-final if the RHS is restructured):
-//   pilot list (radius h0):        pilot density (Eq. 10)                        1 pass
+//   pilot list (radius h0):        pilot density (Eq. 10), with ADKE only        1 pass
+//                                  (without ADKE the pilot density is rho itself)
 //   final list (radius max(h, H)): density rho, rho^H                            1 pass
 //                                  grad v, grad T, grad rho^H and lap rho^H in one fused
 //                                  sweep (if viscosity, conduction or korteweg)  1 pass
@@ -271,7 +272,7 @@ int run(const Options &o) {
     }
 
   const auto &m = c.model;
-  const int passes_pilot = o.passes_pilot >= 0 ? o.passes_pilot : 1;
+  const int passes_pilot = o.passes_pilot >= 0 ? o.passes_pilot : (m.adke.enabled ? 1 : 0);
   const int passes_final =
       o.passes_final >= 0 ? o.passes_final
                           : 2 + ((m.viscosity || (m.conduction && m.energy) || m.korteweg) ? 1 : 0);
