@@ -45,6 +45,7 @@ struct RunSummary {
   std::int64_t snapshots = 0;
   std::filesystem::path checkpoint; // the last one written (empty: none)
   std::int64_t restarts = 0;        // how often the run was continued from a checkpoint
+  std::int64_t neighbor_list_builds = 0; // candidate-list builds since this process started
   bool interrupted = false;         // stopped on a stop request before t_end
   std::vector<std::string> warnings; // legal but questionable inputs (T0 >= T_c, dt above estimate)
 };
