@@ -54,10 +54,12 @@ struct LaneList {
   // Set by assign when the slots' indices and weights exceed cache_bytes: the sweeps then prefetch
   // them prefetch_steps ahead, which the hardware prefetcher alone does not do far enough for a
   // loop this busy (docs/performance.md, "Prefetching"); below it they stay in cache and the
-  // prefetches would only cost instructions.
+  // prefetches would only cost instructions. 16 MiB, measured on the development box (AMD EPYC,
+  // 1 MiB L2 per core, shared L3): the lists of N = 3,600 (12 MB) gained nothing with one thread
+  // and lost 7 % with two; those of N = 14,400 (50 MB) and up gain 6-25 %.
   bool streams = false;
   static constexpr std::size_t fields = 2;
-  static constexpr std::size_t cache_bytes = std::size_t{4} << 20;
+  static constexpr std::size_t cache_bytes = std::size_t{16} << 20;
   static constexpr std::size_t prefetch_steps = 16;
 
   // Lays out `list`; with_geometry sizes the per-slot geometry too.
