@@ -325,20 +325,16 @@ def plot(base1, cur1, cur2, rounds, png):
     if not shutil.which("gnuplot"):
         print("bench_report.py: gnuplot not found, plot skipped", file=sys.stderr)
         return False
-    if rounds:  # the paired runs: the same minutes for every series
-        series = [("baseline, 1 thread", paired_per_particle(rounds, 0, "rhs")),
-                  ("now, list reused, 1 thread", paired_per_particle(rounds, 1, "rhs")),
-                  ("now, list rebuilt at every call, 1 thread",
-                   paired_per_particle(rounds, 1, "rhs_fresh")),
-                  ("now, Verlet-PC step, 1 thread",
-                   paired_per_particle(rounds, 1, "step_verlet-pc")),
-                  ("now, list reused, 2 threads", paired_per_particle(rounds, 2, "rhs"))]
-    else:
-        series = [("baseline, 1 thread (CPU time)", per_particle(base1, "rhs", "cpu_time")),
-                  ("now, 1 thread (wall)", per_particle(cur1, "rhs", "real_time")),
-                  ("now, list rebuilt every call, 1 thread (wall)",
-                   per_particle(cur1, "rhs_fresh", "real_time")),
-                  ("now, 2 threads (wall)", per_particle(cur2, "rhs", "real_time"))]
+    # The current runs, against the baseline and (when recorded) the first stop's paired rounds.
+    series = [("baseline, 1 thread (CPU time)", per_particle(base1, "rhs", "cpu_time"))]
+    if rounds:
+        series.append(("first optimization stop (scalar RHS), 1 thread",
+                       paired_per_particle(rounds, 1, "rhs")))
+    series += [("now, list reused, 1 thread", per_particle(cur1, "rhs", "real_time")),
+               ("now, list rebuilt at every call, 1 thread",
+                per_particle(cur1, "rhs_fresh", "real_time")),
+               ("now, Verlet-PC step, 1 thread", per_particle(cur1, "step_verlet-pc", "real_time")),
+               ("now, list reused, 2 threads", per_particle(cur2, "rhs", "real_time"))]
     series = [(t, s) for t, s in series if s]
     with tempfile.TemporaryDirectory() as tmp:
         plots = []

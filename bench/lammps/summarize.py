@@ -212,11 +212,15 @@ def main():
     with open(a.json, "w") as f:
         json.dump(result, f, indent=2)
 
+    def passes_text(rows):
+        counts = sorted({(r["vdwsph"]["passes_pilot"], r["vdwsph"]["passes_final"]) for r in rows})
+        return " or ".join(f"{p} + {f} passes" for p, f in counts)
+
     md = ["# vdwsph vs LAMMPS: pair interactions per second", "",
           "Pair interactions per second = P(c) x passes / t, P(c) = unordered pairs with "
           "r^2 < c^2; t = wall time per vdwsph RHS evaluation (`SphRhs::evaluate`; at rest its skin "
           "lists are reused, no build) or per LAMMPS step (Pair section). vdwsph: h0 = H0 = c, ADKE off, all terms "
-          f"on, 1 + 3 passes; LAMMPS: sph/rhosum + sph/taitwater, 2 passes, fix {a.integrator}. "
+          f"on, {passes_text(rows)}; LAMMPS: sph/rhosum + sph/taitwater, 2 passes, fix {a.integrator}. "
           f"One thread each; medians over {a.rounds} rounds. Machine: {cpu_model()}, "
           f"{os.cpu_count()} cores shared (load average at start {load_start or '?'}, at end "
           f"{load_end}): wall times are noisy.", "",
