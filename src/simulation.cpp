@@ -250,7 +250,8 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     sum.t_end = integ.time();
     sum.wall_seconds = earlier_wall + elapsed();
     sum.stats = combine(earlier_stats, integ.stats());
-    sum.neighbor_list_builds = rhs.neighbor_builds();
+    sum.neighbor_list_builds = rhs.neighbor_list_builds().total;
+    sum.neighbor_list_builds_grown = rhs.neighbor_list_builds().grown;
   };
   auto write_run_stats = [&](nlohmann::json j) {
     io::write_text_atomically(dir / "run_stats.json", j.dump(2) + "\n");
@@ -557,6 +558,7 @@ nlohmann::json to_json(const RunSummary &s) {
           {"rhs_wall_seconds", st.rhs_wall_seconds},
           {"rhs_share", st.wall_seconds > 0 ? st.rhs_wall_seconds / st.wall_seconds : 0.0},
           {"neighbor_list_builds", s.neighbor_list_builds},
+          {"neighbor_list_builds_grown", s.neighbor_list_builds_grown},
           {"snapshots", s.snapshots},
           {"last_snapshot", s.last_snapshot.string()},
           {"checkpoint", s.checkpoint.string()},

@@ -45,7 +45,9 @@ struct RunSummary {
   std::int64_t snapshots = 0;
   std::filesystem::path checkpoint; // the last one written (empty: none)
   std::int64_t restarts = 0;        // how often the run was continued from a checkpoint
-  std::int64_t neighbor_list_builds = 0; // candidate-list builds since this process started
+  // Candidate-list builds since this process started, and of those the ones forced by adaptive
+  // supports that grew past the list (the others: a particle moved half the skin).
+  std::int64_t neighbor_list_builds = 0, neighbor_list_builds_grown = 0;
   bool interrupted = false;         // stopped on a stop request before t_end
   std::vector<std::string> warnings; // legal but questionable inputs (T0 >= T_c, dt above estimate)
 };
