@@ -55,8 +55,8 @@ struct LaneList {
   // them prefetch_steps ahead, which the hardware prefetcher alone does not do far enough for a
   // loop this busy (docs/performance.md, "Prefetching"); below it they stay in cache and the
   // prefetches would only cost instructions. 16 MiB, measured on the development box (AMD EPYC,
-  // 1 MiB L2 per core, shared L3): the lists of N = 3,600 (12 MB) gained nothing with one thread
-  // and lost 7 % with two; those of N = 14,400 (50 MB) and up gain 6-25 %.
+  // 1 MiB L2 per core, shared L3): the lists of N = 3,600 (12 MB) gained nothing measurable with
+  // one thread or two; those of N = 14,400 (50 MB) and up gain 3-26 % per sweep on one thread.
   bool streams = false;
   static constexpr std::size_t fields = 2;
   static constexpr std::size_t cache_bytes = std::size_t{16} << 20;
