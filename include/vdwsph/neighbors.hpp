@@ -126,11 +126,13 @@ void CellGrid::for_each_candidate(double xi, double yi, double r_i, F &&f) const
     return all ? std::min({gap1(o, frac), gap1(o + nc_, frac), gap1(o - nc_, frac)})
                : gap1(o, frac);
   };
+  // Offsets stay within (-nc, nc), so one wrap replaces a modulo (an integer division per cell).
+  auto wrap = [this](int g) { return g < 0 ? g + nc_ : (g >= nc_ ? g - nc_ : g); };
   for (int oy = lo; oy <= hi; ++oy) {
-    const int gy = ((cy + oy) % nc_ + nc_) % nc_;
+    const int gy = wrap(cy + oy);
     const double gap_y = gap(oy, fy);
     for (int ox = lo; ox <= hi; ++ox) {
-      const int gx = ((cx + ox) % nc_ + nc_) % nc_;
+      const int gx = wrap(cx + ox);
       const int c = gy * nc_ + gx;
       const double gap_x = gap(ox, fx);
       const double reach_c = 0.5 * (r_i + cell_radius_[static_cast<std::size_t>(c)]);
