@@ -1,5 +1,7 @@
 #include "vdwsph/neighbors.hpp"
 
+#include "vdwsph/simd.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -154,6 +156,24 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
   out.offsets.resize(n + 1);
   inner.offsets.resize(n + 1);
   constexpr std::uint64_t inner_flag = std::uint64_t{1} << 31;
+  // Candidates in cell order, a lane group at a time; the padding is never a partner (lane >=
+  // count), and the tests are the scalar ones lane by lane, so the list is the same.
+  const auto members = grid.members();
+  for (auto *v : {&scratch.x, &scratch.y, &scratch.radius, &scratch.inner_radius})
+    v->resize(n + lane_count, 0.0);
+  scratch.members.resize(n + lane_count, 0);
+  const auto sn = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
+    const auto k = static_cast<std::size_t>(sk);
+    const auto m = static_cast<std::size_t>(members[k]);
+    scratch.members[k] = members[k];
+    scratch.x[k] = x[m], scratch.y[k] = y[m];
+    scratch.radius[k] = radius[m], scratch.inner_radius[k] = inner_radius[m];
+  }
+  const std::int32_t *cell_members = scratch.members.data();
+  const double *cx = scratch.x.data(), *cy = scratch.y.data();
+  const double *cr = scratch.radius.data(), *c_inner = scratch.inner_radius.data();
 #pragma omp parallel num_threads(threads)
   {
     std::size_t t = 0;
@@ -163,28 +183,64 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
     auto &found = scratch.found[t];
     auto &count = scratch.position[t];
     auto &count_inner = scratch.position_inner[t];
-    found.clear();
+    found.resize(std::max(found.capacity(), 4 * lane_count)); // no allocation when it fits
+    std::size_t used = 0;
     count.assign(n, 0);
     count_inner.assign(n, 0);
-    // Sweep: block t of the visiting order; each a goes to the rows of its partners b.
+    // Sweep: block t of the visiting order; each a goes to the rows of its partners b. Appends
+    // are unconditional writes that advance by the test's outcome: no branch to mispredict.
     for (std::size_t s = n * t / nt; s < n * (t + 1) / nt; ++s) {
       const auto a = static_cast<std::size_t>(visit[s]);
-      const double xa = x[a], ya = y[a], ra = radius[a], ia = inner_radius[a];
-      grid.for_each_candidate(xa, ya, ra, [&](std::int32_t b) {
-        const auto ub = static_cast<std::size_t>(b);
-        // The same operands as from b's side (min_image_near is odd, + commutes): symmetric.
-        const double dx = box.min_image_near(xa - x[ub]);
-        const double dy = box.min_image_near(ya - y[ub]);
-        const double r2 = dx * dx + dy * dy;
-        const double cut = 0.5 * (ra + radius[ub]);
-        if (r2 < cut * cut) {
-          const double cut_in = 0.5 * (ia + inner_radius[ub]);
-          const bool in = r2 < cut_in * cut_in;
-          found.push_back(static_cast<std::uint64_t>(ub) << 32 | (in ? inner_flag : 0) | a);
-          ++count[ub];
-          count_inner[ub] += in;
-        }
-      });
+      const Lanes xa(x[a]), ya(y[a]), ra(radius[a]), ia(inner_radius[a]);
+      grid.for_each_candidate_cell(
+          x[a], y[a], radius[a], [&](std::int32_t begin, std::int32_t end) {
+            for (std::int32_t k = begin; k < end; k += static_cast<std::int32_t>(lane_count)) {
+              const auto uk = static_cast<std::size_t>(k);
+              // The same operands as from b's side (min_image_near is odd, + commutes): symmetric.
+              const Lanes dx = min_image_near(box, xa - Lanes(cx + uk, stdx::element_aligned));
+              const Lanes dy = min_image_near(box, ya - Lanes(cy + uk, stdx::element_aligned));
+              const Lanes r2 = dx * dx + dy * dy;
+              const Lanes cut = 0.5 * (ra + Lanes(cr + uk, stdx::element_aligned));
+              const Lanes cut_in = 0.5 * (ia + Lanes(c_inner + uk, stdx::element_aligned));
+              const std::size_t lanes =
+                  std::min<std::size_t>(lane_count, static_cast<std::size_t>(end - k));
+              if (used + lane_count > found.size())
+                found.resize(2 * found.size());
+#if defined(__AVX512F__)
+              static_assert(lane_count == 8);
+              // The entries of the partners, compressed into `found` in lane order.
+              const auto lt = [](const Lanes &p, const Lanes &q) {
+                return _mm512_cmp_pd_mask(static_cast<__m512d>(p), static_cast<__m512d>(q),
+                                          _CMP_LT_OQ);
+              };
+              const auto real = static_cast<__mmask8>((1u << lanes) - 1u);
+              const __mmask8 hit = real & lt(r2, cut * cut), in = hit & lt(r2, cut_in * cut_in);
+              // (The zero-masked forms: the plain ones use _mm512_undefined_epi32, which GCC 12
+              // reports as maybe-uninitialized.)
+              const __m512i ids = _mm512_maskz_cvtepi32_epi64(
+                  0xFF, _mm256_loadu_si256(reinterpret_cast<const __m256i *>(cell_members + uk)));
+              __m512i e = _mm512_or_epi64(_mm512_maskz_slli_epi64(0xFF, ids, 32),
+                                          _mm512_set1_epi64(static_cast<long long>(a)));
+              e = _mm512_mask_or_epi64(e, in, e,
+                                       _mm512_set1_epi64(static_cast<long long>(inner_flag)));
+              _mm512_mask_compressstoreu_epi64(found.data() + used, hit, e);
+              used += static_cast<std::size_t>(__builtin_popcount(hit));
+#else
+          const LaneMask hit = r2 < cut * cut, in = r2 < cut_in * cut_in;
+          for (std::size_t l = 0; l < lanes; ++l) {
+            const auto ub = static_cast<std::uint64_t>(cell_members[uk + l]);
+            const bool h = hit[l], h_in = h && in[l];
+            found[used] = ub << 32 | (h_in ? inner_flag : 0) | a;
+            used += h;
+          }
+#endif
+            }
+          });
+    }
+    found.resize(used);
+    for (std::uint64_t e : found) {
+      ++count[e >> 32];
+      count_inner[e >> 32] += (e & inner_flag) != 0;
     }
 #pragma omp barrier
     // Row offsets, then each block's first position in each row (blocks in order).

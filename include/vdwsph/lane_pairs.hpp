@@ -27,15 +27,6 @@
 
 namespace vdw {
 
-// The minimum image of PeriodicBox::min_image_near, lane by lane.
-VDWSPH_INLINE inline Lanes min_image_near(const PeriodicBox &box, const Lanes &d) {
-  const double half = 0.5 * box.L;
-  Lanes r = d;
-  where(d > half, r) = d - box.L;
-  where(d < -half, r) = d + box.L;
-  return r;
-}
-
 // A CandidateList in lanes. Group g holds rows g W ... g W + W - 1 (W = lane_count; a short last
 // group repeats its last row in lanes that store nothing) and steps[g] steps, its longest row.
 // A row shorter than that is padded with its own index, and `valid` marks its real entries.

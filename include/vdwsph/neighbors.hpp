@@ -48,6 +48,8 @@ public:
   // (r_i + r_cell)/2, r_cell being the largest radius in it (set_radii). Never visits a cell twice,
   // even when the radius spans the whole box.
   template <class F> void for_each_candidate(double xi, double yi, double r_i, F &&f) const;
+  // The same cells as ranges: f(begin, end) for each, positions into members().
+  template <class F> void for_each_candidate_cell(double xi, double yi, double r_i, F &&f) const;
 
   int cells_per_side() const { return nc_; }
   // Particles in cell order (cell by cell, each cell in increasing index): the permutation that
@@ -86,6 +88,10 @@ struct CandidateList {
 // Scratch of build_candidate_lists, kept between builds so that a rebuild of the same size does
 // not allocate.
 struct CandidateScratch {
+  // The particles' positions and radii in cell order (CellGrid::members), padded by a lane group,
+  // so that the candidates of a cell are read as whole vectors.
+  std::vector<double> x, y, radius, inner_radius;
+  std::vector<std::int32_t> members;
   std::vector<std::vector<std::uint64_t>> found; // per thread: (row, partner, inner flag)
   std::vector<std::vector<std::int64_t>>
       position; // per thread: count, then write position, per row
@@ -112,6 +118,14 @@ void build_neighbor_list_brute_force(const PeriodicBox &box, std::span<const dou
 
 template <class F>
 void CellGrid::for_each_candidate(double xi, double yi, double r_i, F &&f) const {
+  for_each_candidate_cell(xi, yi, r_i, [&](std::int32_t begin, std::int32_t end) {
+    for (std::int32_t k = begin; k < end; ++k)
+      f(members_[k]);
+  });
+}
+
+template <class F>
+void CellGrid::for_each_candidate_cell(double xi, double yi, double r_i, F &&f) const {
   const int reach = static_cast<int>(std::ceil(0.5 * (r_i + max_radius_) / cell_));
   const int cx = cell_of(xi), cy = cell_of(yi);
   const double fx = xi - cx * cell_, fy = yi - cy * cell_; // position inside its cell
@@ -138,8 +152,8 @@ void CellGrid::for_each_candidate(double xi, double yi, double r_i, F &&f) const
       const double reach_c = 0.5 * (r_i + cell_radius_[static_cast<std::size_t>(c)]);
       if (gap_x * gap_x + gap_y * gap_y >= reach_c * reach_c)
         continue;
-      for (std::int32_t k = start_[c]; k < start_[c + 1]; ++k)
-        f(members_[k]);
+      if (start_[c] < start_[c + 1])
+        f(start_[c], start_[c + 1]);
     }
   }
 }

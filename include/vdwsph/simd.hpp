@@ -14,6 +14,8 @@
 // the term does.
 #pragma once
 
+#include "vdwsph/box.hpp"
+
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -101,6 +103,15 @@ inline double zero_where(bool c, double v) { return c ? 0.0 : v; }
 VDWSPH_INLINE inline Lanes zero_where(const LaneMask &c, Lanes v) {
   where(c, v) = 0.0;
   return v;
+}
+
+// The minimum image of PeriodicBox::min_image_near, lane by lane.
+VDWSPH_INLINE inline Lanes min_image_near(const PeriodicBox &box, const Lanes &d) {
+  const double half = 0.5 * box.L;
+  Lanes r = d;
+  where(d > half, r) = d - box.L;
+  where(d < -half, r) = d + box.L;
+  return r;
 }
 
 inline double lane_sqrt(double v) { return std::sqrt(v); }
