@@ -183,7 +183,10 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
     auto &found = scratch.found[t];
     auto &count = scratch.position[t];
     auto &count_inner = scratch.position_inner[t];
-    found.resize(std::max(found.capacity(), 4 * lane_count)); // no allocation when it fits
+    // `found` only grows (its size is the most entries a build has had; `used` counts this
+    // build's), so a rebuild neither allocates nor clears it.
+    if (found.size() < 4 * lane_count)
+      found.resize(4 * lane_count);
     std::size_t used = 0;
     count.assign(n, 0);
     count_inner.assign(n, 0);
@@ -237,8 +240,8 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
             }
           });
     }
-    found.resize(used);
-    for (std::uint64_t e : found) {
+    const std::span<const std::uint64_t> entries(found.data(), used);
+    for (std::uint64_t e : entries) {
       ++count[e >> 32];
       count_inner[e >> 32] += (e & inner_flag) != 0;
     }
@@ -267,7 +270,7 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
         list->j.resize(want);
       }
     } // implicit barrier
-    for (std::uint64_t e : found) {
+    for (std::uint64_t e : entries) {
       const auto b = static_cast<std::size_t>(e >> 32);
       const auto a = static_cast<std::int32_t>(e & (inner_flag - 1));
       out.j[static_cast<std::size_t>(count[b]++)] = a;
