@@ -133,6 +133,47 @@ void build_rows(const PeriodicBox &box, std::span<const double> x, std::span<con
 
 } // namespace
 
+namespace {
+
+constexpr std::uint64_t inner_flag = std::uint64_t{1} << 31;
+
+// Writes the entries (partner << 32 | inner flag | a) of the first `lanes` candidates (members)
+// that pass r2 < cut2, in lane order, flagging those with r2 < cut_in2; returns their count. Every
+// lane's write happens and the count advances by the test: no branch per candidate.
+VDWSPH_INLINE inline std::size_t append_partners(std::uint64_t *out, const std::int32_t *members,
+                                                 std::size_t lanes, const Lanes &r2,
+                                                 const Lanes &cut2, const Lanes &cut_in2,
+                                                 std::uint64_t a) {
+#if defined(__AVX512F__)
+  static_assert(lane_count == 8);
+  const auto lt = [](const Lanes &p, const Lanes &q) {
+    return _mm512_cmp_pd_mask(static_cast<__m512d>(p), static_cast<__m512d>(q), _CMP_LT_OQ);
+  };
+  const auto real = static_cast<__mmask8>((1u << lanes) - 1u);
+  const __mmask8 hit = real & lt(r2, cut2), in = hit & lt(r2, cut_in2);
+  // (The zero-masked forms: the plain ones use _mm512_undefined_epi32, which GCC 12 reports as
+  // maybe-uninitialized.)
+  const __m512i ids = _mm512_maskz_cvtepi32_epi64(
+      0xFF, _mm256_loadu_si256(reinterpret_cast<const __m256i *>(members)));
+  __m512i e = _mm512_or_epi64(_mm512_maskz_slli_epi64(0xFF, ids, 32),
+                              _mm512_set1_epi64(static_cast<long long>(a)));
+  e = _mm512_mask_or_epi64(e, in, e, _mm512_set1_epi64(static_cast<long long>(inner_flag)));
+  _mm512_mask_compressstoreu_epi64(out, hit, e); // the hits, packed in lane order
+  return static_cast<std::size_t>(__builtin_popcount(hit));
+#else
+  const LaneMask hit = r2 < cut2, in = r2 < cut_in2;
+  std::size_t used = 0;
+  for (std::size_t l = 0; l < lanes; ++l) {
+    const bool h = hit[l], h_in = h && in[l];
+    out[used] = static_cast<std::uint64_t>(members[l]) << 32 | (h_in ? inner_flag : 0) | a;
+    used += h;
+  }
+  return used;
+#endif
+}
+
+} // namespace
+
 void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::span<const double> x,
                            std::span<const double> y, std::span<const double> radius,
                            std::span<const double> inner_radius,
@@ -155,7 +196,6 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
   scratch.position_inner.resize(nt);
   out.offsets.resize(n + 1);
   inner.offsets.resize(n + 1);
-  constexpr std::uint64_t inner_flag = std::uint64_t{1} << 31;
   // Candidates in cell order, a lane group at a time; the padding is never a partner (lane >=
   // count), and the tests are the scalar ones lane by lane, so the list is the same.
   const auto members = grid.members();
@@ -190,8 +230,7 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
     std::size_t used = 0;
     count.assign(n, 0);
     count_inner.assign(n, 0);
-    // Sweep: block t of the visiting order; each a goes to the rows of its partners b. Appends
-    // are unconditional writes that advance by the test's outcome: no branch to mispredict.
+    // Sweep: block t of the visiting order; each a goes to the rows of its partners b.
     for (std::size_t s = n * t / nt; s < n * (t + 1) / nt; ++s) {
       const auto a = static_cast<std::size_t>(visit[s]);
       const Lanes xa(x[a]), ya(y[a]), ra(radius[a]), ia(inner_radius[a]);
@@ -209,34 +248,8 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
                   std::min<std::size_t>(lane_count, static_cast<std::size_t>(end - k));
               if (used + lane_count > found.size())
                 found.resize(2 * found.size());
-#if defined(__AVX512F__)
-              static_assert(lane_count == 8);
-              // The entries of the partners, compressed into `found` in lane order.
-              const auto lt = [](const Lanes &p, const Lanes &q) {
-                return _mm512_cmp_pd_mask(static_cast<__m512d>(p), static_cast<__m512d>(q),
-                                          _CMP_LT_OQ);
-              };
-              const auto real = static_cast<__mmask8>((1u << lanes) - 1u);
-              const __mmask8 hit = real & lt(r2, cut * cut), in = hit & lt(r2, cut_in * cut_in);
-              // (The zero-masked forms: the plain ones use _mm512_undefined_epi32, which GCC 12
-              // reports as maybe-uninitialized.)
-              const __m512i ids = _mm512_maskz_cvtepi32_epi64(
-                  0xFF, _mm256_loadu_si256(reinterpret_cast<const __m256i *>(cell_members + uk)));
-              __m512i e = _mm512_or_epi64(_mm512_maskz_slli_epi64(0xFF, ids, 32),
-                                          _mm512_set1_epi64(static_cast<long long>(a)));
-              e = _mm512_mask_or_epi64(e, in, e,
-                                       _mm512_set1_epi64(static_cast<long long>(inner_flag)));
-              _mm512_mask_compressstoreu_epi64(found.data() + used, hit, e);
-              used += static_cast<std::size_t>(__builtin_popcount(hit));
-#else
-          const LaneMask hit = r2 < cut * cut, in = r2 < cut_in * cut_in;
-          for (std::size_t l = 0; l < lanes; ++l) {
-            const auto ub = static_cast<std::uint64_t>(cell_members[uk + l]);
-            const bool h = hit[l], h_in = h && in[l];
-            found[used] = ub << 32 | (h_in ? inner_flag : 0) | a;
-            used += h;
-          }
-#endif
+              used += append_partners(found.data() + used, cell_members + uk, lanes, r2, cut * cut,
+                                      cut_in * cut_in, a);
             }
           });
     }
