@@ -1,5 +1,7 @@
 #include "vdwsph/lane_pairs.hpp"
 
+#include <array>
+
 namespace vdw {
 
 namespace {
@@ -36,17 +38,20 @@ void LaneList::assign(const CandidateList &list, bool with_geometry) {
   for (std::ptrdiff_t sg = 0; sg < sgroups; ++sg) {
     const auto g = static_cast<std::size_t>(sg);
     const LaneIndex r = group_rows(g);
+    std::array<std::int64_t, lane_count> begin{}, n{};
     for (std::size_t l = 0; l < lane_count; ++l) {
       const auto i = static_cast<std::size_t>(r[l]);
       const bool real = g * lane_count + l < rows;
-      const std::int64_t begin = list.offsets[i];
-      const std::int64_t n = real ? list.offsets[i + 1] - begin : 0;
+      begin[l] = list.offsets[i];
+      n[l] = real ? list.offsets[i + 1] - begin[l] : 0;
       if (real)
-        length[i] = static_cast<double>(n);
-      for (std::int64_t t = 0; t < steps[g]; ++t)
-        j[static_cast<std::size_t>(first[g] + t * static_cast<std::int64_t>(lane_count)) + l] =
-            t < n ? list.j[static_cast<std::size_t>(begin + t)] : r[l];
+        length[i] = static_cast<double>(n[l]);
     }
+    // Step by step, so that each step's lane_count slots are written together.
+    std::int32_t *out = &j[static_cast<std::size_t>(first[g])];
+    for (std::int64_t t = 0; t < steps[g]; ++t, out += lane_count)
+      for (std::size_t l = 0; l < lane_count; ++l)
+        out[l] = t < n[l] ? list.j[static_cast<std::size_t>(begin[l] + t)] : r[l];
   }
   fit(geometry, with_geometry ? slots * fields : 0);
   streams =
