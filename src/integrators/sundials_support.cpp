@@ -1,5 +1,7 @@
 #include "vdwsph/integrators/sundials_support.hpp"
 
+#include "vdwsph/integrators/serial_vector_ops.hpp"
+
 namespace vdw {
 
 void check_sundials(int flag, const char* call, const char* (*flag_name)(long)) {
@@ -18,6 +20,7 @@ SerialVector::SerialVector(long length, const SundialsContext& ctx)
     : v_(N_VNew_Serial(length, ctx.get())) {
   if (!v_)
     throw SundialsError("N_VNew_Serial(" + std::to_string(length) + ") failed");
+  use_compiled_serial_ops(v_);
 }
 SerialVector::~SerialVector() { N_VDestroy(v_); }
 
