@@ -7,3 +7,9 @@ target_compile_options(bench_rhs PRIVATE ${VDWSPH_WARNINGS})
 add_executable(profile_rhs profile_rhs.cpp)
 target_link_libraries(profile_rhs PRIVATE vdwsph_lib)
 target_compile_options(profile_rhs PRIVATE ${VDWSPH_WARNINGS})
+
+# The state vector's operations against SUNDIALS' own (docs/performance.md, "CVODE's vector
+# operations").
+add_executable(bench_vector bench_vector.cpp)
+target_link_libraries(bench_vector PRIVATE vdwsph_lib benchmark::benchmark)
+target_compile_options(bench_vector PRIVATE ${VDWSPH_WARNINGS})

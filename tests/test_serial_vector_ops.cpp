@@ -3,31 +3,42 @@
 // claimed unchanged by them. Tolerance: none (bitwise), because each operation is meant to do
 // the same floating-point operations in the same order as SUNDIALS' loop.
 #define BOOST_TEST_MODULE serial_vector_ops
+#include <boost/test/data/test_case.hpp>
 #include <boost/test/unit_test.hpp>
 
 #include "vdwsph/integrators/serial_vector_ops.hpp"
 #include "vdwsph/integrators/sundials_support.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <utility>
 #include <vector>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 using namespace vdw;
 
-namespace {
+// A named namespace: the data test cases are templates, which may not hold types of an unnamed
+// one (-Wsubobject-linkage).
+namespace serial_ops_test {
 
-// An odd length exercises the loops' remainders after their vector lanes.
-constexpr long length = 1003;
+// An odd length exercises the loops' remainders after their vector lanes; the long one is split
+// among the OpenMP threads (serial_vector_ops.cpp, parallel_length = 2^15).
+constexpr long short_length = 1003;
+constexpr long long_length = 40009;
 
 struct Vectors {
+  long length;
   SundialsContext ctx;
   SerialVector ours_x{length, ctx}, ours_y{length, ctx}, ours_z{length, ctx};
   N_Vector lib_x = N_VNew_Serial(length, ctx.get());
   N_Vector lib_y = N_VNew_Serial(length, ctx.get());
   N_Vector lib_z = N_VNew_Serial(length, ctx.get());
 
-  Vectors() {
+  explicit Vectors(long n) : length(n) {
     std::mt19937_64 gen(7);
     std::uniform_real_distribution<double> u(-3.0, 3.0);
     for (long i = 0; i < length; ++i) {
@@ -50,12 +61,27 @@ struct Vectors {
       ours_z.data()[i] = NV_Ith_S(lib_z, i) = 0.5 + i;
   }
   static bool same(N_Vector a, N_Vector b) {
-    return std::memcmp(NV_DATA_S(a), NV_DATA_S(b), sizeof(double) * length) == 0;
+    return NV_LENGTH_S(a) == NV_LENGTH_S(b) &&
+           std::memcmp(NV_DATA_S(a), NV_DATA_S(b), sizeof(double) * NV_LENGTH_S(a)) == 0;
   }
   static bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 };
 
-} // namespace
+// At least two threads, so that the long vectors take the split loops on any machine.
+struct TwoThreads {
+  TwoThreads() {
+#ifdef _OPENMP
+    omp_set_num_threads(std::max(2, omp_get_max_threads()));
+#endif
+  }
+};
+BOOST_TEST_GLOBAL_FIXTURE(TwoThreads);
+
+} // namespace serial_ops_test
+
+using serial_ops_test::long_length;
+using serial_ops_test::short_length;
+using serial_ops_test::Vectors;
 
 BOOST_AUTO_TEST_CASE(ops_are_installed_and_copied_to_clones) {
   SundialsContext ctx;
@@ -67,8 +93,9 @@ BOOST_AUTO_TEST_CASE(ops_are_installed_and_copied_to_clones) {
   N_VDestroy(c);
 }
 
-BOOST_AUTO_TEST_CASE(linear_sum_matches_every_special_case) {
-  Vectors v;
+BOOST_DATA_TEST_CASE(linear_sum_matches_every_special_case,
+                     boost::unit_test::data::make({short_length, long_length}), length) {
+  Vectors v(length);
   // SUNDIALS' N_VLinearSum_Serial branches on a, b = +-1, a = b, a = -b and on z aliasing x
   // or y; every branch is visited here.
   const std::vector<std::pair<double, double>> coefficients = {
@@ -102,8 +129,9 @@ BOOST_AUTO_TEST_CASE(linear_sum_matches_every_special_case) {
   }
 }
 
-BOOST_AUTO_TEST_CASE(elementwise_operations_match) {
-  Vectors v;
+BOOST_DATA_TEST_CASE(elementwise_operations_match,
+                     boost::unit_test::data::make({short_length, long_length}), length) {
+  Vectors v(length);
   auto check = [&](const char *name, auto ours, auto lib) {
     v.reset_z();
     ours();
@@ -138,8 +166,9 @@ BOOST_AUTO_TEST_CASE(elementwise_operations_match) {
       [&] { N_VScale_Serial(0.37, v.lib_z, v.lib_z); });
 }
 
-BOOST_AUTO_TEST_CASE(reductions_match) {
-  Vectors v;
+BOOST_DATA_TEST_CASE(reductions_match, boost::unit_test::data::make({short_length, long_length}),
+                     length) {
+  Vectors v(length);
   N_Vector ox = v.ours_x.get(), oy = v.ours_y.get();
   BOOST_TEST(Vectors::same(N_VWrmsNorm(ox, oy), N_VWrmsNorm_Serial(v.lib_x, v.lib_y)));
   BOOST_TEST(Vectors::same(N_VWL2Norm(ox, oy), N_VWL2Norm_Serial(v.lib_x, v.lib_y)));

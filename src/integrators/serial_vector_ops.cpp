@@ -1,7 +1,12 @@
 #include "vdwsph/integrators/serial_vector_ops.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <span>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace vdw {
 namespace {
@@ -14,6 +19,26 @@ std::span<double> elements(N_Vector v) {
 
 double root_or_zero(double s) { return s <= 0.0 ? 0.0 : std::sqrt(s); }
 
+// Elementwise loops over long vectors are split among the OpenMP threads. Each element is the
+// same expression whichever thread computes it, so the results do not depend on the thread
+// count. Below parallel_length a region's fork and join (3-4 µs with 2 threads on the
+// development box) would cost more than the loop it splits.
+constexpr std::size_t parallel_length = std::size_t{1} << 15;
+
+template <class F> void each_element(std::size_t n, F &&f) {
+#ifdef _OPENMP
+  if (n >= parallel_length && omp_get_max_threads() > 1) {
+    const auto sn = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t i = 0; i < sn; ++i)
+      f(static_cast<std::size_t>(i));
+    return;
+  }
+#endif
+  for (std::size_t i = 0; i < n; ++i)
+    f(i);
+}
+
 void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   const auto xs = elements(x), ys = elements(y), zs = elements(z);
   const std::size_t n = zs.size();
@@ -21,57 +46,47 @@ void linear_sum(double a, N_Vector x, double b, N_Vector y, N_Vector z) {
   // bit for bit (1 x = x, y - x = y + (-x), commutativity), so only a = b and a = -b with
   // |a| != 1 need their own loops; with |a| = 1 they would differ in the sign of exact zeros.
   const bool unit = a == 1.0 || a == -1.0;
-  if (a == b && !unit) {
-    for (std::size_t i = 0; i < n; ++i)
-      zs[i] = a * (xs[i] + ys[i]);
-  } else if (a == -b && !unit) {
-    for (std::size_t i = 0; i < n; ++i)
-      zs[i] = a * (xs[i] - ys[i]);
-  } else {
-    for (std::size_t i = 0; i < n; ++i)
-      zs[i] = a * xs[i] + b * ys[i];
-  }
+  if (a == b && !unit)
+    each_element(n, [&](std::size_t i) { zs[i] = a * (xs[i] + ys[i]); });
+  else if (a == -b && !unit)
+    each_element(n, [&](std::size_t i) { zs[i] = a * (xs[i] - ys[i]); });
+  else
+    each_element(n, [&](std::size_t i) { zs[i] = a * xs[i] + b * ys[i]; });
 }
 
 void set_const(double c, N_Vector z) {
-  for (double &e : elements(z))
-    e = c;
+  const auto zs = elements(z);
+  each_element(zs.size(), [&](std::size_t i) { zs[i] = c; });
 }
 
 void prod(N_Vector x, N_Vector y, N_Vector z) {
   const auto xs = elements(x), ys = elements(y), zs = elements(z);
-  for (std::size_t i = 0; i < zs.size(); ++i)
-    zs[i] = xs[i] * ys[i];
+  each_element(zs.size(), [&](std::size_t i) { zs[i] = xs[i] * ys[i]; });
 }
 
 void div(N_Vector x, N_Vector y, N_Vector z) {
   const auto xs = elements(x), ys = elements(y), zs = elements(z);
-  for (std::size_t i = 0; i < zs.size(); ++i)
-    zs[i] = xs[i] / ys[i];
+  each_element(zs.size(), [&](std::size_t i) { zs[i] = xs[i] / ys[i]; });
 }
 
 void scale(double c, N_Vector x, N_Vector z) {
   const auto xs = elements(x), zs = elements(z);
-  for (std::size_t i = 0; i < zs.size(); ++i)
-    zs[i] = c * xs[i];
+  each_element(zs.size(), [&](std::size_t i) { zs[i] = c * xs[i]; });
 }
 
 void abs(N_Vector x, N_Vector z) {
   const auto xs = elements(x), zs = elements(z);
-  for (std::size_t i = 0; i < zs.size(); ++i)
-    zs[i] = std::fabs(xs[i]);
+  each_element(zs.size(), [&](std::size_t i) { zs[i] = std::fabs(xs[i]); });
 }
 
 void inv(N_Vector x, N_Vector z) {
   const auto xs = elements(x), zs = elements(z);
-  for (std::size_t i = 0; i < zs.size(); ++i)
-    zs[i] = 1.0 / xs[i];
+  each_element(zs.size(), [&](std::size_t i) { zs[i] = 1.0 / xs[i]; });
 }
 
 void add_const(N_Vector x, double b, N_Vector z) {
   const auto xs = elements(x), zs = elements(z);
-  for (std::size_t i = 0; i < zs.size(); ++i)
-    zs[i] = xs[i] + b;
+  each_element(zs.size(), [&](std::size_t i) { zs[i] = xs[i] + b; });
 }
 
 double dot(N_Vector x, N_Vector y) {

@@ -12,6 +12,9 @@
 //   - linear sum: a (x + y) when a == b, a (x - y) when a == -b (both for |a| != 1), a x + b y
 //     otherwise (SUNDIALS' special cases with a or b = +-1 give the same bits as that form);
 //   - reductions (weighted RMS norm, dot product, L1/L2 norms) add in index order, one sum.
+// Elementwise operations on long vectors (2^15 entries and up) are split among the OpenMP
+// threads; each element's expression is the same, so results do not depend on the thread count.
+// The reductions stay one sequential sum, as SUNDIALS' are.
 // The remaining operations (masks, constraint tests, fused and array operations, which these
 // integrators do not call) stay SUNDIALS' own.
 #pragma once
