@@ -135,15 +135,19 @@ void build_rows(const PeriodicBox &box, std::span<const double> x, std::span<con
 
 namespace {
 
-constexpr std::uint64_t inner_flag = std::uint64_t{1} << 31;
+// An entry: partner b << 32 | a, for the row of b.
+struct Appended {
+  std::size_t all = 0, inner = 0;
+};
 
-// Writes the entries (partner << 32 | inner flag | a) of the first `lanes` candidates (members)
-// that pass r2 < cut2, in lane order, flagging those with r2 < cut_in2; returns their count. Every
-// lane's write happens and the count advances by the test: no branch per candidate.
-VDWSPH_INLINE inline std::size_t append_partners(std::uint64_t *out, const std::int32_t *members,
-                                                 std::size_t lanes, const Lanes &r2,
-                                                 const Lanes &cut2, const Lanes &cut_in2,
-                                                 std::uint64_t a) {
+// Writes the entries of the first `lanes` candidates (members) that pass r2 < cut2 to `out` and
+// those that pass r2 < cut_in2 also to `out_inner`, each in lane order; returns their counts.
+// Every lane's writes happen and the counts advance by the tests: no branch per candidate, and
+// the inner list needs no flag to be tested later.
+VDWSPH_INLINE inline Appended append_partners(std::uint64_t *out, std::uint64_t *out_inner,
+                                              const std::int32_t *members, std::size_t lanes,
+                                              const Lanes &r2, const Lanes &cut2,
+                                              const Lanes &cut_in2, std::uint64_t a) {
 #if defined(__AVX512F__)
   static_assert(lane_count == 8);
   const auto lt = [](const Lanes &p, const Lanes &q) {
@@ -155,21 +159,37 @@ VDWSPH_INLINE inline std::size_t append_partners(std::uint64_t *out, const std::
   // maybe-uninitialized.)
   const __m512i ids = _mm512_maskz_cvtepi32_epi64(
       0xFF, _mm256_loadu_si256(reinterpret_cast<const __m256i *>(members)));
-  __m512i e = _mm512_or_epi64(_mm512_maskz_slli_epi64(0xFF, ids, 32),
-                              _mm512_set1_epi64(static_cast<long long>(a)));
-  e = _mm512_mask_or_epi64(e, in, e, _mm512_set1_epi64(static_cast<long long>(inner_flag)));
+  const __m512i e = _mm512_or_epi64(_mm512_maskz_slli_epi64(0xFF, ids, 32),
+                                    _mm512_set1_epi64(static_cast<long long>(a)));
   _mm512_mask_compressstoreu_epi64(out, hit, e); // the hits, packed in lane order
-  return static_cast<std::size_t>(__builtin_popcount(hit));
+  _mm512_mask_compressstoreu_epi64(out_inner, in, e);
+  return {static_cast<std::size_t>(__builtin_popcount(hit)),
+          static_cast<std::size_t>(__builtin_popcount(in))};
 #else
   const LaneMask hit = r2 < cut2, in = r2 < cut_in2;
-  std::size_t used = 0;
+  Appended used;
   for (std::size_t l = 0; l < lanes; ++l) {
-    const bool h = hit[l], h_in = h && in[l];
-    out[used] = static_cast<std::uint64_t>(members[l]) << 32 | (h_in ? inner_flag : 0) | a;
-    used += h;
+    const std::uint64_t e = static_cast<std::uint64_t>(members[l]) << 32 | a;
+    const bool h = hit[l];
+    out[used.all] = e;
+    out_inner[used.inner] = e;
+    used.all += h;
+    used.inner += h & static_cast<bool>(in[l]);
   }
   return used;
 #endif
+}
+
+// Row b's counts of the entries, then (after the offsets) the entries scattered into the rows:
+// out_j[at[b]++] = a, in entry order.
+void count_rows(std::span<const std::uint64_t> entries, std::vector<std::int64_t> &count) {
+  for (const std::uint64_t e : entries)
+    ++count[e >> 32];
+}
+void scatter_rows(std::span<const std::uint64_t> entries, std::vector<std::int64_t> &at,
+                  std::vector<std::int32_t> &out_j) {
+  for (const std::uint64_t e : entries)
+    out_j[static_cast<std::size_t>(at[e >> 32]++)] = static_cast<std::int32_t>(e & 0xFFFFFFFFu);
 }
 
 } // namespace
@@ -192,6 +212,7 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
 #endif
   const auto nt = static_cast<std::size_t>(threads);
   scratch.found.resize(nt);
+  scratch.found_inner.resize(nt);
   scratch.position.resize(nt);
   scratch.position_inner.resize(nt);
   out.offsets.resize(n + 1);
@@ -221,13 +242,15 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
     t = static_cast<std::size_t>(omp_get_thread_num());
 #endif
     auto &found = scratch.found[t];
+    auto &found_inner = scratch.found_inner[t];
     auto &count = scratch.position[t];
     auto &count_inner = scratch.position_inner[t];
-    // `found` only grows (its size is the most entries a build has had; `used` counts this
-    // build's), so a rebuild neither allocates nor clears it.
-    if (found.size() < 4 * lane_count)
-      found.resize(4 * lane_count);
-    std::size_t used = 0;
+    // The buffers only grow (their sizes are the most entries a build has had; `used` counts
+    // this build's), so a rebuild neither allocates nor clears them.
+    for (auto *f : {&found, &found_inner})
+      if (f->size() < 4 * lane_count)
+        f->resize(4 * lane_count);
+    Appended used;
     count.assign(n, 0);
     count_inner.assign(n, 0);
     // Sweep: block t of the visiting order; each a goes to the rows of its partners b.
@@ -246,18 +269,22 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
               const Lanes cut_in = 0.5 * (ia + Lanes(c_inner + uk, stdx::element_aligned));
               const std::size_t lanes =
                   std::min<std::size_t>(lane_count, static_cast<std::size_t>(end - k));
-              if (used + lane_count > found.size())
+              if (used.all + lane_count > found.size())
                 found.resize(2 * found.size());
-              used += append_partners(found.data() + used, cell_members + uk, lanes, r2, cut * cut,
-                                      cut_in * cut_in, a);
+              if (used.inner + lane_count > found_inner.size())
+                found_inner.resize(2 * found_inner.size());
+              const Appended now =
+                  append_partners(found.data() + used.all, found_inner.data() + used.inner,
+                                  cell_members + uk, lanes, r2, cut * cut, cut_in * cut_in, a);
+              used.all += now.all;
+              used.inner += now.inner;
             }
           });
     }
-    const std::span<const std::uint64_t> entries(found.data(), used);
-    for (std::uint64_t e : entries) {
-      ++count[e >> 32];
-      count_inner[e >> 32] += (e & inner_flag) != 0;
-    }
+    const std::span<const std::uint64_t> entries(found.data(), used.all);
+    const std::span<const std::uint64_t> entries_inner(found_inner.data(), used.inner);
+    count_rows(entries, count);
+    count_rows(entries_inner, count_inner);
 #pragma omp barrier
     // Row offsets, then each block's first position in each row (blocks in order).
 #pragma omp single
@@ -283,13 +310,8 @@ void build_candidate_lists(const PeriodicBox &box, const CellGrid &grid, std::sp
         list->j.resize(want);
       }
     } // implicit barrier
-    for (std::uint64_t e : entries) {
-      const auto b = static_cast<std::size_t>(e >> 32);
-      const auto a = static_cast<std::int32_t>(e & (inner_flag - 1));
-      out.j[static_cast<std::size_t>(count[b]++)] = a;
-      if (e & inner_flag)
-        inner.j[static_cast<std::size_t>(count_inner[b]++)] = a;
-    }
+    scatter_rows(entries, count, out.j);
+    scatter_rows(entries_inner, count_inner, inner.j);
   }
 }
 

@@ -92,7 +92,8 @@ struct CandidateScratch {
   // so that the candidates of a cell are read as whole vectors.
   std::vector<double> x, y, radius, inner_radius;
   std::vector<std::int32_t> members;
-  std::vector<std::vector<std::uint64_t>> found; // per thread: (row, partner, inner flag)
+  std::vector<std::vector<std::uint64_t>> found;       // per thread: (row, partner)
+  std::vector<std::vector<std::uint64_t>> found_inner; // per thread: those of the inner list
   std::vector<std::vector<std::int64_t>>
       position; // per thread: count, then write position, per row
   std::vector<std::vector<std::int64_t>> position_inner;
