@@ -135,13 +135,14 @@ void build_rows(const PeriodicBox &box, std::span<const double> x, std::span<con
 
 namespace {
 
-// An entry: partner b << 32 | a, for the row of b.
+// The entries appended to the list's and the inner list's buffers.
 struct Appended {
   std::size_t all = 0, inner = 0;
 };
 
-// Writes the entries of the first `lanes` candidates (members) that pass r2 < cut2 to `out` and
-// those that pass r2 < cut_in2 also to `out_inner`, each in lane order; returns their counts.
+// Writes the entries (partner b << 32 | a, for the row of b) of the first `lanes` candidates
+// (members) that pass r2 < cut2 to `out` and those that pass r2 < cut_in2 also to `out_inner`,
+// each in lane order; returns their counts.
 // Every lane's writes happen and the counts advance by the tests: no branch per candidate, and
 // the inner list needs no flag to be tested later.
 VDWSPH_INLINE inline Appended append_partners(std::uint64_t *out, std::uint64_t *out_inner,

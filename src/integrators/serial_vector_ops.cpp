@@ -64,7 +64,7 @@ void prod(N_Vector x, N_Vector y, N_Vector z) {
   each_element(zs.size(), [&](std::size_t i) { zs[i] = xs[i] * ys[i]; });
 }
 
-void div(N_Vector x, N_Vector y, N_Vector z) {
+void divide(N_Vector x, N_Vector y, N_Vector z) {
   const auto xs = elements(x), ys = elements(y), zs = elements(z);
   each_element(zs.size(), [&](std::size_t i) { zs[i] = xs[i] / ys[i]; });
 }
@@ -74,12 +74,12 @@ void scale(double c, N_Vector x, N_Vector z) {
   each_element(zs.size(), [&](std::size_t i) { zs[i] = c * xs[i]; });
 }
 
-void abs(N_Vector x, N_Vector z) {
+void absolute(N_Vector x, N_Vector z) {
   const auto xs = elements(x), zs = elements(z);
   each_element(zs.size(), [&](std::size_t i) { zs[i] = std::fabs(xs[i]); });
 }
 
-void inv(N_Vector x, N_Vector z) {
+void reciprocal(N_Vector x, N_Vector z) {
   const auto xs = elements(x), zs = elements(z);
   each_element(zs.size(), [&](std::size_t i) { zs[i] = 1.0 / xs[i]; });
 }
@@ -144,10 +144,10 @@ void use_compiled_serial_ops(N_Vector v) {
   ops->nvlinearsum = linear_sum;
   ops->nvconst = set_const;
   ops->nvprod = prod;
-  ops->nvdiv = div;
+  ops->nvdiv = divide;
   ops->nvscale = scale;
-  ops->nvabs = abs;
-  ops->nvinv = inv;
+  ops->nvabs = absolute;
+  ops->nvinv = reciprocal;
   ops->nvaddconst = add_const;
   ops->nvdotprod = dot;
   ops->nvmaxnorm = max_norm;
