@@ -131,10 +131,6 @@ void build_rows(const PeriodicBox &box, std::span<const double> x, std::span<con
   }
 }
 
-} // namespace
-
-namespace {
-
 // The entries appended to the list's and the inner list's buffers.
 struct Appended {
   std::size_t all = 0, inner = 0;
@@ -181,12 +177,12 @@ VDWSPH_INLINE inline Appended append_partners(std::uint64_t *out, std::uint64_t 
 #endif
 }
 
-// Row b's counts of the entries, then (after the offsets) the entries scattered into the rows:
-// out_j[at[b]++] = a, in entry order.
+// The number of entries for each row b.
 void count_rows(std::span<const std::uint64_t> entries, std::vector<std::int64_t> &count) {
   for (const std::uint64_t e : entries)
     ++count[e >> 32];
 }
+// Each entry's partner a into its row b at the row's next position (at[b]++), in entry order.
 void scatter_rows(std::span<const std::uint64_t> entries, std::vector<std::int64_t> &at,
                   std::vector<std::int32_t> &out_j) {
   for (const std::uint64_t e : entries)
