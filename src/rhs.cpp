@@ -141,8 +141,8 @@ void SphRhs::build_list() {
   // Rows in state order: visit the particles by state index (rank_ maps it to internal).
   build_candidate_lists(model_.box, grid_, x_, y_, list_radius_, pilot_radius_, rank_, list_,
                         pilot_list_, list_scratch_);
-  list_lanes_.assign(list_, true);
   list_lanes_.long_is_short = long_over_short_ == 1.0 || !model_.needs_long_range();
+  list_lanes_.assign(list_, true);
   pilot_lanes_.assign(pilot_list_, false);
   std::copy(x_.begin(), x_.end(), x_build_.begin());
   std::copy(y_.begin(), y_.end(), y_build_.begin());

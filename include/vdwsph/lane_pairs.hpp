@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace vdw {
@@ -38,10 +39,11 @@ struct LaneList {
   std::vector<double> length;      // per row (lanes compare it with the step)
   std::vector<std::int32_t> j;     // per slot
   // Per step (lane_count slots), side by side in one stream: (dW/dr)/r at h_ij and at H_ij, 0 out
-  // of range; the second is neither written nor read when the two ranges are the same
-  // (long_is_short), and the sweeps are given the first twice.
+  // of range. When the two ranges are the same (long_is_short, to be set before assign) only the
+  // first is stored, `fields` = 1 per slot, and the sweeps are given it twice.
   std::vector<double> geometry;
   bool long_is_short = false;
+  std::size_t fields = 2;
   // Set by assign when the slots' indices and weights exceed cache_bytes: the sweeps then prefetch
   // them prefetch_steps ahead, which the hardware prefetcher alone does not do far enough for a
   // loop this busy (docs/performance.md, "Prefetching"); below it they stay in cache and the
@@ -49,7 +51,6 @@ struct LaneList {
   // 1 MiB L2 per core, shared L3): the lists of N = 3,600 (12 MB) gained nothing measurable with
   // one thread or two; those of N = 14,400 (50 MB) and up gain 3-26 % per sweep on one thread.
   bool streams = false;
-  static constexpr std::size_t fields = 2;
   static constexpr std::size_t cache_bytes = std::size_t{16} << 20;
   static constexpr std::size_t prefetch_steps = 16;
 
@@ -99,27 +100,30 @@ VDWSPH_INLINE inline GroupRows group_of(const LaneList &list, std::size_t g) {
   return {first, std::min(lane_count, list.rows - first)};
 }
 
-// Field k of the step that starts at slot s.
-VDWSPH_INLINE inline double *field(std::vector<double> &geometry, std::size_t s, std::size_t k) {
-  return &geometry[s * LaneList::fields + k * lane_count];
+// Field k of the step that starts at slot s, in a list of `fields` weights per slot. The field
+// count is a template argument, so that the sweeps' address arithmetic is the same as for a
+// fixed layout.
+template <std::size_t fields>
+VDWSPH_INLINE inline double *field(double *geometry, std::size_t s, std::size_t k) {
+  return geometry + s * fields + k * lane_count;
 }
-VDWSPH_INLINE inline Lanes load(const std::vector<double> &geometry, std::size_t s, std::size_t k) {
-  return Lanes(&geometry[s * LaneList::fields + k * lane_count], stdx::element_aligned);
+template <std::size_t fields>
+VDWSPH_INLINE inline Lanes load(const double *geometry, std::size_t s, std::size_t k) {
+  return Lanes(geometry + s * fields + k * lane_count, stdx::element_aligned);
 }
 
-// Prefetches the partner indices and the weights of the step prefetch_steps after slot s (for
-// writing when `write`); a hint only, so an address past the end is harmless.
-template <bool write>
-VDWSPH_INLINE inline void prefetch_step(const LaneList &list, std::size_t s, bool both_fields) {
+// Prefetches the partner indices and the `fields` weights (none: 0) of the step prefetch_steps
+// after slot s (for writing when `write`); a hint only, so an address past the end is harmless.
+template <std::size_t fields, bool write>
+VDWSPH_INLINE inline void prefetch_step(const LaneList &list, std::size_t s) {
   const std::size_t ahead = s + LaneList::prefetch_steps * lane_count;
   auto at = [](const void *base, std::size_t bytes) {
     return reinterpret_cast<const void *>(reinterpret_cast<std::uintptr_t>(base) + bytes);
   };
   constexpr std::size_t step_bytes = lane_count * sizeof(double);
-  if (!list.geometry.empty())
-    for (std::size_t b = 0; b < (both_fields ? 2 : 1) * step_bytes; b += 64)
-      __builtin_prefetch(at(list.geometry.data(), ahead * LaneList::fields * sizeof(double) + b),
-                         write ? 1 : 0, 0);
+  for (std::size_t b = 0; b < fields * step_bytes; b += 64)
+    __builtin_prefetch(at(list.geometry.data(), ahead * fields * sizeof(double) + b), write ? 1 : 0,
+                       0);
   __builtin_prefetch(at(list.j.data(), ahead * sizeof(std::int32_t)), 0, 0);
 }
 
@@ -129,45 +133,59 @@ VDWSPH_INLINE inline void prefetch_step(const LaneList &list, std::size_t s, boo
 // with gather_quad). For each group, own(rows) loads what the pair function needs of the rows' own
 // particles; then pair(acc, own, j, p, dx, dy, r2, valid) sees each row's partners in list order
 // (itself included), p being the partners' first four record fields, and applies its own cutoff,
-// the list being a superset. If pair returns PairWeights, they and the geometry are stored in the
-// list's slots (sweep_stored). store(rows, acc) writes the group's rows (GroupRows).
+// the list being a superset. If pair returns PairWeights, they are stored in the list's slots
+// (sweep_stored). store(rows, acc) writes the group's rows (GroupRows).
 template <class Acc, class OwnFn, class PairFn, class StoreFn>
 void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *record,
                       std::size_t stride, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
-  const auto groups = static_cast<std::ptrdiff_t>(list.groups());
+  constexpr bool stores =
+      !std::is_void_v<decltype(pair(std::declval<Acc &>(), own(LaneIndex{}), LaneIndex{},
+                                    QuadLanes(), Lanes(), Lanes(), Lanes(), LaneMask()))>;
+  // fields: the weights stored per slot (0: none).
+  auto sweep = [&](auto fields_c) {
+    constexpr std::size_t fields = decltype(fields_c)::value;
+    double *geometry = list.geometry.data();
+    const auto groups = static_cast<std::ptrdiff_t>(list.groups());
 #pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
-    const auto g = static_cast<std::size_t>(sg);
-    const LaneIndex rows = list.group_rows(g);
-    const Lanes length = gather(list.length.data(), rows);
-    const QuadLanes mine_xy = gather_quad(record, stride, rows);
-    const Lanes xi = mine_xy.a, yi = mine_xy.b;
-    const auto mine = own(rows);
-    Acc acc{};
-    LaneIndex j{};
-    constexpr bool stores = !std::is_void_v<decltype(pair(acc, mine, j, QuadLanes(), Lanes(),
-                                                          Lanes(), Lanes(), LaneMask()))>;
-    const auto slot0 = static_cast<std::size_t>(list.first[g]);
-    const auto steps = static_cast<std::size_t>(list.steps[g]);
-    for (std::size_t t = 0; t < steps; ++t) {
-      const std::size_t s = slot0 + t * lane_count;
-      if (list.streams)
-        detail::prefetch_step<stores>(list, s, !list.long_is_short);
-      std::memcpy(j.data(), &list.j[s], sizeof j);
-      const LaneMask valid = Lanes(static_cast<double>(t)) < length;
-      const QuadLanes p = gather_quad(record, stride, j);
-      const Lanes dx = min_image_near(box, xi - p.a);
-      const Lanes dy = min_image_near(box, yi - p.b);
-      if constexpr (stores) {
-        const PairWeights w = pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
-        w.w_short.copy_to(detail::field(list.geometry, s, 0), stdx::element_aligned);
-        if (!list.long_is_short)
-          w.w_long.copy_to(detail::field(list.geometry, s, 1), stdx::element_aligned);
-      } else {
-        pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
+    for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
+      const auto g = static_cast<std::size_t>(sg);
+      const LaneIndex rows = list.group_rows(g);
+      const Lanes length = gather(list.length.data(), rows);
+      const QuadLanes mine_xy = gather_quad(record, stride, rows);
+      const Lanes xi = mine_xy.a, yi = mine_xy.b;
+      const auto mine = own(rows);
+      Acc acc{};
+      LaneIndex j{};
+      const auto slot0 = static_cast<std::size_t>(list.first[g]);
+      const auto steps = static_cast<std::size_t>(list.steps[g]);
+      for (std::size_t t = 0; t < steps; ++t) {
+        const std::size_t s = slot0 + t * lane_count;
+        if (list.streams)
+          detail::prefetch_step<fields, true>(list, s);
+        std::memcpy(j.data(), &list.j[s], sizeof j);
+        const LaneMask valid = Lanes(static_cast<double>(t)) < length;
+        const QuadLanes p = gather_quad(record, stride, j);
+        const Lanes dx = min_image_near(box, xi - p.a);
+        const Lanes dy = min_image_near(box, yi - p.b);
+        if constexpr (fields > 0) {
+          const PairWeights w = pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
+          w.w_short.copy_to(detail::field<fields>(geometry, s, 0), stdx::element_aligned);
+          if constexpr (fields == 2)
+            w.w_long.copy_to(detail::field<fields>(geometry, s, 1), stdx::element_aligned);
+        } else {
+          pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
+        }
       }
+      store(detail::group_of(list, g), acc);
     }
-    store(detail::group_of(list, g), acc);
+  };
+  if constexpr (stores) {
+    if (list.fields == 1)
+      sweep(std::integral_constant<std::size_t, 1>{});
+    else
+      sweep(std::integral_constant<std::size_t, 2>{});
+  } else {
+    sweep(std::integral_constant<std::size_t, 0>{});
   }
 }
 
@@ -176,7 +194,9 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
 template <class Acc, class OwnFn, class PairFn, class StoreFn>
 void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *record,
                   std::size_t stride, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
-  auto sweep = [&](auto long_is_short) {
+  auto sweep = [&](auto fields_c) {
+    constexpr std::size_t fields = decltype(fields_c)::value;
+    const double *geometry = list.geometry.data();
     const auto groups = static_cast<std::ptrdiff_t>(list.groups());
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
@@ -191,24 +211,24 @@ void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *re
       for (std::size_t t = 0; t < steps; ++t) {
         const std::size_t s = slot0 + t * lane_count;
         if (list.streams)
-          detail::prefetch_step<false>(list, s, !decltype(long_is_short)::value);
+          detail::prefetch_step<fields, false>(list, s);
         std::memcpy(j.data(), &list.j[s], sizeof j);
         const QuadLanes p = gather_quad(record, stride, j);
         const Lanes dx = min_image_near(box, mine_xy.a - p.a);
         const Lanes dy = min_image_near(box, mine_xy.b - p.b);
-        const Lanes w_short = detail::load(list.geometry, s, 0);
-        if constexpr (decltype(long_is_short)::value)
+        const Lanes w_short = detail::load<fields>(geometry, s, 0);
+        if constexpr (fields == 1)
           pair(acc, mine, j, p, dx, dy, w_short, w_short);
         else
-          pair(acc, mine, j, p, dx, dy, w_short, detail::load(list.geometry, s, 1));
+          pair(acc, mine, j, p, dx, dy, w_short, detail::load<fields>(geometry, s, 1));
       }
       store(detail::group_of(list, g), acc);
     }
   };
-  if (list.long_is_short)
-    sweep(std::true_type{});
+  if (list.fields == 1)
+    sweep(std::integral_constant<std::size_t, 1>{});
   else
-    sweep(std::false_type{});
+    sweep(std::integral_constant<std::size_t, 2>{});
 }
 
 } // namespace vdw
