@@ -5,6 +5,7 @@
 #include "vdwsph/neighbors.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <tuple>
 #include <vector>
@@ -72,4 +73,28 @@ BOOST_AUTO_TEST_CASE(self_pair_listed_and_radius_checked) {
   BOOST_TEST(nl.r[0] == 0.0);
   std::vector<double> too_big{5.1};
   BOOST_CHECK_THROW(build_neighbor_list_brute_force(box, x, y, too_big, nl), std::runtime_error);
+}
+
+// PeriodicBox::wrap returns coordinates inside the box unchanged without calling fmod; the result
+// must be bitwise fmod's, as the unwrapped definition gives it: inside, on both walls, outside on
+// either side by less and more than a box, at -0, and at a tiny negative that fmod rounds up to L.
+BOOST_AUTO_TEST_CASE(wrap_equals_the_fmod_definition) {
+  const PeriodicBox box{60.0};
+  auto reference = [&](double x) {
+    double w = std::fmod(x, box.L);
+    if (w < 0.0)
+      w += box.L;
+    return w >= box.L ? 0.0 : w;
+  };
+  const double L = box.L;
+  for (const double x : {0.0, -0.0, 1e-300, 12.345, std::nextafter(L, 0.0), L,
+                         std::nextafter(L, 2 * L), 61.5, 3.5 * L, -1e-17, -0.25, -L, -2.75 * L}) {
+    const double got = box.wrap(x), want = reference(x);
+    BOOST_TEST_CONTEXT("x = " << x) {
+      BOOST_TEST(std::signbit(got) == std::signbit(want));
+      BOOST_TEST(got == want);
+      BOOST_TEST(got >= 0.0);
+      BOOST_TEST(got < L);
+    }
+  }
 }

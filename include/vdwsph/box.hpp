@@ -20,6 +20,8 @@ struct PeriodicBox {
     return d > half ? d - L : (d < -half ? d + L : d);
   }
   double wrap(double x) const {
+    if (x >= 0.0 && x < L) // fmod(x, L) = x exactly there (also for -0); fmod is a slow libm call
+      return x;
     double w = std::fmod(x, L);
     if (w < 0.0)
       w += L;
