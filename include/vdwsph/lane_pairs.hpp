@@ -127,6 +127,24 @@ VDWSPH_INLINE inline void prefetch_step(const LaneList &list, std::size_t s) {
   __builtin_prefetch(at(list.j.data(), ahead * sizeof(std::int32_t)), 0, 0);
 }
 
+// The partners of the step that starts at slot s, read into j: their first four record fields
+// and their minimum-image displacements from the rows' own positions (mine_xy.a, mine_xy.b). Both
+// sweeps take their steps through here, so they compute the displacements alike.
+struct StepPartners {
+  QuadLanes p;
+  Lanes dx, dy;
+};
+template <std::size_t fields, bool write>
+VDWSPH_INLINE inline StepPartners
+step_partners(const LaneList &list, const PeriodicBox &box, const double *record,
+              std::size_t stride, const QuadLanes &mine_xy, std::size_t s, LaneIndex &j) {
+  if (list.streams)
+    prefetch_step<fields, write>(list, s);
+  std::memcpy(j.data(), &list.j[s], sizeof j);
+  const QuadLanes p = gather_quad(record, stride, j);
+  return {p, min_image_near(box, mine_xy.a - p.a), min_image_near(box, mine_xy.b - p.b)};
+}
+
 } // namespace detail
 
 // Positions come from per-particle records (`record` + i * stride: x, y and two more fields, read
@@ -152,7 +170,6 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
       const LaneIndex rows = list.group_rows(g);
       const Lanes length = gather(list.length.data(), rows);
       const QuadLanes mine_xy = gather_quad(record, stride, rows);
-      const Lanes xi = mine_xy.a, yi = mine_xy.b;
       const auto mine = own(rows);
       Acc acc{};
       LaneIndex j{};
@@ -160,13 +177,9 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
       const auto steps = static_cast<std::size_t>(list.steps[g]);
       for (std::size_t t = 0; t < steps; ++t) {
         const std::size_t s = slot0 + t * lane_count;
-        if (list.streams)
-          detail::prefetch_step<fields, true>(list, s);
-        std::memcpy(j.data(), &list.j[s], sizeof j);
+        const auto [p, dx, dy] =
+            detail::step_partners<fields, true>(list, box, record, stride, mine_xy, s, j);
         const LaneMask valid = Lanes(static_cast<double>(t)) < length;
-        const QuadLanes p = gather_quad(record, stride, j);
-        const Lanes dx = min_image_near(box, xi - p.a);
-        const Lanes dy = min_image_near(box, yi - p.b);
         if constexpr (fields > 0) {
           const PairWeights w = pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
           w.w_short.copy_to(detail::field<fields>(geometry, s, 0), stdx::element_aligned);
@@ -210,12 +223,8 @@ void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *re
       const auto steps = static_cast<std::size_t>(list.steps[g]);
       for (std::size_t t = 0; t < steps; ++t) {
         const std::size_t s = slot0 + t * lane_count;
-        if (list.streams)
-          detail::prefetch_step<fields, false>(list, s);
-        std::memcpy(j.data(), &list.j[s], sizeof j);
-        const QuadLanes p = gather_quad(record, stride, j);
-        const Lanes dx = min_image_near(box, mine_xy.a - p.a);
-        const Lanes dy = min_image_near(box, mine_xy.b - p.b);
+        const auto [p, dx, dy] =
+            detail::step_partners<fields, false>(list, box, record, stride, mine_xy, s, j);
         const Lanes w_short = detail::load<fields>(geometry, s, 0);
         if constexpr (fields == 1)
           pair(acc, mine, j, p, dx, dy, w_short, w_short);
