@@ -15,6 +15,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace vdw {
@@ -34,6 +35,23 @@ constexpr double check_margin = 1e-12;
 // follows, so the prefilter only skips the square root of pairs that are out anyway.
 constexpr double prefilter = 1.0 + 1e-12;
 
+// Calls f(std::true_type) when every mass is the same, else f(std::false_type), so that the later
+// sweeps are compiled with a constant mass (one record field fewer per partner) or a gathered one.
+template <class F> void with_uniform_mass(bool uniform, F &&f) {
+  if (uniform)
+    f(std::true_type{});
+  else
+    f(std::false_type{});
+}
+// The partners' masses m_j (internal order): m[0] broadcast when all are equal, else gathered.
+template <class Uniform>
+VDWSPH_INLINE inline Lanes mass_of(Uniform, const double *m, const LaneIndex &j) {
+  if constexpr (Uniform::value)
+    return Lanes(m[0]);
+  else
+    return gather(m, j);
+}
+
 } // namespace
 
 SphRhs::SphRhs(Model model, std::vector<double> mass)
@@ -43,6 +61,7 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
   if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
     throw std::invalid_argument("SphRhs: " + std::to_string(n) + " particles; at most 2^31 - 1");
   skin_ = 0.1 * model_.h0;
+  uniform_mass_ = std::all_of(mass_.begin(), mass_.end(), [&](double m) { return m == mass_[0]; });
   // H_i = lambda_i H0 = 2 (lambda_i h0) = 2 h_i exactly when H0 = 2 h0 (the paper's choice):
   // scaling by 2 is exact, so 1/H_ij = (1/h_ij)/2 bitwise and the pair loops save a division.
   // With H0 = h0 the two ranges are the same: 1/H_ij = 1/h_ij, and rho^H = rho bitwise.
@@ -343,45 +362,48 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
     for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
       const auto k = static_cast<std::size_t>(sk);
       double *r = rec + k * gradient_stride;
-      r[0] = vx_[k], r[1] = vy_[k], r[2] = m_[k], r[3] = f.rho[k];
-      r[4] = f.T[k], r[5] = vol_long_[k], r[6] = f.rho_long[k];
+      r[0] = x_[k], r[1] = y_[k], r[2] = vx_[k], r[3] = vy_[k];
+      r[4] = f.rho[k], r[5] = f.T[k], r[6] = vol_long_[k], r[7] = f.rho_long[k];
     }
     constexpr std::size_t stride = gradient_stride;
-    sweep_stored<Acc>(
-        list_lanes_, model_.box, particle_record_.data(), particle_stride,
-        [&](const LaneIndex &i) {
-          const QuadLanes a = gather_quad(rec, stride, i), b = gather_quad(rec + 4, stride, i);
-          return Own{a.a, a.b, a.d, b.a, b.c};
-        },
-        [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &, const Lanes &dx,
-            const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
-          const QuadLanes a = gather_quad(rec, stride, j);     // vx, vy, m, rho
-          const QuadLanes b = gather_quad(rec + 4, stride, j); // T, m/rho^H, rho^H
-          if (need_grad_v || need_grad_T) {
-            const auto g = gradient_from(w_short, dx, dy);
-            const Lanes vol = a.c / (0.5 * (i.rho + a.d)); // Eq. 14: m_j/rho_ij
-            if (need_grad_v)
-              acc.gv.add(g, vol, a.a - i.vx, a.b - i.vy);
-            if (need_grad_T)
-              acc.gT.add(g, vol, b.a - i.T);
-          }
-          if (korteweg) {
-            const Lanes drho = b.c - i.rhoH;
-            acc.grho.add(gradient_from(w_long, dx, dy), b.b, drho); // V_j = m_j / rho^H_j
-            acc.lap.add(w_long, b.b, drho);
-          }
-        },
-        [&](const GroupRows &rows, const Acc &acc) {
-          rows.put(f.dvx_dx.data(), acc.gv.xx);
-          rows.put(f.dvx_dy.data(), acc.gv.xy);
-          rows.put(f.dvy_dx.data(), acc.gv.yx);
-          rows.put(f.dvy_dy.data(), acc.gv.yy);
-          rows.put(f.dT_dx.data(), acc.gT.x);
-          rows.put(f.dT_dy.data(), acc.gT.y);
-          rows.put(f.drho_dx.data(), acc.grho.x);
-          rows.put(f.drho_dy.data(), acc.grho.y);
-          rows.put(f.lap_rho.data(), acc.lap.lap);
-        });
+    const double *m = m_.data();
+    with_uniform_mass(uniform_mass_, [&](auto uniform) {
+      sweep_stored<Acc>(
+          list_lanes_, model_.box, rec, stride,
+          [&](const LaneIndex &i) {
+            const QuadLanes a = gather_quad(rec, stride, i), b = gather_quad(rec + 4, stride, i);
+            return Own{a.c, a.d, b.a, b.b, b.d};
+          },
+          [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
+              const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+            // a: x, y, vx, vy; b: rho, T, m/rho^H, rho^H
+            const QuadLanes b = gather_quad(rec + 4, stride, j);
+            if (need_grad_v || need_grad_T) {
+              const auto g = gradient_from(w_short, dx, dy);
+              const Lanes vol = mass_of(uniform, m, j) / (0.5 * (i.rho + b.a)); // Eq. 14
+              if (need_grad_v)
+                acc.gv.add(g, vol, a.c - i.vx, a.d - i.vy);
+              if (need_grad_T)
+                acc.gT.add(g, vol, b.b - i.T);
+            }
+            if (korteweg) {
+              const Lanes drho = b.d - i.rhoH;
+              acc.grho.add(gradient_from(w_long, dx, dy), b.c, drho); // V_j = m_j / rho^H_j
+              acc.lap.add(w_long, b.c, drho);
+            }
+          },
+          [&](const GroupRows &rows, const Acc &acc) {
+            rows.put(f.dvx_dx.data(), acc.gv.xx);
+            rows.put(f.dvx_dy.data(), acc.gv.xy);
+            rows.put(f.dvy_dx.data(), acc.gv.yx);
+            rows.put(f.dvy_dy.data(), acc.gv.yy);
+            rows.put(f.dT_dx.data(), acc.gT.x);
+            rows.put(f.dT_dy.data(), acc.gT.y);
+            rows.put(f.drho_dx.data(), acc.grho.x);
+            rows.put(f.drho_dy.data(), acc.grho.y);
+            rows.put(f.lap_rho.data(), acc.lap.lap);
+          });
+    });
   }
   const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
                            model_.viscosity ? model_.zeta : 0.0};
@@ -399,21 +421,21 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
     // The force sweep's per-particle operands: S/rho^2, K/(rho^H)^2, q/rho^2.
     const double rho2 = f.rho[i] * f.rho[i];
     double *r = rec + i * force_stride;
-    r[0] = vx_[i], r[1] = vy_[i], r[2] = m_[i];
-    r[3] = -kappa * f.dT_dx[i] / rho2;
-    r[4] = -kappa * f.dT_dy[i] / rho2;
-    r[5] = st.xx / rho2;
-    r[6] = st.xy / rho2;
-    r[7] = st.yy / rho2;
+    r[0] = x_[i], r[1] = y_[i], r[2] = vx_[i], r[3] = vy_[i];
+    r[4] = st.xx / rho2;
+    r[5] = st.xy / rho2;
+    r[6] = st.yy / rho2;
+    r[7] = -kappa * f.dT_dx[i] / rho2;
+    r[8] = -kappa * f.dT_dy[i] / rho2;
     if (model_.korteweg) {
       const auto k = kort(f.rho_long[i], f.drho_dx[i], f.drho_dy[i], f.lap_rho[i]);
       f.kxx[i] = k.xx;
       f.kxy[i] = k.xy;
       f.kyy[i] = k.yy;
       const double rhoH2 = f.rho_long[i] * f.rho_long[i];
-      r[8] = k.xx / rhoH2;
-      r[9] = k.xy / rhoH2;
-      r[10] = k.yy / rhoH2;
+      r[9] = k.xx / rhoH2;
+      r[10] = k.xy / rhoH2;
+      r[11] = k.yy / rhoH2;
     }
   }
 }
@@ -433,48 +455,52 @@ template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) 
     HeatConductionOf<Lanes> heat;
   };
   struct Own {
-    QuadLanes a, b, c; // vx, vy, m, q_x | q_y, S_xx, S_xy, S_yy | K_xx, K_xy, K_yy
+    QuadLanes a, b, c; // x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
   };
-  sweep_stored<Acc>(
-      list_lanes_, model_.box, particle_record_.data(), particle_stride,
-      [&](const LaneIndex &i) {
-        return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
-                   gather_quad(rec + 8, stride, i)};
-      },
-      [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &, const Lanes &dx,
-          const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
-        const QuadLanes a = gather_quad(rec, stride, j), b = gather_quad(rec + 4, stride, j);
-        const Lanes dvx = a.a - i.a.a, dvy = a.b - i.a.b;
-        const Lanes m_j = a.c;
-        {
-          const auto g = gradient_from(w_short, dx, dy);
-          acc.stress.add(g, m_j, {i.b.b, i.b.c, i.b.d}, {b.b, b.c, b.d}, dvx, dvy, energy);
-          if (conduction)
-            acc.heat.add(g, m_j, i.a.d, i.b.a, a.d, b.a);
-        }
-        if (cohesion || korteweg) {
-          const auto g = gradient_from(w_long, dx, dy);
-          if (cohesion)
-            acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
-          if (korteweg) {
-            const QuadLanes c = gather_quad(rec + 8, stride, j);
-            acc.capillary.add(g, m_j, {i.c.a, i.c.b, i.c.c}, {c.a, c.b, c.c}, dvx, dvy,
-                              false); // Eq. 12 has no Korteweg work term
+  const double *m = m_.data();
+  with_uniform_mass(uniform_mass_, [&](auto uniform) {
+    sweep_stored<Acc>(
+        list_lanes_, model_.box, rec, stride,
+        [&](const LaneIndex &i) {
+          return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
+                     gather_quad(rec + 8, stride, i)};
+        },
+        [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
+            const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+          const QuadLanes b = gather_quad(rec + 4, stride, j);
+          QuadLanes c{};
+          if (conduction || korteweg)
+            c = gather_quad(rec + 8, stride, j);
+          const Lanes dvx = a.c - i.a.c, dvy = a.d - i.a.d;
+          const Lanes m_j = mass_of(uniform, m, j);
+          {
+            const auto g = gradient_from(w_short, dx, dy);
+            acc.stress.add(g, m_j, {i.b.a, i.b.b, i.b.c}, {b.a, b.b, b.c}, dvx, dvy, energy);
+            if (conduction)
+              acc.heat.add(g, m_j, i.b.d, i.c.a, b.d, c.a);
           }
-        }
-      },
-      [&](const GroupRows &rows, const Acc &acc) {
-        const Lanes ax = acc.stress.ax + acc.cohesive.ax + acc.capillary.ax;
-        const Lanes ay = acc.stress.ay + acc.cohesive.ay + acc.capillary.ay;
-        const Lanes du = acc.stress.du + acc.cohesive.du + acc.heat.du;
-        rows.each([&](std::size_t k, std::size_t l) {
-          const auto i = static_cast<Eigen::Index>(order_[k]);
-          d.vx[i] = ax[l];
-          d.vy[i] = ay[l];
-          if (energy)
-            d.u[i] = du[l];
+          if (cohesion || korteweg) {
+            const auto g = gradient_from(w_long, dx, dy);
+            if (cohesion)
+              acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
+            if (korteweg)
+              acc.capillary.add(g, m_j, {i.c.b, i.c.c, i.c.d}, {c.b, c.c, c.d}, dvx, dvy,
+                                false); // Eq. 12 has no Korteweg work term
+          }
+        },
+        [&](const GroupRows &rows, const Acc &acc) {
+          const Lanes ax = acc.stress.ax + acc.cohesive.ax + acc.capillary.ax;
+          const Lanes ay = acc.stress.ay + acc.cohesive.ay + acc.capillary.ay;
+          const Lanes du = acc.stress.du + acc.cohesive.du + acc.heat.du;
+          rows.each([&](std::size_t k, std::size_t l) {
+            const auto i = static_cast<Eigen::Index>(order_[k]);
+            d.vx[i] = ax[l];
+            d.vy[i] = ay[l];
+            if (energy)
+              d.u[i] = du[l];
+          });
         });
-      });
+  });
 }
 
 // The kernel is chosen once per sweep (kernel.hpp: with_kernel), so each pair loop is compiled for

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
+#include <vector>
 
 using namespace vdw;
 using vdw::test::perturbed_scene;
@@ -28,43 +30,92 @@ double max_row(const NeighborList& nl) {
   return static_cast<double>(m);
 }
 
+// sum m a (x and y) and sum m (|a_x| + |a_y|), the scale of its rounding.
+struct Rate {
+  double x = 0, y = 0, scale = 0;
+};
+Rate momentum_rate(const std::vector<double> &mass, const std::vector<double> &ydot,
+                   const StateLayout &layout) {
+  const ConstStateView d(ydot.data(), layout);
+  Rate r;
+  for (Eigen::Index i = 0; i < d.vx.size(); ++i) {
+    const double m = mass[static_cast<std::size_t>(i)];
+    r.x += m * d.vx[i];
+    r.y += m * d.vy[i];
+    r.scale += m * (std::abs(d.vx[i]) + std::abs(d.vy[i]));
+  }
+  return r;
+}
+// dE/dt = sum m (v . a + du/dt) in r.x, and its scale.
+Rate energy_rate(const std::vector<double> &mass, const std::vector<double> &y_,
+                 const std::vector<double> &ydot, const StateLayout &layout) {
+  const ConstStateView y(y_.data(), layout), d(ydot.data(), layout);
+  Rate r;
+  for (Eigen::Index i = 0; i < y.x.size(); ++i) {
+    const double m = mass[static_cast<std::size_t>(i)];
+    const double kin = y.vx[i] * d.vx[i] + y.vy[i] * d.vy[i];
+    r.x += m * (kin + d.u[i]);
+    r.scale += m * (std::abs(kin) + std::abs(d.u[i]));
+  }
+  return r;
+}
+
 } // namespace
 
 // Every pair force is exactly antisymmetric (same operands from both sides), so the total
 // momentum rate is a sum of +-terms that cancel up to the rounding of the row sums.
 BOOST_AUTO_TEST_CASE(total_momentum_rate_is_zero_to_roundoff) {
   auto s = perturbed_scene();
-  const auto ydot = rhs_of(s.rhs, s.init.y);
-  const ConstStateView d(ydot.data(), s.rhs.layout());
-  double px = 0, py = 0, scale = 0;
-  for (Eigen::Index i = 0; i < d.vx.size(); ++i) {
-    px += s.init.mass[i] * d.vx[i];
-    py += s.init.mass[i] * d.vy[i];
-    scale += s.init.mass[i] * (std::abs(d.vx[i]) + std::abs(d.vy[i]));
-  }
-  const double tol = max_row(s.rhs.neighbors()) * eps * scale;
-  BOOST_TEST_MESSAGE("sum m a = (" << px << ", " << py << "), scale " << scale << ", tol " << tol);
-  BOOST_TEST(std::abs(px) < tol);
-  BOOST_TEST(std::abs(py) < tol);
-  BOOST_TEST(scale > 1.0); // the forces are not trivially zero
+  const Rate p = momentum_rate(s.init.mass, rhs_of(s.rhs, s.init.y), s.rhs.layout());
+  const double tol = max_row(s.rhs.neighbors()) * eps * p.scale;
+  BOOST_TEST_MESSAGE("sum m a = (" << p.x << ", " << p.y << "), scale " << p.scale << ", tol "
+                                   << tol);
+  BOOST_TEST(std::abs(p.x) < tol);
+  BOOST_TEST(std::abs(p.y) < tol);
+  BOOST_TEST(p.scale > 1.0); // the forces are not trivially zero
 }
 
 // With the Korteweg stress off (its work is not in Eq. 12), the RHS conserves
 // E = sum m (v^2/2 + U) exactly: the heating terms return what the forces take.
 BOOST_AUTO_TEST_CASE(energy_rate_is_zero_without_korteweg) {
   auto s = perturbed_scene({"terms.korteweg=false"});
-  const auto ydot = rhs_of(s.rhs, s.init.y);
-  const ConstStateView y(s.init.y.data(), s.rhs.layout()), d(ydot.data(), s.rhs.layout());
-  double dE = 0, scale = 0;
-  for (Eigen::Index i = 0; i < y.x.size(); ++i) {
-    const double kin = y.vx[i] * d.vx[i] + y.vy[i] * d.vy[i];
-    dE += s.init.mass[i] * (kin + d.u[i]);
-    scale += s.init.mass[i] * (std::abs(kin) + std::abs(d.u[i]));
+  const Rate e = energy_rate(s.init.mass, s.init.y, rhs_of(s.rhs, s.init.y), s.rhs.layout());
+  const double tol = max_row(s.rhs.neighbors()) * eps * e.scale;
+  BOOST_TEST_MESSAGE("dE/dt = " << e.x << " against scale " << e.scale);
+  BOOST_TEST(std::abs(e.x) < tol);
+  BOOST_TEST(e.scale > 1.0);
+}
+
+// Unequal masses: the later sweeps then gather each partner's mass instead of using one constant
+// (rhs.hpp). The pair terms stay antisymmetric (m_i m_j appears symmetrically in sum m_i a_i), so
+// momentum (every term on) and energy (Korteweg off) are conserved to the same rounding bound.
+// A sweep that used its own mass, or the first particle's, for m_j fails both by far: the masses
+// differ by up to 20 %, and the rates' sums are then O(0.1) of their scale.
+BOOST_AUTO_TEST_CASE(conservation_holds_with_unequal_masses) {
+  for (const bool korteweg : {true, false}) {
+    auto s = perturbed_scene({korteweg ? "terms.korteweg=true" : "terms.korteweg=false"});
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<double> mass = s.init.mass;
+    for (auto &m : mass)
+      m *= 1.0 + 0.2 * u(rng);
+    SphRhs rhs(s.c.model, mass);
+    const auto ydot = rhs_of(rhs, s.init.y);
+    BOOST_TEST(ydot != rhs_of(s.rhs, s.init.y)); // the masses matter
+    const double bound = max_row(rhs.neighbors()) * eps;
+    const Rate p = momentum_rate(mass, ydot, rhs.layout());
+    BOOST_TEST_MESSAGE("unequal masses, Korteweg " << korteweg << ": sum m a = (" << p.x << ", "
+                                                   << p.y << "), scale " << p.scale);
+    BOOST_TEST(std::abs(p.x) < bound * p.scale);
+    BOOST_TEST(std::abs(p.y) < bound * p.scale);
+    BOOST_TEST(p.scale > 1.0);
+    if (!korteweg) {
+      const Rate e = energy_rate(mass, s.init.y, ydot, rhs.layout());
+      BOOST_TEST_MESSAGE("unequal masses: dE/dt = " << e.x << ", scale " << e.scale);
+      BOOST_TEST(std::abs(e.x) < bound * e.scale);
+      BOOST_TEST(e.scale > 1.0);
+    }
   }
-  const double tol = max_row(s.rhs.neighbors()) * eps * scale;
-  BOOST_TEST_MESSAGE("dE/dt = " << dE << " against scale " << scale);
-  BOOST_TEST(std::abs(dE) < tol);
-  BOOST_TEST(scale > 1.0);
 }
 
 // With the Korteweg stress on, Eq. 12 leaves its work out: dE/dt = sum m v . a_K != 0.
