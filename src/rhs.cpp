@@ -106,7 +106,7 @@ void SphRhs::load_state(const ConstStateView &s) {
     x_[k] = model_.box.wrap(s.x[i]);
     y_[k] = model_.box.wrap(s.y[i]);
     double *r = &particle_record_[k * particle_stride];
-    r[0] = x_[k], r[1] = y_[k], r[2] = m_[k];
+    r[0] = x_[k], r[1] = y_[k];
     vx_[k] = s.vx[i];
     vy_[k] = s.vy[i];
     if (energy)
@@ -217,16 +217,20 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   auto &f = work_;
   const double h0 = model_.h0, h0_sq = h0 * h0;
   const Lanes inv_h0(1.0 / h0);
+  const double *m = m_.data();
   if (model_.adke.enabled)
-    sweep_candidates<Lanes>(
-        pilot_lanes_, model_.box, particle_record_.data(), particle_stride,
-        [](const LaneIndex &) { return 0; },
-        [&](Lanes &acc, int, const LaneIndex &, const QuadLanes &p, const Lanes &, const Lanes &,
-            const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
-          acc += zero_where(!(valid && r2 < h0_sq),
-                            DensitySum::term<Kernel>(p.c, lane_sqrt(r2), inv_h0));
-        },
-        [&](const GroupRows &rows, const Lanes &acc) { rows.put(f.rho_pilot.data(), acc); });
+    with_uniform_mass(uniform_mass_, [&](auto uniform) {
+      sweep_candidates<Lanes>(
+          pilot_lanes_, model_.box, particle_record_.data(), particle_stride,
+          [](const LaneIndex &) { return 0; },
+          [&](Lanes &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &, const Lanes &,
+              const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
+            acc +=
+                zero_where(!(valid && r2 < h0_sq),
+                           DensitySum::term<Kernel>(mass_of(uniform, m, j), lane_sqrt(r2), inv_h0));
+          },
+          [&](const GroupRows &rows, const Lanes &acc) { rows.put(f.rho_pilot.data(), acc); });
+    });
 
   // The geometric mean is summed in state order, so that it does not depend on the cell order.
   const auto sn = static_cast<std::ptrdiff_t>(n);
@@ -254,7 +258,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
     f.H[k] = f.lambda[k] * model_.H0;
     support_[k] = long_range ? std::max(f.h[k], f.H[k]) : f.h[k];
     double *r = &particle_record_[k * particle_stride];
-    r[3] = support_[k], r[4] = f.h[k], r[5] = f.H[k];
+    r[2] = support_[k], r[3] = f.h[k];
     support_state_[static_cast<std::size_t>(order_[k])] = support_[k];
   }
 }
@@ -266,48 +270,49 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   const bool long_range = model_.needs_long_range();
   const double scale = long_over_short_; // 1/H_ij = scale / h_ij where exact, else 0
   const bool same = scale == 1.0;
-  const double *m = m_.data(), *rec = particle_record_.data();
+  const double *m = m_.data(), *rec = particle_record_.data(), *H = f.H.data();
   constexpr std::size_t stride = particle_stride;
   struct Rho {
     Lanes rho, rho_long;
   };
-  sweep_candidates<Rho>(
-      list_lanes_, model_.box, rec, stride,
-      [&](const LaneIndex &i) {
-        return std::pair{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i)};
-      },
-      [&](Rho &acc, const std::pair<QuadLanes, QuadLanes> &own, const LaneIndex &j,
-          const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
-          const LaneMask &valid) VDWSPH_INLINE {
-        // own and p: x, y, m, R | h, H of the rows and of their partners
-        const QuadLanes q = gather_quad(rec + 4, stride, j);
-        const Lanes cut = 0.5 * (own.first.d + p.d);
-        const LaneMask in = valid && r2 < cut * cut * prefilter;
-        const Lanes r = lane_sqrt(r2), m_j = p.c;
-        const Lanes inv_h = 2.0 / (own.second.a + q.a); // 1/h_ij
-        const LaneMask in_short = in && r * inv_h < 1.0;
-        acc.rho += zero_where(!in_short, DensitySum::term<Kernel>(m_j, r, inv_h));
-        // The gradients have no self term: the weights of i itself (r = 0) are 0.
-        PairWeights w{zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
-                      Lanes(0.0)};
-        if (long_range && same) {
-          w.w_long = w.w_short;
-        } else if (long_range) {
-          const Lanes inv_H = scale != 0.0 ? scale * inv_h : 2.0 / (own.second.b + q.b);
-          const LaneMask in_long = in && r * inv_H < 1.0;
-          acc.rho_long += zero_where(!in_long, DensitySum::term<Kernel>(m_j, r, inv_H));
-          w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
-        }
-        return w;
-      },
-      [&](const GroupRows &rows, const Rho &acc) {
-        const Lanes &rho_long = long_range && !same ? acc.rho_long : acc.rho;
-        rows.put(f.rho.data(), acc.rho);
-        if (!model_.adke.enabled)
-          rows.put(f.rho_pilot.data(), acc.rho);
-        rows.put(f.rho_long.data(), rho_long);
-        rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
-      });
+  with_uniform_mass(uniform_mass_, [&](auto uniform) {
+    sweep_candidates<Rho>(
+        list_lanes_, model_.box, rec, stride,
+        [&](const LaneIndex &i) {
+          return std::pair{gather_quad(rec, stride, i), scale != 0.0 ? Lanes(0.0) : gather(H, i)};
+        },
+        [&](Rho &acc, const std::pair<QuadLanes, Lanes> &own, const LaneIndex &j,
+            const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
+            const LaneMask &valid) VDWSPH_INLINE {
+          // own.first and p: x, y, R, h of the rows and of their partners; own.second: H
+          const Lanes cut = 0.5 * (own.first.c + p.c);
+          const LaneMask in = valid && r2 < cut * cut * prefilter;
+          const Lanes r = lane_sqrt(r2), m_j = mass_of(uniform, m, j);
+          const Lanes inv_h = 2.0 / (own.first.d + p.d); // 1/h_ij
+          const LaneMask in_short = in && r * inv_h < 1.0;
+          acc.rho += zero_where(!in_short, DensitySum::term<Kernel>(m_j, r, inv_h));
+          // The gradients have no self term: the weights of i itself (r = 0) are 0.
+          PairWeights w{zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
+                        Lanes(0.0)};
+          if (long_range && same) {
+            w.w_long = w.w_short;
+          } else if (long_range) {
+            const Lanes inv_H = scale != 0.0 ? scale * inv_h : 2.0 / (own.second + gather(H, j));
+            const LaneMask in_long = in && r * inv_H < 1.0;
+            acc.rho_long += zero_where(!in_long, DensitySum::term<Kernel>(m_j, r, inv_H));
+            w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
+          }
+          return w;
+        },
+        [&](const GroupRows &rows, const Rho &acc) {
+          const Lanes &rho_long = long_range && !same ? acc.rho_long : acc.rho;
+          rows.put(f.rho.data(), acc.rho);
+          if (!model_.adke.enabled)
+            rows.put(f.rho_pilot.data(), acc.rho);
+          rows.put(f.rho_long.data(), rho_long);
+          rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
+        });
+  });
 }
 
 void SphRhs::evaluate_eos() {

@@ -90,10 +90,18 @@ BOOST_AUTO_TEST_CASE(energy_rate_is_zero_without_korteweg) {
 // (rhs.hpp). The pair terms stay antisymmetric (m_i m_j appears symmetrically in sum m_i a_i), so
 // momentum (every term on) and energy (Korteweg off) are conserved to the same rounding bound.
 // A sweep that used its own mass, or the first particle's, for m_j fails both by far: the masses
-// differ by up to 20 %, and the rates' sums are then O(0.1) of their scale.
-BOOST_AUTO_TEST_CASE(conservation_holds_with_unequal_masses) {
-  for (const bool korteweg : {true, false}) {
-    auto s = perturbed_scene({korteweg ? "terms.korteweg=true" : "terms.korteweg=false"});
+// differ by up to 20 %, and the rates' sums are then O(0.1) of their scale. H0 = 3 h0 takes the
+// density sweep's general path, 1/H_ij from both H (not a multiple of 1/h_ij): a wrong partner
+// there breaks the pair symmetry too.
+BOOST_AUTO_TEST_CASE(conservation_holds_with_unequal_masses_and_a_general_long_range) {
+  struct Setting {
+    const char *override;
+    bool energy_conserved;
+  };
+  for (const Setting set :
+       {Setting{"terms.korteweg=true", false}, Setting{"terms.korteweg=false", true},
+        Setting{"kernel.H0=9.36", false}}) {
+    auto s = perturbed_scene({set.override});
     std::mt19937_64 rng(11);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     std::vector<double> mass = s.init.mass;
@@ -104,12 +112,12 @@ BOOST_AUTO_TEST_CASE(conservation_holds_with_unequal_masses) {
     BOOST_TEST(ydot != rhs_of(s.rhs, s.init.y)); // the masses matter
     const double bound = max_row(rhs.neighbors()) * eps;
     const Rate p = momentum_rate(mass, ydot, rhs.layout());
-    BOOST_TEST_MESSAGE("unequal masses, Korteweg " << korteweg << ": sum m a = (" << p.x << ", "
-                                                   << p.y << "), scale " << p.scale);
+    BOOST_TEST_MESSAGE("unequal masses, " << set.override << ": sum m a = (" << p.x << ", " << p.y
+                                          << "), scale " << p.scale);
     BOOST_TEST(std::abs(p.x) < bound * p.scale);
     BOOST_TEST(std::abs(p.y) < bound * p.scale);
     BOOST_TEST(p.scale > 1.0);
-    if (!korteweg) {
+    if (set.energy_conserved) {
       const Rate e = energy_rate(mass, s.init.y, ydot, rhs.layout());
       BOOST_TEST_MESSAGE("unequal masses: dE/dt = " << e.x << ", scale " << e.scale);
       BOOST_TEST(std::abs(e.x) < bound * e.scale);

@@ -114,13 +114,14 @@ private:
   // call so that its fields are two or three 32-byte loads (simd.hpp: gather_quad); the force
   // sweep's operands S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp,
   // heat_conduction.hpp) are computed once per particle rather than per pair:
-  //   particle record  x, y, m, R | h, H, -, -      (load_state, pilot_density_and_radii)
+  //   particle record  x, y, R, h                   (load_state, pilot_density_and_radii)
   //   gradient record  x, y, vx, vy | rho, T, m/rho^H, rho^H
   //   force record     x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
   // The later sweeps take the positions from their own records, so each step reads one record per
-  // partner fewer. The mass is not in them: it is a constant when all masses are equal (the usual
-  // case, uniform_mass_), else gathered from m_.
-  static constexpr std::size_t particle_stride = 8, gradient_stride = 8, force_stride = 12;
+  // partner fewer. The mass is in none of them: it is a constant when all masses are equal (the
+  // usual case, uniform_mass_), else gathered from m_; H is gathered from the fields only where
+  // 1/H_ij is not a multiple of 1/h_ij (long_over_short_ = 0).
+  static constexpr std::size_t particle_stride = 4, gradient_stride = 8, force_stride = 12;
   std::vector<double> particle_record_, gradient_record_, force_record_;
   bool uniform_mass_ = true;         // every mass equal to mass_[0], bitwise
   double long_over_short_ = 0.0;     // 1/H_ij = this / h_ij exactly: 0.5 (H0 = 2 h0), 1, else 0
