@@ -2,13 +2,18 @@
 """Alternating benchmark rounds, for a machine whose speed drifts (docs/performance.md).
 
     scripts/bench_alternate.py [--rounds R] [--filter REGEX] [--threads 1,2] [--reps K]
-                               [--min-time S] [--json OUT] BENCH_RHS [BENCH_RHS ...]
+                               [--min-time S] [--json OUT] [--report-as TAG] BENCH_RHS [...]
 
 Each round runs every binary (a bench_rhs, e.g. build/bench/bench_rhs and a copy built from
 another commit) with every thread count in turn, K repetitions (median of K per round), so that
 the drift between rounds hits every variant alike. Prints per benchmark and variant the median
 and the best round (ms), the ratios of the first variant to the others, and with two thread
-counts the speed-up per round. Python 3 standard library only.
+counts the speed-up per round. With --report-as TAG it also writes the last binary's rounds as
+bench/results/TAG_<t>t.json in Google Benchmark's layout, for scripts/bench_report.py --current
+TAG: per benchmark a "median" record (wall and CPU times the medians over the rounds, the counters
+of the round with the median wall time) and a "cv" record (over the rounds), so that the generated
+tables come from alternating rounds when a single scripts/bench.sh run is disturbed. Python 3
+standard library only.
 """
 import argparse
 import collections
@@ -17,18 +22,49 @@ import json
 import os
 import statistics
 import subprocess
+import sys
 
 
 def run(binary, threads, filt, reps, min_time):
+    """The context and {run_name: record} of one run, times converted to ms."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     out = subprocess.run([binary, f"--benchmark_filter={filt}", f"--benchmark_min_time={min_time}",
                           f"--benchmark_repetitions={reps}", "--benchmark_report_aggregates_only=true",
                           "--benchmark_format=json"], capture_output=True, text=True, env=env,
                          check=True).stdout
     scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
-    return {b["run_name"]: b["real_time"] * scale[b["time_unit"]]
-            for b in json.loads(out)["benchmarks"]
-            if b.get("aggregate_name") == "median" or (reps == 1 and b["run_type"] == "iteration")}
+    data = json.loads(out)
+    records = {}
+    for b in data["benchmarks"]:
+        if b.get("aggregate_name") == "median" or (reps == 1 and b["run_type"] == "iteration"):
+            f = scale[b["time_unit"]]
+            records[b["run_name"]] = dict(b, real_time=b["real_time"] * f,
+                                          cpu_time=b["cpu_time"] * f, time_unit="ms")
+    return data["context"], records
+
+
+def report_as(tag, threads, rounds, context, records, argv):
+    """Writes bench/results/<tag>_<threads>t.json: medians and cv over the rounds."""
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    benchmarks = []
+    for name, per_round in sorted(records.items()):
+        wall = [r["real_time"] for r in per_round]
+        cpu = [r["cpu_time"] for r in per_round]
+        mid = sorted(per_round, key=lambda r: r["real_time"])[(len(per_round) - 1) // 2]
+        med = dict(mid, name=name + "_median", run_type="aggregate", aggregate_name="median",
+                   real_time=statistics.median(wall), cpu_time=statistics.median(cpu))
+        mean_w, mean_c = statistics.mean(wall), statistics.mean(cpu)
+        sd = (lambda v: statistics.stdev(v) if len(v) > 1 else 0.0)
+        cv = {"name": name + "_cv", "run_name": name, "run_type": "aggregate",
+              "aggregate_name": "cv", "aggregate_unit": "percentage", "time_unit": "ms",
+              "real_time": sd(wall) / mean_w, "cpu_time": sd(cpu) / mean_c}
+        benchmarks += [med, cv]
+    context = dict(context, omp_threads=threads, alternating_rounds=rounds,
+                   alternating_command=" ".join(argv))
+    path = os.path.join(root, "bench", "results", f"{tag}_{threads}t.json")
+    with open(path, "w") as f:
+        json.dump({"context": context, "benchmarks": benchmarks}, f, indent=1)
+    print(f"wrote {path}")
 
 
 def main():
@@ -40,14 +76,22 @@ def main():
     ap.add_argument("--reps", type=int, default=3)
     ap.add_argument("--min-time", type=float, default=0.3)
     ap.add_argument("--json")
+    ap.add_argument("--report-as", metavar="TAG")
     a = ap.parse_args()
     threads = [int(t) for t in a.threads.split(",")]
     variants = [(b, t) for b in a.binaries for t in threads]
     times = collections.defaultdict(list)  # (benchmark, variant index) -> ms per round
+    last = collections.defaultdict(lambda: collections.defaultdict(list))  # threads -> name -> recs
+    contexts = {}
     for _ in range(a.rounds):
         for k, (b, t) in enumerate(variants):
-            for name, ms in run(b, t, a.filter, a.reps, a.min_time).items():
-                times[(name, k)].append(ms)
+            context, records = run(b, t, a.filter, a.reps, a.min_time)
+            for name, rec in records.items():
+                times[(name, k)].append(rec["real_time"])
+                if b == a.binaries[-1]:
+                    last[t][name].append(rec)
+            if b == a.binaries[-1]:
+                contexts.setdefault(t, context)
     names = sorted({n for n, _ in times},
                    key=lambda s: (s.split("/")[0], int(s.split(":")[1].split("/")[0])))
     label = [f"{os.path.basename(os.path.dirname(os.path.dirname(b))) or b}:{t}t"
@@ -66,6 +110,9 @@ def main():
                        "filter": a.filter, "variants": label, "binaries": a.binaries,
                        "ms_per_round": {f"{n}|{label[k]}": v for (n, k), v in times.items()}},
                       f, indent=1)
+    if a.report_as:
+        for t in threads:
+            report_as(a.report_as, t, a.rounds, contexts[t], last[t], sys.argv)
 
 
 if __name__ == "__main__":

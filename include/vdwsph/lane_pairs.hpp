@@ -202,8 +202,9 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
   }
 }
 
-// Over the slots that the density sweep of this evaluation filled, positions from the same records
-// as there: pair(acc, own, j, p, dx, dy, w_short, w_long); own and store as above.
+// Over the slots that the density sweep of this evaluation filled: pair(acc, own, j, p, dx, dy,
+// w_short, w_long); own and store as above. `record` is the caller's own record with x, y first,
+// the same values the density sweep read (so dx, dy are its bits), and p its first four fields.
 template <class Acc, class OwnFn, class PairFn, class StoreFn>
 void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *record,
                   std::size_t stride, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
