@@ -28,12 +28,14 @@ import sys
 def run(binary, threads, filt, reps, min_time):
     """The context and {run_name: record} of one run, times converted to ms."""
     env = dict(os.environ, OMP_NUM_THREADS=str(threads))
-    out = subprocess.run([binary, f"--benchmark_filter={filt}", f"--benchmark_min_time={min_time}",
-                          f"--benchmark_repetitions={reps}", "--benchmark_report_aggregates_only=true",
-                          "--benchmark_format=json"], capture_output=True, text=True, env=env,
-                         check=True).stdout
+    done = subprocess.run([binary, f"--benchmark_filter={filt}", f"--benchmark_min_time={min_time}",
+                           f"--benchmark_repetitions={reps}", "--benchmark_report_aggregates_only=true",
+                           "--benchmark_format=json"], capture_output=True, text=True, env=env)
+    if done.returncode != 0 or not done.stdout.strip():
+        sys.exit(f"bench_alternate.py: {binary} --benchmark_filter={filt} gave no results "
+                 f"(exit {done.returncode}): {done.stderr.strip()}")
     scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}
-    data = json.loads(out)
+    data = json.loads(done.stdout)
     records = {}
     for b in data["benchmarks"]:
         if b.get("aggregate_name") == "median" or (reps == 1 and b["run_type"] == "iteration"):
