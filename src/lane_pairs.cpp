@@ -1,5 +1,6 @@
 #include "vdwsph/lane_pairs.hpp"
 
+#include <algorithm>
 #include <array>
 
 namespace vdw {
@@ -22,12 +23,28 @@ void LaneList::assign(const CandidateList &list, bool with_geometry) {
   first.resize(groups);
   steps.resize(groups);
   length.resize(rows);
+  fit(order, rows);
+  auto row_length = [&](std::int32_t i) {
+    return list.offsets[static_cast<std::size_t>(i) + 1] -
+           list.offsets[static_cast<std::size_t>(i)];
+  };
+  for (std::size_t i = 0; i < rows; ++i)
+    order[i] = static_cast<std::int32_t>(i);
+  // Longest first, ties by index: a total order, so the layout is the same for any sort (and
+  // std::sort, unlike std::stable_sort, allocates nothing).
+  for (std::size_t w = 0; w < rows; w += sort_window)
+    std::sort(order.begin() + static_cast<std::ptrdiff_t>(w),
+              order.begin() + static_cast<std::ptrdiff_t>(std::min(rows, w + sort_window)),
+              [&](std::int32_t a, std::int32_t b) {
+                const auto la = row_length(a), lb = row_length(b);
+                return la != lb ? la > lb : a < b;
+              });
   std::int64_t total = 0;
   for (std::size_t g = 0; g < groups; ++g) {
     first[g] = total;
     std::int64_t longest = 0;
-    for (std::size_t i = g * lane_count; i < std::min(rows, (g + 1) * lane_count); ++i)
-      longest = std::max(longest, list.offsets[i + 1] - list.offsets[i]);
+    for (std::size_t k = g * lane_count; k < std::min(rows, (g + 1) * lane_count); ++k)
+      longest = std::max(longest, row_length(order[k]));
     steps[g] = static_cast<std::int32_t>(longest);
     total += longest * static_cast<std::int64_t>(lane_count);
   }

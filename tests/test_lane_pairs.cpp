@@ -5,6 +5,8 @@
 #define BOOST_TEST_MODULE lane_pairs
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
+
 #include "vdwsph/kernel.hpp"
 #include "vdwsph/lane_pairs.hpp"
 
@@ -59,9 +61,24 @@ BOOST_AUTO_TEST_CASE(layout_keeps_each_row_in_order) {
   LaneList lanes;
   lanes.assign(s.list, false);
   BOOST_TEST(lanes.rows == s.list.rows());
+  // Each row in exactly one lane of one group.
+  std::vector<int> seen(lanes.rows, 0);
+  for (const auto i : lanes.order)
+    ++seen[static_cast<std::size_t>(i)];
+  BOOST_TEST(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+  // Rows grouped longest first within each window need no more slots than consecutive rows: for
+  // a fixed group size, sorted values minimise the sum of the groups' maxima.
+  std::int64_t consecutive = 0;
+  for (std::size_t g = 0; g < lanes.groups(); ++g) {
+    std::int64_t longest = 0;
+    for (std::size_t i = g * lane_count; i < std::min(lanes.rows, (g + 1) * lane_count); ++i)
+      longest = std::max(longest, s.list.offsets[i + 1] - s.list.offsets[i]);
+    consecutive += longest * static_cast<std::int64_t>(lane_count);
+  }
+  BOOST_TEST(static_cast<std::int64_t>(lanes.j.size()) <= consecutive);
   for (std::size_t g = 0; g < lanes.groups(); ++g)
     for (std::size_t l = 0; l < lane_count && g * lane_count + l < lanes.rows; ++l) {
-      const std::size_t i = g * lane_count + l;
+      const auto i = static_cast<std::size_t>(lanes.order[g * lane_count + l]);
       const auto begin = s.list.offsets[i], n = s.list.offsets[i + 1] - begin;
       BOOST_TEST(lanes.length[i] == static_cast<double>(n));
       for (std::int64_t t = 0; t < lanes.steps[g]; ++t) {

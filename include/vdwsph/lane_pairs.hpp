@@ -28,12 +28,16 @@
 
 namespace vdw {
 
-// A CandidateList in lanes. Group g holds rows g W ... g W + W - 1 (W = lane_count; a short last
-// group repeats its last row in lanes that store nothing) and steps[g] steps, its longest row.
-// A row shorter than that is padded with its own index, and `valid` marks its real entries.
-// The per-slot geometry and weights are written by the density sweep of each evaluation.
+// A CandidateList in lanes. Group g holds rows order[g W] ... order[g W + W - 1] (W = lane_count;
+// a short last group repeats its last row in lanes that store nothing) and steps[g] steps, its
+// longest row. A row shorter than that is padded with its own index, and `valid` marks its real
+// entries. `order` sorts the rows by length within windows of sort_window consecutive rows, so
+// that a group's rows are about as long as each other (less padding) and still close in memory;
+// no row's own order changes, so no sum does. The per-slot geometry and weights are written by
+// the density sweep of each evaluation.
 struct LaneList {
   std::size_t rows = 0;
+  std::vector<std::int32_t> order; // rows in group order
   std::vector<std::int64_t> first; // per group: its first slot
   std::vector<std::int32_t> steps; // per group
   std::vector<double> length;      // per row (lanes compare it with the step)
@@ -53,6 +57,7 @@ struct LaneList {
   bool streams = false;
   static constexpr std::size_t cache_bytes = std::size_t{16} << 20;
   static constexpr std::size_t prefetch_steps = 16;
+  static constexpr std::size_t sort_window = 16 * lane_count;
 
   // Lays out `list`; with_geometry sizes the per-slot geometry too.
   void assign(const CandidateList &list, bool with_geometry);
@@ -60,7 +65,7 @@ struct LaneList {
   LaneIndex group_rows(std::size_t g) const {
     LaneIndex r{};
     for (std::size_t l = 0; l < lane_count; ++l)
-      r[l] = static_cast<std::int32_t>(std::min(g * lane_count + l, rows - 1));
+      r[l] = order[std::min(g * lane_count + l, rows - 1)];
     return r;
   }
 };
@@ -70,34 +75,28 @@ struct PairWeights {
   Lanes w_short, w_long;
 };
 
-// The rows of one group, consecutive (rows first ... first + count - 1, lane l holding row
-// first + l), as the sweeps hand them to their store functions: put() writes a lane value per row,
-// with one vector store when the group is full; each(f) calls f(row, lane) for every row.
+// The rows of one group (lane l holding row index[l], the first `count` lanes real), as the sweeps
+// hand them to their store functions: put() writes a lane value per row; each(f) calls f(row,
+// lane) for every row.
 struct GroupRows {
-  std::size_t first = 0, count = 0;
+  LaneIndex index{};
+  std::size_t count = 0;
   VDWSPH_INLINE void put(double *out, const Lanes &v) const {
-    if (count == lane_count)
-      v.copy_to(out + first, stdx::element_aligned);
-    else
-      for (std::size_t l = 0; l < count; ++l)
-        out[first + l] = v[l];
+    for (std::size_t l = 0; l < count; ++l)
+      out[static_cast<std::size_t>(index[l])] = v[l];
   }
-  VDWSPH_INLINE Lanes get(const double *in) const {
-    if (count == lane_count)
-      return Lanes(in + first, stdx::element_aligned);
-    return Lanes([&](auto l) { return in[first + std::min<std::size_t>(l, count - 1)]; });
-  }
+  VDWSPH_INLINE Lanes get(const double *in) const { return gather(in, index); }
   template <class F> VDWSPH_INLINE void each(F &&f) const {
     for (std::size_t l = 0; l < count; ++l)
-      f(first + l, l);
+      f(static_cast<std::size_t>(index[l]), l);
   }
 };
 
 namespace detail {
 
-VDWSPH_INLINE inline GroupRows group_of(const LaneList &list, std::size_t g) {
-  const std::size_t first = g * lane_count;
-  return {first, std::min(lane_count, list.rows - first)};
+VDWSPH_INLINE inline GroupRows group_of(const LaneList &list, std::size_t g,
+                                        const LaneIndex &rows) {
+  return {rows, std::min(lane_count, list.rows - g * lane_count)};
 }
 
 // Field k of the step that starts at slot s, in a list of `fields` weights per slot. The field
@@ -189,7 +188,7 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
           pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
         }
       }
-      store(detail::group_of(list, g), acc);
+      store(detail::group_of(list, g, rows), acc);
     }
   };
   if constexpr (stores) {
@@ -232,7 +231,7 @@ void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *re
         else
           pair(acc, mine, j, p, dx, dy, w_short, detail::load<fields>(geometry, s, 1));
       }
-      store(detail::group_of(list, g), acc);
+      store(detail::group_of(list, g, rows), acc);
     }
   };
   if (list.fields == 1)
