@@ -144,6 +144,20 @@ step_partners(const LaneList &list, const PeriodicBox &box, const double *record
   return {p, min_image_near(box, mine_xy.a - p.a), min_image_near(box, mine_xy.b - p.b)};
 }
 
+// What both sweeps start a group with: its rows, their own positions (x, y first in `record`)
+// and its range of slots.
+struct GroupStart {
+  LaneIndex rows;
+  QuadLanes mine_xy;
+  std::size_t slot0, steps;
+};
+VDWSPH_INLINE inline GroupStart group_start(const LaneList &list, const double *record,
+                                            std::size_t stride, std::size_t g) {
+  const LaneIndex rows = list.group_rows(g);
+  return {rows, gather_quad(record, stride, rows), static_cast<std::size_t>(list.first[g]),
+          static_cast<std::size_t>(list.steps[g])};
+}
+
 } // namespace detail
 
 // Positions come from per-particle records (`record` + i * stride: x, y and two more fields, read
@@ -166,14 +180,11 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
       const auto g = static_cast<std::size_t>(sg);
-      const LaneIndex rows = list.group_rows(g);
+      const auto [rows, mine_xy, slot0, steps] = detail::group_start(list, record, stride, g);
       const Lanes length = gather(list.length.data(), rows);
-      const QuadLanes mine_xy = gather_quad(record, stride, rows);
       const auto mine = own(rows);
       Acc acc{};
       LaneIndex j{};
-      const auto slot0 = static_cast<std::size_t>(list.first[g]);
-      const auto steps = static_cast<std::size_t>(list.steps[g]);
       for (std::size_t t = 0; t < steps; ++t) {
         const std::size_t s = slot0 + t * lane_count;
         const auto [p, dx, dy] =
@@ -214,13 +225,10 @@ void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *re
 #pragma omp parallel for schedule(static)
     for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
       const auto g = static_cast<std::size_t>(sg);
-      const LaneIndex rows = list.group_rows(g);
-      const QuadLanes mine_xy = gather_quad(record, stride, rows);
+      const auto [rows, mine_xy, slot0, steps] = detail::group_start(list, record, stride, g);
       const auto mine = own(rows);
       Acc acc{};
       LaneIndex j{};
-      const auto slot0 = static_cast<std::size_t>(list.first[g]);
-      const auto steps = static_cast<std::size_t>(list.steps[g]);
       for (std::size_t t = 0; t < steps; ++t) {
         const std::size_t s = slot0 + t * lane_count;
         const auto [p, dx, dy] =
