@@ -556,6 +556,7 @@ BOOST_AUTO_TEST_CASE(splash_ascii_has_header_and_one_row_per_particle) {
   std::string line;
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;
+  std::vector<std::vector<std::string>> tokens;
   while (std::getline(in, line)) {
     if (!line.empty() && line[0] == '#') {
       BOOST_TEST(rows.empty(), "header line after data: " << line);
@@ -564,11 +565,14 @@ BOOST_AUTO_TEST_CASE(splash_ascii_has_header_and_one_row_per_particle) {
     }
     std::istringstream ls(line);
     std::vector<double> row;
+    std::vector<std::string> row_tokens;
     std::string tok;
     while (ls >> tok) {
       row.push_back(std::strtod(tok.c_str(), nullptr));
+      row_tokens.push_back(tok);
     }
     rows.push_back(row);
+    tokens.push_back(row_tokens);
   }
   BOOST_REQUIRE(!header.empty());
   // SPLASH takes the first number of the first header line as the time.
@@ -593,6 +597,9 @@ BOOST_AUTO_TEST_CASE(splash_ascii_has_header_and_one_row_per_particle) {
     for (std::size_t c = 0; c < cols.size(); ++c) {
       // %.16e carries 17 significant digits, which recover any double exactly.
       BOOST_TEST(bitwise_equal(rows[i][c], (*cols[c])[i]), "row " << i << " col " << c);
+      char printf_text[40];
+      std::snprintf(printf_text, sizeof printf_text, "%.16e", (*cols[c])[i]);
+      BOOST_TEST(tokens[i][c] == printf_text, "row " << i << " col " << c); // the documented format
     }
   }
 }
