@@ -267,6 +267,9 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("time", "atol_energy", c.time.atol_energy, finite_positive, "must be > 0", e);
   r.get("time", "max_steps", c.time.max_steps, [](long v) { return v > 0; },
         "must be an integer >= 1", e);
+  r.get(
+      "time", "anderson_depth", c.time.anderson_depth, [](long v) { return v >= 0 && v <= 16; },
+      "must be an integer in [0, 16]", e);
   r.get("time", "dt", c.time.dt, finite_positive, "must be > 0", e);
   r.get("time", "t_end", c.time.t_end, finite_positive, "must be > 0", e);
 
@@ -318,6 +321,11 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
     fail("lattice.nx", e["lattice.nx"],
          "the lattice (" + std::to_string(side_x) + " x " + std::to_string(side_y) +
              ") must fit in the box L = " + e["box.L"]);
+  if (c.time.anderson_depth != 0 && c.time.integrator != "cvode-adams")
+    fail("time.anderson_depth", e["time.anderson_depth"],
+         "must be 0 unless time.integrator = \"cvode-adams\" (the only fixed-point iteration; "
+         "time.integrator is " +
+             e["time.integrator"] + ")");
   if (c.time.integrator == "erk" && c.time.adaptive && erk_table(c.time.erk_table).embedding_order == 0)
     fail("time.erk_table", e["time.erk_table"],
          "has no embedded error estimate: use it with time.adaptive = false");

@@ -550,6 +550,7 @@ nlohmann::json to_json(const RunSummary &s) {
           {"steps", st.steps},
           {"rhs_evaluations", st.rhs_evaluations},
           {"rejected_steps", st.rejected_steps},
+          {"convergence_failures", st.convergence_failures},
           {"dt_min", st.dt_min},
           {"dt_mean", st.dt_mean},
           {"dt_max", st.dt_max},

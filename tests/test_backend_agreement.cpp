@@ -14,7 +14,8 @@
 //  - adaptive (ERK DORMAND_PRINCE, CVODE Adams, CVODE BDF) at rtol = 1e-6, atol = rtol on every
 //    block: e_B <= A rtol. The amplification A = max_B e_B / rtol measured on this problem over
 //    rtol = 1e-4 .. 1e-8 lies between 2 and 45 (DOPRI 2-11, Adams 6-17, BDF 10-45; at 1e-6:
-//    11, 15, 17); the bound uses A = 100.
+//    11, 15, 17); the bound uses A = 100. Adams with Anderson acceleration (m = 1) is held to the
+//    same bound: it changes how the corrector equation is solved, not the error control.
 #define BOOST_TEST_MODULE backend_agreement
 #include <boost/test/unit_test.hpp>
 
@@ -82,8 +83,26 @@ BOOST_AUTO_TEST_CASE(erk_fixed_step) {
 BOOST_AUTO_TEST_CASE(adaptive_back_ends_meet_their_tolerance) {
   const double rtol = 1e-6, amplification = 100.0;
   for (const Method &m : {erk_adaptive_method("ARKODE_DORMAND_PRINCE_7_4_5", rtol, 1.0),
-                          cvode_method("adams", rtol, 1.0), cvode_method("bdf", rtol, 1.0)}) {
+                          cvode_method("adams", rtol, 1.0), cvode_method("adams", rtol, 1.0, 1),
+                          cvode_method("bdf", rtol, 1.0)}) {
     const BlockErrors e = run(m);
     BOOST_TEST(e.max() <= amplification * rtol, m.label << ": " << e.max());
   }
+}
+
+// The depth reaches SUNDIALS' fixed-point solver: the accelerated iterates, hence the solution,
+// differ from the plain ones (by far less than the error bound, which both meet above). A key that
+// was parsed but not passed on would give the plain run bit for bit.
+BOOST_AUTO_TEST_CASE(anderson_depth_changes_the_fixed_point_iterates) {
+  const auto &f = fixture();
+  const double rtol = 1e-6;
+  const ShortRun plain = run_short(f.start, cvode_method("adams", rtol, 1.0).spec, 1.0);
+  const ShortRun accelerated = run_short(f.start, cvode_method("adams", rtol, 1.0, 1).spec, 1.0);
+  BOOST_TEST_REQUIRE(plain.ok);
+  BOOST_TEST_REQUIRE(accelerated.ok);
+  const BlockErrors d =
+      block_errors(accelerated.y, plain.y, static_cast<std::ptrdiff_t>(f.start.mass.size()),
+                   f.start.c.model.energy);
+  BOOST_TEST(d.max() > 0.0);
+  BOOST_TEST(d.max() <= 200.0 * rtol); // both within 100 rtol of the reference
 }

@@ -36,6 +36,8 @@ struct TimeSpec {
   double rtol = 1e-6;
   double atol_position = 1e-6, atol_velocity = 1e-6, atol_energy = 1e-6;
   long max_steps = 1000000; // per output interval (SUNDIALS back ends)
+  // cvode-adams: vectors of Anderson acceleration in its fixed-point iteration (0: plain).
+  long anderson_depth = 0;
 };
 
 struct OutputSpec {

@@ -228,8 +228,10 @@ CvodeIntegrator::CvodeIntegrator(SphRhs &rhs, std::span<const double> y0, double
       throw SundialsError("SUNLinSol_SPGMR failed");
     check(CVodeSetLinearSolver(mem_, ls_, nullptr), "CVodeSetLinearSolver");
   } else {
-    // Adams for non-stiff problems: fixed-point iteration, no linear solver.
-    nls_ = SUNNonlinSol_FixedPoint(y_.get(), 0, ctx_.get());
+    // Adams for non-stiff problems: fixed-point iteration, no linear solver. Anderson acceleration
+    // (depth m > 0) mixes the last m iterates; on the default drop m = 1 removes the convergence
+    // failures that each cut a step by 4 (docs/integrator_studies.md).
+    nls_ = SUNNonlinSol_FixedPoint(y_.get(), static_cast<int>(opt_.anderson_depth), ctx_.get());
     if (!nls_)
       throw SundialsError("SUNNonlinSol_FixedPoint failed");
     check(CVodeSetNonlinearSolver(mem_, nls_), "CVodeSetNonlinearSolver");
@@ -277,15 +279,17 @@ void CvodeIntegrator::restart_at(double t, double h) {
 
 IntegratorStats CvodeIntegrator::stats() const {
   IntegratorStats s = SundialsBackend::stats();
-  long steps = 0, nfe = 0, fails = 0, nfe_ls = 0;
+  long steps = 0, nfe = 0, fails = 0, nfe_ls = 0, conv_fails = 0;
   CVodeGetNumSteps(mem_, &steps);
   CVodeGetNumRhsEvals(mem_, &nfe);
   CVodeGetNumErrTestFails(mem_, &fails);
+  CVodeGetNumNonlinSolvConvFails(mem_, &conv_fails);
   if (ls_)
     CVodeGetNumLinRhsEvals(mem_, &nfe_ls);
   s.steps = steps;
   s.rhs_evaluations = nfe + nfe_ls;
   s.rejected_steps = fails;
+  s.convergence_failures = conv_fails;
   return s;
 }
 
@@ -302,6 +306,7 @@ std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec &spec, SphRhs &rh
   o.atol_velocity = spec.atol_velocity;
   o.atol_energy = spec.atol_energy;
   o.max_steps = spec.max_steps;
+  o.anderson_depth = spec.anderson_depth;
   if (spec.integrator == "erk") {
     o.method = spec.erk_table;
     o.adaptive = spec.adaptive;

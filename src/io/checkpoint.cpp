@@ -138,6 +138,10 @@ public:
       fail(std::string("cannot read attribute '") + name + "'");
     return v;
   }
+  // An attribute that checkpoints of the same format version written before it was added lack.
+  std::int64_t integer_or(hid_t loc, const char *name, std::int64_t absent) const {
+    return H5Aexists(loc, name) > 0 ? integer(loc, name) : absent;
+  }
   // Fixed-length strings, as Writer writes them.
   std::string read_string(hid_t obj, hid_t type, bool is_attribute, const char *name) const {
     const std::size_t size = H5Tget_size(type);
@@ -217,6 +221,7 @@ void write_file(const std::filesystem::path &file, const std::filesystem::path &
     w.integer(st.get(), "steps", s.steps);
     w.integer(st.get(), "rhs_evaluations", s.rhs_evaluations);
     w.integer(st.get(), "rejected_steps", s.rejected_steps);
+    w.integer(st.get(), "convergence_failures", s.convergence_failures);
     w.number(st.get(), "dt_min", s.dt_min);
     w.number(st.get(), "dt_max", s.dt_max);
     w.number(st.get(), "dt_mean", s.dt_mean);
@@ -295,6 +300,7 @@ Checkpoint read_checkpoint(const std::filesystem::path &file) {
   s.steps = r.integer(st.get(), "steps");
   s.rhs_evaluations = r.integer(st.get(), "rhs_evaluations");
   s.rejected_steps = r.integer(st.get(), "rejected_steps");
+  s.convergence_failures = r.integer_or(st.get(), "convergence_failures", 0); // added 2026-12-17
   s.dt_min = r.number(st.get(), "dt_min");
   s.dt_max = r.number(st.get(), "dt_max");
   s.dt_mean = r.number(st.get(), "dt_mean");

@@ -88,11 +88,15 @@ Method erk_adaptive_method(const std::string &table, double rtol, double atol_sc
   return m;
 }
 
-Method cvode_method(const std::string &which, double rtol, double atol_scale) {
+Method cvode_method(const std::string &which, double rtol, double atol_scale, long anderson_depth) {
   if (which != "adams" && which != "bdf")
     throw std::invalid_argument("cvode_method: '" + which + "' is not adams or bdf");
-  Method m{"cvode-" + which, {}, 0};
+  if (anderson_depth != 0 && which != "adams")
+    throw std::invalid_argument("cvode_method: Anderson acceleration needs adams, not " + which);
+  const std::string suffix = anderson_depth > 0 ? "-aa" + std::to_string(anderson_depth) : "";
+  Method m{"cvode-" + which + suffix, {}, 0};
   m.spec.integrator = "cvode-" + which;
+  m.spec.anderson_depth = anderson_depth;
   set_tolerances(m.spec, rtol, atol_scale);
   return m;
 }

@@ -49,7 +49,9 @@ struct Method {
 Method verlet_method(double dt);
 Method erk_fixed_method(const std::string &table, double dt);
 Method erk_adaptive_method(const std::string &table, double rtol, double atol_scale);
-Method cvode_method(const std::string &which, double rtol, double atol_scale); // adams | bdf
+// which: adams | bdf; anderson_depth > 0 (adams only) labels it "cvode-adams-aa<m>".
+Method cvode_method(const std::string &which, double rtol, double atol_scale,
+                    long anderson_depth = 0);
 
 struct BlockErrors {
   double x = 0.0, v = 0.0, u = 0.0; // NaN when the run failed

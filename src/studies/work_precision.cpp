@@ -3,7 +3,8 @@
 // (a) Short horizon: the problem, norm and reference of the convergence study (start at t_a = 2,
 //     horizon T_h = 1, e = max_B max_i |y_i - y_ref,i|) for every integrator configuration:
 //     Verlet-PC over dt; ERK tables fixed step over dt and adaptive over rtol (atol = rtol on
-//     every block); CVODE Adams and BDF over rtol. Cost: RHS evaluations and wall time.
+//     every block); CVODE Adams (plain fixed point, and with Anderson acceleration m = 1) and BDF
+//     over rtol.
 // (b) Equilibrium observables (full study only): full runs from the square to time.t_end of the
 //     case (override with --set time.t_end=...). Single states of a drop that still breathes
 //     fluctuate (sigma by ~3 % between snapshots), so each observable q = (rho_l, rho_v, T_l, R,
@@ -12,10 +13,11 @@
 //     d_q = |q - q_ref| / |q_ref|, d = max_q d_q. Trajectories decorrelate over a full run (the
 //     system is chaotic), so d has a floor set by chaos, not by the step: the floor is the larger
 //     deviation of two runs as accurate as each other, Verlet-PC dt = 0.005 from the square and
-//     from the square displaced by 1e-9 (the standard error of the window means is reported too). The winner at 1 % (0.1 %) is the configuration with the
-//     least integrator CPU time whose d <= 1 % (0.1 %); its speed factor is
-//     cpu(Verlet-PC dt = 0.005) / cpu(winner). An observable whose floor exceeds the bound cannot
-//     rank configurations at that bound and is listed as such (winners_from_csv).
+//     from the square displaced by 1e-9 (the standard error of the window means is reported too).
+//     The winner at 1 % (0.1 %) is the configuration with the least integrator CPU time whose d <=
+//     1 % (0.1 %); its speed factor is cpu(Verlet-PC dt = 0.005) / cpu(winner). An observable whose
+//     floor exceeds the bound cannot rank configurations at that bound and is listed as such
+//     (winners_from_csv).
 #include "study_common.hpp"
 
 #include "vdwsph/analysis/drop_analysis.hpp"
@@ -89,6 +91,8 @@ std::vector<Config> configurations(bool quick) {
   for (const char *w : {"adams", "bdf"})
     for (double r : rtols)
       out.push_back({cvode_method(w, r, 1.0), "adaptive", r});
+  for (double r : rtols)
+    out.push_back({cvode_method("adams", r, 1.0, 1), "adaptive", r});
   return out;
 }
 
@@ -440,6 +444,9 @@ void work_precision_study(const StudyOptions &options) {
         {erk_adaptive_method("ARKODE_DORMAND_PRINCE_7_4_5", 1e-5, 1.0), "adaptive", 1e-5},
         {cvode_method("adams", 1e-3, 1.0), "adaptive", 1e-3},
         {cvode_method("adams", 1e-5, 1.0), "adaptive", 1e-5},
+        {cvode_method("adams", 1e-3, 1.0, 1), "adaptive", 1e-3},
+        {cvode_method("adams", 1e-4, 1.0, 1), "adaptive", 1e-4},
+        {cvode_method("adams", 1e-5, 1.0, 1), "adaptive", 1e-5},
         {cvode_method("bdf", 1e-4, 1.0), "adaptive", 1e-4}};
     csv_b << "# work-precision (b): observables = means over t in [" << c.time.t_end * 2.0 / 3.0
           << ", " << c.time.t_end << "] every " << sample_every

@@ -17,7 +17,8 @@ namespace vdw {
 struct IntegratorStats {
   std::int64_t steps = 0;
   std::int64_t rhs_evaluations = 0;
-  std::int64_t rejected_steps = 0;
+  std::int64_t rejected_steps = 0;       // error-test failures
+  std::int64_t convergence_failures = 0; // CVODE: nonlinear iterations that did not converge
   double dt_min = 0.0, dt_max = 0.0, dt_mean = 0.0;
   double wall_seconds = 0.0;     // inside advance()
   double rhs_wall_seconds = 0.0; // inside f(t, y)
@@ -54,6 +55,7 @@ inline IntegratorStats combine(const IntegratorStats& a, const IntegratorStats& 
   s.steps = a.steps + b.steps;
   s.rhs_evaluations = a.rhs_evaluations + b.rhs_evaluations;
   s.rejected_steps = a.rejected_steps + b.rejected_steps;
+  s.convergence_failures = a.convergence_failures + b.convergence_failures;
   s.wall_seconds = a.wall_seconds + b.wall_seconds;
   s.rhs_wall_seconds = a.rhs_wall_seconds + b.rhs_wall_seconds;
   return s;

@@ -32,6 +32,7 @@ struct SundialsOptions {
   double rtol = 1e-6;
   double atol_position = 1e-6, atol_velocity = 1e-6, atol_energy = 1e-6;
   long max_steps = 1000000;
+  long anderson_depth = 0; // cvode adams: Anderson acceleration of the fixed-point iteration
 };
 
 // Shared plumbing: the N_Vector state, the per-block absolute tolerances, the RHS callback that
