@@ -11,13 +11,13 @@
 //     sigma) is the mean over samples every 5 time units in the last third of the run
 //     [2/3 t_end, t_end]. Reference: Verlet-PC dt = 0.0025. Deviation per observable
 //     d_q = |q - q_ref| / |q_ref|, d = max_q d_q. Trajectories decorrelate over a full run (the
-//     system is chaotic), so d has a floor set by chaos, not by the step: the floor is the larger
-//     deviation of two runs as accurate as each other, Verlet-PC dt = 0.005 from the square and
-//     from the square displaced by 1e-9 (the standard error of the window means is reported too).
+//     system is chaotic), so d has a floor set by chaos, not by the step: the floor is the largest
+//     deviation of runs as accurate as each other, Verlet-PC dt = 0.005 from the square and from
+//     three squares displaced by 1e-9 (the standard error of the window means is reported too).
 //     The winner at 1 % (0.1 %) is the configuration with the least integrator CPU time whose d <=
-//     1 % (0.1 %); its speed factor is cpu(Verlet-PC dt = 0.005) / cpu(winner). An observable whose
-//     floor exceeds the bound cannot rank configurations at that bound and is listed as such
-//     (winners_from_csv).
+//     1 % (0.1 %); its speed factor is the median cpu of those four Verlet-PC dt = 0.005 runs over
+//     cpu(winner). An observable whose floor exceeds the bound cannot rank configurations at that
+//     bound and is listed as such (winners_from_csv).
 #include "study_common.hpp"
 
 #include "vdwsph/analysis/drop_analysis.hpp"
@@ -31,12 +31,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
-#include <ctime>
-#include <cstdlib>
-#include <fstream>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <ostream>
@@ -118,13 +119,13 @@ double thread_cpu_seconds() {
 }
 
 // perturbation > 0: every initial coordinate displaced by a uniform random amount of at most
-// that much (fixed seed), to measure how far two equally accurate runs drift apart.
+// that much (random stream `seed`), to measure how far equally accurate runs drift apart.
 Observables full_run(const Case &c, const TimeSpec &spec, double sample_every,
-                     double perturbation = 0.0) {
+                     double perturbation = 0.0, std::uint64_t seed = 12345) {
   Observables o;
   auto init = square_lattice(c);
   if (perturbation > 0.0) {
-    std::mt19937_64 rng(12345);
+    std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     const auto n2 = 2 * static_cast<std::size_t>(init.mass.size());
     for (std::size_t i = 0; i < n2; ++i)
@@ -204,11 +205,19 @@ double max_of(const std::array<double, kObservables> &d) {
 
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+// The equally accurate twins of Verlet-PC dt = 0.005 that set the chaos floor: the square displaced
+// by at most 1e-9, each from its own random stream. Rows "verlet-pc perturbed 1e-9" (the first,
+// the only one before 2026-12-17) and "verlet-pc perturbed 1e-9 #k".
+constexpr int kFloorTwins = 3;
+const std::string kPerturbedLabel = "verlet-pc perturbed 1e-9";
+
 // Winners of part (b) from its CSV (the study's own table; `--reanalyze` reads it back).
-// Per observable q the chaos floor is f_q = max(d_q(Verlet-PC dt = 0.005), d_q(the same from
-// the perturbed square)). At a bound b only the observables with f_q < b can rank configurations;
+// Per observable q the chaos floor is f_q = the largest d_q of Verlet-PC dt = 0.005 and of its
+// perturbed twins. At a bound b only the observables with f_q < b can rank configurations;
 // the winner is the least CPU time among the runs with d_q <= b for all of those. The others are
 // listed with their floors: no integrator can be told apart from the reference on them at b.
+// Speed factors are against the median CPU time of those equally costly runs (one disturbed run
+// of a shared machine does not set them).
 nlohmann::json winners_from_csv(const std::string &csv_text) {
   struct Row {
     std::string method, mode;
@@ -217,7 +226,8 @@ nlohmann::json winners_from_csv(const std::string &csv_text) {
     std::array<double, kObservables> d{};
   };
   std::vector<Row> rows;
-  const Row *verlet = nullptr, *perturbed = nullptr;
+  const Row *verlet = nullptr;
+  std::vector<const Row *> perturbed;
   std::istringstream in(csv_text);
   std::string line;
   while (std::getline(in, line)) {
@@ -244,20 +254,32 @@ nlohmann::json winners_from_csv(const std::string &csv_text) {
   for (const auto &r : rows) {
     if (r.method == "verlet-pc" && r.parameter == 0.005)
       verlet = &r;
-    if (r.method == "verlet-pc perturbed 1e-9")
-      perturbed = &r;
+    if (r.method.rfind(kPerturbedLabel, 0) == 0)
+      perturbed.push_back(&r);
   }
   nlohmann::json out;
-  if (!verlet || !perturbed) {
+  if (!verlet || perturbed.empty()) {
     out["error"] = "the table has no Verlet-PC dt = 0.005 row or no perturbed row";
     return out;
   }
+  std::vector<const Row *> twins = perturbed;
+  twins.push_back(verlet);
   std::array<double, kObservables> floor{};
   for (int i = 0; i < kObservables; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    floor[k] = std::max(verlet->d[k], perturbed->d[k]);
+    for (const Row *t : twins)
+      floor[k] = std::max(floor[k], t->d[k]);
     out["floor"][kObservableNames[k]] = jnum(floor[k]);
   }
+  std::vector<double> twin_cpu;
+  for (const Row *t : twins)
+    twin_cpu.push_back(t->cpu);
+  std::sort(twin_cpu.begin(), twin_cpu.end());
+  const std::size_t mid = twin_cpu.size() / 2;
+  const double verlet_cpu =
+      twin_cpu.size() % 2 ? twin_cpu[mid] : 0.5 * (twin_cpu[mid - 1] + twin_cpu[mid]);
+  out["floor_runs"] = twins.size();
+  out["verlet_dt_0.005_cpu_s_median"] = verlet_cpu;
   for (double b : {1e-2, 1e-3}) {
     nlohmann::json w;
     std::vector<std::string> ranked, unresolved;
@@ -267,7 +289,8 @@ nlohmann::json winners_from_csv(const std::string &csv_text) {
     }
     const Row *best = nullptr;
     for (const auto &r : rows) {
-      if (&r == perturbed || r.method.rfind("reference", 0) == 0 || !std::isfinite(r.cpu))
+      if (r.method.rfind(kPerturbedLabel, 0) == 0 || r.method.rfind("reference", 0) == 0 ||
+          !std::isfinite(r.cpu))
         continue;
       bool ok = !ranked.empty();
       for (int i = 0; i < kObservables; ++i) {
@@ -286,7 +309,7 @@ nlohmann::json winners_from_csv(const std::string &csv_text) {
                      {"parameter", best->parameter},
                      {"cpu_s", best->cpu},
                      {"rhs_evals", best->rhs},
-                     {"speedup_cpu_over_verlet_dt_0.005", verlet->cpu / best->cpu},
+                     {"speedup_cpu_over_verlet_dt_0.005", verlet_cpu / best->cpu},
                      {"rhs_ratio_over_verlet_dt_0.005", verlet->rhs / best->rhs}};
       for (int i = 0; i < kObservables; ++i)
         w["winner"]["deviation"][kObservableNames[static_cast<std::size_t>(i)]] =
@@ -480,12 +503,24 @@ void work_precision_study(const StudyOptions &options) {
              << "\n";
       rows.push_back({cfg, o, d});
     }
-    // The floor: two runs as accurate as each other, Verlet-PC dt = 0.005 from the square and from
-    // the square displaced by 1e-9, differ from the reference by chaos alone (the step bias of
-    // dt = 0.005 against 0.0025 is measured in part (a) at ~1e-5 over T_h = 1).
-    const Observables obs_pert = full_run(c, verlet_method(0.005).spec, sample_every, 1e-9);
-    const double d_pert = max_of(deviations(obs_pert, obs_ref));
-    row_b("verlet-pc perturbed 1e-9", "fixed", 0.005, obs_pert, deviations(obs_pert, obs_ref));
+    // The floor: runs as accurate as each other, Verlet-PC dt = 0.005 from the square and from
+    // the square displaced by 1e-9 (kFloorTwins random displacements), differ from the reference
+    // by chaos alone (the step bias of dt = 0.005 against 0.0025 is measured in part (a) at ~1e-5
+    // over T_h = 1). One pair of runs gave a floor on rho_v of 0.98 % once and 3.0 % once.
+    double d_pert = 0.0;
+    nlohmann::json d_twins = nlohmann::json::array();
+    for (int k = 0; k < kFloorTwins; ++k) {
+      const Observables o = full_run(c, verlet_method(0.005).spec, sample_every, 1e-9,
+                                     12345 + static_cast<std::uint64_t>(k));
+      const auto d = deviations(o, obs_ref);
+      const std::string label =
+          k == 0 ? kPerturbedLabel : kPerturbedLabel + " #" + std::to_string(k + 1);
+      row_b(label, "fixed", 0.005, o, d);
+      if (log)
+        *log << std::left << std::setw(36) << label << " deviation " << num(max_of(d), 3) << "\n";
+      d_pert = std::max(d_pert, std::isfinite(max_of(d)) ? max_of(d) : 0.0);
+      d_twins.push_back(jnum(max_of(d)));
+    }
     double ref_stderr = 0.0;
     for (int i = 0; i < kObservables; ++i)
       if (std::isfinite(obs_ref.mean[i]))
@@ -508,10 +543,11 @@ void work_precision_study(const StudyOptions &options) {
     j["floor_b"] = {{"reference_relative_stderr_max", ref_stderr},
                     {"verlet_dt_0.005_deviation", jnum(d_verlet)},
                     {"verlet_dt_0.005_perturbed_deviation", jnum(d_pert)},
+                    {"verlet_dt_0.005_perturbed_deviations", d_twins},
                     {"floor", floor}};
     if (log)
-      *log << "(b) floor: Verlet-PC dt = 0.005 deviation " << num(d_verlet, 3)
-           << ", the same from a 1e-9 perturbed square " << num(d_pert, 3)
+      *log << "(b) floor: Verlet-PC dt = 0.005 deviation " << num(d_verlet, 3) << ", the same from "
+           << kFloorTwins << " squares perturbed by 1e-9 up to " << num(d_pert, 3)
            << " (reference relative standard error of the window means " << num(ref_stderr, 3)
            << ")\n";
     j["winners_b"] = winners_from_csv(csv_b.str());
