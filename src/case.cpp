@@ -323,7 +323,7 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
              ") must fit in the box L = " + e["box.L"]);
   if (c.time.anderson_depth != 0 && c.time.integrator != "cvode-adams")
     fail("time.anderson_depth", e["time.anderson_depth"],
-         "must be 0 unless time.integrator = \"cvode-adams\" (the only fixed-point iteration; "
+         "must be 0 unless time.integrator = 'cvode-adams' (the only fixed-point iteration; "
          "time.integrator is " +
              e["time.integrator"] + ")");
   if (c.time.integrator == "erk" && c.time.adaptive && erk_table(c.time.erk_table).embedding_order == 0)
@@ -352,6 +352,16 @@ Case load_case(const std::filesystem::path& file, const std::vector<std::string>
   Case c = parse_case(text.str(), file.string(), overrides);
   c.file = file;
   return c;
+}
+
+bool same_effective_case(const std::string &stored, const std::string &expected) {
+  if (stored == expected)
+    return true;
+  try {
+    return to_toml(parse_case(stored, "case.toml")) == expected;
+  } catch (const CaseError &) {
+    return false;
+  }
 }
 
 std::string to_toml(const Case& c) {

@@ -89,7 +89,8 @@ BOOST_AUTO_TEST_CASE(bad_inputs_name_file_line_key_value_and_what_is_allowed) {
       {"[time]\nintegrator = \"cvode-adams\"\nanderson_depth = -1\n", "time.anderson_depth", "-1",
        "[0, 16]"},
       {"[time]\nintegrator = \"cvode-bdf\"\nanderson_depth = 1\n", "time.anderson_depth", "1",
-       "unless time.integrator = \"cvode-adams\""},
+       "unless time.integrator = 'cvode-adams' (the only fixed-point iteration; time.integrator is "
+       "'cvode-bdf')"},
       {"[adke]\nepsilon = 1.5\n", "adke.epsilon", "1.5", "[0, 1]"},
       {"[lattice]\nnx = 100\n", "lattice.nx", "100", "fit in the box"},
       {"[terms]\nviscosity = 1\n", "terms.viscosity", "1", "boolean"},
@@ -106,6 +107,22 @@ BOOST_AUTO_TEST_CASE(bad_inputs_name_file_line_key_value_and_what_is_allowed) {
   }
   BOOST_TEST(contains(error_of("[fluid\n"), "bad.toml:1"));
   BOOST_TEST(contains(error_of("[fluid]\n\nmass = 0.0\n"), "bad.toml:3"));
+}
+
+// A case.toml written before time.anderson_depth existed (the key's line absent) is the same case,
+// so a sweep does not refuse its older point folders; a changed value is not.
+BOOST_AUTO_TEST_CASE(same_effective_case_fills_keys_added_since) {
+  const std::string now = to_toml(load_case(kDefault));
+  const std::string line = "anderson_depth = 0\n";
+  const auto at = now.find(line);
+  BOOST_TEST_REQUIRE(at != std::string::npos);
+  std::string older = now;
+  older.erase(at, line.size());
+  BOOST_TEST(older != now);
+  BOOST_TEST(same_effective_case(older, now));
+  BOOST_TEST(same_effective_case(now, now));
+  BOOST_TEST(!same_effective_case(to_toml(load_case(kDefault, {"fluid.mass=0.5"})), now));
+  BOOST_TEST(!same_effective_case("[fluid\n", now));
 }
 
 BOOST_AUTO_TEST_CASE(echo_round_trips_through_toml) {

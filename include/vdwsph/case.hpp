@@ -89,4 +89,9 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
 // The effective case as TOML text (all keys, defaults included).
 std::string to_toml(const Case& c);
 
+// True when `stored` (a case.toml an earlier vdwsph wrote, perhaps without keys added since,
+// which take their defaults) gives the effective case `expected` (a to_toml text). A stored text
+// that does not parse is not the same case.
+bool same_effective_case(const std::string &stored, const std::string &expected);
+
 } // namespace vdw

@@ -56,7 +56,9 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
   const fs::path case_file = plan.dir / "case.toml";
   if (!fs::exists(plan.dir) || fs::is_empty(plan.dir))
     return plan;
-  const bool same_case = fs::exists(case_file) && read_text(case_file) == expected;
+  // Compared as cases, not as text: a folder written before a key was added is still this point.
+  const bool same_case =
+      fs::exists(case_file) && same_effective_case(read_text(case_file), expected);
   if (!same_case) {
     if (!force)
       throw CaseError("sweep point '" + p.name + "': folder '" + plan.dir.string() + "' " +
