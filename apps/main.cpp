@@ -24,15 +24,19 @@
 
 #include <filesystem>
 #include <iostream>
+#include <string>
 
 namespace {
 
 void print_finished(const vdw::RunSummary& summary) {
   const auto& st = summary.stats;
-  std::cerr << "finished (" << summary.integrator << "): t = " << summary.t_end << ", "
-            << st.steps << " steps (" << st.rejected_steps << " rejected), "
-            << st.rhs_evaluations << " RHS evaluations, dt min/mean/max " << st.dt_min << " / "
-            << st.dt_mean << " / " << st.dt_max << ", wall " << summary.wall_seconds
+  std::cerr << "finished (" << summary.integrator << "): t = " << summary.t_end << ", " << st.steps
+            << " steps (" << st.rejected_steps << " rejected"
+            << (st.convergence_failures > 0
+                    ? ", " + std::to_string(st.convergence_failures) + " convergence failures"
+                    : std::string())
+            << "), " << st.rhs_evaluations << " RHS evaluations, dt min/mean/max " << st.dt_min
+            << " / " << st.dt_mean << " / " << st.dt_max << ", wall " << summary.wall_seconds
             << " s (RHS " << st.rhs_wall_seconds << " s)\n";
 }
 

@@ -21,12 +21,14 @@ configs="cvode-adams-aa1 verlet-0.005 cvode-adams verlet-0.1"
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build) build="$(cd "$2" && pwd)"; shift 2 ;;
-    --rounds) rounds="$2"; shift 2 ;;
+    --rounds) rounds="${2:-}"; shift $(($# > 1 ? 2 : 1)) ;;
     --out) out="$2"; shift 2 ;;
     --configs) configs="$2"; shift 2 ;;
     *) echo "time_to_equilibrium.sh: unknown argument '$1' (see the header of $0)" >&2; exit 2 ;;
   esac
 done
+[[ "$rounds" =~ ^[1-9][0-9]*$ ]] ||
+  { echo "time_to_equilibrium.sh: --rounds '$rounds': must be an integer >= 1" >&2; exit 2; }
 exe="$build/vdwsph"
 [[ -x "$exe" ]] || { echo "time_to_equilibrium.sh: $exe not built" >&2; exit 1; }
 
@@ -46,27 +48,34 @@ for k in $configs; do args_of "$k" >/dev/null; done
 
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
-: >"$out"
+runs="$tmp/runs.jsonl" # moved to $out only when every run has reached equilibrium
+: >"$runs"
 for ((r = 1; r <= rounds; r++)); do
   for k in $configs; do
     # shellcheck disable=SC2046 # the configuration's --set words are meant to split
     OMP_NUM_THREADS=1 "$exe" "${base[@]}" $(args_of "$k") --output "$tmp/run" >"$tmp/out.json" \
       2>"$tmp/err.txt" || { cat "$tmp/err.txt" >&2; exit 1; }
-    python3 - "$k" "$r" "$tmp/out.json" >>"$out" <<'PY'
+    python3 - "$k" "$r" "$tmp/out.json" "$tmp/run/run_stats.json" >>"$runs" <<'PY' ||
 import json, sys
-k, r, path = sys.argv[1:]
+k, r, path, stats = sys.argv[1:]
 text = open(path).read()
 run = json.loads(text[text.index('{'):])["run"]
+eq = json.load(open(stats)).get("equilibrium", {})
+if not eq.get("reached"):
+    sys.exit("time_to_equilibrium.sh: %s did not reach equilibrium by t = %s (unmet: %s)"
+             % (k, run.get("t_end"), eq.get("unmet_at_last_sample")))
 keys = ["t_end", "rhs_evaluations", "steps", "convergence_failures", "neighbor_list_builds",
         "wall_seconds", "integrator_wall_seconds", "rhs_wall_seconds"]
 print(json.dumps({"config": k, "round": int(r), **{x: run.get(x) for x in keys}}))
 PY
+      exit 1
     rm -rf "$tmp/run"
-    echo "[time_to_equilibrium] round $r: $k $(tail -1 "$out" | python3 -c \
+    echo "[time_to_equilibrium] round $r: $k $(tail -1 "$runs" | python3 -c \
       'import json,sys; d=json.load(sys.stdin); print("%.2f s, t = %g, %d RHS" % (d["wall_seconds"], d["t_end"], d["rhs_evaluations"]))')" >&2
   done
 done
 
+mv "$runs" "$out"
 python3 - "$out" <<'PY'
 import collections, json, statistics as st, sys
 runs = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]

@@ -91,8 +91,8 @@ BOOST_AUTO_TEST_CASE(adaptive_back_ends_meet_their_tolerance) {
 }
 
 // The depth reaches SUNDIALS' fixed-point solver: the accelerated iterates, hence the solution,
-// differ from the plain ones (by far less than the error bound, which both meet above). A key that
-// was parsed but not passed on would give the plain run bit for bit.
+// differ from the plain ones (both meet the error bound above). A key that was parsed but not
+// passed on would give the plain run bit for bit.
 BOOST_AUTO_TEST_CASE(anderson_depth_changes_the_fixed_point_iterates) {
   const auto &f = fixture();
   const double rtol = 1e-6;
@@ -104,5 +104,4 @@ BOOST_AUTO_TEST_CASE(anderson_depth_changes_the_fixed_point_iterates) {
       block_errors(accelerated.y, plain.y, static_cast<std::ptrdiff_t>(f.start.mass.size()),
                    f.start.c.model.energy);
   BOOST_TEST(d.max() > 0.0);
-  BOOST_TEST(d.max() <= 200.0 * rtol); // both within 100 rtol of the reference
 }

@@ -547,7 +547,14 @@ BOOST_AUTO_TEST_CASE(splash_ascii_has_header_and_one_row_per_particle) {
   const std::size_t n = 17;
   Snapshot s = random_snapshot(n, 77);
   s.time = 0.125;
-  s.u[3] = 1.0; // the NaN of random_snapshot would not be compared by ==
+  // Values whose printf text is easy to get wrong: signed zeros, subnormals, three-digit
+  // exponents, infinities and NaNs of both signs (random_snapshot puts a NaN in u too).
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> special = {
+      0.0, -0.0, 5e-324, -2.2250738585072014e-308, 1e300, -1e-300, inf, -inf, nan, -nan, 1.0 / 3.0};
+  for (std::size_t k = 0; k < special.size(); ++k)
+    s.rho[k] = special[k];
   const fs::path file = dir.path / "dump.ascii";
   vdw::io::write_splash_ascii(file, s);
   BOOST_TEST(!any_tmp_in(dir.path));
@@ -595,8 +602,10 @@ BOOST_AUTO_TEST_CASE(splash_ascii_has_header_and_one_row_per_particle) {
   for (std::size_t i = 0; i < n; ++i) {
     BOOST_REQUIRE(rows[i].size() == 10U);
     for (std::size_t c = 0; c < cols.size(); ++c) {
-      // %.16e carries 17 significant digits, which recover any double exactly.
-      BOOST_TEST(bitwise_equal(rows[i][c], (*cols[c])[i]), "row " << i << " col " << c);
+      // %.16e carries 17 significant digits, which recover any double exactly (NaN as a NaN).
+      const double v = (*cols[c])[i];
+      BOOST_TEST((std::isnan(v) ? std::isnan(rows[i][c]) : bitwise_equal(rows[i][c], v)),
+                 "row " << i << " col " << c);
       char printf_text[40];
       std::snprintf(printf_text, sizeof printf_text, "%.16e", (*cols[c])[i]);
       BOOST_TEST(tokens[i][c] == printf_text, "row " << i << " col " << c); // the documented format

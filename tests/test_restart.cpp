@@ -389,6 +389,28 @@ BOOST_AUTO_TEST_CASE(a_restart_changes_only_the_horizon_and_the_outputs) {
   BOOST_TEST(!restart_may_override("time.integrator"));
 }
 
+// CVODE's convergence failures travel with the checkpoint; a checkpoint written before they were
+// recorded (no such attribute) still loads, with 0 for the stretch it covers.
+BOOST_AUTO_TEST_CASE(convergence_failures_round_trip_and_older_checkpoints_load) {
+  const fs::path dir = scratch("conv_fails");
+  run_case(small_case({"time.t_end=0.2"}), options(dir));
+  io::Checkpoint ck = checkpoint_of(dir);
+  ck.stats.convergence_failures = 7;
+  const fs::path copy = dir / "copy.h5";
+  io::write_checkpoint(copy, ck);
+  BOOST_TEST(io::read_checkpoint(copy).stats.convergence_failures == 7);
+  {
+    const hid_t f = H5Fopen(copy.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t g = H5Gopen2(f, "stats", H5P_DEFAULT);
+    BOOST_TEST(H5Adelete(g, "convergence_failures") >= 0);
+    H5Gclose(g);
+    H5Fclose(f);
+  }
+  const io::Checkpoint older = io::read_checkpoint(copy);
+  BOOST_TEST(older.stats.convergence_failures == 0);
+  BOOST_TEST(older.stats.steps == ck.stats.steps);
+}
+
 BOOST_AUTO_TEST_CASE(stats_of_two_stretches_combine) {
   IntegratorStats a, b;
   a.steps = 3;
@@ -396,12 +418,18 @@ BOOST_AUTO_TEST_CASE(stats_of_two_stretches_combine) {
   a.dt_max = 0.3;
   a.dt_mean = 0.2;
   a.rhs_evaluations = 10;
+  a.rejected_steps = 2;
+  a.convergence_failures = 28;
   b.steps = 1;
+  b.rejected_steps = 1;
+  b.convergence_failures = 3;
   b.dt_min = b.dt_max = b.dt_mean = 0.6;
   b.rhs_evaluations = 4;
   const auto s = combine(a, b);
   BOOST_TEST(s.steps == 4);
   BOOST_TEST(s.rhs_evaluations == 14);
+  BOOST_TEST(s.rejected_steps == 3);
+  BOOST_TEST(s.convergence_failures == 31);
   BOOST_TEST(s.dt_min == 0.1);
   BOOST_TEST(s.dt_max == 0.6);
   BOOST_TEST(s.dt_mean == (3 * 0.2 + 1 * 0.6) / 4, boost::test_tools::tolerance(1e-15)); // 2 ulp

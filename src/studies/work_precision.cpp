@@ -254,7 +254,11 @@ nlohmann::json winners_from_csv(const std::string &csv_text) {
   for (const auto &r : rows) {
     if (r.method == "verlet-pc" && r.parameter == 0.005)
       verlet = &r;
-    if (r.method.rfind(kPerturbedLabel, 0) == 0)
+    // A twin that failed has no deviations and no meaningful time: it sets neither floor nor speed.
+    const bool finished = std::isfinite(r.cpu) && std::all_of(r.d.begin(), r.d.end(), [](double x) {
+                            return std::isfinite(x);
+                          });
+    if (r.method.rfind(kPerturbedLabel, 0) == 0 && finished)
       perturbed.push_back(&r);
   }
   nlohmann::json out;
