@@ -213,6 +213,7 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
   // Totals of the earlier runs that this one continues, and where they stopped.
   IntegratorStats earlier_stats;
   double earlier_wall = 0.0;
+  std::int64_t earlier_builds = 0, earlier_builds_grown = 0;
   std::int64_t step = 0; // the last output step done
   std::int64_t diagnostics_rows = 0;
   if (restart) {
@@ -228,6 +229,8 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     }
     earlier_stats = ck.stats;
     earlier_wall = ck.wall_seconds;
+    earlier_builds = ck.neighbor_list_builds;
+    earlier_builds_grown = ck.neighbor_list_builds_grown;
     sum.snapshots = ck.snapshots;
     sum.restarts = ck.restarts + 1;
     diagnostics_rows = ck.diagnostics_rows;
@@ -250,8 +253,8 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     sum.t_end = integ.time();
     sum.wall_seconds = earlier_wall + elapsed();
     sum.stats = combine(earlier_stats, integ.stats());
-    sum.neighbor_list_builds = rhs.neighbor_list_builds().total;
-    sum.neighbor_list_builds_grown = rhs.neighbor_list_builds().grown;
+    sum.neighbor_list_builds = earlier_builds + rhs.neighbor_list_builds().total;
+    sum.neighbor_list_builds_grown = earlier_builds_grown + rhs.neighbor_list_builds().grown;
   };
   auto write_run_stats = [&](nlohmann::json j) {
     io::write_text_atomically(dir / "run_stats.json", j.dump(2) + "\n");
@@ -268,6 +271,8 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     ck.interrupted = interrupted;
     ck.wall_seconds = sum.wall_seconds;
     ck.stats = sum.stats;
+    ck.neighbor_list_builds = sum.neighbor_list_builds;
+    ck.neighbor_list_builds_grown = sum.neighbor_list_builds_grown;
     ck.integrator = integ.checkpoint();
     io::write_checkpoint(checkpoint_file, ck);
     sum.checkpoint = checkpoint_file;

@@ -389,6 +389,22 @@ BOOST_AUTO_TEST_CASE(a_restart_changes_only_the_horizon_and_the_outputs) {
   BOOST_TEST(!restart_may_override("time.integrator"));
 }
 
+// List builds add up over a restart: the continued run reports the first part's builds (kept in
+// the checkpoint) plus its own, of which there is at least one (its RHS starts without a list).
+BOOST_AUTO_TEST_CASE(list_builds_add_up_over_a_restart) {
+  const fs::path first = reference(with_t_end({}, 0.6));
+  const auto builds = [](const fs::path &dir) {
+    return nlohmann::json::parse(file_text(dir / "run_stats.json"))["neighbor_list_builds"]
+        .get<std::int64_t>();
+  };
+  const std::int64_t n1 = builds(first);
+  BOOST_TEST(checkpoint_of(first).neighbor_list_builds == n1);
+  BOOST_TEST_REQUIRE(n1 >= 2); // else the check below could not tell a sum from the second part
+  const fs::path two = run_in_two_parts("builds", {}, 0.6, 0.61);
+  BOOST_TEST_MESSAGE("builds: first part " << n1 << ", both parts " << builds(two));
+  BOOST_TEST(builds(two) >= n1 + 1); // the second part alone made 3 (its own count before this)
+}
+
 // CVODE's convergence failures travel with the checkpoint; a checkpoint written before they were
 // recorded (no such attribute) still loads, with 0 for the stretch it covers.
 BOOST_AUTO_TEST_CASE(convergence_failures_round_trip_and_older_checkpoints_load) {

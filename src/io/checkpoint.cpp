@@ -215,6 +215,8 @@ void write_file(const std::filesystem::path &file, const std::filesystem::path &
     w.integer(run.get(), "restarts", c.restarts);
     w.integer(run.get(), "interrupted", c.interrupted ? 1 : 0);
     w.number(run.get(), "wall_seconds", c.wall_seconds);
+    w.integer(run.get(), "neighbor_list_builds", c.neighbor_list_builds);
+    w.integer(run.get(), "neighbor_list_builds_grown", c.neighbor_list_builds_grown);
 
     Handle st = w.group(root, "stats");
     const IntegratorStats &s = c.stats;
@@ -292,6 +294,9 @@ Checkpoint read_checkpoint(const std::filesystem::path &file) {
   c.restarts = r.integer(run.get(), "restarts");
   c.interrupted = r.integer(run.get(), "interrupted") != 0;
   c.wall_seconds = r.number(run.get(), "wall_seconds");
+  // Both added 2026-12-17: an older checkpoint's stretch counts 0 builds.
+  c.neighbor_list_builds = r.integer_or(run.get(), "neighbor_list_builds", 0);
+  c.neighbor_list_builds_grown = r.integer_or(run.get(), "neighbor_list_builds_grown", 0);
   if (c.output_step < 0 || c.snapshots < 0 || c.diagnostics_rows < 0 || c.restarts < 0)
     r.fail("a negative counter in group 'run'");
 

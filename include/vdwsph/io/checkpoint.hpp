@@ -32,6 +32,7 @@ struct Checkpoint {
   std::int64_t restarts = 0;         // how often this run has been continued
   bool interrupted = false;          // written on a stop request (else at a snapshot)
   double wall_seconds = 0.0;         // of run_case, earlier runs included
+  std::int64_t neighbor_list_builds = 0, neighbor_list_builds_grown = 0; // earlier runs included
   IntegratorStats stats;             // earlier runs included
   IntegratorCheckpoint integrator;
 };
