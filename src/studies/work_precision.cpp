@@ -4,7 +4,7 @@
 //     horizon T_h = 1, e = max_B max_i |y_i - y_ref,i|) for every integrator configuration:
 //     Verlet-PC over dt; ERK tables fixed step over dt and adaptive over rtol (atol = rtol on
 //     every block); CVODE Adams (plain fixed point, and with Anderson acceleration m = 1) and BDF
-//     over rtol.
+//     over rtol. Cost: RHS evaluations and wall time.
 // (b) Equilibrium observables (full study only): full runs from the square to time.t_end of the
 //     case (override with --set time.t_end=...). Single states of a drop that still breathes
 //     fluctuate (sigma by ~3 % between snapshots), so each observable q = (rho_l, rho_v, T_l, R,
