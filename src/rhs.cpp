@@ -35,10 +35,11 @@ constexpr double check_margin = 1e-12;
 // follows, so the prefilter only skips the square root of pairs that are out anyway.
 constexpr double prefilter = 1.0 + 1e-12;
 
-// Calls f(std::true_type) when every mass is the same, else f(std::false_type), so that the later
-// sweeps are compiled with a constant mass (one record field fewer per partner) or a gathered one.
-template <class F> void with_uniform_mass(bool uniform, F &&f) {
-  if (uniform)
+// Calls f(std::true_type) when `flag` holds, else f(std::false_type), so that a sweep is compiled
+// for each case: with a constant mass when every mass is the same (one record field fewer per
+// partner) or a gathered one; with constant smoothing lengths when ADKE is off or per-pair ones.
+template <class F> void with_constant(bool flag, F &&f) {
+  if (flag)
     f(std::true_type{});
   else
     f(std::false_type{});
@@ -219,7 +220,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   const Lanes inv_h0(1.0 / h0);
   const double *m = m_.data();
   if (model_.adke.enabled)
-    with_uniform_mass(uniform_mass_, [&](auto uniform) {
+    with_constant(uniform_mass_, [&](auto uniform) {
       sweep_candidates<Lanes>(
           pilot_lanes_, model_.box, particle_record_.data(), particle_stride,
           [](const LaneIndex &) { return 0; },
@@ -275,43 +276,57 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   struct Rho {
     Lanes rho, rho_long;
   };
-  with_uniform_mass(uniform_mass_, [&](auto uniform) {
-    sweep_candidates<Rho>(
-        list_lanes_, model_.box, rec, stride,
-        [&](const LaneIndex &i) {
-          return std::pair{gather_quad(rec, stride, i), scale != 0.0 ? Lanes(0.0) : gather(H, i)};
-        },
-        [&](Rho &acc, const std::pair<QuadLanes, Lanes> &own, const LaneIndex &j,
-            const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
-            const LaneMask &valid) VDWSPH_INLINE {
-          // own.first and p: x, y, R, h of the rows and of their partners; own.second: H
-          const Lanes cut = 0.5 * (own.first.c + p.c);
-          const LaneMask in = valid && r2 < cut * cut * prefilter;
-          const Lanes r = lane_sqrt(r2), m_j = mass_of(uniform, m, j);
-          const Lanes inv_h = 2.0 / (own.first.d + p.d); // 1/h_ij
-          const LaneMask in_short = in && r * inv_h < 1.0;
-          acc.rho += zero_where(!in_short, DensitySum::term<Kernel>(m_j, r, inv_h));
-          // The gradients have no self term: the weights of i itself (r = 0) are 0.
-          PairWeights w{zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
-                        Lanes(0.0)};
-          if (long_range && same) {
-            w.w_long = w.w_short;
-          } else if (long_range) {
-            const Lanes inv_H = scale != 0.0 ? scale * inv_h : 2.0 / (own.second + gather(H, j));
-            const LaneMask in_long = in && r * inv_H < 1.0;
-            acc.rho_long += zero_where(!in_long, DensitySum::term<Kernel>(m_j, r, inv_H));
-            w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
-          }
-          return w;
-        },
-        [&](const GroupRows &rows, const Rho &acc) {
-          const Lanes &rho_long = long_range && !same ? acc.rho_long : acc.rho;
-          rows.put(f.rho.data(), acc.rho);
-          if (!model_.adke.enabled)
-            rows.put(f.rho_pilot.data(), acc.rho);
-          rows.put(f.rho_long.data(), rho_long);
-          rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
-        });
+  // Without ADKE every h_i is h0 and every R_i and H_i the same: the pair means are constants,
+  // 2/(h0 + h0) and 0.5 (R + R), which are bitwise what the per-pair expressions give, without a
+  // division per pair.
+  const double h0 = model_.h0, R0 = support_.empty() ? h0 : support_[0];
+  const Lanes fixed_inv_h(2.0 / (h0 + h0)), fixed_inv_H(2.0 / (model_.H0 + model_.H0));
+  const Lanes fixed_cut2(0.5 * (R0 + R0) * (0.5 * (R0 + R0)) * prefilter);
+  with_constant(uniform_mass_, [&](auto uniform) {
+    with_constant(!model_.adke.enabled, [&](auto fixed) {
+      sweep_candidates<Rho>(
+          list_lanes_, model_.box, rec, stride,
+          [&](const LaneIndex &i) {
+            return std::pair{gather_quad(rec, stride, i), scale != 0.0 ? Lanes(0.0) : gather(H, i)};
+          },
+          [&](Rho &acc, const std::pair<QuadLanes, Lanes> &own, const LaneIndex &j,
+              const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
+              const LaneMask &valid) VDWSPH_INLINE {
+            // own.first and p: x, y, R, h of the rows and of their partners; own.second: H
+            Lanes cut2 = fixed_cut2, inv_h = fixed_inv_h; // 1/h_ij
+            if constexpr (!decltype(fixed)::value) {
+              const Lanes cut = 0.5 * (own.first.c + p.c);
+              cut2 = cut * cut * prefilter;
+              inv_h = 2.0 / (own.first.d + p.d);
+            }
+            const LaneMask in = valid && r2 < cut2;
+            const Lanes r = lane_sqrt(r2), m_j = mass_of(uniform, m, j);
+            const LaneMask in_short = in && r * inv_h < 1.0;
+            acc.rho += zero_where(!in_short, DensitySum::term<Kernel>(m_j, r, inv_h));
+            // The gradients have no self term: the weights of i itself (r = 0) are 0.
+            PairWeights w{zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
+                          Lanes(0.0)};
+            if (long_range && same) {
+              w.w_long = w.w_short;
+            } else if (long_range) {
+              const Lanes inv_H = scale != 0.0             ? scale * inv_h
+                                  : decltype(fixed)::value ? fixed_inv_H
+                                                           : 2.0 / (own.second + gather(H, j));
+              const LaneMask in_long = in && r * inv_H < 1.0;
+              acc.rho_long += zero_where(!in_long, DensitySum::term<Kernel>(m_j, r, inv_H));
+              w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
+            }
+            return w;
+          },
+          [&](const GroupRows &rows, const Rho &acc) {
+            const Lanes &rho_long = long_range && !same ? acc.rho_long : acc.rho;
+            rows.put(f.rho.data(), acc.rho);
+            if (!model_.adke.enabled)
+              rows.put(f.rho_pilot.data(), acc.rho);
+            rows.put(f.rho_long.data(), rho_long);
+            rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
+          });
+    });
   });
 }
 
@@ -372,7 +387,7 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
     }
     constexpr std::size_t stride = gradient_stride;
     const double *m = m_.data();
-    with_uniform_mass(uniform_mass_, [&](auto uniform) {
+    with_constant(uniform_mass_, [&](auto uniform) {
       sweep_stored<Acc>(
           list_lanes_, model_.box, rec, stride,
           [&](const LaneIndex &i) {
@@ -463,7 +478,7 @@ template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) 
     QuadLanes a, b, c; // x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
   };
   const double *m = m_.data();
-  with_uniform_mass(uniform_mass_, [&](auto uniform) {
+  with_constant(uniform_mass_, [&](auto uniform) {
     sweep_stored<Acc>(
         list_lanes_, model_.box, rec, stride,
         [&](const LaneIndex &i) {

@@ -73,3 +73,36 @@ BOOST_AUTO_TEST_CASE(pilot_density_without_adke_is_the_pilot_sum) {
   }
   BOOST_TEST(spread > 0.05); // the ADKE run did adapt: its pilot density is not its rho
 }
+
+// Without ADKE the density sweep takes 1/h_ij, 1/H_ij and the cutoff as constants instead of
+// per-pair means (src/rhs.cpp, density_sums_with). Those constants must be bitwise the per-pair
+// expressions, so rho and rho^H must be bitwise the scalar sums with h_ij = (h_i + h_j)/2 and
+// H_ij = (H_i + H_j)/2, each row in the list's order (SphRhs::neighbors: partners in state order),
+// here with H0 = 1.5 h0, where 1/H_ij is not a multiple of 1/h_ij and is computed on its own. Any
+// other constant (1.0/h0 rounded otherwise, a cutoff that drops a pair) changes some bits.
+BOOST_AUTO_TEST_CASE(constant_smoothing_lengths_give_the_per_pair_sums_bitwise) {
+  auto s = test::perturbed_scene({"adke.enabled=false", "kernel.H0=4.68"});
+  std::vector<double> ydot(s.init.y.size());
+  s.rhs.evaluate(0.0, s.init.y.data(), ydot.data());
+  const auto &f = s.rhs.fields();
+  const auto &pairs = s.rhs.neighbors();
+  std::size_t mismatches = 0, short_pairs = 0;
+  for (std::size_t i = 0; i + 1 < pairs.offsets.size(); ++i) {
+    double rho = 0.0, rho_long = 0.0;
+    for (auto k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      const auto j = static_cast<std::size_t>(pairs.j[uk]);
+      const double r = pairs.r[uk], m_j = s.init.mass[j];
+      const double inv_h = 2.0 / (f.h[i] + f.h[j]), inv_H = 2.0 / (f.H[i] + f.H[j]);
+      if (r * inv_h < 1.0) {
+        rho += DensitySum::term<LucyKernel>(m_j, r, inv_h);
+        ++short_pairs;
+      }
+      if (r * inv_H < 1.0)
+        rho_long += DensitySum::term<LucyKernel>(m_j, r, inv_H);
+    }
+    mismatches += rho != f.rho[i] || rho_long != f.rho_long[i];
+  }
+  BOOST_TEST(mismatches == 0u);
+  BOOST_TEST(short_pairs < pairs.j.size()); // H > h: some listed pairs are long-range only
+}
