@@ -13,3 +13,9 @@ target_compile_options(profile_rhs PRIVATE ${VDWSPH_WARNINGS})
 add_executable(bench_vector bench_vector.cpp)
 target_link_libraries(bench_vector PRIVATE vdwsph_lib benchmark::benchmark)
 target_compile_options(bench_vector PRIVATE ${VDWSPH_WARNINGS})
+
+# The cost-per-particle ratio of N = 57,600 against 900 in alternating blocks, for a machine whose
+# speed drifts (docs/performance.md, "Targets").
+add_executable(scaling_ratio scaling_ratio.cpp)
+target_link_libraries(scaling_ratio PRIVATE vdwsph_lib)
+target_compile_options(scaling_ratio PRIVATE ${VDWSPH_WARNINGS})

@@ -1,0 +1,82 @@
+// The cost-per-particle target (docs/performance.md, "Targets") as one paired measurement:
+// SphRhs::evaluate on the benchmark scene at N = 900 and at N = 900 S^2, in alternating blocks of
+// about equal wall time (S^2 evaluations of the small scene, then one of the large), so that the
+// slow phases of a shared machine, which last seconds and slow both sizes alike, fall into both
+// halves of a block. A separate benchmark run per size takes its two medians minutes apart, in
+// whichever phases they happen to meet, and its ratio moves by several per cent between runs.
+//
+//   scaling_ratio [S] [BLOCKS]     (default S = 8: N = 57,600; 40 blocks)
+//
+// Prints, per block, the ratio (t_large / N_large) / (t_small / 900) summarized as median and
+// quartiles, beside the medians of the two times; one JSON object on stdout. One thread is the
+// target's setting: run it with OMP_NUM_THREADS=1.
+#include "bench_scene.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double quantile(std::vector<double> v, double f) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(f * static_cast<double>(v.size() - 1) + 0.5)];
+}
+
+int positive(const char *arg, const char *what) {
+  const int v = std::atoi(arg);
+  if (v < 1)
+    throw std::invalid_argument(std::string("scaling_ratio: ") + what +
+                                " must be a positive integer, got '" + arg + "'");
+  return v;
+}
+
+} // namespace
+
+int main(int argc, char **argv) try {
+  const int scale = argc > 1 ? positive(argv[1], "S") : 8;
+  const int blocks = argc > 2 ? positive(argv[2], "BLOCKS") : 40;
+  auto small = vdw::bench::make_scene(1), large = vdw::bench::make_scene(scale);
+  std::vector<double> ds(small.init.y.size()), dl(large.init.y.size());
+  auto eval_small = [&] { small.rhs->evaluate(0.0, small.init.y.data(), ds.data()); };
+  auto eval_large = [&] { large.rhs->evaluate(0.0, large.init.y.data(), dl.data()); };
+  for (int k = 0; k < 3; ++k) { // warm-up: lists built, buffers sized, caches filled
+    eval_small();
+    eval_large();
+  }
+  const int per_block = scale * scale;
+  const double n_small = static_cast<double>(small.init.mass.size());
+  const double n_large = static_cast<double>(large.init.mass.size());
+  std::vector<double> t_small, t_large, ratio;
+  for (int b = 0; b < blocks; ++b) {
+    const auto t0 = Clock::now();
+    for (int k = 0; k < per_block; ++k)
+      eval_small();
+    const auto t1 = Clock::now();
+    eval_large();
+    const auto t2 = Clock::now();
+    const double s = std::chrono::duration<double>(t1 - t0).count() / per_block;
+    const double l = std::chrono::duration<double>(t2 - t1).count();
+    t_small.push_back(s * 1e3);
+    t_large.push_back(l * 1e3);
+    ratio.push_back((l / n_large) / (s / n_small));
+  }
+  std::printf("{\"n_small\": %.0f, \"n_large\": %.0f, \"blocks\": %d,\n"
+              " \"small_ms_median\": %.5g, \"large_ms_median\": %.5g,\n"
+              " \"per_particle_ratio_median\": %.4f, \"per_particle_ratio_q1\": %.4f, "
+              "\"per_particle_ratio_q3\": %.4f,\n"
+              " \"list_builds_small\": %lld, \"list_builds_large\": %lld}\n",
+              n_small, n_large, blocks, quantile(t_small, 0.5), quantile(t_large, 0.5),
+              quantile(ratio, 0.5), quantile(ratio, 0.25), quantile(ratio, 0.75),
+              static_cast<long long>(small.rhs->neighbor_list_builds().total),
+              static_cast<long long>(large.rhs->neighbor_list_builds().total));
+  return 0;
+} catch (const std::exception &e) {
+  std::fprintf(stderr, "%s\n", e.what());
+  return 2;
+}
