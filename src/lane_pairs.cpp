@@ -9,7 +9,7 @@ namespace {
 
 // The slot count changes with the grouping of the rows even when the list does not grow: a
 // quarter of headroom lets later builds reuse the buffers (no allocation inside the RHS).
-template <class T> void fit(std::vector<T> &v, std::size_t n) {
+template <class Vector> void fit(Vector &v, std::size_t n) {
   if (n > v.capacity())
     v.reserve(n + n / 4);
   v.resize(n);

@@ -7,6 +7,7 @@
 #include "scene_fixture.hpp"
 
 #include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 
@@ -29,6 +30,19 @@ void *operator new[](std::size_t size) { return operator new(size); }
 [[gnu::noinline]] void operator delete[](void *p) noexcept { std::free(p); }
 [[gnu::noinline]] void operator delete(void *p, std::size_t) noexcept { std::free(p); }
 [[gnu::noinline]] void operator delete[](void *p, std::size_t) noexcept { std::free(p); }
+// The aligned forms, which the lane buffers use (aligned.hpp).
+void *operator new(std::size_t size, std::align_val_t align) {
+  if (counting.load(std::memory_order_relaxed))
+    allocations.fetch_add(1, std::memory_order_relaxed);
+  const auto a = static_cast<std::size_t>(align);
+  if (void *p = std::aligned_alloc(a, (size + a - 1) / a * a)) // a multiple of the alignment
+    return p;
+  throw std::bad_alloc();
+}
+[[gnu::noinline]] void operator delete(void *p, std::align_val_t) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void *p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
 
 using namespace vdw;
 using vdw::test::perturbed_scene;
@@ -51,6 +65,16 @@ BOOST_AUTO_TEST_CASE(counter_sees_allocations) { // the replacement is active: t
   counting = false;
   delete v;
   BOOST_TEST(allocations.load() >= 2);
+}
+
+BOOST_AUTO_TEST_CASE(counter_sees_aligned_allocations) {
+  counting = true;
+  auto *v = new AlignedVector<double>(10);
+  counting = false;
+  const bool aligned = reinterpret_cast<std::uintptr_t>(v->data()) % 64 == 0;
+  delete v;
+  BOOST_TEST(allocations.load() >= 2);
+  BOOST_TEST(aligned);
 }
 
 BOOST_AUTO_TEST_CASE(evaluate_does_not_allocate) {

@@ -14,6 +14,7 @@
 //                     record read from cache is cheaper than two more streams from memory.
 #pragma once
 
+#include "vdwsph/aligned.hpp"
 #include "vdwsph/box.hpp"
 #include "vdwsph/neighbors.hpp"
 #include "vdwsph/simd.hpp"
@@ -41,11 +42,11 @@ struct LaneList {
   std::vector<std::int64_t> first; // per group: its first slot
   std::vector<std::int32_t> steps; // per group
   std::vector<double> length;      // per row (lanes compare it with the step)
-  std::vector<std::int32_t> j;     // per slot
+  AlignedVector<std::int32_t> j;   // per slot
   // Per step (lane_count slots), side by side in one stream: (dW/dr)/r at h_ij and at H_ij, 0 out
   // of range. When the two ranges are the same (long_is_short, to be set before assign) only the
   // first is stored, `fields` = 1 per slot, and the sweeps are given it twice.
-  std::vector<double> geometry;
+  AlignedVector<double> geometry;
   bool long_is_short = false;
   std::size_t fields = 2;
   // Set by assign when the slots' indices and weights exceed cache_bytes: the sweeps then prefetch

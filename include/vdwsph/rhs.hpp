@@ -122,7 +122,7 @@ private:
   // usual case, uniform_mass_), else gathered from m_; H is gathered from the fields only where
   // 1/H_ij is not a multiple of 1/h_ij (long_over_short_ = 0).
   static constexpr std::size_t particle_stride = 4, gradient_stride = 8, force_stride = 12;
-  std::vector<double> particle_record_, gradient_record_, force_record_;
+  AlignedVector<double> particle_record_, gradient_record_, force_record_; // aligned.hpp
   bool uniform_mass_ = true;         // every mass equal to mass_[0], bitwise
   double long_over_short_ = 0.0;     // 1/H_ij = this / h_ij exactly: 0.5 (H0 = 2 h0), 1, else 0
   std::vector<double> support_;      // R_k = max(h_k, H_k) (h_k without the long range)
