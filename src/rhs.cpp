@@ -222,7 +222,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   if (model_.adke.enabled)
     with_constant(uniform_mass_, [&](auto uniform) {
       sweep_candidates<Lanes>(
-          pilot_lanes_, model_.box, particle_record_.data(), particle_stride,
+          pilot_lanes_, model_.box, particle_record_.data(), RecordStride<particle_stride>{},
           [](const LaneIndex &) { return 0; },
           [&](Lanes &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &, const Lanes &,
               const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
@@ -285,7 +285,7 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   with_constant(uniform_mass_, [&](auto uniform) {
     with_constant(!model_.adke.enabled, [&](auto fixed) {
       sweep_candidates<Rho>(
-          list_lanes_, model_.box, rec, stride,
+          list_lanes_, model_.box, rec, RecordStride<stride>{},
           [&](const LaneIndex &i) {
             return std::pair{gather_quad(rec, stride, i), scale != 0.0 ? Lanes(0.0) : gather(H, i)};
           },
@@ -389,7 +389,7 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
     const double *m = m_.data();
     with_constant(uniform_mass_, [&](auto uniform) {
       sweep_stored<Acc>(
-          list_lanes_, model_.box, rec, stride,
+          list_lanes_, model_.box, rec, RecordStride<stride>{},
           [&](const LaneIndex &i) {
             const QuadLanes a = gather_quad(rec, stride, i), b = gather_quad(rec + 4, stride, i);
             return Own{a.c, a.d, b.a, b.b, b.d};
@@ -480,7 +480,7 @@ template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) 
   const double *m = m_.data();
   with_constant(uniform_mass_, [&](auto uniform) {
     sweep_stored<Acc>(
-        list_lanes_, model_.box, rec, stride,
+        list_lanes_, model_.box, rec, RecordStride<stride>{},
         [&](const LaneIndex &i) {
           return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
                      gather_quad(rec + 8, stride, i)};

@@ -139,7 +139,7 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
       BOOST_TEST(lanes.fields == (long_is_short ? 1U : 2U));
       std::vector<double> rho(n, -1.0), gx(n, -1.0), gy(n, -1.0), gx_long(n, -1.0);
       sweep_candidates<Lanes>(
-          lanes, s.box, record.data(), stride,
+          lanes, s.box, record.data(), RecordStride<stride>{},
           [&](const LaneIndex &i) { return gather_quad(record.data(), stride, i).c; },
           [&](Lanes &acc, const Lanes &R_i, const LaneIndex &j, const QuadLanes &p, const Lanes &,
               const Lanes &, const Lanes &r2, const LaneMask &valid) {
@@ -154,7 +154,7 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
         Lanes x, y, x_long;
       };
       sweep_stored<Grad>(
-          lanes, s.box, record.data(), stride, [](const LaneIndex &) { return 0; },
+          lanes, s.box, record.data(), RecordStride<stride>{}, [](const LaneIndex &) { return 0; },
           [&](Grad &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &dx,
               const Lanes &dy, const Lanes &w_short, const Lanes &w_long) {
             acc.x += gather(m, j) * (w_short * dx);
@@ -194,4 +194,36 @@ BOOST_AUTO_TEST_CASE(masked_terms_leave_sums_unchanged) {
   acc += Lanes(-0.0);
   for (std::size_t l = 0; l < lane_count; ++l)
     BOOST_TEST(!std::signbit(acc[l]));
+}
+
+// gather_quad moves four consecutive fields of each lane's record into lane order, with any
+// indices (repeated ones included, as a short group's padding repeats its last row) and any
+// stride and offset into the record (the sweeps read fields 0-3, 4-7 and 8-11 of records of 4, 8
+// and 12 fields). Every value is distinct, so a lane or field out of place cannot match.
+BOOST_AUTO_TEST_CASE(gather_quad_puts_each_field_in_lane_order) {
+  constexpr std::size_t n = 37;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<std::int32_t> pick(0, n - 1);
+  for (const std::size_t stride : {4U, 8U, 12U}) {
+    std::vector<double> record(n * stride);
+    for (std::size_t k = 0; k < record.size(); ++k)
+      record[k] = 1000.0 * static_cast<double>(k / stride) + static_cast<double>(k % stride);
+    for (std::size_t offset = 0; offset + 4 <= stride; offset += 4) {
+      for (int trial = 0; trial < 20; ++trial) {
+        LaneIndex index{};
+        for (auto &i : index)
+          i = trial == 0 ? 3 : pick(rng); // trial 0: every lane the same row
+        const QuadLanes q = gather_quad(record.data() + offset, stride, index);
+        for (std::size_t l = 0; l < lane_count; ++l) {
+          const double *r = &record[static_cast<std::size_t>(index[l]) * stride + offset];
+          BOOST_TEST_CONTEXT("stride " << stride << " offset " << offset << " lane " << l) {
+            BOOST_TEST(q.a[l] == r[0]);
+            BOOST_TEST(q.b[l] == r[1]);
+            BOOST_TEST(q.c[l] == r[2]);
+            BOOST_TEST(q.d[l] == r[3]);
+          }
+        }
+      }
+    }
+  }
 }

@@ -161,15 +161,20 @@ VDWSPH_INLINE inline GroupStart group_start(const LaneList &list, const double *
 
 } // namespace detail
 
+// The fields per particle record, a compile-time constant, so that the sweeps compute each
+// partner's record address once for all the records they read (GCC does not share a run-time
+// multiply with the pair function's constant one).
+template <std::size_t n> using RecordStride = std::integral_constant<std::size_t, n>;
+
 // Positions come from per-particle records (`record` + i * stride: x, y and two more fields, read
 // with gather_quad). For each group, own(rows) loads what the pair function needs of the rows' own
 // particles; then pair(acc, own, j, p, dx, dy, r2, valid) sees each row's partners in list order
 // (itself included), p being the partners' first four record fields, and applies its own cutoff,
 // the list being a superset. If pair returns PairWeights, they are stored in the list's slots
 // (sweep_stored). store(rows, acc) writes the group's rows (GroupRows).
-template <class Acc, class OwnFn, class PairFn, class StoreFn>
+template <class Acc, std::size_t stride, class OwnFn, class PairFn, class StoreFn>
 void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *record,
-                      std::size_t stride, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
+                      RecordStride<stride>, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
   constexpr bool stores =
       !std::is_void_v<decltype(pair(std::declval<Acc &>(), own(LaneIndex{}), LaneIndex{},
                                     QuadLanes(), Lanes(), Lanes(), Lanes(), LaneMask()))>;
@@ -216,9 +221,9 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
 // Over the slots that the density sweep of this evaluation filled: pair(acc, own, j, p, dx, dy,
 // w_short, w_long); own and store as above. `record` is the caller's own record with x, y first,
 // the same values the density sweep read (so dx, dy are its bits), and p its first four fields.
-template <class Acc, class OwnFn, class PairFn, class StoreFn>
+template <class Acc, std::size_t stride, class OwnFn, class PairFn, class StoreFn>
 void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *record,
-                  std::size_t stride, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
+                  RecordStride<stride>, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
   auto sweep = [&](auto fields_c) {
     constexpr std::size_t fields = decltype(fields_c)::value;
     const double *geometry = list.geometry.data();

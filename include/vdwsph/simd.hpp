@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <experimental/simd>
+#include <type_traits>
 #if defined(__AVX__)
 #include <immintrin.h>
 #endif
@@ -75,16 +76,29 @@ VDWSPH_INLINE inline QuadLanes gather_quad(const double *base, std::size_t strid
                                            const LaneIndex &index) {
 #if defined(__AVX512F__)
   static_assert(lane_count == 8);
-  __m256d lo[4], hi[4];
-  detail::transpose_quads(base, stride, index, 0, lo);
-  detail::transpose_quads(base, stride, index, 4, hi);
-  // Concatenation without _mm512_castpd256_pd512, whose undefined upper half GCC 12 reports as
-  // maybe-uninitialized.
-  auto join = [&](int k) {
-    return Lanes(
-        static_cast<__m512d>(__builtin_shufflevector(lo[k], hi[k], 0, 1, 2, 3, 4, 5, 6, 7)));
+  // The 8 records go into four registers by halves (lanes 0 | 2, 1 | 3, 4 | 6, 5 | 7: a 32-byte
+  // load and a masked one into the upper half), so that one in-lane unpack and one shuffle of
+  // 128-bit lanes put each field in lane order: 16 instructions, where two 4 x 4 transposes and
+  // their concatenation took 32 (docs/performance.md, "Tenth stop"). The all-true zero-masked
+  // forms compile to the plain instructions; the plain intrinsics pass _mm512_undefined_pd, which
+  // GCC 12 reports as maybe-uninitialized.
+  auto pair = [&](std::size_t l) {
+    const __m256d lo = _mm256_loadu_pd(base + static_cast<std::size_t>(index[l]) * stride);
+    const __m256d hi = _mm256_loadu_pd(base + static_cast<std::size_t>(index[l + 2]) * stride);
+    return _mm512_mask_broadcast_f64x4(_mm512_maskz_broadcast_f64x4(0xFF, lo), 0xF0, hi);
   };
-  return {join(0), join(1), join(2), join(3)};
+  const __m512d r0 = pair(0), r1 = pair(1), r2 = pair(4), r3 = pair(5);
+  // t0 = (a0 a1 | c0 c1 | a2 a3 | c2 c3), t1 the same of b and d; t2, t3 those of lanes 4-7.
+  const __m512d t0 = _mm512_maskz_unpacklo_pd(0xFF, r0, r1);
+  const __m512d t1 = _mm512_maskz_unpackhi_pd(0xFF, r0, r1);
+  const __m512d t2 = _mm512_maskz_unpacklo_pd(0xFF, r2, r3);
+  const __m512d t3 = _mm512_maskz_unpackhi_pd(0xFF, r2, r3);
+  auto lanes = [](__m512d x, __m512d y, auto select) {
+    return Lanes(_mm512_maskz_shuffle_f64x2(0xFF, x, y, decltype(select)::value));
+  };
+  using even = std::integral_constant<int, 0x88>; // 128-bit lanes 0, 2 of x, then of y
+  using odd = std::integral_constant<int, 0xDD>;  // lanes 1, 3
+  return {lanes(t0, t2, even{}), lanes(t1, t3, even{}), lanes(t0, t2, odd{}), lanes(t1, t3, odd{})};
 #elif defined(__AVX__)
   static_assert(lane_count == 4);
   __m256d f[4];
