@@ -181,3 +181,40 @@ BOOST_AUTO_TEST_CASE(f_does_not_depend_on_the_internal_order) {
   BOOST_TEST(other.neighbor_builds() == builds); // evaluated in the order of `shifted`
   BOOST_TEST((a == b));
 }
+
+// The drop moved by half the box, so that its quarters sit at the four corners and most of its
+// pairs reach across the periodic boundary, then drifted across it with the list reused: f is
+// that of the drop in the middle of the box, where no pair wraps (translation invariance; the
+// other tests here keep the drop away from the boundary). The shift rounds the positions (ulp
+// 7e-15 at x ~ 40), and the kernel sums amplify that by the ratio of their terms to their sum (up
+// to ~1e3 at the drop's edge): f agrees to 9e-13 of its largest entry here. A pair lost or imaged
+// wrongly changes its particles' entries by O(1) of that scale (4.0 with the sweeps' minimum
+// image skipped for the rows far enough inside the box, with too small a margin). The tolerance,
+// 1e-9, is three orders above the rounding and nine below such an error.
+BOOST_AUTO_TEST_CASE(f_is_invariant_under_a_shift_across_the_periodic_boundary) {
+  auto s = perturbed_scene();
+  const double half = 0.5 * s.c.model.box.L;
+  SphRhs shifted_rhs(s.c.model, s.init.mass);
+  auto y = s.init.y, y_shifted = s.init.y;
+  {
+    StateView v(y_shifted.data(), shifted_rhs.layout());
+    v.x.array() += half;
+    v.y.array() += half;
+  }
+  double worst = 0.0;
+  for (int c = 0; c < 40; ++c) {
+    const auto a = rhs_of(s.rhs, y);
+    const auto b = rhs_of(shifted_rhs, y_shifted);
+    double scale = 0.0, diff = 0.0;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      scale = std::max(scale, std::abs(a[k]));
+      diff = std::max(diff, std::abs(a[k] - b[k]));
+    }
+    worst = std::max(worst, diff / scale);
+    BOOST_TEST_REQUIRE(diff <= 1e-9 * scale, "call " << c << ": |f - f_shifted| = " << diff);
+    drift(s.rhs, y, 0.01, 0.04);
+    drift(shifted_rhs, y_shifted, 0.01, 0.04);
+  }
+  BOOST_TEST_MESSAGE("largest relative difference " << worst);
+  BOOST_TEST(shifted_rhs.neighbor_list_builds().moved >= 5); // the list was reused and rebuilt
+}
