@@ -53,7 +53,8 @@ struct QuadLanes {
 };
 #if defined(__AVX__)
 namespace detail {
-// Rows first..first+3 of the records, transposed: out[k] holds field k of the four rows.
+// Rows first..first+3 of the records, transposed: out[k] holds field k of the four rows (the
+// AVX2 path of gather_quad; the AVX-512 one loads by halves instead).
 VDWSPH_INLINE inline void transpose_quads(const double *base, std::size_t stride,
                                           const LaneIndex &index, std::size_t first,
                                           __m256d out[4]) {
