@@ -1,5 +1,7 @@
 #include "vdwsph/lane_pairs.hpp"
 
+#include "vdwsph/parallel.hpp"
+
 #include <algorithm>
 #include <array>
 
@@ -50,9 +52,7 @@ void LaneList::assign(const CandidateList &list, bool with_geometry) {
   }
   const auto slots = static_cast<std::size_t>(total);
   fit(j, slots);
-  const auto sgroups = static_cast<std::ptrdiff_t>(groups);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t sg = 0; sg < sgroups; ++sg) {
+  parallel_for(static_cast<std::ptrdiff_t>(groups), [&](std::ptrdiff_t sg) {
     const auto g = static_cast<std::size_t>(sg);
     const LaneIndex r = group_rows(g);
     std::array<std::int64_t, lane_count> begin{}, n{};
@@ -69,7 +69,7 @@ void LaneList::assign(const CandidateList &list, bool with_geometry) {
     for (std::int64_t t = 0; t < steps[g]; ++t, out += lane_count)
       for (std::size_t l = 0; l < lane_count; ++l)
         out[l] = t < n[l] ? list.j[static_cast<std::size_t>(begin[l] + t)] : r[l];
-  }
+  });
   fields = long_is_short ? 1 : 2;
   fit(geometry, with_geometry ? slots * fields : 0);
   streams =

@@ -1,6 +1,7 @@
 #include "vdwsph/rhs.hpp"
 
 #include "vdwsph/lane_pairs.hpp"
+#include "vdwsph/parallel.hpp"
 #include "vdwsph/terms/cohesion.hpp"
 #include "vdwsph/terms/density.hpp"
 #include "vdwsph/terms/gradient.hpp"
@@ -97,13 +98,9 @@ void SphRhs::set_neighbor_skin(double skin) {
 void SphRhs::load_state(const ConstStateView &s) {
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   const bool energy = model_.energy;
-  std::ptrdiff_t bad = n;
-#pragma omp parallel for schedule(static) reduction(min : bad)
-  for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+  const std::ptrdiff_t bad = parallel_min(n, n, [&](std::ptrdiff_t sk) {
     const auto k = static_cast<std::size_t>(sk);
     const auto i = static_cast<Eigen::Index>(order_[k]);
-    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i]))
-      bad = std::min(bad, static_cast<std::ptrdiff_t>(i));
     x_[k] = model_.box.wrap(s.x[i]);
     y_[k] = model_.box.wrap(s.y[i]);
     double *r = &particle_record_[k * particle_stride];
@@ -112,7 +109,8 @@ void SphRhs::load_state(const ConstStateView &s) {
     vy_[k] = s.vy[i];
     if (energy)
       u_[k] = s.u[i];
-  }
+    return std::isfinite(s.x[i]) && std::isfinite(s.y[i]) ? n : static_cast<std::ptrdiff_t>(i);
+  });
   if (bad < n) {
     const auto i = static_cast<Eigen::Index>(bad);
     fault(static_cast<std::size_t>(bad), "position", std::isfinite(s.x[i]) ? s.y[i] : s.x[i],
@@ -148,14 +146,12 @@ void SphRhs::build_list() {
   const std::size_t n = mass_.size();
   list_valid_ = false;
   const double cap = model_.box.max_cutoff();
-  const auto sn = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
+  parallel_for(static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t sk) {
     const auto k = static_cast<std::size_t>(sk);
     const double R = support_state_[static_cast<std::size_t>(order_[k])];
     list_radius_[k] = std::min(std::max(model_.h0, R) + skin_, cap);
     pilot_radius_[k] = std::min(model_.h0 + skin_, cap);
-  }
+  });
   grid_.build(model_.box, x_, y_, model_.h0);
   grid_.set_radii(list_radius_);
   // Rows in state order: visit the particles by state index (rank_ maps it to internal).
@@ -176,16 +172,14 @@ bool SphRhs::list_holds(const std::vector<double> &support,
                         const std::vector<double> &list_radius) {
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   const double L = model_.box.L;
-  int fails = 0;
-#pragma omp parallel for schedule(static) reduction(+ : fails)
-  for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+  const int fails = parallel_count<int>(n, [&](std::ptrdiff_t sk) {
     const auto k = static_cast<std::size_t>(sk);
     const double R = support.empty() ? model_.h0 : support[k];
     const double room = list_radius[k] - (R * (1.0 + check_margin) + check_margin * L);
     const double dx = model_.box.min_image_near(x_[k] - x_build_[k]);
     const double dy = model_.box.min_image_near(y_[k] - y_build_[k]);
-    fails += room < 0.0 || 4.0 * (dx * dx + dy * dy) > room * room;
-  }
+    return static_cast<int>(room < 0.0 || 4.0 * (dx * dx + dy * dy) > room * room);
+  });
   return fails == 0;
 }
 
@@ -236,24 +230,21 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   // The geometric mean is summed in state order, so that it does not depend on the cell order.
   const auto sn = static_cast<std::ptrdiff_t>(n);
   if (model_.adke.enabled) {
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
+    parallel_for(sn, [&](std::ptrdiff_t sk) {
       const auto k = static_cast<std::size_t>(sk);
       state_a_[static_cast<std::size_t>(order_[k])] = f.rho_pilot[k];
-    }
+    });
     f.log_geometric_mean = AdaptiveKernel::bandwidth_factors(model_, state_a_, state_b_);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
+    parallel_for(sn, [&](std::ptrdiff_t sk) {
       const auto k = static_cast<std::size_t>(sk);
       f.lambda[k] = state_b_[static_cast<std::size_t>(order_[k])];
-    }
+    });
   } else {
     std::fill(f.lambda.begin(), f.lambda.end(), 1.0);
     f.log_geometric_mean = 0.0;
   }
   const bool long_range = model_.needs_long_range();
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t sk = 0; sk < sn; ++sk) {
+  parallel_for(sn, [&](std::ptrdiff_t sk) {
     const auto k = static_cast<std::size_t>(sk);
     f.h[k] = f.lambda[k] * model_.h0;
     f.H[k] = f.lambda[k] * model_.H0;
@@ -261,7 +252,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
     double *r = &particle_record_[k * particle_stride];
     r[2] = support_[k], r[3] = f.h[k];
     support_state_[static_cast<std::size_t>(order_[k])] = support_[k];
-  }
+  });
 }
 
 // rho (h_ij) and rho^H (H_ij), Eq. 10; stores each pair's geometry and (dW/dr)/r in both ranges
@@ -336,20 +327,17 @@ void SphRhs::evaluate_eos() {
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   // A state the EOS cannot take is reported for its smallest state index, whatever the thread
   // count: the parallel sweep only finds that index, the message is made after it.
-  std::ptrdiff_t bad = n;
-#pragma omp parallel for schedule(static) reduction(min : bad)
-  for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+  const std::ptrdiff_t bad = parallel_min(n, n, [&](std::ptrdiff_t sk) {
     const auto k = static_cast<std::size_t>(sk);
     const double rho = f.rho[k];
     // The cohesive energy per unit mass is -alpha rho^H (cohesion.hpp), so kB T = U + alpha rho^H.
     double T = model_.T_isothermal;
     if (model_.energy)
       T = model_.cohesion ? eos.temperature(f.rho_long[k], u_[k]) : u_[k] / eos.kB;
-    if (!(rho < eos.rho_max()) || !std::isfinite(T))
-      bad = std::min(bad, static_cast<std::ptrdiff_t>(order_[k]));
     f.T[k] = T;
     f.p_rep[k] = eos.p_repulsive(rho, T);
-  }
+    return rho < eos.rho_max() && std::isfinite(T) ? n : static_cast<std::ptrdiff_t>(order_[k]);
+  });
   if (bad < n) {
     const auto k = static_cast<std::size_t>(rank_[static_cast<std::size_t>(bad)]);
     const auto i = static_cast<std::size_t>(bad);
@@ -378,13 +366,12 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
     // The partner's fields, one record per particle (rhs.hpp).
     double *rec = gradient_record_.data();
     const auto n = static_cast<std::ptrdiff_t>(mass_.size());
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+    parallel_for(n, [&](std::ptrdiff_t sk) {
       const auto k = static_cast<std::size_t>(sk);
       double *r = rec + k * gradient_stride;
       r[0] = x_[k], r[1] = y_[k], r[2] = vx_[k], r[3] = vy_[k];
       r[4] = f.rho[k], r[5] = f.T[k], r[6] = vol_long_[k], r[7] = f.rho_long[k];
-    }
+    });
     constexpr std::size_t stride = gradient_stride;
     const double *m = m_.data();
     with_constant(uniform_mass_, [&](auto uniform) {
@@ -431,8 +418,7 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
   const double kappa = model_.kappa;
   double *rec = force_record_.data();
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t si = 0; si < n; ++si) {
+  parallel_for(n, [&](std::ptrdiff_t si) {
     const auto i = static_cast<std::size_t>(si);
     const auto st = visc(f.p_rep[i], f.dvx_dx[i], f.dvx_dy[i], f.dvy_dx[i], f.dvy_dy[i]);
     f.sxx[i] = st.xx;
@@ -457,7 +443,7 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
       r[10] = k.xy / rhoH2;
       r[11] = k.yy / rhoH2;
     }
-  }
+  });
 }
 
 template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) const {
@@ -681,10 +667,9 @@ std::int64_t SphRhs::interacting_pairs() const {
   if (!list_valid_)
     return 0;
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
-  std::int64_t count = 0;
-#pragma omp parallel for schedule(static) reduction(+ : count)
-  for (std::ptrdiff_t sk = 0; sk < n; ++sk) {
+  return parallel_count<std::int64_t>(n, [&](std::ptrdiff_t sk) {
     const auto k = static_cast<std::size_t>(sk);
+    std::int64_t count = 0;
     for (auto e = list_.offsets[k]; e < list_.offsets[k + 1]; ++e) {
       const auto j = static_cast<std::size_t>(list_.j[static_cast<std::size_t>(e)]);
       const double dx = model_.box.min_image_near(x_[k] - x_[j]);
@@ -692,8 +677,8 @@ std::int64_t SphRhs::interacting_pairs() const {
       const double cut = 0.5 * (support_[k] + support_[j]);
       count += j != k && dx * dx + dy * dy < cut * cut;
     }
-  }
-  return count;
+    return count;
+  });
 }
 
 } // namespace vdw

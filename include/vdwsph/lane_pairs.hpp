@@ -171,7 +171,8 @@ template <std::size_t n> using RecordStride = std::integral_constant<std::size_t
 // particles; then pair(acc, own, j, p, dx, dy, r2, valid) sees each row's partners in list order
 // (itself included), p being the partners' first four record fields, and applies its own cutoff,
 // the list being a superset. If pair returns PairWeights, they are stored in the list's slots
-// (sweep_stored). store(rows, acc) writes the group's rows (GroupRows).
+// (sweep_stored). store(rows, acc) writes the group's rows (GroupRows). The loop over groups is
+// an OpenMP region even on one thread, unlike the per-particle loops (parallel.hpp explains why).
 template <class Acc, std::size_t stride, class OwnFn, class PairFn, class StoreFn>
 void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *record,
                       RecordStride<stride>, OwnFn &&own, PairFn &&pair, StoreFn &&store) {

@@ -9,6 +9,7 @@
 
 #include "vdwsph/kernel.hpp"
 #include "vdwsph/neighbors.hpp"
+#include "vdwsph/parallel.hpp"
 #include "vdwsph/simd.hpp"
 
 #include <cstddef>
@@ -37,8 +38,7 @@ struct Pair {
 template <class Acc, class PairFn, class StoreFn>
 void gather_pairs(const NeighborList& list, PairFn&& pair, StoreFn&& store) {
   const auto n = static_cast<std::ptrdiff_t>(list.rows());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t si = 0; si < n; ++si) {
+  parallel_for(n, [&](std::ptrdiff_t si) {
     const auto i = static_cast<std::size_t>(si);
     Acc acc{};
     for (auto k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
@@ -46,7 +46,7 @@ void gather_pairs(const NeighborList& list, PairFn&& pair, StoreFn&& store) {
       pair(acc, Pair{i, static_cast<std::size_t>(list.j[uk]), list.dx[uk], list.dy[uk], list.r[uk]});
     }
     store(i, acc);
-  }
+  });
 }
 
 } // namespace vdw

@@ -1,12 +1,10 @@
 #include "vdwsph/integrators/serial_vector_ops.hpp"
 
+#include "vdwsph/parallel.hpp"
+
 #include <cmath>
 #include <cstddef>
 #include <span>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace vdw {
 namespace {
@@ -26,15 +24,11 @@ double root_or_zero(double s) { return s <= 0.0 ? 0.0 : std::sqrt(s); }
 constexpr std::size_t parallel_length = std::size_t{1} << 15;
 
 template <class F> void each_element(std::size_t n, F &&f) {
-#ifdef _OPENMP
-  if (n >= parallel_length && omp_get_max_threads() > 1) {
-    const auto sn = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < sn; ++i)
-      f(static_cast<std::size_t>(i));
+  if (n >= parallel_length) {
+    parallel_for(static_cast<std::ptrdiff_t>(n),
+                 [&](std::ptrdiff_t i) { f(static_cast<std::size_t>(i)); });
     return;
   }
-#endif
   for (std::size_t i = 0; i < n; ++i)
     f(i);
 }

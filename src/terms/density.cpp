@@ -1,5 +1,7 @@
 #include "vdwsph/terms/density.hpp"
 
+#include "vdwsph/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -17,20 +19,19 @@ double AdaptiveKernel::bandwidth_factors(const Model& model, std::span<const dou
   // The logarithms and the factors in parallel (lambda holds the logarithms meanwhile); the sum
   // in index order, so that the result does not depend on the thread count.
   const auto n = static_cast<std::ptrdiff_t>(rho_pilot.size());
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < n; ++i)
+  parallel_for(n, [&](std::ptrdiff_t i) {
     lambda[static_cast<std::size_t>(i)] = std::log(rho_pilot[static_cast<std::size_t>(i)]);
+  });
   double sum_log = 0.0;
   for (std::ptrdiff_t i = 0; i < n; ++i)
     sum_log += lambda[static_cast<std::size_t>(i)];
   const double log_g = n ? sum_log / static_cast<double>(n) : 0.0;
   const double cap = lambda_cap(model);
   const auto& a = model.adke;
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
+  parallel_for(n, [&](std::ptrdiff_t i) {
     auto& l = lambda[static_cast<std::size_t>(i)];
     l = std::clamp(a.k * std::exp(-a.epsilon * (l - log_g)), a.lambda_min, cap);
-  }
+  });
   return log_g;
 }
 
