@@ -78,13 +78,17 @@ struct PairWeights {
 
 // The rows of one group (lane l holding row index[l], the first `count` lanes real), as the sweeps
 // hand them to their store functions: put() writes a lane value per row; each(f) calls f(row,
-// lane) for every row.
+// lane) for every row. put() takes its value by copy and reads the lanes from an array: reading
+// lane l of an accumulator itself (v[l], l not a constant) makes GCC keep the whole accumulator
+// struct in memory during the sweep, and the gradient sweep then ran 7-17 % slower.
 struct GroupRows {
   LaneIndex index{};
   std::size_t count = 0;
-  VDWSPH_INLINE void put(double *out, const Lanes &v) const {
+  VDWSPH_INLINE void put(double *out, Lanes v) const {
+    alignas(64) double lanes[lane_count];
+    v.copy_to(lanes, stdx::vector_aligned);
     for (std::size_t l = 0; l < count; ++l)
-      out[static_cast<std::size_t>(index[l])] = v[l];
+      out[static_cast<std::size_t>(index[l])] = lanes[l];
   }
   VDWSPH_INLINE Lanes get(const double *in) const { return gather(in, index); }
   template <class F> VDWSPH_INLINE void each(F &&f) const {
