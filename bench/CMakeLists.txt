@@ -19,3 +19,9 @@ target_compile_options(bench_vector PRIVATE ${VDWSPH_WARNINGS})
 add_executable(scaling_ratio scaling_ratio.cpp)
 target_link_libraries(scaling_ratio PRIVATE vdwsph_lib)
 target_compile_options(scaling_ratio PRIVATE ${VDWSPH_WARNINGS})
+
+# The cost of an OpenMP region around a per-particle loop (docs/performance.md, "Parallel
+# regions").
+add_executable(bench_parallel bench_parallel.cpp)
+target_link_libraries(bench_parallel PRIVATE vdwsph_lib benchmark::benchmark)
+target_compile_options(bench_parallel PRIVATE ${VDWSPH_WARNINGS})
