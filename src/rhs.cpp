@@ -68,6 +68,7 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
   // scaling by 2 is exact, so 1/H_ij = (1/h_ij)/2 bitwise and the pair loops save a division.
   // With H0 = h0 the two ranges are the same: 1/H_ij = 1/h_ij, and rho^H = rho bitwise.
   long_over_short_ = model_.H0 == 2.0 * model_.h0 ? 0.5 : (model_.H0 == model_.h0 ? 1.0 : 0.0);
+  supports_are_h0_ = !model_.adke.enabled && (!model_.needs_long_range() || model_.H0 <= model_.h0);
   work_.resize(n);
   fields_.resize(n);
   order_.resize(n);
@@ -184,13 +185,15 @@ bool SphRhs::list_holds(const std::vector<double> &support,
 }
 
 void SphRhs::neighbors_and_density(const ConstStateView &s) {
+  bool held = false; // the list held every pair within h0 at the current positions
   if (!list_valid_ || rebuild_every_call_) {
     sort_into_cells(s);
     build_list();
     ++builds_.moved;
   } else {
     load_state(s);
-    if (!list_holds({}, pilot_radius_)) { // a particle moved more than s/2 since the build
+    held = list_holds({}, pilot_radius_);
+    if (!held) { // a particle moved more than s/2 since the build
       sort_into_cells(s);
       build_list();
       ++builds_.moved;
@@ -198,7 +201,9 @@ void SphRhs::neighbors_and_density(const ConstStateView &s) {
   }
   pilot_density_and_radii();
   // The pilot sum was exact (checked with h0); the adaptive supports may have grown past the list.
-  if (!list_holds(support_, list_radius_)) {
+  // With supports fixed at h0 this check is the one above, bit for bit (same radii, same margin):
+  // it is skipped when that one held.
+  if (!(held && supports_are_h0_) && !list_holds(support_, list_radius_)) {
     build_list();
     ++builds_.grown;
   }
@@ -208,6 +213,10 @@ void SphRhs::neighbors_and_density(const ConstStateView &s) {
 // Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24). Without ADKE the
 // pilot density is the density itself (h = h0): density_sums copies it instead of a second sum.
 template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
+  // Without ADKE every h_k is h0 and every H_k H0 at every call, whatever the order of the
+  // particles: the radii and the records' R, h written once stay right.
+  if (!model_.adke.enabled && fixed_radii_written_)
+    return;
   const std::size_t n = mass_.size();
   auto &f = work_;
   const double h0 = model_.h0, h0_sq = h0 * h0;
@@ -253,6 +262,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
     r[2] = support_[k], r[3] = f.h[k];
     support_state_[static_cast<std::size_t>(order_[k])] = support_[k];
   });
+  fixed_radii_written_ = !model_.adke.enabled;
 }
 
 // rho (h_ij) and rho^H (H_ij), Eq. 10; stores each pair's geometry and (dW/dr)/r in both ranges

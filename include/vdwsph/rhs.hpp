@@ -125,6 +125,8 @@ private:
   AlignedVector<double> particle_record_, gradient_record_, force_record_; // aligned.hpp
   bool uniform_mass_ = true;         // every mass equal to mass_[0], bitwise
   double long_over_short_ = 0.0;     // 1/H_ij = this / h_ij exactly: 0.5 (H0 = 2 h0), 1, else 0
+  bool supports_are_h0_ = false;     // no ADKE and R_k = h0 for every k at every call
+  bool fixed_radii_written_ = false; // no ADKE, and h, H, R and the records' R, h are written
   std::vector<double> support_;      // R_k = max(h_k, H_k) (h_k without the long range)
   CellGrid grid_;
   CandidateList list_, pilot_list_; // pilot_list_: the pairs of list_ within the pilot radii
