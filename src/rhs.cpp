@@ -427,33 +427,69 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
   const KortewegTensor kort{model_.K};
   const double kappa = model_.kappa;
   double *rec = force_record_.data();
-  const auto n = static_cast<std::ptrdiff_t>(mass_.size());
-  parallel_for(n, [&](std::ptrdiff_t si) {
-    const auto i = static_cast<std::size_t>(si);
-    const auto st = visc(f.p_rep[i], f.dvx_dx[i], f.dvx_dy[i], f.dvy_dx[i], f.dvy_dy[i]);
-    f.sxx[i] = st.xx;
-    f.sxy[i] = st.xy;
-    f.syy[i] = st.yy;
+  const std::size_t n = mass_.size();
+  // Particles i ... i + width - 1 at once: width = lane_count with T = Lanes, the last few with
+  // T = double. Division is correctly rounded in vector registers too, so both give the same bits.
+  auto tensors = [&](std::size_t i, auto width) VDWSPH_INLINE {
+    constexpr std::size_t w = decltype(width)::value;
+    using T = std::conditional_t<w == 1, double, Lanes>;
+    auto at = [&](const std::vector<double> &v) VDWSPH_INLINE {
+      if constexpr (w == 1)
+        return v[i];
+      else
+        return Lanes(&v[i], stdx::element_aligned);
+    };
+    auto put = [&](std::vector<double> &v, const T &x) VDWSPH_INLINE {
+      if constexpr (w == 1)
+        v[i] = x;
+      else
+        x.copy_to(&v[i], stdx::element_aligned);
+    };
+    const auto st = visc(at(f.p_rep), at(f.dvx_dx), at(f.dvx_dy), at(f.dvy_dx), at(f.dvy_dy));
+    put(f.sxx, st.xx);
+    put(f.sxy, st.xy);
+    put(f.syy, st.yy);
     // The force sweep's per-particle operands: S/rho^2, K/(rho^H)^2, q/rho^2.
-    const double rho2 = f.rho[i] * f.rho[i];
-    double *r = rec + i * force_stride;
-    r[0] = x_[i], r[1] = y_[i], r[2] = vx_[i], r[3] = vy_[i];
-    r[4] = st.xx / rho2;
-    r[5] = st.xy / rho2;
-    r[6] = st.yy / rho2;
-    r[7] = -kappa * f.dT_dx[i] / rho2;
-    r[8] = -kappa * f.dT_dy[i] / rho2;
+    const T rho = at(f.rho), rho2 = rho * rho;
+    T field[force_stride] = {at(x_),
+                             at(y_),
+                             at(vx_),
+                             at(vy_),
+                             st.xx / rho2,
+                             st.xy / rho2,
+                             st.yy / rho2,
+                             -kappa * at(f.dT_dx) / rho2,
+                             -kappa * at(f.dT_dy) / rho2,
+                             T(0.0),
+                             T(0.0),
+                             T(0.0)};
     if (model_.korteweg) {
-      const auto k = kort(f.rho_long[i], f.drho_dx[i], f.drho_dy[i], f.lap_rho[i]);
-      f.kxx[i] = k.xx;
-      f.kxy[i] = k.xy;
-      f.kyy[i] = k.yy;
-      const double rhoH2 = f.rho_long[i] * f.rho_long[i];
-      r[9] = k.xx / rhoH2;
-      r[10] = k.xy / rhoH2;
-      r[11] = k.yy / rhoH2;
+      const T rhoH = at(f.rho_long);
+      const auto k = kort(rhoH, at(f.drho_dx), at(f.drho_dy), at(f.lap_rho));
+      put(f.kxx, k.xx);
+      put(f.kxy, k.xy);
+      put(f.kyy, k.yy);
+      const T rhoH2 = rhoH * rhoH;
+      field[9] = k.xx / rhoH2;
+      field[10] = k.xy / rhoH2;
+      field[11] = k.yy / rhoH2;
     }
+    for (std::size_t q = 0; q < force_stride; ++q) {
+      if constexpr (w == 1) {
+        rec[i * force_stride + q] = field[q];
+      } else {
+        for (std::size_t l = 0; l < w; ++l)
+          rec[(i + l) * force_stride + q] = field[q][l];
+      }
+    }
+  };
+  const std::size_t blocks = n / lane_count;
+  parallel_for(static_cast<std::ptrdiff_t>(blocks), [&](std::ptrdiff_t sb) {
+    tensors(static_cast<std::size_t>(sb) * lane_count,
+            std::integral_constant<std::size_t, lane_count>{});
   });
+  for (std::size_t i = blocks * lane_count; i < n; ++i)
+    tensors(i, std::integral_constant<std::size_t, 1>{});
 }
 
 template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) const {

@@ -16,8 +16,9 @@ namespace vdw {
 struct KortewegTensor {
   double K;
 
-  SymmetricTensor operator()(double rho, double gx, double gy, double lap) const {
-    const double iso = K * (rho * lap + 0.5 * (gx * gx + gy * gy));
+  // T: double, or Lanes for lane_count particles at once.
+  template <class T> SymmetricTensorOf<T> operator()(T rho, T gx, T gy, T lap) const {
+    const T iso = K * (rho * lap + 0.5 * (gx * gx + gy * gy));
     return {iso - K * gx * gx, -K * gx * gy, iso - K * gy * gy};
   }
 };

@@ -13,9 +13,10 @@ using SymmetricTensor = SymmetricTensorOf<double>;
 struct ViscousStress {
   double eta, zeta;
 
-  SymmetricTensor operator()(double p_rep, double gxx, double gxy, double gyx, double gyy) const {
-    const double div = gxx + gyy;
-    const double bulk = (zeta - eta) * div; // zeta - (2/d) eta with d = 2
+  // T: double, or Lanes for lane_count particles at once (the same operations in each lane).
+  template <class T> SymmetricTensorOf<T> operator()(T p_rep, T gxx, T gxy, T gyx, T gyy) const {
+    const T div = gxx + gyy;
+    const T bulk = (zeta - eta) * div; // zeta - (2/d) eta with d = 2
     return {-p_rep + 2.0 * eta * gxx + bulk, eta * (gxy + gyx), -p_rep + 2.0 * eta * gyy + bulk};
   }
 };
