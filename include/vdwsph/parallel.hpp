@@ -7,7 +7,7 @@
 // futex system call that wakes the team. On the development box, a virtual machine, a region
 // around a trivial loop costs about 1.4 us with one thread (docs/performance.md, "Parallel
 // regions"), and one RHS opened 10 to 15 of them. The pair sweeps (lane_pairs.hpp) keep their
-// own regions: with the direct loop beside them GCC compiled the gradient sweep 5-15 % slower in
+// own regions: without one, GCC compiled the sweeps 4-15 % slower than inside the region in
 // every arrangement tried, more than the 1.4 us it saves.
 //
 // The direct loop visits the indices in the order the one-thread static schedule does, so the
