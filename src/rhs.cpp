@@ -45,6 +45,13 @@ template <class F> void with_constant(bool flag, F &&f) {
   else
     f(std::false_type{});
 }
+// Every term of the model on (the paper's model). The gradient and force sweeps are compiled twice
+// (with_constant): for this case with the terms' flags as constants, so that the pair loops neither
+// reload nor test them per step (they are not kept in registers: the loops use all 32), and for
+// any other set of terms, testing them. The density sweep does the same for H = h (below).
+bool all_terms_on(const Model &m) {
+  return m.energy && m.viscosity && m.conduction && m.cohesion && m.korteweg;
+}
 // The partners' masses m_j (internal order): m[0] broadcast when all are equal, else gathered.
 template <class Uniform>
 VDWSPH_INLINE inline Lanes mass_of(Uniform, const double *m, const LaneIndex &j) {
@@ -269,9 +276,8 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
 // for the sweeps that follow (lane_pairs.hpp).
 template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   auto &f = work_;
-  const bool long_range = model_.needs_long_range();
+  const bool any_long_range = model_.needs_long_range();
   const double scale = long_over_short_; // 1/H_ij = scale / h_ij where exact, else 0
-  const bool same = scale == 1.0;
   const double *m = m_.data(), *rec = particle_record_.data(), *H = f.H.data();
   constexpr std::size_t stride = particle_stride;
   struct Rho {
@@ -283,50 +289,58 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   const double h0 = model_.h0, R0 = support_.empty() ? h0 : support_[0];
   const Lanes fixed_inv_h(2.0 / (h0 + h0)), fixed_inv_H(2.0 / (model_.H0 + model_.H0));
   const Lanes fixed_cut2(0.5 * (R0 + R0) * (0.5 * (R0 + R0)) * prefilter);
-  with_constant(uniform_mass_, [&](auto uniform) {
-    with_constant(!model_.adke.enabled, [&](auto fixed) {
-      sweep_candidates<Rho>(
-          list_lanes_, model_.box, rec, RecordStride<stride>{},
-          [&](const LaneIndex &i) {
-            return std::pair{gather_quad(rec, stride, i), scale != 0.0 ? Lanes(0.0) : gather(H, i)};
-          },
-          [&](Rho &acc, const std::pair<QuadLanes, Lanes> &own, const LaneIndex &j,
-              const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
-              const LaneMask &valid) VDWSPH_INLINE {
-            // own.first and p: x, y, R, h of the rows and of their partners; own.second: H
-            Lanes cut2 = fixed_cut2, inv_h = fixed_inv_h; // 1/h_ij
-            if constexpr (!decltype(fixed)::value) {
-              const Lanes cut = 0.5 * (own.first.c + p.c);
-              cut2 = cut * cut * prefilter;
-              inv_h = 2.0 / (own.first.d + p.d);
-            }
-            const LaneMask in = valid && r2 < cut2;
-            const Lanes r = lane_sqrt(r2), m_j = mass_of(uniform, m, j);
-            const LaneMask in_short = in && r * inv_h < 1.0;
-            acc.rho += zero_where(!in_short, DensitySum::term<Kernel>(m_j, r, inv_h));
-            // The gradients have no self term: the weights of i itself (r = 0) are 0.
-            PairWeights w{zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
-                          Lanes(0.0)};
-            if (long_range && same) {
-              w.w_long = w.w_short;
-            } else if (long_range) {
-              const Lanes inv_H = scale != 0.0             ? scale * inv_h
-                                  : decltype(fixed)::value ? fixed_inv_H
-                                                           : 2.0 / (own.second + gather(H, j));
-              const LaneMask in_long = in && r * inv_H < 1.0;
-              acc.rho_long += zero_where(!in_long, DensitySum::term<Kernel>(m_j, r, inv_H));
-              w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
-            }
-            return w;
-          },
-          [&](const GroupRows &rows, const Rho &acc) {
-            const Lanes &rho_long = long_range && !same ? acc.rho_long : acc.rho;
-            rows.put(f.rho.data(), acc.rho);
-            if (!model_.adke.enabled)
-              rows.put(f.rho_pilot.data(), acc.rho);
-            rows.put(f.rho_long.data(), rho_long);
-            rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
-          });
+  // One range for both sums (H_ij = h_ij, the long range on): compiled apart with the two flags as
+  // constants (see all_terms_on), so that its loop carries no test of the second range.
+  with_constant(any_long_range && scale == 1.0, [&](auto same_range) {
+    const bool long_range = same_range || any_long_range;
+    const bool same = same_range || scale == 1.0;
+    with_constant(uniform_mass_, [&](auto uniform) {
+      with_constant(!model_.adke.enabled, [&](auto fixed) {
+        sweep_candidates<Rho>(
+            list_lanes_, model_.box, rec, RecordStride<stride>{},
+            [&](const LaneIndex &i) {
+              return std::pair{gather_quad(rec, stride, i),
+                               scale != 0.0 ? Lanes(0.0) : gather(H, i)};
+            },
+            [&](Rho &acc, const std::pair<QuadLanes, Lanes> &own, const LaneIndex &j,
+                const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
+                const LaneMask &valid) VDWSPH_INLINE {
+              // own.first and p: x, y, R, h of the rows and of their partners; own.second: H
+              Lanes cut2 = fixed_cut2, inv_h = fixed_inv_h; // 1/h_ij
+              if constexpr (!decltype(fixed)::value) {
+                const Lanes cut = 0.5 * (own.first.c + p.c);
+                cut2 = cut * cut * prefilter;
+                inv_h = 2.0 / (own.first.d + p.d);
+              }
+              const LaneMask in = valid && r2 < cut2;
+              const Lanes r = lane_sqrt(r2), m_j = mass_of(uniform, m, j);
+              const LaneMask in_short = in && r * inv_h < 1.0;
+              acc.rho += zero_where(!in_short, DensitySum::term<Kernel>(m_j, r, inv_h));
+              // The gradients have no self term: the weights of i itself (r = 0) are 0.
+              PairWeights w{
+                  zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
+                  Lanes(0.0)};
+              if (long_range && same) {
+                w.w_long = w.w_short;
+              } else if (long_range) {
+                const Lanes inv_H = scale != 0.0             ? scale * inv_h
+                                    : decltype(fixed)::value ? fixed_inv_H
+                                                             : 2.0 / (own.second + gather(H, j));
+                const LaneMask in_long = in && r * inv_H < 1.0;
+                acc.rho_long += zero_where(!in_long, DensitySum::term<Kernel>(m_j, r, inv_H));
+                w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
+              }
+              return w;
+            },
+            [&](const GroupRows &rows, const Rho &acc) {
+              const Lanes &rho_long = long_range && !same ? acc.rho_long : acc.rho;
+              rows.put(f.rho.data(), acc.rho);
+              if (!model_.adke.enabled)
+                rows.put(f.rho_pilot.data(), acc.rho);
+              rows.put(f.rho_long.data(), rho_long);
+              rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
+            });
+      });
     });
   });
 }
@@ -359,69 +373,71 @@ void SphRhs::evaluate_eos() {
 
 template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
   auto &f = work_;
-  const bool need_grad_v = model_.viscosity;
-  const bool need_grad_T = model_.conduction && model_.energy;
-  const bool korteweg = model_.korteweg;
-  // One sweep for the short-range gradients (h_ij) and the Korteweg ones (H_ij): each sum keeps its
-  // own accumulator, so fusing changes no result.
-  if (need_grad_v || need_grad_T || korteweg) {
-    struct Acc {
-      VectorGradientOf<Lanes> gv;
-      ScalarGradientOf<Lanes> gT, grho;
-      LaplacianSumOf<Lanes> lap;
-    };
-    struct Own {
-      Lanes vx, vy, rho, T, rhoH;
-    };
-    // The partner's fields, one record per particle (rhs.hpp).
-    double *rec = gradient_record_.data();
-    const auto n = static_cast<std::ptrdiff_t>(mass_.size());
-    parallel_for(n, [&](std::ptrdiff_t sk) {
-      const auto k = static_cast<std::size_t>(sk);
-      double *r = rec + k * gradient_stride;
-      r[0] = x_[k], r[1] = y_[k], r[2] = vx_[k], r[3] = vy_[k];
-      r[4] = f.rho[k], r[5] = f.T[k], r[6] = vol_long_[k], r[7] = f.rho_long[k];
-    });
-    constexpr std::size_t stride = gradient_stride;
-    const double *m = m_.data();
-    with_constant(uniform_mass_, [&](auto uniform) {
-      sweep_stored<Acc>(
-          list_lanes_, model_.box, rec, RecordStride<stride>{},
-          [&](const LaneIndex &i) {
-            const QuadLanes a = gather_quad(rec, stride, i), b = gather_quad(rec + 4, stride, i);
-            return Own{a.c, a.d, b.a, b.b, b.d};
-          },
-          [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
-              const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
-            // a: x, y, vx, vy; b: rho, T, m/rho^H, rho^H
-            const QuadLanes b = gather_quad(rec + 4, stride, j);
-            if (need_grad_v || need_grad_T) {
-              const auto g = gradient_from(w_short, dx, dy);
-              const Lanes vol = mass_of(uniform, m, j) / (0.5 * (i.rho + b.a)); // Eq. 14
-              if (need_grad_v)
-                acc.gv.add(g, vol, a.c - i.vx, a.d - i.vy);
-              if (need_grad_T)
-                acc.gT.add(g, vol, b.b - i.T);
-            }
-            if (korteweg) {
-              const Lanes drho = b.d - i.rhoH;
-              acc.grho.add(gradient_from(w_long, dx, dy), b.c, drho); // V_j = m_j / rho^H_j
-              acc.lap.add(w_long, b.c, drho);
-            }
-          },
-          [&](const GroupRows &rows, const Acc &acc) {
-            rows.put(f.dvx_dx.data(), acc.gv.xx);
-            rows.put(f.dvx_dy.data(), acc.gv.xy);
-            rows.put(f.dvy_dx.data(), acc.gv.yx);
-            rows.put(f.dvy_dy.data(), acc.gv.yy);
-            rows.put(f.dT_dx.data(), acc.gT.x);
-            rows.put(f.dT_dy.data(), acc.gT.y);
-            rows.put(f.drho_dx.data(), acc.grho.x);
-            rows.put(f.drho_dy.data(), acc.grho.y);
-            rows.put(f.lap_rho.data(), acc.lap.lap);
-          });
-    });
-  }
+  with_constant(all_terms_on(model_), [&](auto all) {
+    const bool need_grad_v = all || model_.viscosity;
+    const bool need_grad_T = all || (model_.conduction && model_.energy);
+    const bool korteweg = all || model_.korteweg;
+    // One sweep for the short-range gradients (h_ij) and the Korteweg ones (H_ij): each sum keeps
+    // its own accumulator, so fusing changes no result.
+    if (need_grad_v || need_grad_T || korteweg) {
+      struct Acc {
+        VectorGradientOf<Lanes> gv;
+        ScalarGradientOf<Lanes> gT, grho;
+        LaplacianSumOf<Lanes> lap;
+      };
+      struct Own {
+        Lanes vx, vy, rho, T, rhoH;
+      };
+      // The partner's fields, one record per particle (rhs.hpp).
+      double *rec = gradient_record_.data();
+      const auto n = static_cast<std::ptrdiff_t>(mass_.size());
+      parallel_for(n, [&](std::ptrdiff_t sk) {
+        const auto k = static_cast<std::size_t>(sk);
+        double *r = rec + k * gradient_stride;
+        r[0] = x_[k], r[1] = y_[k], r[2] = vx_[k], r[3] = vy_[k];
+        r[4] = f.rho[k], r[5] = f.T[k], r[6] = vol_long_[k], r[7] = f.rho_long[k];
+      });
+      constexpr std::size_t stride = gradient_stride;
+      const double *m = m_.data();
+      with_constant(uniform_mass_, [&](auto uniform) {
+        sweep_stored<Acc>(
+            list_lanes_, model_.box, rec, RecordStride<stride>{},
+            [&](const LaneIndex &i) {
+              const QuadLanes a = gather_quad(rec, stride, i), b = gather_quad(rec + 4, stride, i);
+              return Own{a.c, a.d, b.a, b.b, b.d};
+            },
+            [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
+                const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+              // a: x, y, vx, vy; b: rho, T, m/rho^H, rho^H
+              const QuadLanes b = gather_quad(rec + 4, stride, j);
+              if (need_grad_v || need_grad_T) {
+                const auto g = gradient_from(w_short, dx, dy);
+                const Lanes vol = mass_of(uniform, m, j) / (0.5 * (i.rho + b.a)); // Eq. 14
+                if (need_grad_v)
+                  acc.gv.add(g, vol, a.c - i.vx, a.d - i.vy);
+                if (need_grad_T)
+                  acc.gT.add(g, vol, b.b - i.T);
+              }
+              if (korteweg) {
+                const Lanes drho = b.d - i.rhoH;
+                acc.grho.add(gradient_from(w_long, dx, dy), b.c, drho); // V_j = m_j / rho^H_j
+                acc.lap.add(w_long, b.c, drho);
+              }
+            },
+            [&](const GroupRows &rows, const Acc &acc) {
+              rows.put(f.dvx_dx.data(), acc.gv.xx);
+              rows.put(f.dvx_dy.data(), acc.gv.xy);
+              rows.put(f.dvy_dx.data(), acc.gv.yx);
+              rows.put(f.dvy_dy.data(), acc.gv.yy);
+              rows.put(f.dT_dx.data(), acc.gT.x);
+              rows.put(f.dT_dy.data(), acc.gT.y);
+              rows.put(f.drho_dx.data(), acc.grho.x);
+              rows.put(f.drho_dy.data(), acc.grho.y);
+              rows.put(f.lap_rho.data(), acc.lap.lap);
+            });
+      });
+    }
+  });
   const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
                            model_.viscosity ? model_.zeta : 0.0};
   const KortewegTensor kort{model_.K};
@@ -493,65 +509,67 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
 }
 
 template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) const {
-  const bool energy = model_.energy;
-  const bool conduction = model_.conduction && energy;
-  const bool cohesion = model_.cohesion;
-  const bool korteweg = model_.korteweg;
-  const double alpha = model_.eos.alpha;
-  // The partner's fields, one record per particle (rhs.hpp), filled by evaluate_gradients.
-  const double *rec = force_record_.data();
-  constexpr std::size_t stride = force_stride;
-  struct Acc {
-    StressDivergenceOf<Lanes> stress, capillary;
-    CohesiveForceOf<Lanes> cohesive;
-    HeatConductionOf<Lanes> heat;
-  };
-  struct Own {
-    QuadLanes a, b, c; // x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
-  };
-  const double *m = m_.data();
-  with_constant(uniform_mass_, [&](auto uniform) {
-    sweep_stored<Acc>(
-        list_lanes_, model_.box, rec, RecordStride<stride>{},
-        [&](const LaneIndex &i) {
-          return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
-                     gather_quad(rec + 8, stride, i)};
-        },
-        [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
-            const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
-          const QuadLanes b = gather_quad(rec + 4, stride, j);
-          QuadLanes c{};
-          if (conduction || korteweg)
-            c = gather_quad(rec + 8, stride, j);
-          const Lanes dvx = a.c - i.a.c, dvy = a.d - i.a.d;
-          const Lanes m_j = mass_of(uniform, m, j);
-          {
-            const auto g = gradient_from(w_short, dx, dy);
-            acc.stress.add(g, m_j, {i.b.a, i.b.b, i.b.c}, {b.a, b.b, b.c}, dvx, dvy, energy);
-            if (conduction)
-              acc.heat.add(g, m_j, i.b.d, i.c.a, b.d, c.a);
-          }
-          if (cohesion || korteweg) {
-            const auto g = gradient_from(w_long, dx, dy);
-            if (cohesion)
-              acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
-            if (korteweg)
-              acc.capillary.add(g, m_j, {i.c.b, i.c.c, i.c.d}, {c.b, c.c, c.d}, dvx, dvy,
-                                false); // Eq. 12 has no Korteweg work term
-          }
-        },
-        [&](const GroupRows &rows, const Acc &acc) {
-          const Lanes ax = acc.stress.ax + acc.cohesive.ax + acc.capillary.ax;
-          const Lanes ay = acc.stress.ay + acc.cohesive.ay + acc.capillary.ay;
-          const Lanes du = acc.stress.du + acc.cohesive.du + acc.heat.du;
-          rows.each([&](std::size_t k, std::size_t l) {
-            const auto i = static_cast<Eigen::Index>(order_[k]);
-            d.vx[i] = ax[l];
-            d.vy[i] = ay[l];
-            if (energy)
-              d.u[i] = du[l];
+  with_constant(all_terms_on(model_), [&](auto all) {
+    const bool energy = all || model_.energy;
+    const bool conduction = all || (model_.conduction && energy);
+    const bool cohesion = all || model_.cohesion;
+    const bool korteweg = all || model_.korteweg;
+    const double alpha = model_.eos.alpha;
+    // The partner's fields, one record per particle (rhs.hpp), filled by evaluate_gradients.
+    const double *rec = force_record_.data();
+    constexpr std::size_t stride = force_stride;
+    struct Acc {
+      StressDivergenceOf<Lanes> stress, capillary;
+      CohesiveForceOf<Lanes> cohesive;
+      HeatConductionOf<Lanes> heat;
+    };
+    struct Own {
+      QuadLanes a, b, c; // x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
+    };
+    const double *m = m_.data();
+    with_constant(uniform_mass_, [&](auto uniform) {
+      sweep_stored<Acc>(
+          list_lanes_, model_.box, rec, RecordStride<stride>{},
+          [&](const LaneIndex &i) {
+            return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
+                       gather_quad(rec + 8, stride, i)};
+          },
+          [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
+              const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+            const QuadLanes b = gather_quad(rec + 4, stride, j);
+            QuadLanes c{};
+            if (conduction || korteweg)
+              c = gather_quad(rec + 8, stride, j);
+            const Lanes dvx = a.c - i.a.c, dvy = a.d - i.a.d;
+            const Lanes m_j = mass_of(uniform, m, j);
+            {
+              const auto g = gradient_from(w_short, dx, dy);
+              acc.stress.add(g, m_j, {i.b.a, i.b.b, i.b.c}, {b.a, b.b, b.c}, dvx, dvy, energy);
+              if (conduction)
+                acc.heat.add(g, m_j, i.b.d, i.c.a, b.d, c.a);
+            }
+            if (cohesion || korteweg) {
+              const auto g = gradient_from(w_long, dx, dy);
+              if (cohesion)
+                acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
+              if (korteweg)
+                acc.capillary.add(g, m_j, {i.c.b, i.c.c, i.c.d}, {c.b, c.c, c.d}, dvx, dvy,
+                                  false); // Eq. 12 has no Korteweg work term
+            }
+          },
+          [&](const GroupRows &rows, const Acc &acc) {
+            const Lanes ax = acc.stress.ax + acc.cohesive.ax + acc.capillary.ax;
+            const Lanes ay = acc.stress.ay + acc.cohesive.ay + acc.capillary.ay;
+            const Lanes du = acc.stress.du + acc.cohesive.du + acc.heat.du;
+            rows.each([&](std::size_t k, std::size_t l) {
+              const auto i = static_cast<Eigen::Index>(order_[k]);
+              d.vx[i] = ax[l];
+              d.vy[i] = ay[l];
+              if (energy)
+                d.u[i] = du[l];
+            });
           });
-        });
+    });
   });
 }
 
