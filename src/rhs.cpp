@@ -52,6 +52,47 @@ template <class F> void with_constant(bool flag, F &&f) {
 bool all_terms_on(const Model &m) {
   return m.energy && m.viscosity && m.conduction && m.cohesion && m.korteweg;
 }
+// Particles i ... i + width - 1 of the per-particle arrays, for the loops that handle lane_count
+// of them at a time (V = Lanes) and the last few one by one (width 1, V = double). Division is
+// correctly rounded in vector registers too, so both give the same bits.
+template <std::size_t w> struct ParticleBlock {
+  static constexpr std::size_t width = w;
+  using V = std::conditional_t<w == 1, double, Lanes>;
+  std::size_t i;
+  VDWSPH_INLINE V at(const std::vector<double> &v) const {
+    if constexpr (w == 1)
+      return v[i];
+    else
+      return Lanes(&v[i], stdx::element_aligned);
+  }
+  VDWSPH_INLINE void put(std::vector<double> &v, const V &x) const {
+    if constexpr (w == 1)
+      v[i] = x;
+    else
+      x.copy_to(&v[i], stdx::element_aligned);
+  }
+};
+// The smallest of init and of f(block) over the blocks of n particles (the whole ones split among
+// the threads, then the rest): an integer, as parallel_min requires.
+template <class F> std::ptrdiff_t min_over_blocks(std::size_t n, std::ptrdiff_t init, F &&f) {
+  const std::size_t whole = n / lane_count;
+  std::ptrdiff_t least =
+      parallel_min(static_cast<std::ptrdiff_t>(whole), init, [&](std::ptrdiff_t sb) {
+        return f(ParticleBlock<lane_count>{static_cast<std::size_t>(sb) * lane_count});
+      });
+  for (std::size_t i = whole * lane_count; i < n; ++i)
+    least = std::min(least, f(ParticleBlock<1>{i}));
+  return least;
+}
+// f(block) over the blocks of n particles, the same way.
+template <class F> void for_blocks(std::size_t n, F &&f) {
+  const std::size_t whole = n / lane_count;
+  parallel_for(static_cast<std::ptrdiff_t>(whole), [&](std::ptrdiff_t sb) {
+    f(ParticleBlock<lane_count>{static_cast<std::size_t>(sb) * lane_count});
+  });
+  for (std::size_t i = whole * lane_count; i < n; ++i)
+    f(ParticleBlock<1>{i});
+}
 // The partners' masses m_j (internal order): m[0] broadcast when all are equal, else gathered.
 template <class Uniform>
 VDWSPH_INLINE inline Lanes mass_of(Uniform, const double *m, const LaneIndex &j) {
@@ -349,18 +390,29 @@ void SphRhs::evaluate_eos() {
   const auto &eos = model_.eos;
   auto &f = work_;
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
-  // A state the EOS cannot take is reported for its smallest state index, whatever the thread
-  // count: the parallel sweep only finds that index, the message is made after it.
-  const std::ptrdiff_t bad = parallel_min(n, n, [&](std::ptrdiff_t sk) {
-    const auto k = static_cast<std::size_t>(sk);
-    const double rho = f.rho[k];
+  // lane_count particles at a time (ParticleBlock). A state the EOS cannot take is reported for
+  // its smallest state index, whatever the thread count: the parallel sweep only finds that index,
+  // the message is made after it.
+  const std::ptrdiff_t bad = min_over_blocks(mass_.size(), n, [&](auto b) VDWSPH_INLINE {
+    using V = typename decltype(b)::V;
+    const V rho = b.at(f.rho);
     // The cohesive energy per unit mass is -alpha rho^H (cohesion.hpp), so kB T = U + alpha rho^H.
-    double T = model_.T_isothermal;
+    V T(model_.T_isothermal);
     if (model_.energy)
-      T = model_.cohesion ? eos.temperature(f.rho_long[k], u_[k]) : u_[k] / eos.kB;
-    f.T[k] = T;
-    f.p_rep[k] = eos.p_repulsive(rho, T);
-    return rho < eos.rho_max() && std::isfinite(T) ? n : static_cast<std::ptrdiff_t>(order_[k]);
+      T = model_.cohesion ? eos.temperature(b.at(f.rho_long), b.at(u_)) : b.at(u_) / eos.kB;
+    b.put(f.T, T);
+    b.put(f.p_rep, eos.p_repulsive(rho, T));
+    bool ok;
+    if constexpr (b.width == 1)
+      ok = rho < eos.rho_max() && std::isfinite(T);
+    else
+      ok = all_of(rho < eos.rho_max() && stdx::isfinite(T));
+    std::ptrdiff_t least = n;
+    if (!ok)
+      for (std::size_t k = b.i; k < b.i + b.width; ++k)
+        if (!(f.rho[k] < eos.rho_max() && std::isfinite(f.T[k])))
+          least = std::min(least, static_cast<std::ptrdiff_t>(order_[k]));
+    return least;
   });
   if (bad < n) {
     const auto k = static_cast<std::size_t>(rank_[static_cast<std::size_t>(bad)]);
@@ -444,47 +496,36 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
   const double kappa = model_.kappa;
   double *rec = force_record_.data();
   const std::size_t n = mass_.size();
-  // Particles i ... i + width - 1 at once: width = lane_count with T = Lanes, the last few with
-  // T = double. Division is correctly rounded in vector registers too, so both give the same bits.
-  auto tensors = [&](std::size_t i, auto width) VDWSPH_INLINE {
-    constexpr std::size_t w = decltype(width)::value;
-    using T = std::conditional_t<w == 1, double, Lanes>;
-    auto at = [&](const std::vector<double> &v) VDWSPH_INLINE {
-      if constexpr (w == 1)
-        return v[i];
-      else
-        return Lanes(&v[i], stdx::element_aligned);
-    };
-    auto put = [&](std::vector<double> &v, const T &x) VDWSPH_INLINE {
-      if constexpr (w == 1)
-        v[i] = x;
-      else
-        x.copy_to(&v[i], stdx::element_aligned);
-    };
-    const auto st = visc(at(f.p_rep), at(f.dvx_dx), at(f.dvx_dy), at(f.dvy_dx), at(f.dvy_dy));
-    put(f.sxx, st.xx);
-    put(f.sxy, st.xy);
-    put(f.syy, st.yy);
+  // lane_count particles at a time (ParticleBlock).
+  for_blocks(n, [&](auto b) VDWSPH_INLINE {
+    using T = typename decltype(b)::V;
+    constexpr std::size_t w = b.width;
+    const std::size_t i = b.i;
+    const auto st =
+        visc(b.at(f.p_rep), b.at(f.dvx_dx), b.at(f.dvx_dy), b.at(f.dvy_dx), b.at(f.dvy_dy));
+    b.put(f.sxx, st.xx);
+    b.put(f.sxy, st.xy);
+    b.put(f.syy, st.yy);
     // The force sweep's per-particle operands: S/rho^2, K/(rho^H)^2, q/rho^2.
-    const T rho = at(f.rho), rho2 = rho * rho;
-    T field[force_stride] = {at(x_),
-                             at(y_),
-                             at(vx_),
-                             at(vy_),
+    const T rho = b.at(f.rho), rho2 = rho * rho;
+    T field[force_stride] = {b.at(x_),
+                             b.at(y_),
+                             b.at(vx_),
+                             b.at(vy_),
                              st.xx / rho2,
                              st.xy / rho2,
                              st.yy / rho2,
-                             -kappa * at(f.dT_dx) / rho2,
-                             -kappa * at(f.dT_dy) / rho2,
+                             -kappa * b.at(f.dT_dx) / rho2,
+                             -kappa * b.at(f.dT_dy) / rho2,
                              T(0.0),
                              T(0.0),
                              T(0.0)};
     if (model_.korteweg) {
-      const T rhoH = at(f.rho_long);
-      const auto k = kort(rhoH, at(f.drho_dx), at(f.drho_dy), at(f.lap_rho));
-      put(f.kxx, k.xx);
-      put(f.kxy, k.xy);
-      put(f.kyy, k.yy);
+      const T rhoH = b.at(f.rho_long);
+      const auto k = kort(rhoH, b.at(f.drho_dx), b.at(f.drho_dy), b.at(f.lap_rho));
+      b.put(f.kxx, k.xx);
+      b.put(f.kxy, k.xy);
+      b.put(f.kyy, k.yy);
       const T rhoH2 = rhoH * rhoH;
       field[9] = k.xx / rhoH2;
       field[10] = k.xy / rhoH2;
@@ -498,14 +539,7 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
           rec[(i + l) * force_stride + q] = field[q][l];
       }
     }
-  };
-  const std::size_t blocks = n / lane_count;
-  parallel_for(static_cast<std::ptrdiff_t>(blocks), [&](std::ptrdiff_t sb) {
-    tensors(static_cast<std::size_t>(sb) * lane_count,
-            std::integral_constant<std::size_t, lane_count>{});
   });
-  for (std::size_t i = blocks * lane_count; i < n; ++i)
-    tensors(i, std::integral_constant<std::size_t, 1>{});
 }
 
 template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) const {

@@ -3,6 +3,10 @@
 
 #include "scene_fixture.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -200,6 +204,41 @@ BOOST_AUTO_TEST_CASE(rhs_is_a_pure_function_of_the_state) {
   BOOST_TEST((a == b));
 }
 
+// A state the EOS cannot take (here U = NaN, so T = NaN) is refused with the smallest state
+// index among the bad particles, whatever the thread count and wherever the particles fall in
+// the EOS loop's lane blocks or its scalar remainder: with one bad particle, and with all but the
+// first three (bad lanes in every block).
+BOOST_AUTO_TEST_CASE(an_unphysical_state_is_named_by_its_smallest_particle_index) {
+  auto s = perturbed_scene();
+  auto message = [&](const std::vector<double> &y) {
+    try {
+      rhs_of(s.rhs, y);
+    } catch (const PhysicsFault &e) {
+      return std::string(e.what());
+    }
+    return std::string("no fault");
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto one = s.init.y, most = s.init.y;
+  StateView(one.data(), s.rhs.layout()).u[700] = nan;
+  StateView many(most.data(), s.rhs.layout());
+  for (Eigen::Index i = 3; i < many.u.size(); ++i)
+    many.u[i] = nan;
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+#endif
+  for (int threads : {1, 3}) {
+#ifdef _OPENMP
+    omp_set_num_threads(threads);
+#endif
+    BOOST_TEST(message(one).rfind("particle 700: temperature = nan", 0) == 0, message(one));
+    BOOST_TEST(message(most).rfind("particle 3: temperature = nan", 0) == 0, message(most));
+  }
+#ifdef _OPENMP
+  omp_set_num_threads(saved);
+#endif
+}
+
 // An isothermal scene carries no energy block, and a term that is off contributes nothing.
 BOOST_AUTO_TEST_CASE(isothermal_scene_has_no_energy_block) {
   auto s = perturbed_scene({"terms.energy=false"});
@@ -226,7 +265,6 @@ BOOST_AUTO_TEST_CASE(densities_positive_and_mass_fixed) {
 }
 
 #ifdef _OPENMP
-#include <omp.h>
 // Rows of the gather loops and blocks of the neighbor build are summed in the same order whatever
 // the number of threads, so the derivative is bitwise the same with 1 and with 3 threads.
 BOOST_AUTO_TEST_CASE(rhs_independent_of_thread_count) {

@@ -19,12 +19,13 @@ struct VanDerWaals {
   double alpha = 2.0;
   double beta = 0.5;
 
-  double p_repulsive(double rho, double T) const { return rho * kB * T / (1.0 - beta * rho); }
+  // V: double, or Lanes (simd.hpp) for lane_count particles at once, the same operations per lane.
+  template <class V> V p_repulsive(V rho, V T) const { return rho * kB * T / (1.0 - beta * rho); }
   double p_cohesive(double rho) const { return -alpha * rho * rho; }
   double pressure(double rho, double T) const { return p_repulsive(rho, T) + p_cohesive(rho); }
 
   double internal_energy(double rho, double T) const { return kB * T - alpha * rho; }
-  double temperature(double rho, double U) const { return (U + alpha * rho) / kB; }
+  template <class V> V temperature(V rho, V U) const { return (U + alpha * rho) / kB; }
 
   double c_isothermal_sq(double rho, double T) const {
     const double s = 1.0 - beta * rho;
