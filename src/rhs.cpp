@@ -219,17 +219,20 @@ void SphRhs::build_list() {
 // when empty): the condition R_k + 2 d_k <= R^l_k of rhs.hpp, with a margin for rounding.
 bool SphRhs::list_holds(const std::vector<double> &support,
                         const std::vector<double> &list_radius) {
-  const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   const double L = model_.box.L;
-  const int fails = parallel_count<int>(n, [&](std::ptrdiff_t sk) {
-    const auto k = static_cast<std::size_t>(sk);
-    const double R = support.empty() ? model_.h0 : support[k];
-    const double room = list_radius[k] - (R * (1.0 + check_margin) + check_margin * L);
-    const double dx = model_.box.min_image_near(x_[k] - x_build_[k]);
-    const double dy = model_.box.min_image_near(y_[k] - y_build_[k]);
-    return static_cast<int>(room < 0.0 || 4.0 * (dx * dx + dy * dy) > room * room);
-  });
-  return fails == 0;
+  // 1 where every particle of a block keeps its room, 0 where one does not (ParticleBlock).
+  return min_over_blocks(mass_.size(), 1, [&](auto b) VDWSPH_INLINE {
+           using V = typename decltype(b)::V;
+           const V R = support.empty() ? V(model_.h0) : b.at(support);
+           const V room = b.at(list_radius) - (R * (1.0 + check_margin) + check_margin * L);
+           const V dx = min_image_near(model_.box, b.at(x_) - b.at(x_build_));
+           const V dy = min_image_near(model_.box, b.at(y_) - b.at(y_build_));
+           const auto fails = room < 0.0 || 4.0 * (dx * dx + dy * dy) > room * room;
+           if constexpr (b.width == 1)
+             return std::ptrdiff_t{!fails};
+           else
+             return std::ptrdiff_t{!any_of(fails)};
+         }) == 1;
 }
 
 void SphRhs::neighbors_and_density(const ConstStateView &s) {

@@ -120,7 +120,9 @@ VDWSPH_INLINE inline Lanes zero_where(const LaneMask &c, Lanes v) {
   return v;
 }
 
-// The minimum image of PeriodicBox::min_image_near, lane by lane.
+// The minimum image of PeriodicBox::min_image_near, lane by lane (and of one value, for the code
+// that handles the last few particles one by one).
+inline double min_image_near(const PeriodicBox &box, double d) { return box.min_image_near(d); }
 VDWSPH_INLINE inline Lanes min_image_near(const PeriodicBox &box, const Lanes &d) {
   const double half = 0.5 * box.L;
   Lanes r = d;
