@@ -147,18 +147,50 @@ void SphRhs::set_neighbor_skin(double skin) {
 void SphRhs::load_state(const ConstStateView &s) {
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   const bool energy = model_.energy;
-  const std::ptrdiff_t bad = parallel_min(n, n, [&](std::ptrdiff_t sk) {
-    const auto k = static_cast<std::size_t>(sk);
-    const auto i = static_cast<Eigen::Index>(order_[k]);
-    x_[k] = model_.box.wrap(s.x[i]);
-    y_[k] = model_.box.wrap(s.y[i]);
-    double *r = &particle_record_[k * particle_stride];
-    r[0] = x_[k], r[1] = y_[k];
-    vx_[k] = s.vx[i];
-    vy_[k] = s.vy[i];
+  const PeriodicBox &box = model_.box;
+  // lane_count particles at a time (ParticleBlock); the state is read in internal order.
+  const std::ptrdiff_t bad = min_over_blocks(mass_.size(), n, [&](auto b) VDWSPH_INLINE {
+    using V = typename decltype(b)::V;
+    constexpr std::size_t w = b.width;
+    auto from = [&](const auto &v) VDWSPH_INLINE {
+      if constexpr (w == 1)
+        return v[static_cast<Eigen::Index>(order_[b.i])];
+      else
+        return Lanes([&](auto l) { return v[static_cast<Eigen::Index>(order_[b.i + l])]; });
+    };
+    const V x = from(s.x), y = from(s.y);
+    V xw, yw;
+    bool finite, inside;
+    if constexpr (w == 1) {
+      finite = std::isfinite(x) && std::isfinite(y);
+      xw = box.wrap(x), yw = box.wrap(y);
+    } else {
+      finite = all_of(stdx::isfinite(x) && stdx::isfinite(y));
+      // PeriodicBox::wrap is the identity inside the box: lane by lane only when one is outside.
+      inside = all_of(x >= 0.0 && x < box.L && y >= 0.0 && y < box.L);
+      xw = x, yw = y;
+      if (!inside)
+        for (std::size_t l = 0; l < w; ++l)
+          xw[l] = box.wrap(x[l]), yw[l] = box.wrap(y[l]);
+    }
+    b.put(x_, xw);
+    b.put(y_, yw);
+    b.put(vx_, from(s.vx));
+    b.put(vy_, from(s.vy));
     if (energy)
-      u_[k] = s.u[i];
-    return std::isfinite(s.x[i]) && std::isfinite(s.y[i]) ? n : static_cast<std::ptrdiff_t>(i);
+      b.put(u_, from(s.u));
+    for (std::size_t l = 0; l < w; ++l) {
+      double *r = &particle_record_[(b.i + l) * particle_stride];
+      r[0] = x_[b.i + l], r[1] = y_[b.i + l];
+    }
+    std::ptrdiff_t least = n;
+    if (!finite)
+      for (std::size_t k = b.i; k < b.i + w; ++k) {
+        const auto i = static_cast<Eigen::Index>(order_[k]);
+        if (!(std::isfinite(s.x[i]) && std::isfinite(s.y[i])))
+          least = std::min(least, static_cast<std::ptrdiff_t>(i));
+      }
+    return least;
   });
   if (bad < n) {
     const auto i = static_cast<Eigen::Index>(bad);

@@ -204,11 +204,11 @@ BOOST_AUTO_TEST_CASE(rhs_is_a_pure_function_of_the_state) {
   BOOST_TEST((a == b));
 }
 
-// A state the EOS cannot take (here U = NaN, so T = NaN) is refused with the smallest state
-// index among the bad particles, whatever the thread count and wherever the particles fall in
-// the EOS loop's lane blocks or its scalar remainder: with one bad particle, and with all but the
-// first three (bad lanes in every block).
-BOOST_AUTO_TEST_CASE(an_unphysical_state_is_named_by_its_smallest_particle_index) {
+// A state the RHS cannot take (a NaN position; U = NaN, so T = NaN) is refused with the smallest
+// state index among the bad particles, whatever the thread count and wherever the particles fall
+// in the per-particle loops' lane blocks or their scalar remainder: with one bad particle, and
+// with all but the first three (bad lanes in every block).
+BOOST_AUTO_TEST_CASE(a_bad_state_is_named_by_its_smallest_particle_index) {
   auto s = perturbed_scene();
   auto message = [&](const std::vector<double> &y) {
     try {
@@ -219,11 +219,12 @@ BOOST_AUTO_TEST_CASE(an_unphysical_state_is_named_by_its_smallest_particle_index
     return std::string("no fault");
   };
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  auto one = s.init.y, most = s.init.y;
+  auto one = s.init.y, most = s.init.y, one_x = s.init.y, most_y = s.init.y;
   StateView(one.data(), s.rhs.layout()).u[700] = nan;
-  StateView many(most.data(), s.rhs.layout());
+  StateView(one_x.data(), s.rhs.layout()).x[700] = nan;
+  StateView many(most.data(), s.rhs.layout()), many_y(most_y.data(), s.rhs.layout());
   for (Eigen::Index i = 3; i < many.u.size(); ++i)
-    many.u[i] = nan;
+    many.u[i] = many_y.y[i] = nan;
 #ifdef _OPENMP
   const int saved = omp_get_max_threads();
 #endif
@@ -233,6 +234,8 @@ BOOST_AUTO_TEST_CASE(an_unphysical_state_is_named_by_its_smallest_particle_index
 #endif
     BOOST_TEST(message(one).rfind("particle 700: temperature = nan", 0) == 0, message(one));
     BOOST_TEST(message(most).rfind("particle 3: temperature = nan", 0) == 0, message(most));
+    BOOST_TEST(message(one_x).rfind("particle 700: position = nan", 0) == 0, message(one_x));
+    BOOST_TEST(message(most_y).rfind("particle 3: position = nan", 0) == 0, message(most_y));
   }
 #ifdef _OPENMP
   omp_set_num_threads(saved);
