@@ -160,16 +160,15 @@ void SphRhs::load_state(const ConstStateView &s) {
     };
     const V x = from(s.x), y = from(s.y);
     V xw, yw;
-    bool finite, inside;
+    bool finite;
     if constexpr (w == 1) {
       finite = std::isfinite(x) && std::isfinite(y);
       xw = box.wrap(x), yw = box.wrap(y);
     } else {
       finite = all_of(stdx::isfinite(x) && stdx::isfinite(y));
       // PeriodicBox::wrap is the identity inside the box: lane by lane only when one is outside.
-      inside = all_of(x >= 0.0 && x < box.L && y >= 0.0 && y < box.L);
       xw = x, yw = y;
-      if (!inside)
+      if (!all_of(x >= 0.0 && x < box.L && y >= 0.0 && y < box.L))
         for (std::size_t l = 0; l < w; ++l)
           xw[l] = box.wrap(x[l]), yw[l] = box.wrap(y[l]);
     }
