@@ -10,8 +10,10 @@
 #include "vdwsph/terms/laplacian.hpp"
 #include "vdwsph/terms/stress_force.hpp"
 #include "vdwsph/terms/viscous_stress.hpp"
+#include "vdwsph/wavefront.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -39,7 +41,7 @@ constexpr double prefilter = 1.0 + 1e-12;
 // Calls f(std::true_type) when `flag` holds, else f(std::false_type), so that a sweep is compiled
 // for each case: with a constant mass when every mass is the same (one record field fewer per
 // partner) or a gathered one; with constant smoothing lengths when ADKE is off or per-pair ones.
-template <class F> void with_constant(bool flag, F &&f) {
+template <class F> VDWSPH_INLINE inline void with_constant(bool flag, F &&f) {
   if (flag)
     f(std::true_type{});
   else
@@ -84,14 +86,21 @@ template <class F> std::ptrdiff_t min_over_blocks(std::size_t n, std::ptrdiff_t 
     least = std::min(least, f(ParticleBlock<1>{i}));
   return least;
 }
-// f(block) over the blocks of n particles, the same way.
-template <class F> void for_blocks(std::size_t n, F &&f) {
-  const std::size_t whole = n / lane_count;
-  parallel_for(static_cast<std::ptrdiff_t>(whole), [&](std::ptrdiff_t sb) {
-    f(ParticleBlock<lane_count>{static_cast<std::size_t>(sb) * lane_count});
-  });
-  for (std::size_t i = whole * lane_count; i < n; ++i)
+// f(block) over the particles [rows.begin, rows.end) of a chunk (wavefront.hpp), on the calling
+// thread: whole blocks from rows.begin (a multiple of lane_count), then the rest one by one.
+template <class F> VDWSPH_INLINE inline void for_rows(RowRange rows, F &&f) {
+  std::size_t i = rows.begin;
+  for (; i + lane_count <= rows.end; i += lane_count)
+    f(ParticleBlock<lane_count>{i});
+  for (; i < rows.end; ++i)
     f(ParticleBlock<1>{i});
+}
+// with_kernel (kernel.hpp), inlined: the sweeps must stay in the wavefront's OpenMP region.
+template <class F> VDWSPH_INLINE inline void with_kernel_inline(KernelType t, F &&f) {
+  if (t == KernelType::wendland_c2)
+    f(WendlandC2Kernel{});
+  else
+    f(LucyKernel{});
 }
 // The partners' masses m_j (internal order): m[0] broadcast when all are equal, else gathered.
 template <class Uniform>
@@ -240,6 +249,7 @@ void SphRhs::build_list() {
   list_lanes_.long_is_short = long_over_short_ == 1.0 || !model_.needs_long_range();
   list_lanes_.assign(list_, true);
   pilot_lanes_.assign(pilot_list_, false);
+  chunks_.assign(list_, LaneList::sort_window);
   std::copy(x_.begin(), x_.end(), x_build_.begin());
   std::copy(y_.begin(), y_.end(), y_build_.begin());
   list_valid_ = true;
@@ -266,7 +276,7 @@ bool SphRhs::list_holds(const std::vector<double> &support,
          }) == 1;
 }
 
-void SphRhs::neighbors_and_density(const ConstStateView &s) {
+void SphRhs::neighbors_and_radii(const ConstStateView &s) {
   bool held = false; // the list held every pair within h0 at the current positions
   if (!list_valid_ || rebuild_every_call_) {
     sort_into_cells(s);
@@ -289,7 +299,6 @@ void SphRhs::neighbors_and_density(const ConstStateView &s) {
     build_list();
     ++builds_.grown;
   }
-  density_sums();
 }
 
 // Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24). Without ADKE the
@@ -306,16 +315,19 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   const double *m = m_.data();
   if (model_.adke.enabled)
     with_constant(uniform_mass_, [&](auto uniform) {
-      sweep_candidates<Lanes>(
-          pilot_lanes_, model_.box, particle_record_.data(), RecordStride<particle_stride>{},
-          [](const LaneIndex &) { return 0; },
-          [&](Lanes &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &, const Lanes &,
-              const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
-            acc +=
-                zero_where(!(valid && r2 < h0_sq),
-                           DensitySum::term<Kernel>(mass_of(uniform, m, j), lane_sqrt(r2), inv_h0));
-          },
-          [&](const GroupRows &rows, const Lanes &acc) { rows.put(f.rho_pilot.data(), acc); });
+      chunks_.run(0, 0, [&](std::size_t, std::size_t c) VDWSPH_INLINE {
+        const RowRange chunk = chunks_.rows_of(c);
+        sweep_candidates<Lanes>(
+            pilot_lanes_, model_.box, particle_record_.data(), RecordStride<particle_stride>{},
+            groups_of_rows(chunk.begin, chunk.end), [](const LaneIndex &) { return 0; },
+            [&](Lanes &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &,
+                const Lanes &, const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
+              acc += zero_where(
+                  !(valid && r2 < h0_sq),
+                  DensitySum::term<Kernel>(mass_of(uniform, m, j), lane_sqrt(r2), inv_h0));
+            },
+            [&](const GroupRows &rows, const Lanes &acc) { rows.put(f.rho_pilot.data(), acc); });
+      });
     });
 
   // The geometric mean is summed in state order, so that it does not depend on the cell order.
@@ -349,7 +361,8 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
 
 // rho (h_ij) and rho^H (H_ij), Eq. 10; stores each pair's geometry and (dW/dr)/r in both ranges
 // for the sweeps that follow (lane_pairs.hpp).
-template <class Kernel> void SphRhs::density_sums_with(Kernel) {
+template <class Kernel>
+VDWSPH_INLINE inline void SphRhs::density_sums_with(Kernel, RowRange chunk) {
   auto &f = work_;
   const bool any_long_range = model_.needs_long_range();
   const double scale = long_over_short_; // 1/H_ij = scale / h_ij where exact, else 0
@@ -373,6 +386,7 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
       with_constant(!model_.adke.enabled, [&](auto fixed) {
         sweep_candidates<Rho>(
             list_lanes_, model_.box, rec, RecordStride<stride>{},
+            groups_of_rows(chunk.begin, chunk.end),
             [&](const LaneIndex &i) {
               return std::pair{gather_quad(rec, stride, i),
                                scale != 0.0 ? Lanes(0.0) : gather(H, i)};
@@ -420,14 +434,16 @@ template <class Kernel> void SphRhs::density_sums_with(Kernel) {
   });
 }
 
-void SphRhs::evaluate_eos() {
+// The EOS of a chunk's particles, lane_count at a time (ParticleBlock), and the smallest state
+// index among them that it cannot take (n if none). The fault is reported for the smallest over
+// all chunks, whatever the thread count: the sweeps only find that index, eos_fault makes the
+// message after them.
+VDWSPH_INLINE inline std::ptrdiff_t SphRhs::eos_rows(RowRange rows) {
   const auto &eos = model_.eos;
   auto &f = work_;
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
-  // lane_count particles at a time (ParticleBlock). A state the EOS cannot take is reported for
-  // its smallest state index, whatever the thread count: the parallel sweep only finds that index,
-  // the message is made after it.
-  const std::ptrdiff_t bad = min_over_blocks(mass_.size(), n, [&](auto b) VDWSPH_INLINE {
+  std::ptrdiff_t bad = n;
+  for_rows(rows, [&](auto b) VDWSPH_INLINE {
     using V = typename decltype(b)::V;
     const V rho = b.at(f.rho);
     // The cohesive energy per unit mass is -alpha rho^H (cohesion.hpp), so kB T = U + alpha rho^H.
@@ -446,18 +462,32 @@ void SphRhs::evaluate_eos() {
       for (std::size_t k = b.i; k < b.i + b.width; ++k)
         if (!(f.rho[k] < eos.rho_max() && std::isfinite(f.T[k])))
           least = std::min(least, static_cast<std::ptrdiff_t>(order_[k]));
-    return least;
+    bad = std::min(bad, least);
   });
-  if (bad < n) {
-    const auto k = static_cast<std::size_t>(rank_[static_cast<std::size_t>(bad)]);
-    const auto i = static_cast<std::size_t>(bad);
-    if (!(f.rho[k] < eos.rho_max()))
-      fault(i, "density", f.rho[k], "must stay below close packing 1/beta");
-    fault(i, "temperature", f.T[k], "must be finite");
+  return bad;
+}
+
+void SphRhs::eos_fault(std::ptrdiff_t bad) const {
+  const auto &f = work_;
+  const auto k = static_cast<std::size_t>(rank_[static_cast<std::size_t>(bad)]);
+  const auto i = static_cast<std::size_t>(bad);
+  if (!(f.rho[k] < model_.eos.rho_max()))
+    fault(i, "density", f.rho[k], "must stay below close packing 1/beta");
+  fault(i, "temperature", f.T[k], "must be finite");
+}
+
+// What the gradient sweep reads of a partner (rhs.hpp), for a chunk's particles.
+VDWSPH_INLINE inline void SphRhs::gradient_records(RowRange rows) {
+  const auto &f = work_;
+  for (std::size_t k = rows.begin; k < rows.end; ++k) {
+    double *r = &gradient_record_[k * gradient_stride];
+    r[0] = x_[k], r[1] = y_[k], r[2] = vx_[k], r[3] = vy_[k];
+    r[4] = f.rho[k], r[5] = f.T[k], r[6] = vol_long_[k], r[7] = f.rho_long[k];
   }
 }
 
-template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
+template <class Kernel>
+VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk) {
   auto &f = work_;
   with_constant(all_terms_on(model_), [&](auto all) {
     const bool need_grad_v = all || model_.viscosity;
@@ -474,20 +504,14 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
       struct Own {
         Lanes vx, vy, rho, T, rhoH;
       };
-      // The partner's fields, one record per particle (rhs.hpp).
-      double *rec = gradient_record_.data();
-      const auto n = static_cast<std::ptrdiff_t>(mass_.size());
-      parallel_for(n, [&](std::ptrdiff_t sk) {
-        const auto k = static_cast<std::size_t>(sk);
-        double *r = rec + k * gradient_stride;
-        r[0] = x_[k], r[1] = y_[k], r[2] = vx_[k], r[3] = vy_[k];
-        r[4] = f.rho[k], r[5] = f.T[k], r[6] = vol_long_[k], r[7] = f.rho_long[k];
-      });
+      // The partner's fields, one record per particle (rhs.hpp), filled by the density stage.
+      const double *rec = gradient_record_.data();
       constexpr std::size_t stride = gradient_stride;
       const double *m = m_.data();
       with_constant(uniform_mass_, [&](auto uniform) {
         sweep_stored<Acc>(
             list_lanes_, model_.box, rec, RecordStride<stride>{},
+            groups_of_rows(chunk.begin, chunk.end),
             [&](const LaneIndex &i) {
               const QuadLanes a = gather_quad(rec, stride, i), b = gather_quad(rec + 4, stride, i);
               return Own{a.c, a.d, b.a, b.b, b.d};
@@ -529,9 +553,8 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
   const KortewegTensor kort{model_.K};
   const double kappa = model_.kappa;
   double *rec = force_record_.data();
-  const std::size_t n = mass_.size();
   // lane_count particles at a time (ParticleBlock).
-  for_blocks(n, [&](auto b) VDWSPH_INLINE {
+  for_rows(chunk, [&](auto b) VDWSPH_INLINE {
     using T = typename decltype(b)::V;
     constexpr std::size_t w = b.width;
     const std::size_t i = b.i;
@@ -576,14 +599,15 @@ template <class Kernel> void SphRhs::evaluate_gradients_with(Kernel) {
   });
 }
 
-template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) const {
+template <class Kernel>
+VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, RowRange chunk) const {
   with_constant(all_terms_on(model_), [&](auto all) {
     const bool energy = all || model_.energy;
     const bool conduction = all || (model_.conduction && energy);
     const bool cohesion = all || model_.cohesion;
     const bool korteweg = all || model_.korteweg;
     const double alpha = model_.eos.alpha;
-    // The partner's fields, one record per particle (rhs.hpp), filled by evaluate_gradients.
+    // The partner's fields, one record per particle (rhs.hpp), filled by the gradient stage.
     const double *rec = force_record_.data();
     constexpr std::size_t stride = force_stride;
     struct Acc {
@@ -598,6 +622,7 @@ template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) 
     with_constant(uniform_mass_, [&](auto uniform) {
       sweep_stored<Acc>(
           list_lanes_, model_.box, rec, RecordStride<stride>{},
+          groups_of_rows(chunk.begin, chunk.end),
           [&](const LaneIndex &i) {
             return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
                        gather_quad(rec + 8, stride, i)};
@@ -641,27 +666,53 @@ template <class Kernel> void SphRhs::evaluate_forces_with(StateView &d, Kernel) 
   });
 }
 
-// The kernel is chosen once per sweep (kernel.hpp: with_kernel), so each pair loop is compiled for
-// each kernel with the formulas inlined.
 void SphRhs::pilot_density_and_radii() {
   with_kernel(model_.kernel, [&](auto k) { pilot_density_with(k); });
 }
-void SphRhs::density_sums() {
-  with_kernel(model_.kernel, [&](auto k) { density_sums_with(k); });
-}
-void SphRhs::evaluate_gradients() {
-  with_kernel(model_.kernel, [&](auto k) { evaluate_gradients_with(k); });
-}
-void SphRhs::evaluate_forces(StateView &d) const {
-  with_kernel(model_.kernel, [&](auto k) { evaluate_forces_with(d, k); });
+
+// Stages first ... last of the wavefront (wavefront.hpp) over every chunk, in one OpenMP region:
+//   density    rho and rho^H sums (storing the pairs' weights), EOS, gradient records
+//   gradients  gradient sweep, viscous and Korteweg tensors, force records
+//   forces     accelerations and heating, into d
+// The kernel is chosen per chunk (with_kernel_inline), so that each pair loop is compiled for each
+// kernel with the formulas inlined. Returns the smallest state index the EOS could not take, n if
+// none (the caller reports it: nothing may throw inside the region).
+std::ptrdiff_t SphRhs::run_sweeps(Sweep first, Sweep last, StateView *d) {
+  const auto n = static_cast<std::ptrdiff_t>(mass_.size());
+  std::atomic<std::ptrdiff_t> bad{n};
+  chunks_.run(static_cast<std::size_t>(first), static_cast<std::size_t>(last),
+              [&](std::size_t stage, std::size_t c) VDWSPH_INLINE {
+                const RowRange rows = chunks_.rows_of(c);
+                with_kernel_inline(model_.kernel, [&](auto kernel) VDWSPH_INLINE {
+                  switch (static_cast<Sweep>(stage)) {
+                  case Sweep::density: {
+                    density_sums_with(kernel, rows);
+                    const std::ptrdiff_t least = eos_rows(rows);
+                    for (std::ptrdiff_t now = bad.load(std::memory_order_relaxed);
+                         least < now && !bad.compare_exchange_weak(now, least);) {
+                    }
+                    gradient_records(rows);
+                    break;
+                  }
+                  case Sweep::gradients:
+                    evaluate_gradients_with(kernel, rows);
+                    break;
+                  case Sweep::forces:
+                    evaluate_forces_with(*d, kernel, rows);
+                    break;
+                  }
+                });
+              });
+  return bad.load();
 }
 
 void SphRhs::update_fields(const double *y) {
   const ConstStateView s(y, layout_);
   fields_stale_ = pairs_stale_ = true;
-  neighbors_and_density(s);
-  evaluate_eos();
-  evaluate_gradients();
+  neighbors_and_radii(s);
+  const std::ptrdiff_t bad = run_sweeps(Sweep::density, Sweep::gradients, nullptr);
+  if (bad < static_cast<std::ptrdiff_t>(mass_.size()))
+    eos_fault(bad);
   stage_ = Stage::gradients;
 }
 
@@ -669,10 +720,14 @@ void SphRhs::evaluate(double /*t*/, const double *y, double *ydot) {
   ++evaluations_;
   const ConstStateView s(y, layout_);
   StateView d(ydot, layout_);
-  update_fields(y);
+  fields_stale_ = pairs_stale_ = true;
+  neighbors_and_radii(s);
   d.x = s.vx;
   d.y = s.vy;
-  evaluate_forces(d);
+  const std::ptrdiff_t bad = run_sweeps(Sweep::density, Sweep::forces, &d);
+  if (bad < static_cast<std::ptrdiff_t>(mass_.size()))
+    eos_fault(bad);
+  stage_ = Stage::gradients;
 }
 
 void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
@@ -682,7 +737,7 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
     sort_into_cells(s);
     build_list();
     break;
-  case Phase::density:
+  case Phase::density: {
     if (!list_valid_)
       throw std::logic_error("SphRhs::run_phase(density): call evaluate() first");
     load_state(s);
@@ -691,14 +746,16 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
     pilot_density_and_radii();
     if (!list_holds(support_, list_radius_))
       build_list();
-    density_sums();
-    evaluate_eos();
+    const std::ptrdiff_t bad = run_sweeps(Sweep::density, Sweep::density, nullptr);
+    if (bad < static_cast<std::ptrdiff_t>(mass_.size()))
+      eos_fault(bad);
     stage_ = Stage::density;
     break;
+  }
   case Phase::gradients:
     if (stage_ < Stage::density)
       throw std::logic_error("SphRhs::run_phase(gradients): run the density phase first");
-    evaluate_gradients();
+    run_sweeps(Sweep::gradients, Sweep::gradients, nullptr);
     stage_ = Stage::gradients;
     break;
   case Phase::forces: {
@@ -707,7 +764,7 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
     StateView d(ydot, layout_);
     d.x = s.vx;
     d.y = s.vy;
-    evaluate_forces(d);
+    run_sweeps(Sweep::forces, Sweep::forces, &d);
     break;
   }
   }
@@ -719,7 +776,8 @@ void SphRhs::set_uniform_temperature(double *y, double T0) {
     return;
   fields_stale_ = pairs_stale_ = true;
   StateView s(y, layout_);
-  neighbors_and_density(ConstStateView(y, layout_));
+  neighbors_and_radii(ConstStateView(y, layout_));
+  run_sweeps(Sweep::density, Sweep::density, nullptr); // rho^H only: the EOS of this y is not used
   for (std::size_t k = 0; k < mass_.size(); ++k) {
     const auto i = static_cast<Eigen::Index>(order_[k]);
     s.u[i] =

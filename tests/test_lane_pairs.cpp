@@ -139,7 +139,7 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
       BOOST_TEST(lanes.fields == (long_is_short ? 1U : 2U));
       std::vector<double> rho(n, -1.0), gx(n, -1.0), gy(n, -1.0), gx_long(n, -1.0);
       sweep_candidates<Lanes>(
-          lanes, s.box, record.data(), RecordStride<stride>{},
+          lanes, s.box, record.data(), RecordStride<stride>{}, GroupRange{0, lanes.groups()},
           [&](const LaneIndex &i) { return gather_quad(record.data(), stride, i).c; },
           [&](Lanes &acc, const Lanes &R_i, const LaneIndex &j, const QuadLanes &p, const Lanes &,
               const Lanes &, const Lanes &r2, const LaneMask &valid) {
@@ -154,7 +154,8 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
         Lanes x, y, x_long;
       };
       sweep_stored<Grad>(
-          lanes, s.box, record.data(), RecordStride<stride>{}, [](const LaneIndex &) { return 0; },
+          lanes, s.box, record.data(), RecordStride<stride>{}, GroupRange{0, lanes.groups()},
+          [](const LaneIndex &) { return 0; },
           [&](Grad &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &dx,
               const Lanes &dy, const Lanes &w_short, const Lanes &w_long) {
             acc.x += gather(m, j) * (w_short * dx);

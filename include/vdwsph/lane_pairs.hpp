@@ -170,27 +170,41 @@ VDWSPH_INLINE inline GroupStart group_start(const LaneList &list, const double *
 // multiply with the pair function's constant one).
 template <std::size_t n> using RecordStride = std::integral_constant<std::size_t, n>;
 
+// The groups [begin, end) of a lane list (those of a chunk, wavefront.hpp, or all of them).
+struct GroupRange {
+  std::size_t begin = 0, end = 0;
+};
+// The groups that hold the rows [rows.begin, rows.end) (rows.begin a multiple of lane_count).
+inline GroupRange groups_of_rows(std::size_t begin, std::size_t end) {
+  return {begin / lane_count, (end + lane_count - 1) / lane_count};
+}
+
 // Positions come from per-particle records (`record` + i * stride: x, y and two more fields, read
-// with gather_quad). For each group, own(rows) loads what the pair function needs of the rows' own
-// particles; then pair(acc, own, j, p, dx, dy, r2, valid) sees each row's partners in list order
-// (itself included), p being the partners' first four record fields, and applies its own cutoff,
-// the list being a superset. If pair returns PairWeights, they are stored in the list's slots
-// (sweep_stored). store(rows, acc) writes the group's rows (GroupRows). The loop over groups is
-// an OpenMP region even on one thread, unlike the per-particle loops (parallel.hpp explains why).
+// with gather_quad). For each group of `groups`, own(rows) loads what the pair function needs of
+// the rows' own particles; then pair(acc, own, j, p, dx, dy, r2, valid) sees each row's partners in
+// list order (itself included), p being the partners' first four record fields, and applies its
+// own cutoff, the list being a superset. If pair returns PairWeights, they are stored in the list's
+// slots (sweep_stored). store(rows, acc) writes the group's rows (GroupRows). Run by the calling
+// thread (the RHS calls it per chunk inside its wavefront's OpenMP region, wavefront.hpp).
+//
+// Why the loop is an undeferred task (`omp task if (0)`: it runs at once, on the calling thread,
+// for about 0.1 us, also outside any parallel region): GCC compiles the body of an OpenMP construct
+// as a function of its own, and only there did it compile these loops well. Compiled in the
+// function of its caller, GCC kept eight dead 64-byte stores of the partners' records per step of
+// the force sweep, and every sweep ran 4-8 % slower (docs/performance.md, "Wavefront").
 template <class Acc, std::size_t stride, class OwnFn, class PairFn, class StoreFn>
-void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *record,
-                      RecordStride<stride>, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
+VDWSPH_INLINE inline void
+sweep_candidates(LaneList &list, const PeriodicBox &box, const double *record, RecordStride<stride>,
+                 GroupRange groups, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
   constexpr bool stores =
       !std::is_void_v<decltype(pair(std::declval<Acc &>(), own(LaneIndex{}), LaneIndex{},
                                     QuadLanes(), Lanes(), Lanes(), Lanes(), LaneMask()))>;
   // fields: the weights stored per slot (0: none).
-  auto sweep = [&](auto fields_c) {
+  auto sweep = [&](auto fields_c) VDWSPH_INLINE {
     constexpr std::size_t fields = decltype(fields_c)::value;
     double *geometry = list.geometry.data();
-    const auto groups = static_cast<std::ptrdiff_t>(list.groups());
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
-      const auto g = static_cast<std::size_t>(sg);
+#pragma omp task if (0) default(shared)
+    for (std::size_t g = groups.begin; g < groups.end; ++g) {
       const auto [rows, mine_xy, slot0, steps] = detail::group_start(list, record, stride, g);
       const Lanes length = gather(list.length.data(), rows);
       const auto mine = own(rows);
@@ -223,19 +237,19 @@ void sweep_candidates(LaneList &list, const PeriodicBox &box, const double *reco
   }
 }
 
-// Over the slots that the density sweep of this evaluation filled: pair(acc, own, j, p, dx, dy,
-// w_short, w_long); own and store as above. `record` is the caller's own record with x, y first,
-// the same values the density sweep read (so dx, dy are its bits), and p its first four fields.
+// Over the slots of `groups` that the density sweep of this evaluation filled: pair(acc, own, j,
+// p, dx, dy, w_short, w_long); own, store and the task as above. `record` is the caller's own
+// record with x, y first, the same values the density sweep read (so dx, dy are its bits), and p
+// its first four fields.
 template <class Acc, std::size_t stride, class OwnFn, class PairFn, class StoreFn>
-void sweep_stored(const LaneList &list, const PeriodicBox &box, const double *record,
-                  RecordStride<stride>, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
-  auto sweep = [&](auto fields_c) {
+VDWSPH_INLINE inline void
+sweep_stored(const LaneList &list, const PeriodicBox &box, const double *record,
+             RecordStride<stride>, GroupRange groups, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
+  auto sweep = [&](auto fields_c) VDWSPH_INLINE {
     constexpr std::size_t fields = decltype(fields_c)::value;
     const double *geometry = list.geometry.data();
-    const auto groups = static_cast<std::ptrdiff_t>(list.groups());
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t sg = 0; sg < groups; ++sg) {
-      const auto g = static_cast<std::size_t>(sg);
+#pragma omp task if (0) default(shared)
+    for (std::size_t g = groups.begin; g < groups.end; ++g) {
       const auto [rows, mine_xy, slot0, steps] = detail::group_start(list, record, stride, g);
       const auto mine = own(rows);
       Acc acc{};

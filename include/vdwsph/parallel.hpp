@@ -6,9 +6,8 @@
 // Why not always a region: libgomp ends every parallel region, even a one-thread one, with a
 // futex system call that wakes the team. On the development box, a virtual machine, a region
 // around a trivial loop costs about 1.4 us with one thread (docs/performance.md, "Parallel
-// regions"), and one RHS opened 10 to 15 of them. The pair sweeps (lane_pairs.hpp) keep their
-// own regions: without one, GCC compiled the sweeps 4-15 % slower than inside the region in
-// every arrangement tried, more than the 1.4 us it saves.
+// regions"), and one RHS opened 10 to 15 of them. The pair sweeps run inside one region per
+// evaluation, their wavefront's (wavefront.hpp), where each thread needs one anyway.
 //
 // The direct loop visits the indices in the order the one-thread static schedule does, so the
 // results are the same bits; the reductions are of integers, exact in any order.

@@ -23,6 +23,11 @@
 // the skin or the internal particle order: f with a reused list is bitwise f with a fresh one
 // (tests/test_rhs_neighbor_reuse.cpp).
 //
+// Phases 2-5 after the supports run as a wavefront over chunks of rows (wavefront.hpp): a chunk's
+// gradients follow its density as soon as its partners' densities are known, its forces as soon as
+// their gradients are, so that its slots of the list are read again from cache. Each row is still
+// summed whole, in list order, by one thread: f is bitwise that of whole sweeps one after another.
+//
 // The sweeps run in SIMD lanes, one particle row per lane (lane_pairs.hpp): the result is bitwise
 // that of a scalar loop. The density sweep stores each candidate pair's geometry and its kernel
 // weights (dW/dr)/r at h_ij and H_ij, zero where the pair is out of range; the gradient and force
@@ -34,6 +39,7 @@
 #include "vdwsph/model.hpp"
 #include "vdwsph/neighbors.hpp"
 #include "vdwsph/state.hpp"
+#include "vdwsph/wavefront.hpp"
 
 #include <cstdint>
 #include <span>
@@ -90,9 +96,12 @@ public:
   // same y, and it recomputes exactly what evaluate() computed (the results do not change).
   //   neighbors  one rebuild of the candidate list: sort into cells, grid, list
   //   density    positions into cell order, list check, pilot density, bandwidth factors, rho
-  //              and rho^H sums, equation of state
-  //   gradients  grad v, grad T, grad rho^H, lap rho^H, viscous and Korteweg tensors
+  //              and rho^H sums, equation of state, the gradient sweep's records
+  //   gradients  grad v, grad T, grad rho^H, lap rho^H, viscous and Korteweg tensors, the force
+  //              sweep's records
   //   forces     accelerations and heating (ydot)
+  // Each runs its sweep over the whole list, so the three together do what one evaluate() does in
+  // its wavefront, and give the same bits (tests/test_wavefront.cpp).
   enum class Phase { neighbors, density, gradients, forces };
   void run_phase(Phase phase, const double *y, double *ydot);
   // Ordered pairs (i, j), i != j, of the last evaluation with r_ij < max(h_ij, H_ij) (with only the
@@ -130,6 +139,7 @@ private:
   std::vector<double> support_;      // R_k = max(h_k, H_k) (h_k without the long range)
   CellGrid grid_;
   CandidateList list_, pilot_list_; // pilot_list_: the pairs of list_ within the pilot radii
+  ChunkPlan chunks_;                // list_'s rows in chunks, with their partner ranges
   CandidateScratch list_scratch_;
   LaneList list_lanes_, pilot_lanes_; // the two lists laid out for the lanes (lane_pairs.hpp)
   std::vector<double> list_radius_, pilot_radius_; // R^l_k and min(h0 + s, L/2)
@@ -152,17 +162,20 @@ private:
   void build_list();
   void load_state(const ConstStateView &s);
   bool list_holds(const std::vector<double> &support, const std::vector<double> &list_radius);
-  void neighbors_and_density(const ConstStateView &s);
+  // Phases 1-2 up to the supports: positions, list check (and rebuild), pilot density and radii.
+  void neighbors_and_radii(const ConstStateView &s);
   void pilot_density_and_radii();
-  void density_sums();
-  void evaluate_eos();
-  void evaluate_gradients();
-  void evaluate_forces(StateView &d) const;
-  // The same for one kernel (the functions above dispatch on model_.kernel).
   template <class Kernel> void pilot_density_with(Kernel);
-  template <class Kernel> void density_sums_with(Kernel);
-  template <class Kernel> void evaluate_gradients_with(Kernel);
-  template <class Kernel> void evaluate_forces_with(StateView &d, Kernel) const;
+  // The rest of phases 2-5, as the stages of a wavefront over chunks of rows (wavefront.hpp).
+  enum class Sweep : std::size_t { density, gradients, forces };
+  std::ptrdiff_t run_sweeps(Sweep first, Sweep last, StateView *d);
+  // One chunk's work in each stage (d: the forces' output).
+  template <class Kernel> void density_sums_with(Kernel, RowRange chunk);
+  std::ptrdiff_t eos_rows(RowRange chunk);
+  void gradient_records(RowRange chunk);
+  template <class Kernel> void evaluate_gradients_with(Kernel, RowRange chunk);
+  template <class Kernel> void evaluate_forces_with(StateView &d, Kernel, RowRange chunk) const;
+  [[noreturn]] void eos_fault(std::ptrdiff_t state_index) const;
 };
 
 } // namespace vdw

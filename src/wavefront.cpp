@@ -1,0 +1,48 @@
+#include "vdwsph/wavefront.hpp"
+
+#include "vdwsph/parallel.hpp"
+
+#include <limits>
+
+namespace vdw {
+
+void ChunkPlan::assign(const CandidateList &list, std::size_t rows_per_chunk) {
+  rows_ = list.rows();
+  rows_per_chunk_ = std::max<std::size_t>(rows_per_chunk, 1);
+  const std::size_t n = (rows_ + rows_per_chunk_ - 1) / rows_per_chunk_;
+  lo_.resize(n);
+  hi_.resize(n);
+  const auto half = static_cast<std::int64_t>(n / 2);
+  parallel_for(static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t sc) {
+    const auto c = static_cast<std::int64_t>(sc);
+    std::int64_t lo = 0, hi = 0; // a chunk holds its own rows' partners
+    const RowRange rows = rows_of(static_cast<std::size_t>(c));
+    for (auto e = list.offsets[rows.begin]; e < list.offsets[rows.end]; ++e) {
+      const auto k = static_cast<std::int64_t>(list.j[static_cast<std::size_t>(e)]) /
+                         static_cast<std::int64_t>(rows_per_chunk_) -
+                     c;
+      // The shorter way round the cycle, so that the last chunks are c's neighbours across the
+      // periodic boundary rather than the whole box; any offset gives a superset of the partners.
+      const std::int64_t d = k > half ? k - static_cast<std::int64_t>(n)
+                             : k < -half ? k + static_cast<std::int64_t>(n)
+                                         : k;
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    if (hi - lo + 1 >= static_cast<std::int64_t>(n))
+      lo = -c, hi = static_cast<std::int64_t>(n) - 1 - c; // every chunk, each once
+    lo_[static_cast<std::size_t>(c)] = static_cast<std::int32_t>(lo);
+    hi_[static_cast<std::size_t>(c)] = static_cast<std::int32_t>(hi);
+  });
+  if (max_stages * n > done_size_) {
+    done_size_ = max_stages * n;
+    done_ = std::make_unique<std::atomic<std::uint64_t>[]>(done_size_);
+    for (std::size_t k = 0; k < done_size_; ++k)
+      done_[k].store(epoch_, std::memory_order_relaxed); // marks of no run (begin_run moves on)
+  }
+  pending_.resize(max_stages * n);
+}
+
+void ChunkPlan::begin_run() { ++epoch_; }
+
+} // namespace vdw

@@ -1,0 +1,183 @@
+// The RHS runs its density, gradient and force sweeps as a wavefront over chunks of rows
+// (wavefront.hpp): stage s of a chunk may run only once stage s - 1 has run on every chunk that
+// holds a partner of its rows. These tests hold the plan's partner ranges to the list, the
+// scheduler to that order on 1 to 3 threads, and the RHS to bitwise the f of whole sweeps run one
+// after another.
+#define BOOST_TEST_MODULE wavefront
+#include <boost/test/unit_test.hpp>
+
+#include "scene_fixture.hpp"
+
+#include "vdwsph/wavefront.hpp"
+
+#include <atomic>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <set>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+using namespace vdw;
+
+namespace {
+
+// n rows on a ring: row k's partners are k + d (mod n) for random d in [-reach, reach], so the
+// first rows' partners include the last ones, as across a periodic boundary.
+CandidateList ring_list(std::size_t n, int reach, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> offset(-reach, reach);
+  CandidateList list;
+  list.offsets.push_back(0);
+  for (std::size_t k = 0; k < n; ++k) {
+    std::set<std::int32_t> row{static_cast<std::int32_t>(k)};
+    for (int e = 0; e < 20; ++e) {
+      const auto j = (static_cast<long>(k) + offset(rng) + static_cast<long>(n)) %
+                     static_cast<long>(n);
+      row.insert(static_cast<std::int32_t>(j));
+    }
+    list.j.insert(list.j.end(), row.begin(), row.end());
+    list.offsets.push_back(static_cast<std::int64_t>(list.j.size()));
+  }
+  return list;
+}
+
+// Chunk c + k (mod chunks) for a cyclic offset k.
+std::size_t chunk_at(const ChunkPlan &plan, std::size_t c, long k) {
+  const auto n = static_cast<long>(plan.chunks());
+  return static_cast<std::size_t>(((static_cast<long>(c) + k) % n + n) % n);
+}
+
+// The chunks that hold a partner of chunk c's rows, from the list itself.
+std::set<std::size_t> partner_chunks(const CandidateList &list, const ChunkPlan &plan,
+                                     std::size_t c) {
+  std::set<std::size_t> out;
+  const RowRange rows = plan.rows_of(c);
+  for (auto e = list.offsets[rows.begin]; e < list.offsets[rows.end]; ++e)
+    out.insert(static_cast<std::size_t>(list.j[static_cast<std::size_t>(e)]) /
+               plan.rows_per_chunk());
+  return out;
+}
+
+} // namespace
+
+// Every partner of every row lies in its chunk's cyclic range, and the ranges stay local (a
+// range of all chunks would be correct but would make the wavefront a sequence of whole sweeps).
+BOOST_AUTO_TEST_CASE(partner_ranges_hold_every_partner) {
+  const std::size_t n = 2000, rows = 128;
+  const CandidateList list = ring_list(n, 150, 3);
+  ChunkPlan plan;
+  plan.assign(list, rows);
+  BOOST_TEST(plan.chunks() == 16U); // 2000 / 128, rounded up
+  for (std::size_t c = 0; c < plan.chunks(); ++c) {
+    BOOST_TEST_CONTEXT("chunk " << c) {
+      std::set<std::size_t> in_range;
+      for (long k = plan.lo(c); k <= plan.hi(c); ++k)
+        in_range.insert(chunk_at(plan, c, k));
+      for (const std::size_t p : partner_chunks(list, plan, c))
+        BOOST_TEST(in_range.count(p) == 1U);
+      // reach 150 rows < 2 chunks each way (plus the chunk's own 128 rows)
+      BOOST_TEST(plan.hi(c) - plan.lo(c) + 1 <= 5);
+    }
+  }
+  // The first chunk's partners include the last chunk, across the ring's seam, and its range
+  // reaches it the short way round.
+  BOOST_TEST(partner_chunks(list, plan, 0).count(plan.chunks() - 1) == 1U);
+  BOOST_TEST(plan.lo(0) < 0);
+}
+
+// Each (stage, chunk) runs exactly once, and never before stage s - 1 of one of its partner chunks,
+// on 1, 2 and 3 threads and for every range of stages.
+BOOST_AUTO_TEST_CASE(stages_run_once_after_their_partners) {
+  const CandidateList list = ring_list(3000, 200, 5);
+  ChunkPlan plan;
+  plan.assign(list, 128);
+  const std::size_t chunks = plan.chunks();
+  std::vector<std::set<std::size_t>> partners(chunks);
+  for (std::size_t c = 0; c < chunks; ++c)
+    partners[c] = partner_chunks(list, plan, c);
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+#endif
+  for (const int threads : {1, 2, 3}) {
+#ifdef _OPENMP
+    omp_set_num_threads(threads);
+#endif
+    for (const auto &[first, last] : {std::pair{0UL, 2UL}, {1UL, 2UL}, {0UL, 1UL}, {2UL, 2UL}}) {
+      BOOST_TEST_CONTEXT("threads " << threads << ", stages " << first << "-" << last) {
+        auto runs = std::make_unique<std::atomic<int>[]>(3 * chunks);
+        std::atomic<int> early{0};
+        plan.run(first, last, [&](std::size_t s, std::size_t c) {
+          if (s > first)
+            for (const std::size_t p : partners[c])
+              if (runs[(s - 1) * chunks + p].load() == 0)
+                ++early;
+          ++runs[s * chunks + c];
+        });
+        BOOST_TEST(early.load() == 0);
+        for (std::size_t s = 0; s < 3; ++s)
+          for (std::size_t c = 0; c < chunks; ++c)
+            BOOST_TEST(runs[s * chunks + c].load() == (s >= first && s <= last ? 1 : 0));
+      }
+    }
+  }
+#ifdef _OPENMP
+  omp_set_num_threads(saved);
+#endif
+}
+
+// The wavefront's f is bitwise the f of the three whole sweeps run one after another
+// (SphRhs::run_phase), on 1 and 3 threads. The call before moves every particle and changes every
+// velocity, so a chunk that read a partner's field before the wavefront had written it would read
+// the previous call's value and change f. 3,600 particles in 29 chunks: each chunk's partners span
+// a few of them, so most chunks run ahead of the others' sweeps.
+BOOST_AUTO_TEST_CASE(wavefront_gives_the_f_of_whole_sweeps) {
+  for (const bool paper : {true, false}) {
+    std::vector<std::string> o{"lattice.nx=60", "lattice.ny=60", "box.L=120"};
+    if (!paper) // one range, constant smoothing lengths (the benchmark's LAMMPS scene)
+      o.insert(o.end(), {"kernel.h0=3.12", "kernel.H0=3.12", "adke.enabled=false"});
+    auto s = test::perturbed_scene(o);
+    // The call before: every particle moved by up to 0.02 (well inside the skin, so the list is
+    // kept) and every velocity and energy changed, so every field a sweep reads differs.
+    auto before = s.init.y;
+    {
+      StateView v(before.data(), s.rhs.layout());
+      std::mt19937_64 rng(11);
+      std::uniform_real_distribution<double> u(-0.02, 0.02);
+      for (Eigen::Index i = 0; i < v.x.size(); ++i) {
+        v.x[i] += u(rng);
+        v.y[i] += u(rng);
+        v.vx[i] += 5.0 * u(rng);
+        v.vy[i] += 5.0 * u(rng);
+        if (v.u.size())
+          v.u[i] *= 1.0 + u(rng);
+      }
+    }
+#ifdef _OPENMP
+    const int saved = omp_get_max_threads();
+#endif
+    for (const int threads : {1, 3}) {
+#ifdef _OPENMP
+      omp_set_num_threads(threads);
+#endif
+      BOOST_TEST_CONTEXT((paper ? "paper" : "one range") << ", threads " << threads) {
+        std::vector<double> wave(s.init.y.size()), whole(s.init.y.size());
+        s.rhs.evaluate(0.0, before.data(), whole.data());
+        s.rhs.evaluate(0.0, s.init.y.data(), wave.data());
+        const auto builds = s.rhs.neighbor_builds();
+        s.rhs.evaluate(0.0, before.data(), whole.data());
+        for (const auto phase :
+             {SphRhs::Phase::density, SphRhs::Phase::gradients, SphRhs::Phase::forces})
+          s.rhs.run_phase(phase, s.init.y.data(), whole.data());
+        BOOST_TEST(s.rhs.neighbor_builds() == builds); // both on one list, the fields were stale
+        BOOST_TEST(std::memcmp(wave.data(), whole.data(), wave.size() * sizeof(double)) == 0);
+      }
+    }
+#ifdef _OPENMP
+    omp_set_num_threads(saved);
+#endif
+  }
+}
