@@ -249,7 +249,8 @@ void SphRhs::build_list() {
   list_lanes_.long_is_short = long_over_short_ == 1.0 || !model_.needs_long_range();
   list_lanes_.assign(list_, true);
   pilot_lanes_.assign(pilot_list_, false);
-  chunks_.assign(list_, LaneList::sort_window);
+  chunks_.assign(list_, LaneList::sort_window,
+                 sizeof(std::int32_t) + list_lanes_.fields * sizeof(double));
   std::copy(x_.begin(), x_.end(), x_build_.begin());
   std::copy(y_.begin(), y_.end(), y_build_.begin());
   list_valid_ = true;

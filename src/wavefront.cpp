@@ -6,7 +6,8 @@
 
 namespace vdw {
 
-void ChunkPlan::assign(const CandidateList &list, std::size_t rows_per_chunk) {
+void ChunkPlan::assign(const CandidateList &list, std::size_t rows_per_chunk,
+                       std::size_t bytes_per_entry) {
   rows_ = list.rows();
   rows_per_chunk_ = std::max<std::size_t>(rows_per_chunk, 1);
   const std::size_t n = (rows_ + rows_per_chunk_ - 1) / rows_per_chunk_;
@@ -34,6 +35,14 @@ void ChunkPlan::assign(const CandidateList &list, std::size_t rows_per_chunk) {
     lo_[static_cast<std::size_t>(c)] = static_cast<std::int32_t>(lo);
     hi_[static_cast<std::size_t>(c)] = static_cast<std::int32_t>(hi);
   });
+  // The window: a chunk's span of chunks times the entries of a chunk, both averaged.
+  double spanned = 0.0;
+  for (std::size_t c = 0; c < n; ++c)
+    spanned += static_cast<double>(hi_[c] - lo_[c] + 1);
+  const double chunks = static_cast<double>(std::max<std::size_t>(n, 1));
+  const double per_chunk = static_cast<double>(list.j.size()) / chunks;
+  window_bytes_ =
+      static_cast<std::size_t>(spanned / chunks * per_chunk * static_cast<double>(bytes_per_entry));
   if (max_stages * n > done_size_) {
     done_size_ = max_stages * n;
     done_ = std::make_unique<std::atomic<std::uint64_t>[]>(done_size_);

@@ -70,7 +70,7 @@ BOOST_AUTO_TEST_CASE(partner_ranges_hold_every_partner) {
   const std::size_t n = 2000, rows = 128;
   const CandidateList list = ring_list(n, 150, 3);
   ChunkPlan plan;
-  plan.assign(list, rows);
+  plan.assign(list, rows, 1);
   BOOST_TEST(plan.chunks() == 16U); // 2000 / 128, rounded up
   for (std::size_t c = 0; c < plan.chunks(); ++c) {
     BOOST_TEST_CONTEXT("chunk " << c) {
@@ -90,24 +90,29 @@ BOOST_AUTO_TEST_CASE(partner_ranges_hold_every_partner) {
 }
 
 // Each (stage, chunk) runs exactly once, and never before stage s - 1 of one of its partner chunks,
-// on 1, 2 and 3 threads and for every range of stages.
+// on 1, 2 and 3 threads, for every range of stages, interleaved or stage by stage.
 BOOST_AUTO_TEST_CASE(stages_run_once_after_their_partners) {
   const CandidateList list = ring_list(3000, 200, 5);
   ChunkPlan plan;
-  plan.assign(list, 128);
-  const std::size_t chunks = plan.chunks();
-  std::vector<std::set<std::size_t>> partners(chunks);
-  for (std::size_t c = 0; c < chunks; ++c)
-    partners[c] = partner_chunks(list, plan, c);
 #ifdef _OPENMP
   const int saved = omp_get_max_threads();
 #endif
-  for (const int threads : {1, 2, 3}) {
+  // Entries of 1 byte: a window far below the cache, so the stages interleave; of 1 MiB: far
+  // above, so each thread runs a stage on all its chunks before the next.
+  for (const std::size_t bytes : {std::size_t{1}, std::size_t{1} << 20}) {
+    plan.assign(list, 128, bytes);
+    BOOST_TEST(plan.interleaves() == (bytes == 1));
+    const std::size_t chunks = plan.chunks();
+    std::vector<std::set<std::size_t>> partners(chunks);
+    for (std::size_t c = 0; c < chunks; ++c)
+      partners[c] = partner_chunks(list, plan, c);
+    for (const int threads : {1, 2, 3}) {
 #ifdef _OPENMP
     omp_set_num_threads(threads);
 #endif
     for (const auto &[first, last] : {std::pair{0UL, 2UL}, {1UL, 2UL}, {0UL, 1UL}, {2UL, 2UL}}) {
-      BOOST_TEST_CONTEXT("threads " << threads << ", stages " << first << "-" << last) {
+      BOOST_TEST_CONTEXT("bytes " << bytes << ", threads " << threads << ", stages " << first << "-"
+                                  << last) {
         auto runs = std::make_unique<std::atomic<int>[]>(3 * chunks);
         std::atomic<int> early{0};
         plan.run(first, last, [&](std::size_t s, std::size_t c) {
@@ -123,6 +128,7 @@ BOOST_AUTO_TEST_CASE(stages_run_once_after_their_partners) {
             BOOST_TEST(runs[s * chunks + c].load() == (s >= first && s <= last ? 1 : 0));
       }
     }
+    }
   }
 #ifdef _OPENMP
   omp_set_num_threads(saved);
@@ -133,29 +139,36 @@ BOOST_AUTO_TEST_CASE(stages_run_once_after_their_partners) {
 // (SphRhs::run_phase), on 1 and 3 threads. The call before moves every particle and changes every
 // velocity, so a chunk that read a partner's field before the wavefront had written it would read
 // the previous call's value and change f. 3,600 particles in 29 chunks: each chunk's partners span
-// a few of them, so most chunks run ahead of the others' sweeps.
+// a few of them, so most chunks run ahead of the others' sweeps. The paper's setting at 14,400
+// particles has a window beyond ChunkPlan::cache_bytes, and runs stage by stage.
 BOOST_AUTO_TEST_CASE(wavefront_gives_the_f_of_whole_sweeps) {
-  for (const bool paper : {true, false}) {
-    std::vector<std::string> o{"lattice.nx=60", "lattice.ny=60", "box.L=120"};
-    if (!paper) // one range, constant smoothing lengths (the benchmark's LAMMPS scene)
-      o.insert(o.end(), {"kernel.h0=3.12", "kernel.H0=3.12", "adke.enabled=false"});
-    auto s = test::perturbed_scene(o);
-    // The call before: every particle moved by up to 0.02 (well inside the skin, so the list is
-    // kept) and every velocity and energy changed, so every field a sweep reads differs.
-    auto before = s.init.y;
-    {
-      StateView v(before.data(), s.rhs.layout());
-      std::mt19937_64 rng(11);
-      std::uniform_real_distribution<double> u(-0.02, 0.02);
-      for (Eigen::Index i = 0; i < v.x.size(); ++i) {
-        v.x[i] += u(rng);
-        v.y[i] += u(rng);
-        v.vx[i] += 5.0 * u(rng);
-        v.vy[i] += 5.0 * u(rng);
-        if (v.u.size())
-          v.u[i] *= 1.0 + u(rng);
+  for (const int side : {60, 120}) {
+    for (const bool paper : {true, false}) {
+      if (side == 120 && !paper)
+        continue;
+      const std::string n = std::to_string(side), L = std::to_string(2 * side);
+      std::vector<std::string> o{"lattice.nx=" + n, "lattice.ny=" + n, "box.L=" + L};
+      if (!paper) // one range, constant smoothing lengths (the benchmark's LAMMPS scene)
+        o.insert(o.end(), {"kernel.h0=3.12", "kernel.H0=3.12", "adke.enabled=false"});
+      auto s = test::perturbed_scene(o);
+      s.rhs.evaluate(0.0, s.init.y.data(), std::vector<double>(s.init.y.size()).data());
+      BOOST_TEST(s.rhs.chunk_plan().interleaves() == (side == 60));
+      // The call before: every particle moved by up to 0.02 (well inside the skin, so the list is
+      // kept) and every velocity and energy changed, so every field a sweep reads differs.
+      auto before = s.init.y;
+      {
+        StateView v(before.data(), s.rhs.layout());
+        std::mt19937_64 rng(11);
+        std::uniform_real_distribution<double> u(-0.02, 0.02);
+        for (Eigen::Index i = 0; i < v.x.size(); ++i) {
+          v.x[i] += u(rng);
+          v.y[i] += u(rng);
+          v.vx[i] += 5.0 * u(rng);
+          v.vy[i] += 5.0 * u(rng);
+          if (v.u.size())
+            v.u[i] *= 1.0 + u(rng);
+        }
       }
-    }
 #ifdef _OPENMP
     const int saved = omp_get_max_threads();
 #endif
@@ -163,7 +176,8 @@ BOOST_AUTO_TEST_CASE(wavefront_gives_the_f_of_whole_sweeps) {
 #ifdef _OPENMP
       omp_set_num_threads(threads);
 #endif
-      BOOST_TEST_CONTEXT((paper ? "paper" : "one range") << ", threads " << threads) {
+      BOOST_TEST_CONTEXT((paper ? "paper" : "one range")
+                         << ", N = " << side * side << ", threads " << threads) {
         std::vector<double> wave(s.init.y.size()), whole(s.init.y.size());
         s.rhs.evaluate(0.0, before.data(), whole.data());
         s.rhs.evaluate(0.0, s.init.y.data(), wave.data());
@@ -179,5 +193,6 @@ BOOST_AUTO_TEST_CASE(wavefront_gives_the_f_of_whole_sweeps) {
 #ifdef _OPENMP
     omp_set_num_threads(saved);
 #endif
+    }
   }
 }

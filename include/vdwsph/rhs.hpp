@@ -107,6 +107,9 @@ public:
   // Ordered pairs (i, j), i != j, of the last evaluation with r_ij < max(h_ij, H_ij) (with only the
   // short range on: r_ij < h_ij): the pair interactions of one RHS (docs/performance.md).
   std::int64_t interacting_pairs() const;
+  // The chunks of the sweeps' wavefront at the last list build (wavefront.hpp): for tests and
+  // benchmarks (whether the stages interleave, the window).
+  const ChunkPlan &chunk_plan() const { return chunks_; }
 
 private:
   Model model_;

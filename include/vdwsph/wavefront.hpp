@@ -51,13 +51,21 @@ public:
   static constexpr std::size_t max_stages = 3;
 
   // The chunks of `list` (rows in internal order), rows_per_chunk rows each (the last may be
-  // shorter), and their partner ranges.
-  void assign(const CandidateList &list, std::size_t rows_per_chunk);
+  // shorter), and their partner ranges; bytes_per_entry: what a sweep reads per list entry.
+  void assign(const CandidateList &list, std::size_t rows_per_chunk, std::size_t bytes_per_entry);
   std::size_t chunks() const { return lo_.size(); }
   std::size_t rows_per_chunk() const { return rows_per_chunk_; }
   RowRange rows_of(std::size_t c) const {
     return {c * rows_per_chunk_, std::min((c + 1) * rows_per_chunk_, rows_)};
   }
+  // The bytes a chunk's sweeps read between its density and its forces: the list entries of the
+  // chunks its partner range spans, on average. Up to cache_bytes the stages interleave; beyond,
+  // stage `first` runs on every chunk of a thread before the next stage starts: the slots would
+  // come from memory anyway, and three sweeps streaming at once ran 1-5 % slower than one after
+  // another (the paper's scene at N = 57,600, a 15 MB window; docs/performance.md, "Wavefront").
+  std::size_t window_bytes() const { return window_bytes_; }
+  bool interleaves() const { return window_bytes_ <= cache_bytes; }
+  static constexpr std::size_t cache_bytes = std::size_t{4} << 20;
   // The cyclic offsets of the chunks that hold c's partners.
   std::int32_t lo(std::size_t c) const { return lo_[c]; }
   std::int32_t hi(std::size_t c) const { return hi_[c]; }
@@ -67,7 +75,7 @@ public:
   template <class Stage> void run(std::size_t first, std::size_t last, Stage &&stage);
 
 private:
-  std::size_t rows_ = 0, rows_per_chunk_ = 1;
+  std::size_t rows_ = 0, rows_per_chunk_ = 1, window_bytes_ = 0;
   std::vector<std::int32_t> lo_, hi_;
   // done_[s C + c] == epoch_: stage s of chunk c has run in the current run (no reset per run).
   std::unique_ptr<std::atomic<std::uint64_t>[]> done_;
@@ -138,10 +146,12 @@ template <class Stage> void ChunkPlan::run(std::size_t first, std::size_t last, 
       }
       return ran;
     };
+    const bool interleave = interleaves();
     for (std::size_t c = c0; c < c1; ++c) {
       stage(first, c);
       finish(first, c);
-      run_ready();
+      if (interleave)
+        run_ready();
     }
     // What other threads still owe this one's chunks: spin briefly, then yield the core (more
     // threads than cores would otherwise spin against the thread they wait for).
