@@ -139,12 +139,12 @@ BOOST_AUTO_TEST_CASE(stages_run_once_after_their_partners) {
 // (SphRhs::run_phase), on 1 and 3 threads. The call before moves every particle and changes every
 // velocity, so a chunk that read a partner's field before the wavefront had written it would read
 // the previous call's value and change f. 3,600 particles in 29 chunks: each chunk's partners span
-// a few of them, so most chunks run ahead of the others' sweeps. The paper's setting at 14,400
-// particles has a window beyond ChunkPlan::cache_bytes, and runs stage by stage.
+// a few of them, so most chunks run ahead of the others' sweeps. The paper's setting at 57,600
+// particles has a window beyond ChunkPlan::cache_bytes (15 MB), and runs stage by stage.
 BOOST_AUTO_TEST_CASE(wavefront_gives_the_f_of_whole_sweeps) {
-  for (const int side : {60, 120}) {
+  for (const int side : {60, 240}) {
     for (const bool paper : {true, false}) {
-      if (side == 120 && !paper)
+      if (side == 240 && !paper)
         continue;
       const std::string n = std::to_string(side), L = std::to_string(2 * side);
       std::vector<std::string> o{"lattice.nx=" + n, "lattice.ny=" + n, "box.L=" + L};

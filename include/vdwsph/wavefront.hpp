@@ -62,10 +62,11 @@ public:
   // chunks its partner range spans, on average. Up to cache_bytes the stages interleave; beyond,
   // stage `first` runs on every chunk of a thread before the next stage starts: the slots would
   // come from memory anyway, and three sweeps streaming at once ran 1-5 % slower than one after
-  // another (the paper's scene at N = 57,600, a 15 MB window; docs/performance.md, "Wavefront").
+  // another (the paper's scene at N = 57,600, a 15 MB window). Interleaving gained 2 % at 5.8 MB
+  // and cost nothing at 7.3 MB (docs/performance.md, "Wavefront").
   std::size_t window_bytes() const { return window_bytes_; }
   bool interleaves() const { return window_bytes_ <= cache_bytes; }
-  static constexpr std::size_t cache_bytes = std::size_t{4} << 20;
+  static constexpr std::size_t cache_bytes = std::size_t{8} << 20;
   // The cyclic offsets of the chunks that hold c's partners.
   std::int32_t lo(std::size_t c) const { return lo_[c]; }
   std::int32_t hi(std::size_t c) const { return hi_[c]; }
