@@ -54,6 +54,11 @@ template <class F> VDWSPH_INLINE inline void with_constant(bool flag, F &&f) {
 bool all_terms_on(const Model &m) {
   return m.energy && m.viscosity && m.conduction && m.cohesion && m.korteweg;
 }
+// The gradient sweep has a sum to make: grad v (viscosity), grad T (conduction), or the Korteweg
+// gradients. Without one, neither the sweep nor its partner records are made.
+bool gradient_sweep_needed(const Model &m) {
+  return m.viscosity || (m.conduction && m.energy) || m.korteweg;
+}
 // Particles i ... i + width - 1 of the per-particle arrays, for the loops that handle lane_count
 // of them at a time (V = Lanes) and the last few one by one (width 1, V = double). Division is
 // correctly rounded in vector registers too, so both give the same bits.
@@ -496,7 +501,7 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
     const bool korteweg = all || model_.korteweg;
     // One sweep for the short-range gradients (h_ij) and the Korteweg ones (H_ij): each sum keeps
     // its own accumulator, so fusing changes no result.
-    if (need_grad_v || need_grad_T || korteweg) {
+    if (all || gradient_sweep_needed(model_)) {
       struct Acc {
         VectorGradientOf<Lanes> gv;
         ScalarGradientOf<Lanes> gT, grho;
@@ -692,7 +697,8 @@ std::ptrdiff_t SphRhs::run_sweeps(Sweep first, Sweep last, StateView *d) {
                     for (std::ptrdiff_t now = bad.load(std::memory_order_relaxed);
                          least < now && !bad.compare_exchange_weak(now, least);) {
                     }
-                    gradient_records(rows);
+                    if (gradient_sweep_needed(model_))
+                      gradient_records(rows);
                     break;
                   }
                   case Sweep::gradients:
