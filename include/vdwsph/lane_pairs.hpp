@@ -188,10 +188,11 @@ inline GroupRange groups_of_rows(std::size_t begin, std::size_t end) {
 // thread (the RHS calls it per chunk inside its wavefront's OpenMP region, wavefront.hpp).
 //
 // Why the loop is an undeferred task (`omp task if (0)`: it runs at once, on the calling thread,
-// for about 0.1 us, also outside any parallel region): GCC compiles the body of an OpenMP construct
-// as a function of its own, and only there did it compile these loops well. Compiled in the
-// function of its caller, GCC kept eight dead 64-byte stores of the partners' records per step of
-// the force sweep, and every sweep ran 4-8 % slower (docs/performance.md, "Wavefront").
+// also outside any parallel region, for 2-25 ns more than a plain call): GCC compiles the body of
+// an OpenMP construct as a function of its own, and only there did it compile these loops well.
+// Compiled in the function of its caller, GCC kept eight dead 64-byte stores of the partners'
+// records per step of the force sweep, and every sweep ran 4-8 % slower (docs/performance.md,
+// "Wavefront").
 template <class Acc, std::size_t stride, class OwnFn, class PairFn, class StoreFn>
 VDWSPH_INLINE inline void
 sweep_candidates(LaneList &list, const PeriodicBox &box, const double *record, RecordStride<stride>,
