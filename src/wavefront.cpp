@@ -2,14 +2,21 @@
 
 #include "vdwsph/parallel.hpp"
 
-#include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace vdw {
 
 void ChunkPlan::assign(const CandidateList &list, std::size_t rows_per_chunk,
                        std::size_t bytes_per_entry) {
+  // The lane list reorders rows within its sort windows: a chunk that cut a window would share
+  // groups with its neighbour, and two threads would sweep them.
+  if (rows_per_chunk == 0 || rows_per_chunk % LaneList::sort_window != 0)
+    throw std::invalid_argument("ChunkPlan: rows_per_chunk = " + std::to_string(rows_per_chunk) +
+                                " must be a positive multiple of the lane list's sort window (" +
+                                std::to_string(LaneList::sort_window) + ")");
   rows_ = list.rows();
-  rows_per_chunk_ = std::max<std::size_t>(rows_per_chunk, 1);
+  rows_per_chunk_ = rows_per_chunk;
   const std::size_t n = (rows_ + rows_per_chunk_ - 1) / rows_per_chunk_;
   lo_.resize(n);
   hi_.resize(n);

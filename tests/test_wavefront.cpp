@@ -15,6 +15,7 @@
 #include <memory>
 #include <random>
 #include <set>
+#include <stdexcept>
 #include <vector>
 
 #ifdef _OPENMP
@@ -70,6 +71,8 @@ BOOST_AUTO_TEST_CASE(partner_ranges_hold_every_partner) {
   const std::size_t n = 2000, rows = 128;
   const CandidateList list = ring_list(n, 150, 3);
   ChunkPlan plan;
+  // A chunk must hold whole sort windows of the lane list (its groups mix the rows of a window).
+  BOOST_CHECK_THROW(plan.assign(list, LaneList::sort_window / 2, 1), std::invalid_argument);
   plan.assign(list, rows, 1);
   BOOST_TEST(plan.chunks() == 16U); // 2000 / 128, rounded up
   for (std::size_t c = 0; c < plan.chunks(); ++c) {

@@ -1,7 +1,8 @@
 // The RHS's pair loops, lane_count rows at a time (simd.hpp): lane l of a group of rows walks row
 // l in list order, so each row is summed term by term as a scalar loop would sum it, and the
 // result is bitwise independent of the lane and thread counts. Rows are independent (gather form:
-// each row's accumulator is private), so the OpenMP loop over groups has no write conflicts.
+// each row's accumulator is private), so threads sweeping different groups (the chunks of the
+// RHS's wavefront, wavefront.hpp) have no write conflicts.
 //
 // The candidate rows are laid out for the lanes once per list build (LaneList: step t of the
 // group's lane l in slot first + t W + l, so a step's partners are one vector load). Two loops:

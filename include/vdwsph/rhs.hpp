@@ -62,7 +62,8 @@ public:
   const StateLayout &layout() const { return layout_; }
   std::span<const double> mass() const { return mass_; }
 
-  // ydot = f(t, y). Both buffers have layout().size() entries.
+  // ydot = f(t, y). Both buffers have layout().size() entries. Throws PhysicsFault (naming the
+  // smallest state index) for a state the physics cannot evaluate; ydot is then undefined.
   void evaluate(double t, const double *y, double *ydot);
 
   // Phases 1-4 only: fills fields() for output and analysis.

@@ -23,6 +23,7 @@
 // waits for ever.
 #pragma once
 
+#include "vdwsph/lane_pairs.hpp"
 #include "vdwsph/neighbors.hpp"
 #include "vdwsph/simd.hpp"
 
@@ -51,7 +52,8 @@ public:
   static constexpr std::size_t max_stages = 3;
 
   // The chunks of `list` (rows in internal order), rows_per_chunk rows each (the last may be
-  // shorter), and their partner ranges; bytes_per_entry: what a sweep reads per list entry.
+  // shorter; a multiple of LaneList::sort_window, else std::invalid_argument), and their partner
+  // ranges; bytes_per_entry: what a sweep reads per list entry.
   void assign(const CandidateList &list, std::size_t rows_per_chunk, std::size_t bytes_per_entry);
   std::size_t chunks() const { return lo_.size(); }
   std::size_t rows_per_chunk() const { return rows_per_chunk_; }
