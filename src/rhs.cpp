@@ -681,9 +681,9 @@ void SphRhs::pilot_density_and_radii() {
 //   gradients  gradient sweep, viscous and Korteweg tensors, force records
 //   forces     accelerations and heating, into d
 // The kernel is chosen per chunk (with_kernel_inline), so that each pair loop is compiled for each
-// kernel with the formulas inlined. Returns the smallest state index the EOS could not take, n if
-// none (the caller reports it: nothing may throw inside the region).
-std::ptrdiff_t SphRhs::run_sweeps(Sweep first, Sweep last, StateView *d) {
+// kernel with the formulas inlined. A state the EOS cannot take is reported after the region
+// (nothing may throw inside it), for its smallest state index, unless check_eos is false.
+void SphRhs::run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos) {
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   std::atomic<std::ptrdiff_t> bad{n};
   chunks_.run(static_cast<std::size_t>(first), static_cast<std::size_t>(last),
@@ -710,16 +710,15 @@ std::ptrdiff_t SphRhs::run_sweeps(Sweep first, Sweep last, StateView *d) {
                   }
                 });
               });
-  return bad.load();
+  if (check_eos && bad.load() < n)
+    eos_fault(bad.load());
 }
 
 void SphRhs::update_fields(const double *y) {
   const ConstStateView s(y, layout_);
   fields_stale_ = pairs_stale_ = true;
   neighbors_and_radii(s);
-  const std::ptrdiff_t bad = run_sweeps(Sweep::density, Sweep::gradients, nullptr);
-  if (bad < static_cast<std::ptrdiff_t>(mass_.size()))
-    eos_fault(bad);
+  run_sweeps(Sweep::density, Sweep::gradients, nullptr);
   stage_ = Stage::gradients;
 }
 
@@ -731,9 +730,7 @@ void SphRhs::evaluate(double /*t*/, const double *y, double *ydot) {
   neighbors_and_radii(s);
   d.x = s.vx;
   d.y = s.vy;
-  const std::ptrdiff_t bad = run_sweeps(Sweep::density, Sweep::forces, &d);
-  if (bad < static_cast<std::ptrdiff_t>(mass_.size()))
-    eos_fault(bad);
+  run_sweeps(Sweep::density, Sweep::forces, &d);
   stage_ = Stage::gradients;
 }
 
@@ -753,9 +750,7 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
     pilot_density_and_radii();
     if (!list_holds(support_, list_radius_))
       build_list();
-    const std::ptrdiff_t bad = run_sweeps(Sweep::density, Sweep::density, nullptr);
-    if (bad < static_cast<std::ptrdiff_t>(mass_.size()))
-      eos_fault(bad);
+    run_sweeps(Sweep::density, Sweep::density, nullptr);
     stage_ = Stage::density;
     break;
   }
@@ -784,7 +779,7 @@ void SphRhs::set_uniform_temperature(double *y, double T0) {
   fields_stale_ = pairs_stale_ = true;
   StateView s(y, layout_);
   neighbors_and_radii(ConstStateView(y, layout_));
-  run_sweeps(Sweep::density, Sweep::density, nullptr); // rho^H only: the EOS of this y is not used
+  run_sweeps(Sweep::density, Sweep::density, nullptr, false); // rho^H only: this y's U is replaced
   for (std::size_t k = 0; k < mass_.size(); ++k) {
     const auto i = static_cast<Eigen::Index>(order_[k]);
     s.u[i] =

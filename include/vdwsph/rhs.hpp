@@ -172,7 +172,7 @@ private:
   template <class Kernel> void pilot_density_with(Kernel);
   // The rest of phases 2-5, as the stages of a wavefront over chunks of rows (wavefront.hpp).
   enum class Sweep : std::size_t { density, gradients, forces };
-  std::ptrdiff_t run_sweeps(Sweep first, Sweep last, StateView *d);
+  void run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos = true);
   // One chunk's work in each stage (d: the forces' output).
   template <class Kernel> void density_sums_with(Kernel, RowRange chunk);
   std::ptrdiff_t eos_rows(RowRange chunk);
