@@ -131,21 +131,25 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
   // With H0 = h0 the two ranges are the same: 1/H_ij = 1/h_ij, and rho^H = rho bitwise.
   long_over_short_ = model_.H0 == 2.0 * model_.h0 ? 0.5 : (model_.H0 == model_.h0 ? 1.0 : 0.0);
   supports_are_h0_ = !model_.adke.enabled && (!model_.needs_long_range() || model_.H0 <= model_.h0);
+  split_ranges_ = model_.needs_long_range() && long_over_short_ != 1.0;
   work_.resize(n);
   fields_.resize(n);
   order_.resize(n);
   rank_.resize(n);
   for (std::size_t k = 0; k < n; ++k)
     order_[k] = rank_[k] = static_cast<std::int32_t>(k);
-  for (auto *v : {&x_, &y_, &vx_, &vy_, &m_, &support_, &list_radius_, &pilot_radius_, &x_build_,
+  for (auto *v : {&x_, &y_, &vx_, &vy_, &m_, &support_, &list_radius_, &short_radius_, &x_build_,
                   &y_build_, &state_a_, &state_b_})
     v->assign(n, 0.0);
+  for (auto *v : {&short_ax_, &short_ay_, &short_du_stress_, &short_du_heat_})
+    v->assign(split_ranges_ ? n : 0, 0.0);
   u_.assign(model_.energy ? n : 0, 0.0);
   vol_long_.assign(n, 0.0);
   particle_record_.assign(n * particle_stride, 0.0);
   gradient_record_.assign(n * gradient_stride, 0.0);
   force_record_.assign(n * force_stride, 0.0);
   support_state_.assign(n, model_.h0);
+  h_state_.assign(n, model_.h0);
 }
 
 void SphRhs::set_neighbor_skin(double skin) {
@@ -233,29 +237,36 @@ void SphRhs::sort_into_cells(const ConstStateView &s) {
   load_state(s);
 }
 
-// The list at the current (loaded) positions with radii R^l = max(h0, R) + s, R the last known
-// supports; capped at L/2, where the minimum image stops being unique (R itself never exceeds it:
-// AdaptiveKernel::lambda_cap), so the list always holds every pair of its own build.
+// The lists at the current (loaded) positions: list_ with radii R^l = max(h0, R) + s and
+// short_list_ with R^s = max(h0, h) + s, R and h the last known supports and smoothing lengths;
+// capped at L/2, where the minimum image stops being unique (R itself never exceeds it:
+// AdaptiveKernel::lambda_cap), so each list always holds every pair of its own build.
 void SphRhs::build_list() {
   const std::size_t n = mass_.size();
   list_valid_ = false;
   const double cap = model_.box.max_cutoff();
   parallel_for(static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t sk) {
     const auto k = static_cast<std::size_t>(sk);
-    const double R = support_state_[static_cast<std::size_t>(order_[k])];
-    list_radius_[k] = std::min(std::max(model_.h0, R) + skin_, cap);
-    pilot_radius_[k] = std::min(model_.h0 + skin_, cap);
+    const auto i = static_cast<std::size_t>(order_[k]);
+    list_radius_[k] = std::min(std::max(model_.h0, support_state_[i]) + skin_, cap);
+    short_radius_[k] = std::min(std::max(model_.h0, h_state_[i]) + skin_, cap);
   });
   grid_.build(model_.box, x_, y_, model_.h0);
   grid_.set_radii(list_radius_);
   // Rows in state order: visit the particles by state index (rank_ maps it to internal).
-  build_candidate_lists(model_.box, grid_, x_, y_, list_radius_, pilot_radius_, rank_, list_,
-                        pilot_list_, list_scratch_);
-  list_lanes_.long_is_short = long_over_short_ == 1.0 || !model_.needs_long_range();
+  build_candidate_lists(model_.box, grid_, x_, y_, list_radius_, short_radius_, rank_, list_,
+                        short_list_, list_scratch_);
+  // One weight per slot in each list: the long range's in list_ and the short range's in
+  // short_list_ (split_ranges_), or the one range's in list_.
+  list_lanes_.long_is_short = short_lanes_.long_is_short = true;
   list_lanes_.assign(list_, true);
-  pilot_lanes_.assign(pilot_list_, false);
+  short_lanes_.assign(short_list_, split_ranges_);
+  // A chunk's stages read each list's index and weight per entry.
+  const std::size_t entry = sizeof(std::int32_t) + sizeof(double);
   chunks_.assign(list_, LaneList::sort_window,
-                 sizeof(std::int32_t) + list_lanes_.fields * sizeof(double));
+                 split_ranges_
+                     ? entry + entry * short_list_.pairs() / std::max<std::size_t>(list_.pairs(), 1)
+                     : entry);
   std::copy(x_.begin(), x_.end(), x_build_.begin());
   std::copy(y_.begin(), y_.end(), y_build_.begin());
   list_valid_ = true;
@@ -290,7 +301,7 @@ void SphRhs::neighbors_and_radii(const ConstStateView &s) {
     ++builds_.moved;
   } else {
     load_state(s);
-    held = list_holds({}, pilot_radius_);
+    held = list_holds({}, short_radius_);
     if (!held) { // a particle moved more than s/2 since the build
       sort_into_cells(s);
       build_list();
@@ -301,10 +312,15 @@ void SphRhs::neighbors_and_radii(const ConstStateView &s) {
   // The pilot sum was exact (checked with h0); the adaptive supports may have grown past the list.
   // With supports fixed at h0 this check is the one above, bit for bit (same radii, same margin):
   // it is skipped when that one held.
-  if (!(held && supports_are_h0_) && !list_holds(support_, list_radius_)) {
+  if (!(held && supports_are_h0_) && !lists_hold_supports()) {
     build_list();
     ++builds_.grown;
   }
+}
+
+bool SphRhs::lists_hold_supports() {
+  return list_holds(support_, list_radius_) &&
+         (!split_ranges_ || list_holds(work_.h, short_radius_));
 }
 
 // Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24). Without ADKE the
@@ -324,7 +340,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
       chunks_.run(0, 0, [&](std::size_t, std::size_t c) VDWSPH_INLINE {
         const RowRange chunk = chunks_.rows_of(c);
         sweep_candidates<Lanes>(
-            pilot_lanes_, model_.box, particle_record_.data(), RecordStride<particle_stride>{},
+            short_lanes_, model_.box, particle_record_.data(), RecordStride<particle_stride>{},
             groups_of_rows(chunk.begin, chunk.end), [](const LaneIndex &) { return 0; },
             [&](Lanes &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &,
                 const Lanes &, const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
@@ -361,81 +377,104 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
     double *r = &particle_record_[k * particle_stride];
     r[2] = support_[k], r[3] = f.h[k];
     support_state_[static_cast<std::size_t>(order_[k])] = support_[k];
+    h_state_[static_cast<std::size_t>(order_[k])] = f.h[k];
   });
   fixed_radii_written_ = !model_.adke.enabled;
 }
 
-// rho (h_ij) and rho^H (H_ij), Eq. 10; stores each pair's geometry and (dW/dr)/r in both ranges
-// for the sweeps that follow (lane_pairs.hpp).
+// rho (h_ij) and rho^H (H_ij), Eq. 10; stores each pair's (dW/dr)/r for the sweeps that follow
+// (lane_pairs.hpp): with split_ranges_ the short-range sum and weight over short_list_ and the
+// long-range ones over list_, else both sums over list_ with the one weight of H_ij = h_ij (or of
+// h_ij alone without the long range).
 template <class Kernel>
 VDWSPH_INLINE inline void SphRhs::density_sums_with(Kernel, RowRange chunk) {
   auto &f = work_;
-  const bool any_long_range = model_.needs_long_range();
   const double scale = long_over_short_; // 1/H_ij = scale / h_ij where exact, else 0
   const double *m = m_.data(), *rec = particle_record_.data(), *H = f.H.data();
   constexpr std::size_t stride = particle_stride;
-  struct Rho {
-    Lanes rho, rho_long;
-  };
+  const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
   // Without ADKE every h_i is h0 and every R_i and H_i the same: the pair means are constants,
   // 2/(h0 + h0) and 0.5 (R + R), which are bitwise what the per-pair expressions give, without a
   // division per pair.
   const double h0 = model_.h0, R0 = support_.empty() ? h0 : support_[0];
   const Lanes fixed_inv_h(2.0 / (h0 + h0)), fixed_inv_H(2.0 / (model_.H0 + model_.H0));
   const Lanes fixed_cut2(0.5 * (R0 + R0) * (0.5 * (R0 + R0)) * prefilter);
-  // One range for both sums (H_ij = h_ij, the long range on): compiled apart with the two flags as
-  // constants (see all_terms_on), so that its loop carries no test of the second range.
-  with_constant(any_long_range && scale == 1.0, [&](auto same_range) {
-    const bool long_range = same_range || any_long_range;
-    const bool same = same_range || scale == 1.0;
-    with_constant(uniform_mass_, [&](auto uniform) {
-      with_constant(!model_.adke.enabled, [&](auto fixed) {
-        sweep_candidates<Rho>(
-            list_lanes_, model_.box, rec, RecordStride<stride>{},
-            groups_of_rows(chunk.begin, chunk.end),
-            [&](const LaneIndex &i) {
-              return std::pair{gather_quad(rec, stride, i),
-                               scale != 0.0 ? Lanes(0.0) : gather(H, i)};
-            },
-            [&](Rho &acc, const std::pair<QuadLanes, Lanes> &own, const LaneIndex &j,
-                const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
-                const LaneMask &valid) VDWSPH_INLINE {
-              // own.first and p: x, y, R, h of the rows and of their partners; own.second: H
-              Lanes cut2 = fixed_cut2, inv_h = fixed_inv_h; // 1/h_ij
-              if constexpr (!decltype(fixed)::value) {
-                const Lanes cut = 0.5 * (own.first.c + p.c);
-                cut2 = cut * cut * prefilter;
-                inv_h = 2.0 / (own.first.d + p.d);
-              }
-              const LaneMask in = valid && r2 < cut2;
-              const Lanes r = lane_sqrt(r2), m_j = mass_of(uniform, m, j);
-              const LaneMask in_short = in && r * inv_h < 1.0;
-              acc.rho += zero_where(!in_short, DensitySum::term<Kernel>(m_j, r, inv_h));
-              // The gradients have no self term: the weights of i itself (r = 0) are 0.
-              PairWeights w{
-                  zero_where(!(in_short && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_h)),
-                  Lanes(0.0)};
-              if (long_range && same) {
-                w.w_long = w.w_short;
-              } else if (long_range) {
-                const Lanes inv_H = scale != 0.0             ? scale * inv_h
-                                    : decltype(fixed)::value ? fixed_inv_H
-                                                             : 2.0 / (own.second + gather(H, j));
-                const LaneMask in_long = in && r * inv_H < 1.0;
-                acc.rho_long += zero_where(!in_long, DensitySum::term<Kernel>(m_j, r, inv_H));
-                w.w_long = zero_where(!(in_long && r2 != 0.0), Kernel::dw_dr_over_r_inv(r, inv_H));
-              }
-              return w;
-            },
-            [&](const GroupRows &rows, const Rho &acc) {
-              const Lanes &rho_long = long_range && !same ? acc.rho_long : acc.rho;
-              rows.put(f.rho.data(), acc.rho);
-              if (!model_.adke.enabled)
-                rows.put(f.rho_pilot.data(), acc.rho);
-              rows.put(f.rho_long.data(), rho_long);
-              rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
+  // A pair's distance, 1/h_ij and whether it is within the supports' cut (own, p: x, y, R, h of
+  // the rows and of their partners); the sums then test their own range exactly.
+  struct Reach {
+    Lanes r, inv_h;
+    LaneMask in;
+  };
+  auto reach_of = [&](auto fixed, const QuadLanes &own, const QuadLanes &p, const Lanes &r2,
+                      const LaneMask &valid) VDWSPH_INLINE {
+    Lanes cut2 = fixed_cut2, inv_h = fixed_inv_h;
+    if constexpr (!decltype(fixed)::value) {
+      const Lanes cut = 0.5 * (own.c + p.c);
+      cut2 = cut * cut * prefilter;
+      inv_h = 2.0 / (own.d + p.d);
+    }
+    return Reach{lane_sqrt(r2), inv_h, valid && r2 < cut2};
+  };
+  // The sum of one range with 1/s_ij, and its weight; the gradients have no self term, so the
+  // weight of i itself (r = 0) is 0.
+  auto range_term = [](Lanes &sum, const Lanes &m_j, const Reach &q, const Lanes &inv_s,
+                       const Lanes &r2) VDWSPH_INLINE {
+    const LaneMask in = q.in && q.r * inv_s < 1.0;
+    sum += zero_where(!in, DensitySum::term<Kernel>(m_j, q.r, inv_s));
+    return zero_where(!(in && r2 != 0.0), Kernel::dw_dr_over_r_inv(q.r, inv_s));
+  };
+  auto own_record = [&](const LaneIndex &i) { return gather_quad(rec, stride, i); };
+  auto put_short = [&](const GroupRows &rows, const Lanes &rho) {
+    rows.put(f.rho.data(), rho);
+    if (!model_.adke.enabled)
+      rows.put(f.rho_pilot.data(), rho);
+  };
+  auto put_long = [&](const GroupRows &rows, const Lanes &rho_long) {
+    rows.put(f.rho_long.data(), rho_long);
+    rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
+  };
+  with_constant(uniform_mass_, [&](auto uniform) {
+    with_constant(!model_.adke.enabled, [&](auto fixed) {
+      if (!split_ranges_) { // one range: rho^H = rho bitwise (or no long range)
+        sweep_candidates<Lanes>(
+            list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own_record,
+            [&](Lanes &rho, const QuadLanes &own, const LaneIndex &j, const QuadLanes &p,
+                const Lanes &, const Lanes &, const Lanes &r2, const LaneMask &valid)
+                VDWSPH_INLINE {
+                  const Reach q = reach_of(fixed, own, p, r2, valid);
+                  const Lanes w = range_term(rho, mass_of(uniform, m, j), q, q.inv_h, r2);
+                  return PairWeights{w, w};
+                },
+            [&](const GroupRows &rows, const Lanes &rho) {
+              put_short(rows, rho);
+              put_long(rows, rho);
             });
-      });
+        return;
+      }
+      sweep_candidates<Lanes>(
+          short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own_record,
+          [&](Lanes &rho, const QuadLanes &own, const LaneIndex &j, const QuadLanes &p,
+              const Lanes &, const Lanes &, const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
+            const Reach q = reach_of(fixed, own, p, r2, valid);
+            return PairWeights{range_term(rho, mass_of(uniform, m, j), q, q.inv_h, r2), Lanes()};
+          },
+          put_short);
+      sweep_candidates<Lanes>(
+          list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
+          [&](const LaneIndex &i) {
+            return std::pair{own_record(i), scale != 0.0 ? Lanes(0.0) : gather(H, i)};
+          },
+          [&](Lanes &rho_long, const std::pair<QuadLanes, Lanes> &own, const LaneIndex &j,
+              const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
+              const LaneMask &valid) VDWSPH_INLINE {
+            // own.second: H of the rows
+            const Reach q = reach_of(fixed, own.first, p, r2, valid);
+            const Lanes inv_H = scale != 0.0             ? scale * q.inv_h
+                                : decltype(fixed)::value ? fixed_inv_H
+                                                         : 2.0 / (own.second + gather(H, j));
+            return PairWeights{range_term(rho_long, mass_of(uniform, m, j), q, inv_H, r2), Lanes()};
+          },
+          put_long);
     });
   });
 }
@@ -487,8 +526,8 @@ VDWSPH_INLINE inline void SphRhs::gradient_records(RowRange rows) {
   const auto &f = work_;
   for (std::size_t k = rows.begin; k < rows.end; ++k) {
     double *r = &gradient_record_[k * gradient_stride];
-    r[0] = x_[k], r[1] = y_[k], r[2] = vx_[k], r[3] = vy_[k];
-    r[4] = f.rho[k], r[5] = f.T[k], r[6] = vol_long_[k], r[7] = f.rho_long[k];
+    r[0] = x_[k], r[1] = y_[k], r[2] = vol_long_[k], r[3] = f.rho_long[k];
+    r[4] = vx_[k], r[5] = vy_[k], r[6] = f.rho[k], r[7] = f.T[k];
   }
 }
 
@@ -498,61 +537,116 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
   with_constant(all_terms_on(model_), [&](auto all) {
     const bool need_grad_v = all || model_.viscosity;
     const bool need_grad_T = all || (model_.conduction && model_.energy);
+    const bool short_sums = need_grad_v || need_grad_T;
     const bool korteweg = all || model_.korteweg;
-    // One sweep for the short-range gradients (h_ij) and the Korteweg ones (H_ij): each sum keeps
-    // its own accumulator, so fusing changes no result.
-    if (all || gradient_sweep_needed(model_)) {
-      struct Acc {
-        VectorGradientOf<Lanes> gv;
-        ScalarGradientOf<Lanes> gT, grho;
-        LaplacianSumOf<Lanes> lap;
+    if (!(all || gradient_sweep_needed(model_)))
+      return;
+    // The short-range gradients (h_ij) and the Korteweg ones (H_ij). Each sum keeps its own
+    // accumulator, so whether the two share a sweep changes no result.
+    struct ShortAcc {
+      VectorGradientOf<Lanes> gv;
+      ScalarGradientOf<Lanes> gT;
+    };
+    struct LongAcc {
+      ScalarGradientOf<Lanes> grho;
+      LaplacianSumOf<Lanes> lap;
+    };
+    struct ShortOwn {
+      Lanes vx, vy, rho, T;
+    };
+    // The partner's fields, one record per particle (rhs.hpp), filled by the density stage:
+    // a = x, y, m/rho^H, rho^H (all that the long range reads: one gather), b = vx, vy, rho, T.
+    const double *rec = gradient_record_.data();
+    constexpr std::size_t stride = gradient_stride;
+    const double *m = m_.data();
+    const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
+    auto short_own = [&](const LaneIndex &i) {
+      const QuadLanes b = gather_quad(rec + 4, stride, i);
+      return ShortOwn{b.a, b.b, b.c, b.d};
+    };
+    auto put_short = [&](const GroupRows &rows, const ShortAcc &acc) {
+      rows.put(f.dvx_dx.data(), acc.gv.xx);
+      rows.put(f.dvx_dy.data(), acc.gv.xy);
+      rows.put(f.dvy_dx.data(), acc.gv.yx);
+      rows.put(f.dvy_dy.data(), acc.gv.yy);
+      rows.put(f.dT_dx.data(), acc.gT.x);
+      rows.put(f.dT_dy.data(), acc.gT.y);
+    };
+    auto put_long = [&](const GroupRows &rows, const LongAcc &acc) {
+      rows.put(f.drho_dx.data(), acc.grho.x);
+      rows.put(f.drho_dy.data(), acc.grho.y);
+      rows.put(f.lap_rho.data(), acc.lap.lap);
+    };
+    with_constant(uniform_mass_, [&](auto uniform) {
+      auto short_terms = [&](ShortAcc &acc, const ShortOwn &i, const LaneIndex &j,
+                             const QuadLanes &b, const Lanes &dx, const Lanes &dy,
+                             const Lanes &w) VDWSPH_INLINE {
+        const auto g = gradient_from(w, dx, dy);
+        const Lanes vol = mass_of(uniform, m, j) / (0.5 * (i.rho + b.c)); // Eq. 14
+        if (need_grad_v)
+          acc.gv.add(g, vol, b.a - i.vx, b.b - i.vy);
+        if (need_grad_T)
+          acc.gT.add(g, vol, b.d - i.T);
       };
-      struct Own {
-        Lanes vx, vy, rho, T, rhoH;
+      auto long_terms = [&](LongAcc &acc, const Lanes &rhoH, const QuadLanes &a, const Lanes &dx,
+                            const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
+        const Lanes drho = a.d - rhoH;
+        acc.grho.add(gradient_from(w, dx, dy), a.c, drho); // V_j = m_j / rho^H_j
+        acc.lap.add(w, a.c, drho);
       };
-      // The partner's fields, one record per particle (rhs.hpp), filled by the density stage.
-      const double *rec = gradient_record_.data();
-      constexpr std::size_t stride = gradient_stride;
-      const double *m = m_.data();
-      with_constant(uniform_mass_, [&](auto uniform) {
+      if (!split_ranges_) {
+        struct Acc {
+          ShortAcc s;
+          LongAcc l;
+        };
+        struct Own {
+          ShortOwn s;
+          Lanes rhoH;
+        };
         sweep_stored<Acc>(
-            list_lanes_, model_.box, rec, RecordStride<stride>{},
-            groups_of_rows(chunk.begin, chunk.end),
+            list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
             [&](const LaneIndex &i) {
-              const QuadLanes a = gather_quad(rec, stride, i), b = gather_quad(rec + 4, stride, i);
-              return Own{a.c, a.d, b.a, b.b, b.d};
+              return Own{short_own(i), gather_quad(rec, stride, i).d};
             },
             [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
                 const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
-              // a: x, y, vx, vy; b: rho, T, m/rho^H, rho^H
-              const QuadLanes b = gather_quad(rec + 4, stride, j);
-              if (need_grad_v || need_grad_T) {
-                const auto g = gradient_from(w_short, dx, dy);
-                const Lanes vol = mass_of(uniform, m, j) / (0.5 * (i.rho + b.a)); // Eq. 14
-                if (need_grad_v)
-                  acc.gv.add(g, vol, a.c - i.vx, a.d - i.vy);
-                if (need_grad_T)
-                  acc.gT.add(g, vol, b.b - i.T);
-              }
-              if (korteweg) {
-                const Lanes drho = b.d - i.rhoH;
-                acc.grho.add(gradient_from(w_long, dx, dy), b.c, drho); // V_j = m_j / rho^H_j
-                acc.lap.add(w_long, b.c, drho);
-              }
+              if (short_sums)
+                short_terms(acc.s, i.s, j, gather_quad(rec + 4, stride, j), dx, dy, w_short);
+              if (korteweg)
+                long_terms(acc.l, i.rhoH, a, dx, dy, w_long);
             },
             [&](const GroupRows &rows, const Acc &acc) {
-              rows.put(f.dvx_dx.data(), acc.gv.xx);
-              rows.put(f.dvx_dy.data(), acc.gv.xy);
-              rows.put(f.dvy_dx.data(), acc.gv.yx);
-              rows.put(f.dvy_dy.data(), acc.gv.yy);
-              rows.put(f.dT_dx.data(), acc.gT.x);
-              rows.put(f.dT_dy.data(), acc.gT.y);
-              rows.put(f.drho_dx.data(), acc.grho.x);
-              rows.put(f.drho_dy.data(), acc.grho.y);
-              rows.put(f.lap_rho.data(), acc.lap.lap);
+              put_short(rows, acc.s);
+              put_long(rows, acc.l);
             });
-      });
-    }
+        return;
+      }
+      // A sum that is off is written as 0, as the shared sweep writes it.
+      const auto each_group = [&](auto put, const auto &zero) {
+        for (std::size_t g = groups.begin; g < groups.end; ++g)
+          put(detail::group_of(list_lanes_, g, list_lanes_.group_rows(g)), zero);
+      };
+      if (short_sums)
+        sweep_stored<ShortAcc>(
+            short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, short_own,
+            [&](ShortAcc &acc, const ShortOwn &i, const LaneIndex &j, const QuadLanes &,
+                const Lanes &dx, const Lanes &dy, const Lanes &w, const Lanes &) VDWSPH_INLINE {
+              short_terms(acc, i, j, gather_quad(rec + 4, stride, j), dx, dy, w);
+            },
+            put_short);
+      else
+        each_group(put_short, ShortAcc{});
+      if (korteweg)
+        sweep_stored<LongAcc>(
+            list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
+            [&](const LaneIndex &i) { return gather_quad(rec, stride, i).d; },
+            [&](LongAcc &acc, const Lanes &rhoH, const LaneIndex &, const QuadLanes &a,
+                const Lanes &dx, const Lanes &dy, const Lanes &w, const Lanes &)
+                VDWSPH_INLINE { long_terms(acc, rhoH, a, dx, dy, w); },
+            put_long);
+      else
+        each_group(put_long, LongAcc{});
+    });
   });
   const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
                            model_.viscosity ? model_.zeta : 0.0};
@@ -606,7 +700,7 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
 }
 
 template <class Kernel>
-VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, RowRange chunk) const {
+VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, RowRange chunk) {
   with_constant(all_terms_on(model_), [&](auto all) {
     const bool energy = all || model_.energy;
     const bool conduction = all || (model_.conduction && energy);
@@ -616,57 +710,118 @@ VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, Row
     // The partner's fields, one record per particle (rhs.hpp), filled by the gradient stage.
     const double *rec = force_record_.data();
     constexpr std::size_t stride = force_stride;
-    struct Acc {
-      StressDivergenceOf<Lanes> stress, capillary;
-      CohesiveForceOf<Lanes> cohesive;
+    // The short-range sums (h_ij) and the long-range ones (H_ij), each in its own accumulator.
+    struct ShortAcc {
+      StressDivergenceOf<Lanes> stress;
       HeatConductionOf<Lanes> heat;
+    };
+    struct LongAcc {
+      CohesiveForceOf<Lanes> cohesive;
+      StressDivergenceOf<Lanes> capillary;
     };
     struct Own {
       QuadLanes a, b, c; // x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
     };
     const double *m = m_.data();
+    const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
+    auto own = [&](const LaneIndex &i) {
+      return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
+                 gather_quad(rec + 8, stride, i)};
+    };
+    // The accelerations and heating, summed over the accumulators in one fixed order:
+    // a = stress + cohesion + capillary, du = stress + cohesion + conduction.
+    auto put = [&](const GroupRows &rows, const Lanes &ax, const Lanes &ay, const Lanes &du) {
+      rows.each([&](std::size_t k, std::size_t l) {
+        const auto i = static_cast<Eigen::Index>(order_[k]);
+        d.vx[i] = ax[l];
+        d.vy[i] = ay[l];
+        if (energy)
+          d.u[i] = du[l];
+      });
+    };
     with_constant(uniform_mass_, [&](auto uniform) {
-      sweep_stored<Acc>(
-          list_lanes_, model_.box, rec, RecordStride<stride>{},
-          groups_of_rows(chunk.begin, chunk.end),
-          [&](const LaneIndex &i) {
-            return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
-                       gather_quad(rec + 8, stride, i)};
-          },
-          [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
-              const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+      // b, c: the partner's second and third record quads (c only where a term reads it).
+      auto short_terms = [&](ShortAcc &acc, const Own &i, const QuadLanes &b, const QuadLanes &c,
+                             const Lanes &m_j, const Lanes &dvx, const Lanes &dvy, const Lanes &dx,
+                             const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
+        const auto g = gradient_from(w, dx, dy);
+        acc.stress.add(g, m_j, {i.b.a, i.b.b, i.b.c}, {b.a, b.b, b.c}, dvx, dvy, energy);
+        if (conduction)
+          acc.heat.add(g, m_j, i.b.d, i.c.a, b.d, c.a);
+      };
+      auto long_terms = [&](LongAcc &acc, const QuadLanes &own_c, const QuadLanes &c,
+                            const Lanes &m_j, const Lanes &dvx, const Lanes &dvy, const Lanes &dx,
+                            const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
+        const auto g = gradient_from(w, dx, dy);
+        if (cohesion)
+          acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
+        if (korteweg)
+          acc.capillary.add(g, m_j, {own_c.b, own_c.c, own_c.d}, {c.b, c.c, c.d}, dvx, dvy,
+                            false); // Eq. 12 has no Korteweg work term
+      };
+      if (!split_ranges_) {
+        struct Acc {
+          ShortAcc s;
+          LongAcc l;
+        };
+        sweep_stored<Acc>(
+            list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own,
+            [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
+                const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+              const QuadLanes b = gather_quad(rec + 4, stride, j);
+              QuadLanes c{};
+              if (conduction || korteweg)
+                c = gather_quad(rec + 8, stride, j);
+              const Lanes dvx = a.c - i.a.c, dvy = a.d - i.a.d;
+              const Lanes m_j = mass_of(uniform, m, j);
+              short_terms(acc.s, i, b, c, m_j, dvx, dvy, dx, dy, w_short);
+              if (cohesion || korteweg)
+                long_terms(acc.l, i.c, c, m_j, dvx, dvy, dx, dy, w_long);
+            },
+            [&](const GroupRows &rows, const Acc &acc) {
+              put(rows, acc.s.stress.ax + acc.l.cohesive.ax + acc.l.capillary.ax,
+                  acc.s.stress.ay + acc.l.cohesive.ay + acc.l.capillary.ay,
+                  acc.s.stress.du + acc.l.cohesive.du + acc.s.heat.du);
+            });
+        return;
+      }
+      // The short-range sums are kept per particle for the long-range sweep's store.
+      sweep_stored<ShortAcc>(
+          short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own,
+          [&](ShortAcc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
+              const Lanes &dy, const Lanes &w, const Lanes &) VDWSPH_INLINE {
             const QuadLanes b = gather_quad(rec + 4, stride, j);
             QuadLanes c{};
-            if (conduction || korteweg)
+            if (conduction)
               c = gather_quad(rec + 8, stride, j);
-            const Lanes dvx = a.c - i.a.c, dvy = a.d - i.a.d;
-            const Lanes m_j = mass_of(uniform, m, j);
-            {
-              const auto g = gradient_from(w_short, dx, dy);
-              acc.stress.add(g, m_j, {i.b.a, i.b.b, i.b.c}, {b.a, b.b, b.c}, dvx, dvy, energy);
-              if (conduction)
-                acc.heat.add(g, m_j, i.b.d, i.c.a, b.d, c.a);
-            }
-            if (cohesion || korteweg) {
-              const auto g = gradient_from(w_long, dx, dy);
-              if (cohesion)
-                acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
-              if (korteweg)
-                acc.capillary.add(g, m_j, {i.c.b, i.c.c, i.c.d}, {c.b, c.c, c.d}, dvx, dvy,
-                                  false); // Eq. 12 has no Korteweg work term
-            }
+            short_terms(acc, i, b, c, mass_of(uniform, m, j), a.c - i.a.c, a.d - i.a.d, dx, dy, w);
           },
-          [&](const GroupRows &rows, const Acc &acc) {
-            const Lanes ax = acc.stress.ax + acc.cohesive.ax + acc.capillary.ax;
-            const Lanes ay = acc.stress.ay + acc.cohesive.ay + acc.capillary.ay;
-            const Lanes du = acc.stress.du + acc.cohesive.du + acc.heat.du;
-            rows.each([&](std::size_t k, std::size_t l) {
-              const auto i = static_cast<Eigen::Index>(order_[k]);
-              d.vx[i] = ax[l];
-              d.vy[i] = ay[l];
-              if (energy)
-                d.u[i] = du[l];
-            });
+          [&](const GroupRows &rows, const ShortAcc &acc) {
+            rows.put(short_ax_.data(), acc.stress.ax);
+            rows.put(short_ay_.data(), acc.stress.ay);
+            rows.put(short_du_stress_.data(), acc.stress.du);
+            rows.put(short_du_heat_.data(), acc.heat.du);
+          });
+      struct LongOwn {
+        QuadLanes a, c;
+      };
+      sweep_stored<LongAcc>(
+          list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
+          [&](const LaneIndex &i) {
+            return LongOwn{gather_quad(rec, stride, i), gather_quad(rec + 8, stride, i)};
+          },
+          [&](LongAcc &acc, const LongOwn &i, const LaneIndex &j, const QuadLanes &a,
+              const Lanes &dx, const Lanes &dy, const Lanes &w, const Lanes &) VDWSPH_INLINE {
+            QuadLanes c{};
+            if (korteweg)
+              c = gather_quad(rec + 8, stride, j);
+            long_terms(acc, i.c, c, mass_of(uniform, m, j), a.c - i.a.c, a.d - i.a.d, dx, dy, w);
+          },
+          [&](const GroupRows &rows, const LongAcc &acc) {
+            put(rows, rows.get(short_ax_.data()) + acc.cohesive.ax + acc.capillary.ax,
+                rows.get(short_ay_.data()) + acc.cohesive.ay + acc.capillary.ay,
+                rows.get(short_du_stress_.data()) + acc.cohesive.du +
+                    rows.get(short_du_heat_.data()));
           });
     });
   });
@@ -745,10 +900,10 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
     if (!list_valid_)
       throw std::logic_error("SphRhs::run_phase(density): call evaluate() first");
     load_state(s);
-    if (!list_holds({}, pilot_radius_))
+    if (!list_holds({}, short_radius_))
       throw std::logic_error("SphRhs::run_phase(density): the list does not hold this state");
     pilot_density_and_radii();
-    if (!list_holds(support_, list_radius_))
+    if (!lists_hold_supports())
       build_list();
     run_sweeps(Sweep::density, Sweep::density, nullptr);
     stage_ = Stage::density;

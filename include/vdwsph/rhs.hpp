@@ -29,9 +29,15 @@
 // summed whole, in list order, by one thread: f is bitwise that of whole sweeps one after another.
 //
 // The sweeps run in SIMD lanes, one particle row per lane (lane_pairs.hpp): the result is bitwise
-// that of a scalar loop. The density sweep stores each candidate pair's geometry and its kernel
-// weights (dW/dr)/r at h_ij and H_ij, zero where the pair is out of range; the gradient and force
-// sweeps read them instead of recomputing distances, square roots and kernels.
+// that of a scalar loop. The density sweep stores each candidate pair's kernel weight (dW/dr)/r,
+// zero where the pair is out of range; the gradient and force sweeps read it instead of
+// recomputing distances, square roots and kernels. Where H_ij != h_ij each stage sweeps two lists:
+// the short-range sums (rho, grad v, grad T, the stress and conduction) a short list with radii
+// R^s_i = max(h0, h_i) + s, the long-range ones (rho^H, the Korteweg gradients, cohesion and the
+// Korteweg stress) the full list. Rows are sorted alike and each sum keeps its own accumulator,
+// so the split changes no bit; it runs the short terms' algebra over the short list's slots only
+// (about a third of the full list's in the paper's setting) instead of over every slot with a
+// zero weight. The short list is checked like the full one, with h_i for R_i.
 #pragma once
 
 #include "vdwsph/derived_fields.hpp"
@@ -128,7 +134,7 @@ private:
   // sweep's operands S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp,
   // heat_conduction.hpp) are computed once per particle rather than per pair:
   //   particle record  x, y, R, h                   (load_state, pilot_density_and_radii)
-  //   gradient record  x, y, vx, vy | rho, T, m/rho^H, rho^H
+  //   gradient record  x, y, m/rho^H, rho^H | vx, vy, rho, T
   //   force record     x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
   // The later sweeps take the positions from their own records, so each step reads one record per
   // partner fewer. The mass is in none of them: it is a constant when all masses are equal (the
@@ -142,11 +148,21 @@ private:
   bool fixed_radii_written_ = false; // no ADKE, and h, H, R and the records' R, h are written
   std::vector<double> support_;      // R_k = max(h_k, H_k) (h_k without the long range)
   CellGrid grid_;
-  CandidateList list_, pilot_list_; // pilot_list_: the pairs of list_ within the pilot radii
-  ChunkPlan chunks_;                // list_'s rows in chunks, with their partner ranges
+  // short_list_: the pairs of list_ within the short radii R^s (the pilot sum's, and with
+  // split_ranges_ those of the short-range sums); list_ those within R^l.
+  CandidateList list_, short_list_;
+  ChunkPlan chunks_; // list_'s rows in chunks, with their partner ranges
   CandidateScratch list_scratch_;
-  LaneList list_lanes_, pilot_lanes_; // the two lists laid out for the lanes (lane_pairs.hpp)
-  std::vector<double> list_radius_, pilot_radius_; // R^l_k and min(h0 + s, L/2)
+  LaneList list_lanes_, short_lanes_; // the two lists laid out for the lanes (lane_pairs.hpp)
+  std::vector<double> list_radius_, short_radius_; // R^l_k and R^s_k (build_list)
+  // H_ij != h_ij (the long range on, H0 != h0): the short-range sums (h_ij) sweep short_list_ and
+  // the long-range ones (H_ij) list_, each storing its own weight, so that the short terms'
+  // algebra runs only over short_list_'s slots, a quarter of list_'s in the paper's setting.
+  // Otherwise one sweep per stage over list_ does both, with one weight.
+  bool split_ranges_ = false;
+  // The force sweep's short-range sums, per particle, kept for the long-range sweep that adds
+  // its own to them (split_ranges_): a_x, a_y, and the stress and conduction heating apart.
+  std::vector<double> short_ax_, short_ay_, short_du_stress_, short_du_heat_;
   std::vector<double> x_build_, y_build_;          // the positions of the build
   bool list_valid_ = false, rebuild_every_call_ = false;
   // How far the internal fields are computed for the current order (run_phase checks it).
@@ -154,8 +170,9 @@ private:
   double skin_ = 0.0;
   ListBuilds builds_;
   std::int64_t evaluations_ = 0;
-  // State order: scratch of the bandwidth factors (summed in state order), the last supports.
-  std::vector<double> state_a_, state_b_, support_state_;
+  // State order: scratch of the bandwidth factors (summed in state order), the last supports
+  // R_k and smoothing lengths h_k.
+  std::vector<double> state_a_, state_b_, support_state_, h_state_;
 
   // Assembled on request from the internal fields (fields(), neighbors()).
   mutable DerivedFields fields_;
@@ -166,6 +183,8 @@ private:
   void build_list();
   void load_state(const ConstStateView &s);
   bool list_holds(const std::vector<double> &support, const std::vector<double> &list_radius);
+  // Both lists hold every pair within the current supports (after the pilot sum).
+  bool lists_hold_supports();
   // Phases 1-2 up to the supports: positions, list check (and rebuild), pilot density and radii.
   void neighbors_and_radii(const ConstStateView &s);
   void pilot_density_and_radii();
@@ -178,7 +197,7 @@ private:
   std::ptrdiff_t eos_rows(RowRange chunk);
   void gradient_records(RowRange chunk);
   template <class Kernel> void evaluate_gradients_with(Kernel, RowRange chunk);
-  template <class Kernel> void evaluate_forces_with(StateView &d, Kernel, RowRange chunk) const;
+  template <class Kernel> void evaluate_forces_with(StateView &d, Kernel, RowRange chunk);
   [[noreturn]] void eos_fault(std::ptrdiff_t state_index) const;
 };
 
