@@ -70,10 +70,8 @@ void LaneList::assign(const CandidateList &list, bool with_geometry) {
       for (std::size_t l = 0; l < lane_count; ++l)
         out[l] = t < n[l] ? list.j[static_cast<std::size_t>(begin[l] + t)] : r[l];
   });
-  fields = long_is_short ? 1 : 2;
-  fit(geometry, with_geometry ? slots * fields : 0);
-  streams =
-      slots * (sizeof(std::int32_t) + (with_geometry ? fields * sizeof(double) : 0)) > cache_bytes;
+  fit(geometry, with_geometry ? slots : 0);
+  streams = slots * (sizeof(std::int32_t) + (with_geometry ? sizeof(double) : 0)) > cache_bytes;
 }
 
 } // namespace vdw

@@ -256,9 +256,8 @@ void SphRhs::build_list() {
   // Rows in state order: visit the particles by state index (rank_ maps it to internal).
   build_candidate_lists(model_.box, grid_, x_, y_, list_radius_, short_radius_, rank_, list_,
                         short_list_, list_scratch_);
-  // One weight per slot in each list: the long range's in list_ and the short range's in
-  // short_list_ (split_ranges_), or the one range's in list_.
-  list_lanes_.long_is_short = short_lanes_.long_is_short = true;
+  // The weights: the long range's in list_ and the short range's in short_list_ (split_ranges_),
+  // or the one range's in list_.
   list_lanes_.assign(list_, true);
   short_lanes_.assign(short_list_, split_ranges_);
   // A chunk's stages read each list's index and weight per entry.
@@ -442,8 +441,7 @@ VDWSPH_INLINE inline void SphRhs::density_sums_with(Kernel, RowRange chunk) {
                 const Lanes &, const Lanes &, const Lanes &r2, const LaneMask &valid)
                 VDWSPH_INLINE {
                   const Reach q = reach_of(fixed, own, p, r2, valid);
-                  const Lanes w = range_term(rho, mass_of(uniform, m, j), q, q.inv_h, r2);
-                  return PairWeights{w, w};
+                  return range_term(rho, mass_of(uniform, m, j), q, q.inv_h, r2);
                 },
             [&](const GroupRows &rows, const Lanes &rho) {
               put_short(rows, rho);
@@ -456,7 +454,7 @@ VDWSPH_INLINE inline void SphRhs::density_sums_with(Kernel, RowRange chunk) {
           [&](Lanes &rho, const QuadLanes &own, const LaneIndex &j, const QuadLanes &p,
               const Lanes &, const Lanes &, const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
             const Reach q = reach_of(fixed, own, p, r2, valid);
-            return PairWeights{range_term(rho, mass_of(uniform, m, j), q, q.inv_h, r2), Lanes()};
+            return range_term(rho, mass_of(uniform, m, j), q, q.inv_h, r2);
           },
           put_short);
       sweep_candidates<Lanes>(
@@ -472,7 +470,7 @@ VDWSPH_INLINE inline void SphRhs::density_sums_with(Kernel, RowRange chunk) {
             const Lanes inv_H = scale != 0.0             ? scale * q.inv_h
                                 : decltype(fixed)::value ? fixed_inv_H
                                                          : 2.0 / (own.second + gather(H, j));
-            return PairWeights{range_term(rho_long, mass_of(uniform, m, j), q, inv_H, r2), Lanes()};
+            return range_term(rho_long, mass_of(uniform, m, j), q, inv_H, r2);
           },
           put_long);
     });
@@ -609,11 +607,11 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
               return Own{short_own(i), gather_quad(rec, stride, i).d};
             },
             [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
-                const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+                const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
               if (short_sums)
-                short_terms(acc.s, i.s, j, gather_quad(rec + 4, stride, j), dx, dy, w_short);
+                short_terms(acc.s, i.s, j, gather_quad(rec + 4, stride, j), dx, dy, w);
               if (korteweg)
-                long_terms(acc.l, i.rhoH, a, dx, dy, w_long);
+                long_terms(acc.l, i.rhoH, a, dx, dy, w);
             },
             [&](const GroupRows &rows, const Acc &acc) {
               put_short(rows, acc.s);
@@ -630,7 +628,7 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
         sweep_stored<ShortAcc>(
             short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, short_own,
             [&](ShortAcc &acc, const ShortOwn &i, const LaneIndex &j, const QuadLanes &,
-                const Lanes &dx, const Lanes &dy, const Lanes &w, const Lanes &) VDWSPH_INLINE {
+                const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
               short_terms(acc, i, j, gather_quad(rec + 4, stride, j), dx, dy, w);
             },
             put_short);
@@ -641,7 +639,7 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
             list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
             [&](const LaneIndex &i) { return gather_quad(rec, stride, i).d; },
             [&](LongAcc &acc, const Lanes &rhoH, const LaneIndex &, const QuadLanes &a,
-                const Lanes &dx, const Lanes &dy, const Lanes &w, const Lanes &)
+                const Lanes &dx, const Lanes &dy, const Lanes &w)
                 VDWSPH_INLINE { long_terms(acc, rhoH, a, dx, dy, w); },
             put_long);
       else
@@ -767,16 +765,16 @@ VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, Row
         sweep_stored<Acc>(
             list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own,
             [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
-                const Lanes &dy, const Lanes &w_short, const Lanes &w_long) VDWSPH_INLINE {
+                const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
               const QuadLanes b = gather_quad(rec + 4, stride, j);
               QuadLanes c{};
               if (conduction || korteweg)
                 c = gather_quad(rec + 8, stride, j);
               const Lanes dvx = a.c - i.a.c, dvy = a.d - i.a.d;
               const Lanes m_j = mass_of(uniform, m, j);
-              short_terms(acc.s, i, b, c, m_j, dvx, dvy, dx, dy, w_short);
+              short_terms(acc.s, i, b, c, m_j, dvx, dvy, dx, dy, w);
               if (cohesion || korteweg)
-                long_terms(acc.l, i.c, c, m_j, dvx, dvy, dx, dy, w_long);
+                long_terms(acc.l, i.c, c, m_j, dvx, dvy, dx, dy, w);
             },
             [&](const GroupRows &rows, const Acc &acc) {
               put(rows, acc.s.stress.ax + acc.l.cohesive.ax + acc.l.capillary.ax,
@@ -789,7 +787,7 @@ VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, Row
       sweep_stored<ShortAcc>(
           short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own,
           [&](ShortAcc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
-              const Lanes &dy, const Lanes &w, const Lanes &) VDWSPH_INLINE {
+              const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
             const QuadLanes b = gather_quad(rec + 4, stride, j);
             QuadLanes c{};
             if (conduction)
@@ -811,7 +809,7 @@ VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, Row
             return LongOwn{gather_quad(rec, stride, i), gather_quad(rec + 8, stride, i)};
           },
           [&](LongAcc &acc, const LongOwn &i, const LaneIndex &j, const QuadLanes &a,
-              const Lanes &dx, const Lanes &dy, const Lanes &w, const Lanes &) VDWSPH_INLINE {
+              const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
             QuadLanes c{};
             if (korteweg)
               c = gather_quad(rec + 8, stride, j);

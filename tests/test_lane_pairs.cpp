@@ -1,7 +1,7 @@
 // The lane loops (include/vdwsph/lane_pairs.hpp) against plain scalar loops over the same rows:
 // the layout keeps every row's entries in order, and a sweep in lanes gives bitwise the sums of a
 // scalar loop, with rows of unequal length, a last group shorter than the lane count, masked
-// terms, and the geometry and weights that the density sweep stores for the later sweeps.
+// terms, and the weights that the density sweep stores for the later sweeps.
 #define BOOST_TEST_MODULE lane_pairs
 #include <boost/test/unit_test.hpp>
 
@@ -95,9 +95,9 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
   const auto s = make_scene(203, 2);
   const std::size_t n = s.x.size();
   // Scalar reference: a density sum with a kernel cutoff, and a gradient sum over the same pairs.
-  std::vector<double> rho_ref(n, 0.0), gx_ref(n, 0.0), gy_ref(n, 0.0), gx_long_ref(n, 0.0);
+  std::vector<double> rho_ref(n, 0.0), gx_ref(n, 0.0), gy_ref(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
-    double rho = 0.0, gx = 0.0, gy = 0.0, gx_long = 0.0;
+    double rho = 0.0, gx = 0.0, gy = 0.0;
     for (auto k = s.list.offsets[i]; k < s.list.offsets[i + 1]; ++k) {
       const auto j = static_cast<std::size_t>(s.list.j[static_cast<std::size_t>(k)]);
       const double dx = s.box.min_image_near(s.x[i] - s.x[j]);
@@ -110,13 +110,11 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
         const double w_r = LucyKernel::dw_dr_over_r_inv(r, ih);
         gx += s.m[j] * (w_r * dx);
         gy += s.m[j] * (w_r * dy);
-        gx_long += s.m[j] * ((2.0 * w_r) * dx);
       }
     }
     rho_ref[i] = rho;
     gx_ref[i] = gx;
     gy_ref[i] = gy;
-    gx_long_ref[i] = gx_long;
   }
 
   const double *m = s.m.data();
@@ -128,60 +126,46 @@ BOOST_AUTO_TEST_CASE(sweeps_equal_scalar_loops_bitwise) {
     record[i * stride + 1] = s.y[i];
     record[i * stride + 2] = s.radius[i];
   }
-  // Both layouts of the weights: two per slot, and one when the long range is the short one
-  // (long_is_short), where the sweeps get the first twice. The density sweep gives the long-range
-  // weight as 2 w_short (exact), so a sum over it tells which of the two a sweep was given.
-  for (const bool long_is_short : {false, true}) {
-    BOOST_TEST_CONTEXT("long_is_short " << long_is_short) {
-      LaneList lanes;
-      lanes.long_is_short = long_is_short;
-      lanes.assign(s.list, true);
-      BOOST_TEST(lanes.fields == (long_is_short ? 1U : 2U));
-      std::vector<double> rho(n, -1.0), gx(n, -1.0), gy(n, -1.0), gx_long(n, -1.0);
-      sweep_candidates<Lanes>(
-          lanes, s.box, record.data(), RecordStride<stride>{}, GroupRange{0, lanes.groups()},
-          [&](const LaneIndex &i) { return gather_quad(record.data(), stride, i).c; },
-          [&](Lanes &acc, const Lanes &R_i, const LaneIndex &j, const QuadLanes &p, const Lanes &,
-              const Lanes &, const Lanes &r2, const LaneMask &valid) {
-            const Lanes r = lane_sqrt(r2), ih = 2.0 / (0.8 * (R_i + p.c));
-            const LaneMask in = valid && r * ih < 1.0;
-            acc += zero_where(!in, gather(m, j) * LucyKernel::w_inv(r, ih));
-            const Lanes w = zero_where(!(in && r2 != 0.0), LucyKernel::dw_dr_over_r_inv(r, ih));
-            return PairWeights{w, 2.0 * w};
-          },
-          [&](const GroupRows &rows, const Lanes &acc) { rows.put(rho.data(), acc); });
-      struct Grad {
-        Lanes x, y, x_long;
-      };
-      sweep_stored<Grad>(
-          lanes, s.box, record.data(), RecordStride<stride>{}, GroupRange{0, lanes.groups()},
-          [](const LaneIndex &) { return 0; },
-          [&](Grad &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &dx,
-              const Lanes &dy, const Lanes &w_short, const Lanes &w_long) {
-            acc.x += gather(m, j) * (w_short * dx);
-            acc.y += gather(m, j) * (w_short * dy);
-            acc.x_long += gather(m, j) * (w_long * dx);
-          },
-          [&](const GroupRows &rows, const Grad &acc) {
-            rows.put(gx.data(), acc.x);
-            rows.put(gy.data(), acc.y);
-            rows.put(gx_long.data(), acc.x_long);
-          });
-      // Bitwise: memcmp, so that -0 against +0 would fail too.
-      BOOST_TEST(std::memcmp(rho.data(), rho_ref.data(), n * sizeof(double)) == 0);
-      BOOST_TEST(std::memcmp(gx.data(), gx_ref.data(), n * sizeof(double)) == 0);
-      BOOST_TEST(std::memcmp(gy.data(), gy_ref.data(), n * sizeof(double)) == 0);
-      const auto &want_long = long_is_short ? gx_ref : gx_long_ref;
-      BOOST_TEST(std::memcmp(gx_long.data(), want_long.data(), n * sizeof(double)) == 0);
-      double rho_sum = 0.0, g_sum = 0.0;
-      for (std::size_t i = 0; i < n; ++i) {
-        rho_sum += rho[i];
-        g_sum += std::abs(gx_long[i]);
-      }
-      BOOST_TEST(rho_sum > 0.0); // the sums did real work
-      BOOST_TEST(g_sum > 0.0);
-    }
+  LaneList lanes;
+  lanes.assign(s.list, true);
+  std::vector<double> rho(n, -1.0), gx(n, -1.0), gy(n, -1.0);
+  sweep_candidates<Lanes>(
+      lanes, s.box, record.data(), RecordStride<stride>{}, GroupRange{0, lanes.groups()},
+      [&](const LaneIndex &i) { return gather_quad(record.data(), stride, i).c; },
+      [&](Lanes &acc, const Lanes &R_i, const LaneIndex &j, const QuadLanes &p, const Lanes &,
+          const Lanes &, const Lanes &r2, const LaneMask &valid) {
+        const Lanes r = lane_sqrt(r2), ih = 2.0 / (0.8 * (R_i + p.c));
+        const LaneMask in = valid && r * ih < 1.0;
+        acc += zero_where(!in, gather(m, j) * LucyKernel::w_inv(r, ih));
+        return zero_where(!(in && r2 != 0.0), LucyKernel::dw_dr_over_r_inv(r, ih));
+      },
+      [&](const GroupRows &rows, const Lanes &acc) { rows.put(rho.data(), acc); });
+  struct Grad {
+    Lanes x, y;
+  };
+  sweep_stored<Grad>(
+      lanes, s.box, record.data(), RecordStride<stride>{}, GroupRange{0, lanes.groups()},
+      [](const LaneIndex &) { return 0; },
+      [&](Grad &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &dx, const Lanes &dy,
+          const Lanes &w) {
+        acc.x += gather(m, j) * (w * dx);
+        acc.y += gather(m, j) * (w * dy);
+      },
+      [&](const GroupRows &rows, const Grad &acc) {
+        rows.put(gx.data(), acc.x);
+        rows.put(gy.data(), acc.y);
+      });
+  // Bitwise: memcmp, so that -0 against +0 would fail too.
+  BOOST_TEST(std::memcmp(rho.data(), rho_ref.data(), n * sizeof(double)) == 0);
+  BOOST_TEST(std::memcmp(gx.data(), gx_ref.data(), n * sizeof(double)) == 0);
+  BOOST_TEST(std::memcmp(gy.data(), gy_ref.data(), n * sizeof(double)) == 0);
+  double rho_sum = 0.0, g_sum = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    rho_sum += rho[i];
+    g_sum += std::abs(gx[i]);
   }
+  BOOST_TEST(rho_sum > 0.0); // the sums did real work
+  BOOST_TEST(g_sum > 0.0);
 }
 
 BOOST_AUTO_TEST_CASE(masked_terms_leave_sums_unchanged) {

@@ -7,9 +7,9 @@
 // The candidate rows are laid out for the lanes once per list build (LaneList: step t of the
 // group's lane l in slot first + t W + l, so a step's partners are one vector load). Two loops:
 //   sweep_candidates  computes each pair's geometry from the positions. The density sweep also
-//                     stores the pair's kernel weights in the list's slots.
-//   sweep_stored      the later sweeps of the same evaluation, which load the weights instead of
-//                     recomputing distances, square roots and kernels (the weights are 0 where a
+//                     stores the pair's kernel weight in the list's slots.
+//   sweep_stored      the later sweeps of the same evaluation, which load the weight instead of
+//                     recomputing distances, square roots and kernels (the weight is 0 where a
 //                     pair is out of range, so those slots add +0). The displacement is recomputed
 //                     from the positions, exactly as the density sweep computed it: one more
 //                     record read from cache is cheaper than two more streams from memory.
@@ -35,8 +35,8 @@ namespace vdw {
 // longest row. A row shorter than that is padded with its own index, and `valid` marks its real
 // entries. `order` sorts the rows by length within windows of sort_window consecutive rows, so
 // that a group's rows are about as long as each other (less padding) and still close in memory;
-// no row's own order changes, so no sum does. The per-slot geometry and weights are written by
-// the density sweep of each evaluation.
+// no row's own order changes, so no sum does. The per-slot weights are written by the density
+// sweep of each evaluation.
 struct LaneList {
   std::size_t rows = 0;
   std::vector<std::int32_t> order; // rows in group order
@@ -44,12 +44,9 @@ struct LaneList {
   std::vector<std::int32_t> steps; // per group
   std::vector<double> length;      // per row (lanes compare it with the step)
   AlignedVector<std::int32_t> j;   // per slot
-  // Per step (lane_count slots), side by side in one stream: (dW/dr)/r at h_ij and at H_ij, 0 out
-  // of range. When the two ranges are the same (long_is_short, to be set before assign) only the
-  // first is stored, `fields` = 1 per slot, and the sweeps are given it twice.
+  // Per slot: the kernel weight (dW/dr)/r of the list's range, 0 out of range (the RHS keeps one
+  // list per range, rhs.hpp).
   AlignedVector<double> geometry;
-  bool long_is_short = false;
-  std::size_t fields = 2;
   // Set by assign when the slots' indices and weights exceed cache_bytes: the sweeps then prefetch
   // them prefetch_steps ahead, which the hardware prefetcher alone does not do far enough for a
   // loop this busy (docs/performance.md, "Prefetching"); below it they stay in cache and the
@@ -61,7 +58,7 @@ struct LaneList {
   static constexpr std::size_t prefetch_steps = 16;
   static constexpr std::size_t sort_window = 16 * lane_count;
 
-  // Lays out `list`; with_geometry sizes the per-slot geometry too.
+  // Lays out `list`; with_geometry sizes the per-slot weights too.
   void assign(const CandidateList &list, bool with_geometry);
   std::size_t groups() const { return steps.size(); }
   LaneIndex group_rows(std::size_t g) const {
@@ -70,11 +67,6 @@ struct LaneList {
       r[l] = order[std::min(g * lane_count + l, rows - 1)];
     return r;
   }
-};
-
-// The kernel weights the density sweep stores for the sweeps after it.
-struct PairWeights {
-  Lanes w_short, w_long;
 };
 
 // The rows of one group (lane l holding row index[l], the first `count` lanes real), as the sweeps
@@ -105,30 +97,17 @@ VDWSPH_INLINE inline GroupRows group_of(const LaneList &list, std::size_t g,
   return {rows, std::min(lane_count, list.rows - g * lane_count)};
 }
 
-// Field k of the step that starts at slot s, in a list of `fields` weights per slot. The field
-// count is a template argument, so that the sweeps' address arithmetic is the same as for a
-// fixed layout.
-template <std::size_t fields>
-VDWSPH_INLINE inline double *field(double *geometry, std::size_t s, std::size_t k) {
-  return geometry + s * fields + k * lane_count;
-}
-template <std::size_t fields>
-VDWSPH_INLINE inline Lanes load(const double *geometry, std::size_t s, std::size_t k) {
-  return Lanes(geometry + s * fields + k * lane_count, stdx::element_aligned);
-}
-
-// Prefetches the partner indices and the `fields` weights (none: 0) of the step prefetch_steps
-// after slot s (for writing when `write`); a hint only, so an address past the end is harmless.
-template <std::size_t fields, bool write>
+// Prefetches the partner indices and (weights) the weights of the step prefetch_steps after slot
+// s (for writing when `write`); a hint only, so an address past the end is harmless.
+template <bool weights, bool write>
 VDWSPH_INLINE inline void prefetch_step(const LaneList &list, std::size_t s) {
   const std::size_t ahead = s + LaneList::prefetch_steps * lane_count;
   auto at = [](const void *base, std::size_t bytes) {
     return reinterpret_cast<const void *>(reinterpret_cast<std::uintptr_t>(base) + bytes);
   };
-  constexpr std::size_t step_bytes = lane_count * sizeof(double);
-  for (std::size_t b = 0; b < fields * step_bytes; b += 64)
-    __builtin_prefetch(at(list.geometry.data(), ahead * fields * sizeof(double) + b), write ? 1 : 0,
-                       0);
+  if constexpr (weights)
+    for (std::size_t b = 0; b < lane_count * sizeof(double); b += 64)
+      __builtin_prefetch(at(list.geometry.data(), ahead * sizeof(double) + b), write ? 1 : 0, 0);
   __builtin_prefetch(at(list.j.data(), ahead * sizeof(std::int32_t)), 0, 0);
 }
 
@@ -139,12 +118,12 @@ struct StepPartners {
   QuadLanes p;
   Lanes dx, dy;
 };
-template <std::size_t fields, bool write>
+template <bool weights, bool write>
 VDWSPH_INLINE inline StepPartners
 step_partners(const LaneList &list, const PeriodicBox &box, const double *record,
               std::size_t stride, const QuadLanes &mine_xy, std::size_t s, LaneIndex &j) {
   if (list.streams)
-    prefetch_step<fields, write>(list, s);
+    prefetch_step<weights, write>(list, s);
   std::memcpy(j.data(), &list.j[s], sizeof j);
   const QuadLanes p = gather_quad(record, stride, j);
   return {p, min_image_near(box, mine_xy.a - p.a), min_image_near(box, mine_xy.b - p.b)};
@@ -184,9 +163,9 @@ inline GroupRange groups_of_rows(std::size_t begin, std::size_t end) {
 // with gather_quad). For each group of `groups`, own(rows) loads what the pair function needs of
 // the rows' own particles; then pair(acc, own, j, p, dx, dy, r2, valid) sees each row's partners in
 // list order (itself included), p being the partners' first four record fields, and applies its
-// own cutoff, the list being a superset. If pair returns PairWeights, they are stored in the list's
-// slots (sweep_stored). store(rows, acc) writes the group's rows (GroupRows). Run by the calling
-// thread (the RHS calls it per chunk inside its wavefront's OpenMP region, wavefront.hpp).
+// own cutoff, the list being a superset. If pair returns the pair's weight (Lanes), it is stored in
+// the list's slots (sweep_stored). store(rows, acc) writes the group's rows (GroupRows). Run by the
+// calling thread (the RHS calls it per chunk inside its wavefront's OpenMP region, wavefront.hpp).
 //
 // Why the loop is an undeferred task (`omp task if (0)`: it runs at once, on the calling thread,
 // also outside any parallel region, for 2-25 ns more than a plain call): GCC compiles the body of
@@ -201,78 +180,53 @@ sweep_candidates(LaneList &list, const PeriodicBox &box, const double *record, R
   constexpr bool stores =
       !std::is_void_v<decltype(pair(std::declval<Acc &>(), own(LaneIndex{}), LaneIndex{},
                                     QuadLanes(), Lanes(), Lanes(), Lanes(), LaneMask()))>;
-  // fields: the weights stored per slot (0: none).
-  auto sweep = [&](auto fields_c) VDWSPH_INLINE {
-    constexpr std::size_t fields = decltype(fields_c)::value;
-    double *geometry = list.geometry.data();
+  double *geometry = list.geometry.data();
 #pragma omp task if (0) default(shared)
-    for (std::size_t g = groups.begin; g < groups.end; ++g) {
-      const auto [rows, mine_xy, slot0, steps] = detail::group_start(list, record, stride, g);
-      const Lanes length = gather(list.length.data(), rows);
-      const auto mine = own(rows);
-      Acc acc{};
-      LaneIndex j{};
-      for (std::size_t t = 0; t < steps; ++t) {
-        const std::size_t s = slot0 + t * lane_count;
-        const auto [p, dx, dy] =
-            detail::step_partners<fields, true>(list, box, record, stride, mine_xy, s, j);
-        const LaneMask valid = Lanes(static_cast<double>(t)) < length;
-        if constexpr (fields > 0) {
-          const PairWeights w = pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
-          w.w_short.copy_to(detail::field<fields>(geometry, s, 0), stdx::element_aligned);
-          if constexpr (fields == 2)
-            w.w_long.copy_to(detail::field<fields>(geometry, s, 1), stdx::element_aligned);
-        } else {
-          pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
-        }
+  for (std::size_t g = groups.begin; g < groups.end; ++g) {
+    const auto [rows, mine_xy, slot0, steps] = detail::group_start(list, record, stride, g);
+    const Lanes length = gather(list.length.data(), rows);
+    const auto mine = own(rows);
+    Acc acc{};
+    LaneIndex j{};
+    for (std::size_t t = 0; t < steps; ++t) {
+      const std::size_t s = slot0 + t * lane_count;
+      const auto [p, dx, dy] =
+          detail::step_partners<stores, true>(list, box, record, stride, mine_xy, s, j);
+      const LaneMask valid = Lanes(static_cast<double>(t)) < length;
+      if constexpr (stores) {
+        const Lanes w = pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
+        w.copy_to(geometry + s, stdx::element_aligned);
+      } else {
+        pair(acc, mine, j, p, dx, dy, dx * dx + dy * dy, valid);
       }
-      store(detail::group_of(list, g, rows), acc);
     }
-  };
-  if constexpr (stores) {
-    if (list.fields == 1)
-      sweep(std::integral_constant<std::size_t, 1>{});
-    else
-      sweep(std::integral_constant<std::size_t, 2>{});
-  } else {
-    sweep(std::integral_constant<std::size_t, 0>{});
+    store(detail::group_of(list, g, rows), acc);
   }
 }
 
 // Over the slots of `groups` that the density sweep of this evaluation filled: pair(acc, own, j,
-// p, dx, dy, w_short, w_long); own, store and the task as above. `record` is the caller's own
-// record with x, y first, the same values the density sweep read (so dx, dy are its bits), and p
-// its first four fields.
+// p, dx, dy, w); own, store and the task as above. `record` is the caller's own record with x, y
+// first, the same values the density sweep read (so dx, dy are its bits), and p its first four
+// fields.
 template <class Acc, std::size_t stride, class OwnFn, class PairFn, class StoreFn>
 VDWSPH_INLINE inline void
 sweep_stored(const LaneList &list, const PeriodicBox &box, const double *record,
              RecordStride<stride>, GroupRange groups, OwnFn &&own, PairFn &&pair, StoreFn &&store) {
-  auto sweep = [&](auto fields_c) VDWSPH_INLINE {
-    constexpr std::size_t fields = decltype(fields_c)::value;
-    const double *geometry = list.geometry.data();
+  const double *geometry = list.geometry.data();
 #pragma omp task if (0) default(shared)
-    for (std::size_t g = groups.begin; g < groups.end; ++g) {
-      const auto [rows, mine_xy, slot0, steps] = detail::group_start(list, record, stride, g);
-      const auto mine = own(rows);
-      Acc acc{};
-      LaneIndex j{};
-      for (std::size_t t = 0; t < steps; ++t) {
-        const std::size_t s = slot0 + t * lane_count;
-        const auto [p, dx, dy] =
-            detail::step_partners<fields, false>(list, box, record, stride, mine_xy, s, j);
-        const Lanes w_short = detail::load<fields>(geometry, s, 0);
-        if constexpr (fields == 1)
-          pair(acc, mine, j, p, dx, dy, w_short, w_short);
-        else
-          pair(acc, mine, j, p, dx, dy, w_short, detail::load<fields>(geometry, s, 1));
-      }
-      store(detail::group_of(list, g, rows), acc);
+  for (std::size_t g = groups.begin; g < groups.end; ++g) {
+    const auto [rows, mine_xy, slot0, steps] = detail::group_start(list, record, stride, g);
+    const auto mine = own(rows);
+    Acc acc{};
+    LaneIndex j{};
+    for (std::size_t t = 0; t < steps; ++t) {
+      const std::size_t s = slot0 + t * lane_count;
+      const auto [p, dx, dy] =
+          detail::step_partners<true, false>(list, box, record, stride, mine_xy, s, j);
+      pair(acc, mine, j, p, dx, dy, Lanes(geometry + s, stdx::element_aligned));
     }
-  };
-  if (list.fields == 1)
-    sweep(std::integral_constant<std::size_t, 1>{});
-  else
-    sweep(std::integral_constant<std::size_t, 2>{});
+    store(detail::group_of(list, g, rows), acc);
+  }
 }
 
 } // namespace vdw
