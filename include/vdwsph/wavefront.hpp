@@ -64,8 +64,9 @@ public:
   // chunks its partner range spans, on average. Up to cache_bytes the stages interleave; beyond,
   // stage `first` runs on every chunk of a thread before the next stage starts: the slots would
   // come from memory anyway, and three sweeps streaming at once ran 1-5 % slower than one after
-  // another (the paper's scene at N = 57,600, a 15 MB window). Interleaving gained 2 % at 5.8 MB
-  // and cost nothing at 7.3 MB (docs/performance.md, "Wavefront").
+  // another (the paper's scene at N = 57,600, then a 15 MB window; 12.3 MB with one list per
+  // range, rhs.hpp). Interleaving gained 2 % at 5.8 MB and cost nothing at 7.3 MB
+  // (docs/performance.md, "Wavefront"; at 12.3 MB it still gains nothing, "One list per range").
   std::size_t window_bytes() const { return window_bytes_; }
   bool interleaves() const { return window_bytes_ <= cache_bytes; }
   static constexpr std::size_t cache_bytes = std::size_t{8} << 20;
