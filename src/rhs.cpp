@@ -138,8 +138,8 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
   rank_.resize(n);
   for (std::size_t k = 0; k < n; ++k)
     order_[k] = rank_[k] = static_cast<std::int32_t>(k);
-  for (auto *v : {&x_, &y_, &vx_, &vy_, &m_, &support_, &list_radius_, &short_radius_, &x_build_,
-                  &y_build_, &state_a_, &state_b_})
+  for (auto *v : {&x_, &y_, &vx_, &vy_, &m_, &support_, &list_radius_, &short_radius_,
+                  &pilot_radius_, &x_build_, &y_build_, &state_a_, &state_b_})
     v->assign(n, 0.0);
   for (auto *v : {&short_ax_, &short_ay_, &short_du_stress_, &short_du_heat_})
     v->assign(split_ranges_ ? n : 0, 0.0);
@@ -238,9 +238,10 @@ void SphRhs::sort_into_cells(const ConstStateView &s) {
 }
 
 // The lists at the current (loaded) positions: list_ with radii R^l = max(h0, R) + s and
-// short_list_ with R^s = max(h0, h) + s, R and h the last known supports and smoothing lengths;
-// capped at L/2, where the minimum image stops being unique (R itself never exceeds it:
-// AdaptiveKernel::lambda_cap), so each list always holds every pair of its own build.
+// short_list_ with R^s = max(h0, h) + s (split_ranges_; else h0 + s, the pilot sum's alone), R and
+// h the last known supports and smoothing lengths; capped at L/2, where the minimum image stops
+// being unique (R itself never exceeds it: AdaptiveKernel::lambda_cap), so each list always holds
+// every pair of its own build.
 void SphRhs::build_list() {
   const std::size_t n = mass_.size();
   list_valid_ = false;
@@ -249,7 +250,9 @@ void SphRhs::build_list() {
     const auto k = static_cast<std::size_t>(sk);
     const auto i = static_cast<std::size_t>(order_[k]);
     list_radius_[k] = std::min(std::max(model_.h0, support_state_[i]) + skin_, cap);
-    short_radius_[k] = std::min(std::max(model_.h0, h_state_[i]) + skin_, cap);
+    pilot_radius_[k] = std::min(model_.h0 + skin_, cap);
+    short_radius_[k] =
+        split_ranges_ ? std::min(std::max(model_.h0, h_state_[i]) + skin_, cap) : pilot_radius_[k];
   });
   grid_.build(model_.box, x_, y_, model_.h0);
   grid_.set_radii(list_radius_);
@@ -260,12 +263,14 @@ void SphRhs::build_list() {
   // or the one range's in list_.
   list_lanes_.assign(list_, true);
   short_lanes_.assign(short_list_, split_ranges_);
-  // A chunk's stages read each list's index and weight per entry.
-  const std::size_t entry = sizeof(std::int32_t) + sizeof(double);
+  // A chunk's stages read each list's index and weight per entry (of list_, on average).
+  const double entry = sizeof(std::int32_t) + sizeof(double);
+  const double short_share = split_ranges_
+                                 ? static_cast<double>(short_list_.pairs()) /
+                                       static_cast<double>(std::max<std::size_t>(list_.pairs(), 1))
+                                 : 0.0;
   chunks_.assign(list_, LaneList::sort_window,
-                 split_ranges_
-                     ? entry + entry * short_list_.pairs() / std::max<std::size_t>(list_.pairs(), 1)
-                     : entry);
+                 static_cast<std::size_t>(std::lround(entry * (1.0 + short_share))));
   std::copy(x_.begin(), x_.end(), x_build_.begin());
   std::copy(y_.begin(), y_.end(), y_build_.begin());
   list_valid_ = true;
@@ -300,7 +305,7 @@ void SphRhs::neighbors_and_radii(const ConstStateView &s) {
     ++builds_.moved;
   } else {
     load_state(s);
-    held = list_holds({}, short_radius_);
+    held = list_holds({}, pilot_radius_); // and so the short list, whose radii are no smaller
     if (!held) { // a particle moved more than s/2 since the build
       sort_into_cells(s);
       build_list();
@@ -619,11 +624,8 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
             });
         return;
       }
-      // A sum that is off is written as 0, as the shared sweep writes it.
-      const auto each_group = [&](auto put, const auto &zero) {
-        for (std::size_t g = groups.begin; g < groups.end; ++g)
-          put(detail::group_of(list_lanes_, g, list_lanes_.group_rows(g)), zero);
-      };
+      // A sum that is off is never written: its fields keep the zeros of their allocation (the
+      // model's terms are fixed), as the shared sweep would write them.
       if (short_sums)
         sweep_stored<ShortAcc>(
             short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, short_own,
@@ -632,8 +634,6 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
               short_terms(acc, i, j, gather_quad(rec + 4, stride, j), dx, dy, w);
             },
             put_short);
-      else
-        each_group(put_short, ShortAcc{});
       if (korteweg)
         sweep_stored<LongAcc>(
             list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
@@ -642,8 +642,6 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
                 const Lanes &dx, const Lanes &dy, const Lanes &w)
                 VDWSPH_INLINE { long_terms(acc, rhoH, a, dx, dy, w); },
             put_long);
-      else
-        each_group(put_long, LongAcc{});
     });
   });
   const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
@@ -898,7 +896,7 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
     if (!list_valid_)
       throw std::logic_error("SphRhs::run_phase(density): call evaluate() first");
     load_state(s);
-    if (!list_holds({}, short_radius_))
+    if (!list_holds({}, pilot_radius_))
       throw std::logic_error("SphRhs::run_phase(density): the list does not hold this state");
     pilot_density_and_radii();
     if (!lists_hold_supports())

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -71,6 +72,42 @@ BOOST_AUTO_TEST_CASE(reused_list_gives_bitwise_the_f_of_a_fresh_list) {
   BOOST_TEST(after.moved - before.moved >= 5);         // the displacement check fires
   BOOST_TEST(after.total - before.total <= calls / 2); // and the list is really reused
   BOOST_TEST(fresh.neighbor_builds() >= calls);
+}
+
+// Where H_ij != h_ij the short-range sums sweep a short list of their own, and otherwise one sweep
+// per stage does both ranges (rhs.hpp): in every setting of the ranges and the terms the reused
+// lists give bitwise the f of fresh ones, and a sum that is off leaves its fields at 0.
+BOOST_AUTO_TEST_CASE(reused_lists_give_the_f_of_fresh_ones_in_every_range_setting) {
+  const std::vector<std::vector<std::string>> settings = {
+      {"adke.enabled=false"},                              // H = 2 h fixed: split
+      {"kernel.H0=5.0"},                                   // 1/H_ij not a multiple of 1/h_ij
+      {"kernel.type=wendland-c2"},                         // split, the other kernel
+      {"terms.korteweg=false"},                            // split, no long-range gradients
+      {"terms.viscosity=false", "terms.conduction=false"}, // split, no short-range gradients
+      {"terms.energy=false"},                              // split, isothermal
+      {"kernel.H0=3.12"},                                  // H0 = h0: one sweep per stage
+      {"terms.cohesion=false", "terms.korteweg=false"}};   // no long range: one sweep
+  const int calls = 20;
+  for (const auto &set : settings) {
+    BOOST_TEST_CONTEXT(set.front() << (set.size() > 1 ? " ..." : "")) {
+      auto s = perturbed_scene(set);
+      SphRhs fresh(s.c.model, s.init.mass);
+      fresh.set_rebuild_every_call(true);
+      auto y = s.init.y;
+      for (int c = 0; c < calls; ++c) {
+        BOOST_TEST_REQUIRE((rhs_of(s.rhs, y) == rhs_of(fresh, y)), "call " << c);
+        drift(s.rhs, y, 0.01, 0.04);
+      }
+      BOOST_TEST(s.rhs.neighbor_list_builds().total <= calls / 2); // the lists were reused
+      const auto &f = s.rhs.fields();
+      auto all_zero = [](const std::vector<double> &v) {
+        return std::all_of(v.begin(), v.end(), [](double x) { return x == 0.0; });
+      };
+      BOOST_TEST(all_zero(f.drho_dx) == !s.c.model.korteweg);
+      BOOST_TEST(all_zero(f.lap_rho) == !s.c.model.korteweg);
+      BOOST_TEST(all_zero(f.dvx_dy) == !s.c.model.viscosity);
+    }
+  }
 }
 
 // A dilation of the drop's core, x -> c + (1 + a)(x - c) within l0 = 4 of the centre c, moves no

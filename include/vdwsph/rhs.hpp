@@ -154,7 +154,9 @@ private:
   ChunkPlan chunks_; // list_'s rows in chunks, with their partner ranges
   CandidateScratch list_scratch_;
   LaneList list_lanes_, short_lanes_; // the two lists laid out for the lanes (lane_pairs.hpp)
-  std::vector<double> list_radius_, short_radius_; // R^l_k and R^s_k (build_list)
+  // R^l_k, R^s_k and h0 + s (build_list). The displacement check runs with h0 + s, so that a
+  // particle that moved more than s/2 re-sorts the cells whatever its h.
+  std::vector<double> list_radius_, short_radius_, pilot_radius_;
   // H_ij != h_ij (the long range on, H0 != h0): the short-range sums (h_ij) sweep short_list_ and
   // the long-range ones (H_ij) list_, each storing its own weight, so that the short terms'
   // algebra runs only over short_list_'s slots, a quarter of list_'s in the paper's setting.
