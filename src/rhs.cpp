@@ -278,18 +278,26 @@ void SphRhs::build_list() {
 }
 
 // True when a list of radii list_radius holds every pair within the supports (support[k], or h0
-// when empty): the condition R_k + 2 d_k <= R^l_k of rhs.hpp, with a margin for rounding.
-bool SphRhs::list_holds(const std::vector<double> &support,
-                        const std::vector<double> &list_radius) {
+// when empty): the condition R_k + 2 d_k <= R^l_k of rhs.hpp, with a margin for rounding. With
+// radius2, in the same pass (one displacement per particle), also the list of radii radius2 for
+// the supports support2.
+bool SphRhs::list_holds(const std::vector<double> &support, const std::vector<double> &list_radius,
+                        const std::vector<double> *support2, const std::vector<double> *radius2) {
   const double L = model_.box.L;
   // 1 where every particle of a block keeps its room, 0 where one does not (ParticleBlock).
   return min_over_blocks(mass_.size(), 1, [&](auto b) VDWSPH_INLINE {
            using V = typename decltype(b)::V;
-           const V R = support.empty() ? V(model_.h0) : b.at(support);
-           const V room = b.at(list_radius) - (R * (1.0 + check_margin) + check_margin * L);
            const V dx = min_image_near(model_.box, b.at(x_) - b.at(x_build_));
            const V dy = min_image_near(model_.box, b.at(y_) - b.at(y_build_));
-           const auto fails = room < 0.0 || 4.0 * (dx * dx + dy * dy) > room * room;
+           const V d2 = dx * dx + dy * dy;
+           auto fails_for = [&](const V &R, const V &radius) VDWSPH_INLINE {
+             const V room = radius - (R * (1.0 + check_margin) + check_margin * L);
+             return room < 0.0 || 4.0 * d2 > room * room;
+           };
+           auto fails =
+               fails_for(support.empty() ? V(model_.h0) : b.at(support), b.at(list_radius));
+           if (radius2)
+             fails = fails || fails_for(b.at(*support2), b.at(*radius2));
            if constexpr (b.width == 1)
              return std::ptrdiff_t{!fails};
            else
@@ -323,8 +331,8 @@ void SphRhs::neighbors_and_radii(const ConstStateView &s) {
 }
 
 bool SphRhs::lists_hold_supports() {
-  return list_holds(support_, list_radius_) &&
-         (!split_ranges_ || list_holds(work_.h, short_radius_));
+  return split_ranges_ ? list_holds(support_, list_radius_, &work_.h, &short_radius_)
+                       : list_holds(support_, list_radius_);
 }
 
 // Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24). Without ADKE the
@@ -381,7 +389,8 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
     double *r = &particle_record_[k * particle_stride];
     r[2] = support_[k], r[3] = f.h[k];
     support_state_[static_cast<std::size_t>(order_[k])] = support_[k];
-    h_state_[static_cast<std::size_t>(order_[k])] = f.h[k];
+    if (split_ranges_) // the short list's radii
+      h_state_[static_cast<std::size_t>(order_[k])] = f.h[k];
   });
   fixed_radii_written_ = !model_.adke.enabled;
 }

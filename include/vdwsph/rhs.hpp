@@ -184,7 +184,9 @@ private:
   void sort_into_cells(const ConstStateView &s);
   void build_list();
   void load_state(const ConstStateView &s);
-  bool list_holds(const std::vector<double> &support, const std::vector<double> &list_radius);
+  bool list_holds(const std::vector<double> &support, const std::vector<double> &list_radius,
+                  const std::vector<double> *support2 = nullptr,
+                  const std::vector<double> *radius2 = nullptr);
   // Both lists hold every pair within the current supports (after the pilot sum).
   bool lists_hold_supports();
   // Phases 1-2 up to the supports: positions, list check (and rebuild), pilot density and radii.
