@@ -25,3 +25,9 @@ target_compile_options(scaling_ratio PRIVATE ${VDWSPH_WARNINGS})
 add_executable(bench_parallel bench_parallel.cpp)
 target_link_libraries(bench_parallel PRIVATE vdwsph_lib benchmark::benchmark)
 target_compile_options(bench_parallel PRIVATE ${VDWSPH_WARNINGS})
+
+# The part of each sweep's time that is memory at large N: chunks timed inside a whole sweep
+# against the same chunks repeated in cache (docs/performance.md, "Where the large-N cost is").
+add_executable(cache_penalty cache_penalty.cpp)
+target_link_libraries(cache_penalty PRIVATE vdwsph_lib)
+target_compile_options(cache_penalty PRIVATE ${VDWSPH_WARNINGS})

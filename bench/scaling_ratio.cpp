@@ -5,12 +5,15 @@
 // halves of a block. A separate benchmark run per size takes its two medians minutes apart, in
 // whichever phases they happen to meet, and its ratio moves by several per cent between runs.
 //
-//   scaling_ratio [S] [BLOCKS]     (default S = 8: N = 57,600; 40 blocks)
+//   scaling_ratio [S] [BLOCKS] [--phases]     (default S = 8: N = 57,600; 40 blocks)
 //
 // Prints, per block, the ratio (t_large / N_large) / (t_small / 900) summarized as median and
-// quartiles, beside the medians of the two times; one JSON object on stdout. One thread is the
-// target's setting: run it with OMP_NUM_THREADS=1.
+// quartiles, beside the medians of the two times; one JSON object on stdout. With --phases, the
+// same for each phase of the RHS (SphRhs::run_phase: density, gradients, forces), run one after
+// another on each scene in each block, and for evaluate() after them. One thread is the target's
+// setting: run it with OMP_NUM_THREADS=1.
 #include "bench_scene.hpp"
+#include "paired_stats.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -22,26 +25,81 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double quantile(std::vector<double> v, double f) {
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(f * static_cast<double>(v.size() - 1) + 0.5)];
-}
+using vdw::bench::quantile;
 
 int positive(const char *arg, const char *what) {
-  const int v = std::atoi(arg);
-  if (v < 1)
-    throw std::invalid_argument(std::string("scaling_ratio: ") + what +
-                                " must be a positive integer, got '" + arg + "'");
-  return v;
+  return vdw::bench::positive_argument("scaling_ratio", arg, what);
+}
+
+using Scene = vdw::bench::Scene;
+using Phase = vdw::SphRhs::Phase;
+
+// Per block and phase (density, gradients, forces, then a whole evaluate()): the per-particle
+// ratio.
+void phase_ratios(Scene &small, Scene &large, int scale, int blocks) {
+  std::vector<double> ds(small.init.y.size()), dl(large.init.y.size());
+  auto sequence = [](Scene &s, std::vector<double> &d, double *t) {
+    const double *y = s.init.y.data();
+    s.rhs->evaluate(0.0, y, d.data());
+    int k = 0;
+    for (const Phase p : {Phase::density, Phase::gradients, Phase::forces}) {
+      const auto t0 = Clock::now();
+      s.rhs->run_phase(p, y, d.data());
+      t[k++] += std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+    const auto t0 = Clock::now();
+    s.rhs->evaluate(0.0, y, d.data());
+    t[k] += std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  double warm[4] = {};
+  for (int k = 0; k < 3; ++k) {
+    sequence(small, ds, warm);
+    sequence(large, dl, warm);
+  }
+  const int per_block = scale * scale;
+  const double per_particle = static_cast<double>(small.init.mass.size()) /
+                              static_cast<double>(large.init.mass.size()) * per_block;
+  std::vector<double> ratio[4], t_small[4], t_large[4];
+  for (int b = 0; b < blocks; ++b) {
+    double ts[4] = {}, tl[4] = {};
+    for (int k = 0; k < per_block; ++k)
+      sequence(small, ds, ts);
+    sequence(large, dl, tl);
+    for (int p = 0; p < 4; ++p) {
+      ratio[p].push_back(tl[p] / ts[p] * per_particle);
+      t_small[p].push_back(ts[p] / per_block * 1e3);
+      t_large[p].push_back(tl[p] * 1e3);
+    }
+  }
+  const char *names[] = {"density", "gradients", "forces", "rhs"};
+  for (int p = 0; p < 4; ++p)
+    std::printf("{\"phase\": \"%s\", \"n_small\": %zu, \"n_large\": %zu, \"blocks\": %d, "
+                "\"small_ms_median\": %.5g, \"large_ms_median\": %.5g, "
+                "\"per_particle_ratio_median\": %.4f, \"per_particle_ratio_q1\": %.4f, "
+                "\"per_particle_ratio_q3\": %.4f}\n",
+                names[p], small.init.mass.size(), large.init.mass.size(), blocks,
+                quantile(t_small[p], 0.5), quantile(t_large[p], 0.5), quantile(ratio[p], 0.5),
+                quantile(ratio[p], 0.25), quantile(ratio[p], 0.75));
 }
 
 } // namespace
 
 int main(int argc, char **argv) try {
-  const int scale = argc > 1 ? positive(argv[1], "S") : 8;
-  const int blocks = argc > 2 ? positive(argv[2], "BLOCKS") : 40;
+  std::vector<const char *> numbers;
+  bool phases = false;
+  for (int a = 1; a < argc; ++a) {
+    if (std::string(argv[a]) == "--phases")
+      phases = true;
+    else
+      numbers.push_back(argv[a]);
+  }
+  const int scale = numbers.size() > 0 ? positive(numbers[0], "S") : 8;
+  const int blocks = numbers.size() > 1 ? positive(numbers[1], "BLOCKS") : 40;
   auto small = vdw::bench::make_scene(1), large = vdw::bench::make_scene(scale);
+  if (phases) {
+    phase_ratios(small, large, scale, blocks);
+    return 0;
+  }
   std::vector<double> ds(small.init.y.size()), dl(large.init.y.size());
   auto eval_small = [&] { small.rhs->evaluate(0.0, small.init.y.data(), ds.data()); };
   auto eval_large = [&] { large.rhs->evaluate(0.0, large.init.y.data(), dl.data()); };

@@ -843,32 +843,36 @@ void SphRhs::pilot_density_and_radii() {
 // The kernel is chosen per chunk (with_kernel_inline), so that each pair loop is compiled for each
 // kernel with the formulas inlined. A state the EOS cannot take is reported after the region
 // (nothing may throw inside it), for its smallest state index, unless check_eos is false.
+VDWSPH_INLINE inline void SphRhs::run_stage(Sweep stage, RowRange rows, StateView *d,
+                                            std::atomic<std::ptrdiff_t> &least) {
+  with_kernel_inline(model_.kernel, [&](auto kernel) VDWSPH_INLINE {
+    switch (stage) {
+    case Sweep::density: {
+      density_sums_with(kernel, rows);
+      const std::ptrdiff_t bad = eos_rows(rows);
+      for (std::ptrdiff_t now = least.load(std::memory_order_relaxed);
+           bad < now && !least.compare_exchange_weak(now, bad);) {
+      }
+      if (gradient_sweep_needed(model_))
+        gradient_records(rows);
+      break;
+    }
+    case Sweep::gradients:
+      evaluate_gradients_with(kernel, rows);
+      break;
+    case Sweep::forces:
+      evaluate_forces_with(*d, kernel, rows);
+      break;
+    }
+  });
+}
+
 void SphRhs::run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos) {
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   std::atomic<std::ptrdiff_t> bad{n};
   chunks_.run(static_cast<std::size_t>(first), static_cast<std::size_t>(last),
               [&](std::size_t stage, std::size_t c) VDWSPH_INLINE {
-                const RowRange rows = chunks_.rows_of(c);
-                with_kernel_inline(model_.kernel, [&](auto kernel) VDWSPH_INLINE {
-                  switch (static_cast<Sweep>(stage)) {
-                  case Sweep::density: {
-                    density_sums_with(kernel, rows);
-                    const std::ptrdiff_t least = eos_rows(rows);
-                    for (std::ptrdiff_t now = bad.load(std::memory_order_relaxed);
-                         least < now && !bad.compare_exchange_weak(now, least);) {
-                    }
-                    if (gradient_sweep_needed(model_))
-                      gradient_records(rows);
-                    break;
-                  }
-                  case Sweep::gradients:
-                    evaluate_gradients_with(kernel, rows);
-                    break;
-                  case Sweep::forces:
-                    evaluate_forces_with(*d, kernel, rows);
-                    break;
-                  }
-                });
+                run_stage(static_cast<Sweep>(stage), chunks_.rows_of(c), d, bad);
               });
   if (check_eos && bad.load() < n)
     eos_fault(bad.load());
@@ -930,6 +934,26 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
     break;
   }
   }
+  fields_stale_ = pairs_stale_ = true;
+}
+
+void SphRhs::run_phase_on_chunks(Phase phase, std::size_t first, std::size_t last, double *ydot) {
+  // What the phase reads must be there: the loaded state and supports (run_phase(density)) for the
+  // density and gradient sweeps, the gradients for the force sweep.
+  const Stage needed = phase == Phase::forces ? Stage::gradients : Stage::density;
+  if (phase == Phase::neighbors || stage_ < needed || last > chunks_.chunks() || first > last)
+    throw std::logic_error("SphRhs::run_phase_on_chunks: a density, gradients or forces phase on "
+                           "chunks [first, last) of chunk_plan(), after run_phase(density) (and, "
+                           "for forces, a gradients phase)");
+  const Sweep sweep = phase == Phase::density     ? Sweep::density
+                      : phase == Phase::gradients ? Sweep::gradients
+                                                  : Sweep::forces;
+  StateView d(ydot, layout_);
+  std::atomic<std::ptrdiff_t> bad{static_cast<std::ptrdiff_t>(mass_.size())};
+  for (std::size_t c = first; c < last; ++c)
+    run_stage(sweep, chunks_.rows_of(c), &d, bad);
+  if (phase == Phase::gradients)
+    stage_ = Stage::gradients; // the caller's to run on every chunk before the forces
   fields_stale_ = pairs_stale_ = true;
 }
 

@@ -12,6 +12,7 @@
 
 #include <atomic>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <random>
 #include <set>
@@ -60,6 +61,24 @@ std::set<std::size_t> partner_chunks(const CandidateList &list, const ChunkPlan 
   for (auto e = list.offsets[rows.begin]; e < list.offsets[rows.end]; ++e)
     out.insert(static_cast<std::size_t>(list.j[static_cast<std::size_t>(e)]) /
                plan.rows_per_chunk());
+  return out;
+}
+
+// y with every particle moved by up to 0.02 (well inside the skin, so the list is kept) and every
+// velocity and energy changed, so that every field a sweep reads differs.
+std::vector<double> moved_state(const std::vector<double> &y, const StateLayout &layout) {
+  auto out = y;
+  StateView v(out.data(), layout);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-0.02, 0.02);
+  for (Eigen::Index i = 0; i < v.x.size(); ++i) {
+    v.x[i] += u(rng);
+    v.y[i] += u(rng);
+    v.vx[i] += 5.0 * u(rng);
+    v.vy[i] += 5.0 * u(rng);
+    if (v.u.size())
+      v.u[i] *= 1.0 + u(rng);
+  }
   return out;
 }
 
@@ -156,22 +175,8 @@ BOOST_AUTO_TEST_CASE(wavefront_gives_the_f_of_whole_sweeps) {
       auto s = test::perturbed_scene(o);
       s.rhs.evaluate(0.0, s.init.y.data(), std::vector<double>(s.init.y.size()).data());
       BOOST_TEST(s.rhs.chunk_plan().interleaves() == (side == 60));
-      // The call before: every particle moved by up to 0.02 (well inside the skin, so the list is
-      // kept) and every velocity and energy changed, so every field a sweep reads differs.
-      auto before = s.init.y;
-      {
-        StateView v(before.data(), s.rhs.layout());
-        std::mt19937_64 rng(11);
-        std::uniform_real_distribution<double> u(-0.02, 0.02);
-        for (Eigen::Index i = 0; i < v.x.size(); ++i) {
-          v.x[i] += u(rng);
-          v.y[i] += u(rng);
-          v.vx[i] += 5.0 * u(rng);
-          v.vy[i] += 5.0 * u(rng);
-          if (v.u.size())
-            v.u[i] *= 1.0 + u(rng);
-        }
-      }
+      // The call before: every field a sweep reads differs (moved_state).
+      const auto before = moved_state(s.init.y, s.rhs.layout());
 #ifdef _OPENMP
     const int saved = omp_get_max_threads();
 #endif
@@ -198,4 +203,49 @@ BOOST_AUTO_TEST_CASE(wavefront_gives_the_f_of_whole_sweeps) {
 #endif
     }
   }
+}
+
+// The profiling entry point behind bench/cache_penalty.cpp runs run_phase's sweep on chunks
+// alone, and its pieces give bitwise the ydot of whole sweeps (run_phase), the pieces of each
+// sweep taken in reverse order:
+//   - forces: every row's accelerations and heating, set to NaN before, are written;
+//   - gradients: run after a density phase of a new state, whose gradients are still those of
+//     the state before (every particle moved, every velocity changed), so a chunk it skipped
+//     would give its partners stale gradients and change the forces;
+//   - density: run on the density run_phase left, so only a piece that wrote a wrong field is
+//     seen here (its sums from a stale state cannot be set up through the public calls).
+// Calls out of order or past the last chunk are refused.
+BOOST_AUTO_TEST_CASE(sweeps_on_chunks_give_the_f_of_whole_sweeps) {
+  const std::vector<std::string> o{"lattice.nx=60", "lattice.ny=60", "box.L=120"};
+  auto s = test::perturbed_scene(o);
+  const double *y = s.init.y.data();
+  const auto before = moved_state(s.init.y, s.rhs.layout());
+  std::vector<double> whole(s.init.y.size());
+  s.rhs.evaluate(0.0, y, whole.data());
+  for (const auto phase : {SphRhs::Phase::density, SphRhs::Phase::gradients, SphRhs::Phase::forces})
+    s.rhs.run_phase(phase, y, whole.data());
+  const std::size_t n = s.rhs.chunk_plan().chunks(), half = n / 2;
+  BOOST_TEST_REQUIRE(n > 2);
+  auto pieces = whole;
+  StateView d(pieces.data(), s.rhs.layout());
+  d.vx.setConstant(std::numeric_limits<double>::quiet_NaN());
+  d.vy.setConstant(std::numeric_limits<double>::quiet_NaN());
+  d.u.setConstant(std::numeric_limits<double>::quiet_NaN());
+  const auto builds = s.rhs.neighbor_builds();
+  s.rhs.evaluate(0.0, before.data(), std::vector<double>(s.init.y.size()).data());
+  s.rhs.run_phase(SphRhs::Phase::density, y, pieces.data());
+  for (const auto phase :
+       {SphRhs::Phase::density, SphRhs::Phase::gradients, SphRhs::Phase::forces}) {
+    s.rhs.run_phase_on_chunks(phase, half, n, pieces.data());
+    s.rhs.run_phase_on_chunks(phase, 0, half, pieces.data());
+  }
+  BOOST_TEST(s.rhs.neighbor_builds() == builds); // one list throughout
+  BOOST_TEST(std::memcmp(pieces.data(), whole.data(), whole.size() * sizeof(double)) == 0);
+  BOOST_CHECK_THROW(s.rhs.run_phase_on_chunks(SphRhs::Phase::neighbors, 0, 1, pieces.data()),
+                    std::logic_error);
+  BOOST_CHECK_THROW(s.rhs.run_phase_on_chunks(SphRhs::Phase::forces, 0, n + 1, pieces.data()),
+                    std::logic_error);
+  auto fresh = test::perturbed_scene(o);
+  BOOST_CHECK_THROW(fresh.rhs.run_phase_on_chunks(SphRhs::Phase::density, 0, 1, pieces.data()),
+                    std::logic_error);
 }

@@ -47,6 +47,8 @@
 #include "vdwsph/state.hpp"
 #include "vdwsph/wavefront.hpp"
 
+#include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
@@ -111,6 +113,12 @@ public:
   // its wavefront, and give the same bits (tests/test_wavefront.cpp).
   enum class Phase { neighbors, density, gradients, forces };
   void run_phase(Phase phase, const double *y, double *ydot);
+  // The sweep of run_phase(p) (p not neighbors) on the wavefront's chunks [first, last) only
+  // (chunk_plan()), without the work before it (load, list check, pilot sum); the fields it writes
+  // for those rows get the values run_phase gives them. For timing a sweep whose slots and partner
+  // records stay in cache against the whole sweep (bench/cache_penalty.cpp). Call it after
+  // run_phase(density) of the state, and the forces after a gradients phase on every chunk.
+  void run_phase_on_chunks(Phase phase, std::size_t first, std::size_t last, double *ydot);
   // Ordered pairs (i, j), i != j, of the last evaluation with r_ij < max(h_ij, H_ij) (with only the
   // short range on: r_ij < h_ij): the pair interactions of one RHS (docs/performance.md).
   std::int64_t interacting_pairs() const;
@@ -196,6 +204,8 @@ private:
   // The rest of phases 2-5, as the stages of a wavefront over chunks of rows (wavefront.hpp).
   enum class Sweep : std::size_t { density, gradients, forces };
   void run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos = true);
+  // One stage on one chunk (least: the first state index whose equation of state failed).
+  void run_stage(Sweep stage, RowRange rows, StateView *d, std::atomic<std::ptrdiff_t> &least);
   // One chunk's work in each stage (d: the forces' output).
   template <class Kernel> void density_sums_with(Kernel, RowRange chunk);
   std::ptrdiff_t eos_rows(RowRange chunk);
