@@ -330,6 +330,13 @@ void SphRhs::neighbors_and_radii(const ConstStateView &s) {
   }
 }
 
+// The short list's check is implied by the long one wherever the list may be reused. With
+// R = c h (c = H0/h0 >= 1, case.cpp; rounding is far inside the margin), M = max(h0, h^b), the
+// long radius max(h0, c h^b) + s <= c M + s (caps only lower both), and x = s - margin L - 2 d >=
+// 0: the long check gives h (1 + margin) <= M + x / c <= M + x, the short one. x >= 0 holds after
+// the pilot check (2 d <= s - margin (h0 + L)) and after a build (d = 0) unless s < margin L: only
+// a skin of about 0 leaves the short check a window (of width (1 - 1/c) margin L in h) where it
+// alone fails. It stays for that case; it costs no pass.
 bool SphRhs::lists_hold_supports() {
   return split_ranges_ ? list_holds(support_, list_radius_, &work_.h, &short_radius_)
                        : list_holds(support_, list_radius_);

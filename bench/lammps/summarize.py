@@ -164,6 +164,9 @@ def main():
                     "pair_interactions_per_cpu_s": LAMMPS_PASSES * p_l / med(l_cpu),
                 },
                 "ratio": v_pips / l_pips,
+                # Each round times both codes back to back: the median of the rounds' own ratios
+                # pairs times of the same minutes, which the ratio of the medians does not.
+                "ratio_rounds_median": med(ratio_rounds),
                 "ratio_rounds_min": min(ratio_rounds), "ratio_rounds_max": max(ratio_rounds),
                 "ratio_cpu": (per_eval / med(v_cpu)) / (LAMMPS_PASSES * p_l / med(l_cpu)),
                 # Informational: at rest the evaluation reuses its skin lists; this is the ratio
@@ -225,16 +228,16 @@ def main():
           f"{os.cpu_count()} cores shared (load average at start {load_start or '?'}, at end "
           f"{load_end}): wall times are noisy.", "",
           "| N | cutoff | P(c) | neighbors 2P/N | vdwsph ms/eval | vdwsph M pair/s | "
-          "LAMMPS ms/step (Pair) | LAMMPS M pair/s | ratio vdwsph/LAMMPS | ratio range (rounds) "
-          "| ratio, CPU time |",
-          "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+          "LAMMPS ms/step (Pair) | LAMMPS M pair/s | ratio vdwsph/LAMMPS | ratio, median of "
+          "rounds | ratio range (rounds) | ratio, CPU time |",
+          "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         v, l = r["vdwsph"], r["lammps"]
         md.append(f"| {r['n']} | {r['cutoff']:g} | {r['pairs']} | {r['mean_neighbors']:.1f} | "
                   f"{1e3 * v['eval_s_median']:.3g} | {v['pair_interactions_per_s'] / 1e6:.3g} | "
                   f"{1e3 * l['pair_s_per_step_median']:.3g} | "
                   f"{l['pair_interactions_per_s'] / 1e6:.3g} | {r['ratio']:.2f} | "
-                  f"{r['ratio_rounds_min']:.2f}-{r['ratio_rounds_max']:.2f} | {r['ratio_cpu']:.2f} |")
+                  f"{r['ratio_rounds_median']:.2f} | {r['ratio_rounds_min']:.2f}-{r['ratio_rounds_max']:.2f} | {r['ratio_cpu']:.2f} |")
     md += ["", "vdwsph's list build, timed apart (at rest the evaluations above reuse the skin "
            "lists; in a run a build is needed when a particle has moved half the skin):", "",
            "| N | cutoff | build ms | build / evaluate | ratio with a build per evaluation |",
