@@ -13,6 +13,10 @@
 //                     pair is out of range, so those slots add +0). The displacement is recomputed
 //                     from the positions, exactly as the density sweep computed it: one more
 //                     record read from cache is cheaper than two more streams from memory.
+// The two share their group scaffolding (rows, own fields, accumulator, store: about 7 lines) but
+// not their steps (a length mask and weights stored, against weights loaded). They are written
+// apart on purpose: a shared loop would take a per-group step factory on the RHS's hottest path,
+// more machinery than the lines it saves. (A reading of the code, not a measurement.)
 #pragma once
 
 #include "vdwsph/aligned.hpp"
