@@ -1,11 +1,12 @@
 // A fixed amount of RHS work for instruction counting (callgrind), where the benchmark's
 // variable iteration counts would not do:
 //
-//   profile_rhs SCALE COUNT MODE     (N = 900 SCALE^2, MODE one of the below, COUNT repetitions)
+//   profile_rhs SCALE COUNT MODE [--fill-box]   (N = 900 SCALE^2, COUNT repetitions of MODE)
 //     rhs        evaluate() on the scene's state (the candidate list is reused: it still holds)
 //     rhs_fresh  the same with the list rebuilt at every call (SphRhs::set_rebuild_every_call)
 //     neighbors | density | gradients | forces   SphRhs::run_phase after one evaluate()
 //     verlet     COUNT Verlet-PC steps from the scene's state (one RHS each; the state moves)
+//   --fill-box   the scene without an edge (bench_scene.hpp, Fill::box) instead of the drop
 //
 // Only the repeated part is instrumented (valgrind --tool=callgrind --instr-atstart=no), so the
 // scene setup is not counted; scripts/bench.sh --callgrind runs it.
@@ -27,11 +28,12 @@
 #endif
 
 int main(int argc, char **argv) {
-  if (argc != 4) {
+  if (argc != 4 && !(argc == 5 && std::string(argv[4]) == "--fill-box")) {
     std::fprintf(stderr, "usage: profile_rhs SCALE COUNT "
-                         "rhs|rhs_fresh|neighbors|density|gradients|forces|verlet\n");
+                         "rhs|rhs_fresh|neighbors|density|gradients|forces|verlet [--fill-box]\n");
     return 2;
   }
+  const auto fill = argc == 5 ? vdw::bench::Fill::box : vdw::bench::Fill::drop;
   const int scale = std::stoi(argv[1]);
   const int count = std::stoi(argv[2]);
   const std::string mode = argv[3];
@@ -44,7 +46,7 @@ int main(int argc, char **argv) {
     throw std::invalid_argument(
         "profile_rhs: unknown mode '" + mode +
         "'; allowed: rhs, rhs_fresh, neighbors, density, gradients, forces, verlet");
-  auto s = vdw::bench::make_scene(scale);
+  auto s = vdw::bench::make_scene(scale, "lucy", fill);
   auto &rhs = *s.rhs;
   std::vector<double> ydot(s.init.y.size());
   rhs.set_rebuild_every_call(mode == "rhs_fresh");

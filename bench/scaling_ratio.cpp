@@ -5,11 +5,13 @@
 // halves of a block. A separate benchmark run per size takes its two medians minutes apart, in
 // whichever phases they happen to meet, and its ratio moves by several per cent between runs.
 //
-//   scaling_ratio [S] [BLOCKS] [--phases]     (default S = 8: N = 57,600; 40 blocks)
+//   scaling_ratio [S] [BLOCKS] [--phases] [--fill-box]   (default S = 8: N = 57,600; 40 blocks)
 //
 // Prints, per block, the ratio (t_large / N_large) / (t_small / 900) summarized as median and
-// quartiles, beside the medians of the two times; one JSON object on stdout. With --phases, the
-// same for each phase of the RHS (SphRhs::run_phase: density, gradients, forces), run one after
+// quartiles, beside the medians of the two times, the interacting pairs per particle of each scene
+// and the median ratio per pair; one JSON object on stdout. --fill-box runs the scene without an
+// edge (bench_scene.hpp, Fill::box), whose pairs per particle do not grow with N. With --phases,
+// the same for each phase of the RHS (SphRhs::run_phase: density, gradients, forces), run one after
 // another on each scene in each block, and for evaluate() after them. One thread is the target's
 // setting: run it with OMP_NUM_THREADS=1.
 #include "bench_scene.hpp"
@@ -87,15 +89,19 @@ void phase_ratios(Scene &small, Scene &large, int scale, int blocks) {
 int main(int argc, char **argv) try {
   std::vector<const char *> numbers;
   bool phases = false;
+  auto fill = vdw::bench::Fill::drop;
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--phases")
       phases = true;
+    else if (std::string(argv[a]) == "--fill-box")
+      fill = vdw::bench::Fill::box;
     else
       numbers.push_back(argv[a]);
   }
   const int scale = numbers.size() > 0 ? positive(numbers[0], "S") : 8;
   const int blocks = numbers.size() > 1 ? positive(numbers[1], "BLOCKS") : 40;
-  auto small = vdw::bench::make_scene(1), large = vdw::bench::make_scene(scale);
+  auto small = vdw::bench::make_scene(1, "lucy", fill);
+  auto large = vdw::bench::make_scene(scale, "lucy", fill);
   if (phases) {
     phase_ratios(small, large, scale, blocks);
     return 0;
@@ -124,13 +130,19 @@ int main(int argc, char **argv) try {
     t_large.push_back(l * 1e3);
     ratio.push_back((l / n_large) / (s / n_small));
   }
-  std::printf("{\"n_small\": %.0f, \"n_large\": %.0f, \"blocks\": %d,\n"
+  const double pairs_small = static_cast<double>(small.rhs->interacting_pairs()) / n_small;
+  const double pairs_large = static_cast<double>(large.rhs->interacting_pairs()) / n_large;
+  std::printf("{\"scene\": \"%s\", \"n_small\": %.0f, \"n_large\": %.0f, \"blocks\": %d,\n"
               " \"small_ms_median\": %.5g, \"large_ms_median\": %.5g,\n"
               " \"per_particle_ratio_median\": %.4f, \"per_particle_ratio_q1\": %.4f, "
               "\"per_particle_ratio_q3\": %.4f,\n"
+              " \"pairs_per_particle_small\": %.2f, \"pairs_per_particle_large\": %.2f, "
+              "\"per_pair_ratio_median\": %.4f,\n"
               " \"list_builds_small\": %lld, \"list_builds_large\": %lld}\n",
-              n_small, n_large, blocks, quantile(t_small, 0.5), quantile(t_large, 0.5),
-              quantile(ratio, 0.5), quantile(ratio, 0.25), quantile(ratio, 0.75),
+              fill == vdw::bench::Fill::box ? "fill-box" : "drop", n_small, n_large, blocks,
+              quantile(t_small, 0.5), quantile(t_large, 0.5), quantile(ratio, 0.5),
+              quantile(ratio, 0.25), quantile(ratio, 0.75), pairs_small, pairs_large,
+              quantile(ratio, 0.5) * pairs_small / pairs_large,
               static_cast<long long>(small.rhs->neighbor_list_builds().total),
               static_cast<long long>(large.rhs->neighbor_list_builds().total));
   return 0;
