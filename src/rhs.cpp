@@ -100,13 +100,6 @@ template <class F> VDWSPH_INLINE inline void for_rows(RowRange rows, F &&f) {
   for (; i < rows.end; ++i)
     f(ParticleBlock<1>{i});
 }
-// with_kernel (kernel.hpp), inlined: the sweeps must stay in the wavefront's OpenMP region.
-template <class F> VDWSPH_INLINE inline void with_kernel_inline(KernelType t, F &&f) {
-  if (t == KernelType::wendland_c2)
-    f(WendlandC2Kernel{});
-  else
-    f(LucyKernel{});
-}
 // The partners' masses m_j (internal order): m[0] broadcast when all are equal, else gathered.
 template <class Uniform>
 VDWSPH_INLINE inline Lanes mass_of(Uniform, const double *m, const LaneIndex &j) {
@@ -847,12 +840,12 @@ void SphRhs::pilot_density_and_radii() {
 //   density    rho and rho^H sums (storing the pairs' weights), EOS, gradient records
 //   gradients  gradient sweep, viscous and Korteweg tensors, force records
 //   forces     accelerations and heating, into d
-// The kernel is chosen per chunk (with_kernel_inline), so that each pair loop is compiled for each
+// The kernel is chosen per chunk (with_kernel), so that each pair loop is compiled for each
 // kernel with the formulas inlined. A state the EOS cannot take is reported after the region
 // (nothing may throw inside it), for its smallest state index, unless check_eos is false.
 VDWSPH_INLINE inline void SphRhs::run_stage(Sweep stage, RowRange rows, StateView *d,
                                             std::atomic<std::ptrdiff_t> &least) {
-  with_kernel_inline(model_.kernel, [&](auto kernel) VDWSPH_INLINE {
+  with_kernel(model_.kernel, [&](auto kernel) VDWSPH_INLINE {
     switch (stage) {
     case Sweep::density: {
       density_sums_with(kernel, rows);

@@ -118,8 +118,9 @@ constexpr std::string_view kernel_name(KernelType t) {
 
 // Calls f with the kernel type as a value (LucyKernel{} or WendlandC2Kernel{}): the hot loops are
 // compiled once per kernel and the choice is made once per sweep (once per chunk of the RHS's
-// wavefront), not per pair.
-template <class F> decltype(auto) with_kernel(KernelType t, F &&f) {
+// wavefront), not per pair. Always inlined: the RHS's sweeps must stay in the wavefront's OpenMP
+// region, not in a call that GCC may outline.
+template <class F> VDWSPH_INLINE inline decltype(auto) with_kernel(KernelType t, F &&f) {
   if (t == KernelType::wendland_c2)
     return f(WendlandC2Kernel{});
   return f(LucyKernel{});
