@@ -6,7 +6,7 @@
 // Fill::box instead sets L = nx spacing, so that the lattice fills the periodic box (the seam's
 // gap is one spacing too): a scene without an edge, whose pairs per particle do not depend on N.
 // It separates the code's scaling from the drop's, whose edge holds a share of the particles that
-// falls with N (docs/performance.md, "Pairs per particle").
+// falls with N (docs/performance.md, "The drop against a box without an edge").
 #pragma once
 
 #include "vdwsph/case.hpp"
