@@ -240,6 +240,10 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("adke", "lambda_min", m.adke.lambda_min, non_negative, "must be >= 0", e);
   r.get("adke", "lambda_max", m.adke.lambda_max, [](double v) { return v > 0.0; },
         "must be > 0 (inf: only the box cap L/(2 H0) applies)", e);
+  r.get("adke", "reference_density", m.adke.reference_density, non_negative,
+        "must be >= 0 (0: the geometric mean of Eq. 24)", e);
+  r.get("adke", "pilot_h", m.adke.pilot_h, non_negative, "must be >= 0 (0: kernel.h0)", e);
+  r.get("adke", "scale_long_range", m.adke.scale_long_range, any_bool, "", e);
 
   r.get("terms", "viscosity", m.viscosity, any_bool, "", e);
   r.get("terms", "conduction", m.conduction, any_bool, "", e);
@@ -305,6 +309,10 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   if (support > m.box.max_cutoff())
     fail(m.needs_long_range() ? "kernel.H0" : "kernel.h0", e[m.needs_long_range() ? "kernel.H0" : "kernel.h0"],
          "the kernel support must not exceed half the box, L/2 = " + std::to_string(m.box.L / 2));
+  if (m.pilot_h() > m.box.max_cutoff())
+    fail("adke.pilot_h", e["adke.pilot_h"],
+         "the pilot smoothing length must not exceed half the box, L/2 = " +
+             std::to_string(m.box.L / 2));
   if (m.adke.lambda_min > m.adke.lambda_max)
     fail("adke.lambda_min", e["adke.lambda_min"], "must be <= adke.lambda_max = " + e["adke.lambda_max"]);
   if (c.initial_density() >= m.eos.rho_max())

@@ -122,7 +122,12 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
   // H_i = lambda_i H0 = 2 (lambda_i h0) = 2 h_i exactly when H0 = 2 h0 (the paper's choice):
   // scaling by 2 is exact, so 1/H_ij = (1/h_ij)/2 bitwise and the pair loops save a division.
   // With H0 = h0 the two ranges are the same: 1/H_ij = 1/h_ij, and rho^H = rho bitwise.
-  long_over_short_ = model_.H0 == 2.0 * model_.h0 ? 0.5 : (model_.H0 == model_.h0 ? 1.0 : 0.0);
+  // With a fixed long range under ADKE (H_i = H0, h_i = lambda_i h0) neither holds.
+  long_over_short_ = model_.adke.enabled && !model_.long_range_adapts() ? 0.0
+                     : model_.H0 == 2.0 * model_.h0                     ? 0.5
+                     : model_.H0 == model_.h0                           ? 1.0
+                                                                        : 0.0;
+  pilot_h_ = model_.adke.enabled ? model_.pilot_h() : model_.h0;
   supports_are_h0_ = !model_.adke.enabled && (!model_.needs_long_range() || model_.H0 <= model_.h0);
   split_ranges_ = model_.needs_long_range() && long_over_short_ != 1.0;
   work_.resize(n);
@@ -230,9 +235,9 @@ void SphRhs::sort_into_cells(const ConstStateView &s) {
   load_state(s);
 }
 
-// The lists at the current (loaded) positions: list_ with radii R^l = max(h0, R) + s and
-// short_list_ with R^s = max(h0, h) + s (split_ranges_; else h0 + s, the pilot sum's alone), R and
-// h the last known supports and smoothing lengths; capped at L/2, where the minimum image stops
+// The lists at the current (loaded) positions: list_ with radii R^l = max(h_p, R) + s and
+// short_list_ with R^s = max(h_p, h) + s (split_ranges_; else h_p + s, the pilot sum's alone), R
+// and h the last known supports and smoothing lengths; capped at L/2, where the minimum image stops
 // being unique (R itself never exceeds it: AdaptiveKernel::lambda_cap), so each list always holds
 // every pair of its own build.
 void SphRhs::build_list() {
@@ -242,10 +247,10 @@ void SphRhs::build_list() {
   parallel_for(static_cast<std::ptrdiff_t>(n), [&](std::ptrdiff_t sk) {
     const auto k = static_cast<std::size_t>(sk);
     const auto i = static_cast<std::size_t>(order_[k]);
-    list_radius_[k] = std::min(std::max(model_.h0, support_state_[i]) + skin_, cap);
-    pilot_radius_[k] = std::min(model_.h0 + skin_, cap);
+    list_radius_[k] = std::min(std::max(pilot_h_, support_state_[i]) + skin_, cap);
+    pilot_radius_[k] = std::min(pilot_h_ + skin_, cap);
     short_radius_[k] =
-        split_ranges_ ? std::min(std::max(model_.h0, h_state_[i]) + skin_, cap) : pilot_radius_[k];
+        split_ranges_ ? std::min(std::max(pilot_h_, h_state_[i]) + skin_, cap) : pilot_radius_[k];
   });
   grid_.build(model_.box, x_, y_, model_.h0);
   grid_.set_radii(list_radius_);
@@ -287,8 +292,7 @@ bool SphRhs::list_holds(const std::vector<double> &support, const std::vector<do
              const V room = radius - (R * (1.0 + check_margin) + check_margin * L);
              return room < 0.0 || 4.0 * d2 > room * room;
            };
-           auto fails =
-               fails_for(support.empty() ? V(model_.h0) : b.at(support), b.at(list_radius));
+           auto fails = fails_for(support.empty() ? V(pilot_h_) : b.at(support), b.at(list_radius));
            if (radius2)
              fails = fails || fails_for(b.at(*support2), b.at(*radius2));
            if constexpr (b.width == 1)
@@ -299,7 +303,7 @@ bool SphRhs::list_holds(const std::vector<double> &support, const std::vector<do
 }
 
 void SphRhs::neighbors_and_radii(const ConstStateView &s) {
-  bool held = false; // the list held every pair within h0 at the current positions
+  bool held = false; // the list held every pair within h_p at the current positions
   if (!list_valid_ || rebuild_every_call_) {
     sort_into_cells(s);
     build_list();
@@ -307,14 +311,14 @@ void SphRhs::neighbors_and_radii(const ConstStateView &s) {
   } else {
     load_state(s);
     held = list_holds({}, pilot_radius_); // and so the short list, whose radii are no smaller
-    if (!held) { // a particle moved more than s/2 since the build
+    if (!held) {                          // a particle moved more than s/2 since the build
       sort_into_cells(s);
       build_list();
       ++builds_.moved;
     }
   }
   pilot_density_and_radii();
-  // The pilot sum was exact (checked with h0); the adaptive supports may have grown past the list.
+  // The pilot sum was exact (checked with h_p); the adaptive supports may have grown past the list.
   // With supports fixed at h0 this check is the one above, bit for bit (same radii, same margin):
   // it is skipped when that one held.
   if (!(held && supports_are_h0_) && !lists_hold_supports()) {
@@ -329,14 +333,15 @@ void SphRhs::neighbors_and_radii(const ConstStateView &s) {
 // 0: the long check gives h (1 + margin) <= M + x / c <= M + x, the short one. x >= 0 holds after
 // the pilot check (2 d <= s - margin (h0 + L)) and after a build (d = 0) unless s < margin L: only
 // a skin of about 0 leaves the short check a window (of width (1 - 1/c) margin L in h) where it
-// alone fails. It stays for that case; it costs no pass.
+// alone fails. It stays for that case and for a fixed long range (R = max(h, H0): the argument
+// needs R = c h); it costs no pass.
 bool SphRhs::lists_hold_supports() {
   return split_ranges_ ? list_holds(support_, list_radius_, &work_.h, &short_radius_)
                        : list_holds(support_, list_radius_);
 }
 
-// Pilot density with h0 (Eq. 10), then the bandwidth factors (Eqs. 23-24). Without ADKE the
-// pilot density is the density itself (h = h0): density_sums copies it instead of a second sum.
+// Pilot density with h_p (pilot_h_, Eq. 10), then the bandwidth factors (Eqs. 23-24). Without ADKE
+// the pilot density is the density itself (h = h0): density_sums copies it instead of a second sum.
 template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   // Without ADKE every h_k is h0 and every H_k H0 at every call, whatever the order of the
   // particles: the radii and the records' R, h written once stay right.
@@ -344,7 +349,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
     return;
   const std::size_t n = mass_.size();
   auto &f = work_;
-  const double h0 = model_.h0, h0_sq = h0 * h0;
+  const double h0 = pilot_h_, h0_sq = h0 * h0;
   const Lanes inv_h0(1.0 / h0);
   const double *m = m_.data();
   if (model_.adke.enabled)
@@ -384,7 +389,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
   parallel_for(sn, [&](std::ptrdiff_t sk) {
     const auto k = static_cast<std::size_t>(sk);
     f.h[k] = f.lambda[k] * model_.h0;
-    f.H[k] = f.lambda[k] * model_.H0;
+    f.H[k] = model_.long_range_adapts() ? f.lambda[k] * model_.H0 : model_.H0;
     support_[k] = long_range ? std::max(f.h[k], f.H[k]) : f.h[k];
     double *r = &particle_record_[k * particle_stride];
     r[2] = support_[k], r[3] = f.h[k];

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <span>
 #include <vector>
 
 using namespace vdw;
@@ -23,7 +25,8 @@ BOOST_AUTO_TEST_CASE(bandwidth_factors_follow_eqs_23_24) {
   const double g = std::pow(1.6 * 1.2 * 0.8 * 0.05, 0.25);
   BOOST_TEST(std::exp(log_g) == g, boost::test_tools::tolerance(1e-14));
   for (std::size_t i = 0; i < rho.size(); ++i) {
-    const double expected = std::min(0.9 * std::pow(rho[i] / g, -0.6), AdaptiveKernel::lambda_cap(m));
+    const double expected =
+        std::min(0.9 * std::pow(rho[i] / g, -0.6), AdaptiveKernel::lambda_cap(m));
     BOOST_TEST(lambda[i] == expected, boost::test_tools::tolerance(1e-14));
   }
   BOOST_TEST(lambda[3] > lambda[0]); // sparse particles get the wider kernels
@@ -38,7 +41,7 @@ BOOST_AUTO_TEST_CASE(lambda_is_capped_so_supports_stay_below_half_the_box) {
   AdaptiveKernel::bandwidth_factors(m, rho, lambda);
   const double cap = AdaptiveKernel::lambda_cap(m);
   BOOST_TEST(cap == 30.0 / 6.24, boost::test_tools::tolerance(1e-11));
-  BOOST_TEST(lambda[3] == cap);      // Eq. 23 alone would give ~900
+  BOOST_TEST(lambda[3] == cap); // Eq. 23 alone would give ~900
   BOOST_TEST(lambda[3] * m.H0 < m.box.max_cutoff());
   // Without the long range the cap follows h0, and a user cap below the box cap wins.
   m.korteweg = m.cohesion = false;
@@ -105,4 +108,99 @@ BOOST_AUTO_TEST_CASE(constant_smoothing_lengths_give_the_per_pair_sums_bitwise) 
   }
   BOOST_TEST(mismatches == 0u);
   BOOST_TEST(short_pairs < pairs.j.size()); // H > h: some listed pairs are long-range only
+}
+
+// A fixed reference density replaces Eq. 24's geometric mean: lambda_i = k (rho_i/rho_ref)^-eps,
+// whatever the other particles (to the same few ulps as above: 1e-14 relative).
+BOOST_AUTO_TEST_CASE(a_fixed_reference_density_replaces_the_geometric_mean) {
+  Model m;
+  m.adke.reference_density = 0.7;
+  const std::vector<double> rho{1.6, 1.2, 0.8, 0.05};
+  std::vector<double> lambda(rho.size()), lambda_alone(1);
+  BOOST_TEST(AdaptiveKernel::bandwidth_factors(m, rho, lambda) == std::log(0.7));
+  for (std::size_t i = 0; i < rho.size(); ++i) {
+    const double expected =
+        std::min(0.9 * std::pow(rho[i] / 0.7, -0.6), AdaptiveKernel::lambda_cap(m));
+    BOOST_TEST(lambda[i] == expected, boost::test_tools::tolerance(1e-14));
+    // The vapor fraction no longer matters: the same particle alone gets the same factor.
+    AdaptiveKernel::bandwidth_factors(m, std::span<const double>(&rho[i], 1), lambda_alone);
+    BOOST_TEST(lambda_alone[0] == lambda[i]);
+  }
+}
+
+// With a fixed long range only h0 is scaled, so the box cap follows h0 even with cohesion on.
+BOOST_AUTO_TEST_CASE(a_fixed_long_range_caps_lambda_by_h0) {
+  Model m; // L = 60, h0 = 3.12
+  m.adke.scale_long_range = false;
+  BOOST_TEST(AdaptiveKernel::lambda_cap(m) == 30.0 / 3.12, boost::test_tools::tolerance(1e-11));
+}
+
+namespace {
+
+// A liquid square with a sparse vapor: 150 of the 900 particles moved to random places outside
+// the square, so that the pilot densities, lambda and h span both phases (and the cap is hit).
+test::PerturbedScene two_phase_scene(std::vector<std::string> overrides) {
+  auto s = test::perturbed_scene(std::move(overrides));
+  StateView v(s.init.y.data(), s.rhs.layout());
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, s.c.model.box.L);
+  const double lo = 0.5 * (s.c.model.box.L - 23.4) - 2.0, hi = lo + 27.4;
+  for (Eigen::Index i = 0; i < v.x.size(); i += 6) {
+    double x, y;
+    do {
+      x = u(rng), y = u(rng);
+    } while (x > lo && x < hi && y > lo && y < hi);
+    v.x[i] = x, v.y[i] = y;
+  }
+  return s;
+}
+
+} // namespace
+
+// The RHS's pilot sum, lambda, h, H, rho and rho^H against plain sums over all pairs (minimum
+// image), in a two-phase scene with a pilot length of its own, a fixed reference and a fixed
+// long range. Sums of ~100 positive terms in another order: 1e-13 relative.
+BOOST_AUTO_TEST_CASE(pilot_length_reference_and_fixed_long_range_match_plain_sums) {
+  auto s =
+      two_phase_scene({"kernel.type=wendland-c2", "adke.pilot_h=5.0", "adke.reference_density=0.9",
+                       "adke.scale_long_range=false", "adke.lambda_max=2.5"});
+  std::vector<double> ydot(s.init.y.size());
+  s.rhs.evaluate(0.0, s.init.y.data(), ydot.data());
+  const auto &f = s.rhs.fields();
+  const auto &model = s.c.model;
+  const ConstStateView v(s.init.y.data(), s.rhs.layout());
+  const auto n = static_cast<std::size_t>(v.x.size());
+  auto r_of = [&](std::size_t i, std::size_t j) {
+    const double dx =
+        model.box.min_image(v.x[static_cast<Eigen::Index>(i)] - v.x[static_cast<Eigen::Index>(j)]);
+    const double dy =
+        model.box.min_image(v.y[static_cast<Eigen::Index>(i)] - v.y[static_cast<Eigen::Index>(j)]);
+    return std::hypot(dx, dy);
+  };
+  auto W = [](double r, double h) { return WendlandC2Kernel::w(r, h); };
+  std::vector<double> lambda(n);
+  std::size_t capped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double pilot = 0.0;
+    for (std::size_t j = 0; j < n; ++j)
+      pilot += s.init.mass[j] * W(r_of(i, j), 5.0);
+    BOOST_TEST(f.rho_pilot[i] == pilot, boost::test_tools::tolerance(1e-13));
+    lambda[i] = std::min(0.9 * std::pow(pilot / 0.9, -0.6), 2.5);
+    capped += lambda[i] == 2.5;
+    BOOST_TEST(f.lambda[i] == lambda[i], boost::test_tools::tolerance(1e-13));
+    BOOST_TEST(f.h[i] == lambda[i] * model.h0, boost::test_tools::tolerance(1e-13));
+    BOOST_TEST(f.H[i] == model.H0);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    double rho = 0.0, rho_long = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      rho += s.init.mass[j] * W(r_of(i, j), 0.5 * model.h0 * (lambda[i] + lambda[j]));
+      rho_long += s.init.mass[j] * W(r_of(i, j), model.H0);
+    }
+    BOOST_TEST(f.rho[i] == rho, boost::test_tools::tolerance(1e-13));
+    BOOST_TEST(f.rho_long[i] == rho_long, boost::test_tools::tolerance(1e-13));
+  }
+  BOOST_TEST(capped >
+             10u); // the vapor hits the cap: h = 2.5 h0 > H0 would pair (docs/deviations.md)
+  BOOST_TEST(*std::min_element(lambda.begin(), lambda.end()) < 1.0); // and the liquid shrinks
 }

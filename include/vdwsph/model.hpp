@@ -12,10 +12,19 @@ namespace vdw {
 
 struct AdkeParameters {
   bool enabled = true;
-  double k = 0.9;           // Eq. 23 scale factor
-  double epsilon = 0.6;     // Eq. 23 sensitivity, 0 <= epsilon <= 1
-  double lambda_min = 0.0;  // optional floor on lambda_i (0: none)
-  double lambda_max = std::numeric_limits<double>::infinity(); // user cap; the box cap L/(2 H0) applies too
+  double k = 0.9;          // Eq. 23 scale factor
+  double epsilon = 0.6;    // Eq. 23 sensitivity, 0 <= epsilon <= 1
+  double lambda_min = 0.0; // optional floor on lambda_i (0: none)
+  double lambda_max = std::numeric_limits<double>::infinity(); // user cap; the box cap applies too
+  // Reference density of Eq. 23: 0 takes the geometric mean g of the pilot densities of all
+  // particles (Eq. 24, the paper's), which falls with the vapor fraction; > 0 fixes it.
+  double reference_density = 0.0;
+  // Smoothing length of the pilot sum rho~_i; 0: kernel.h0 (the paper's). In a vapor sparser than
+  // h0 the pilot sum with h0 is mostly the particle's own term, so a longer pilot resolves it.
+  double pilot_h = 0.0;
+  // H_i = lambda_i H0 (true, the paper's) or H_i = H0: the range of the cohesion is physics, and
+  // with scale_long_range = false it does not follow the numerical bandwidth.
+  bool scale_long_range = true;
 };
 
 struct Model {
@@ -39,6 +48,10 @@ struct Model {
   double T_isothermal = 0.5; // used only when energy == false
 
   bool needs_long_range() const { return cohesion || korteweg; }
+  // The pilot sum's smoothing length (AdkeParameters::pilot_h, or h0).
+  double pilot_h() const { return adke.pilot_h > 0.0 ? adke.pilot_h : h0; }
+  // Whether H_i = lambda_i H0 varies with ADKE's lambda_i.
+  bool long_range_adapts() const { return adke.enabled && adke.scale_long_range; }
 };
 
 } // namespace vdw

@@ -3,7 +3,7 @@
 // One evaluation, top to bottom:
 //   1. neighbors      candidate list (cell grid, particles sorted in cell order), rebuilt only
 //                     when it may miss a pair (see below)
-//   2. density        pilot sum (h0) -> geometric mean -> lambda_i -> h_i, H_i
+//   2. density        pilot sum (h_p) -> reference g -> lambda_i -> h_i, H_i
 //                     -> rho_i (h_ij) and rho^H_i (H_ij)
 //   3. per particle   EOS: T from (rho^H, U), p_rep from (rho, T)
 //   4. gradients      grad v, div v, grad T (h); grad rho^H, lap rho^H (H) -> T', Korteweg tensor
@@ -12,15 +12,16 @@
 // Terms switched off by the Model are skipped in every phase.
 //
 // What is reused between calls is the candidate list, with a skin s (Verlet list): built at
-// positions x^b with list radii R^l_i = max(h0, R_i) + s (R_i = max(h_i, H_i), the support), it
+// positions x^b with list radii R^l_i = max(h_p, R_i) + s (R_i = max(h_i, H_i), the support), it
 // holds every pair (i, j) with |x^b_i - x^b_j| < (R^l_i + R^l_j)/2. By the triangle inequality it
 // still holds every pair with r_ij < (R_i + R_j)/2 now as long as R_i + 2 |x_i - x^b_i| <= R^l_i
-// for every i (R_i the current support); this is checked at every call, with h0 on the pilot
-// sub-list (radii h0 + s) before the pilot sum and with the adaptive R_i once they are known, and
-// the list is rebuilt when it fails (re-sorted into cells after a displacement failure). Each row
-// is sorted by the partner's index in the state and the density sweep tests the exact cutoffs with
-// the current positions, so each sum runs over the same pairs in the same order whatever the list,
-// the skin or the internal particle order: f with a reused list is bitwise f with a fresh one
+// for every i (R_i the current support); this is checked at every call, with h_p on the pilot
+// sub-list (radii h_p + s; h_p the pilot's smoothing length, Model::pilot_h(), h0 by default)
+// before the pilot sum and with the adaptive R_i once they are known, and the list is rebuilt when
+// it fails (re-sorted into cells after a displacement failure). Each row is sorted by the partner's
+// index in the state and the density sweep tests the exact cutoffs with the current positions, so
+// each sum runs over the same pairs in the same order whatever the list, the skin or the internal
+// particle order: f with a reused list is bitwise f with a fresh one
 // (tests/test_rhs_neighbor_reuse.cpp).
 //
 // Phases 2-5 after the supports run as a wavefront over chunks of rows (wavefront.hpp): a chunk's
@@ -33,7 +34,7 @@
 // zero where the pair is out of range; the gradient and force sweeps read it instead of
 // recomputing distances, square roots and kernels. Where H_ij != h_ij each stage sweeps two lists:
 // the short-range sums (rho, grad v, grad T, the stress and conduction) a short list with radii
-// R^s_i = max(h0, h_i) + s, the long-range ones (rho^H, the Korteweg gradients, cohesion and the
+// R^s_i = max(h_p, h_i) + s, the long-range ones (rho^H, the Korteweg gradients, cohesion and the
 // Korteweg stress) the full list. Rows are sorted alike and each sum keeps its own accumulator,
 // so the split changes no bit; it runs the short terms' algebra over the short list's slots only
 // (about a third of the full list's in the paper's setting) instead of over every slot with a
@@ -153,6 +154,7 @@ private:
   bool uniform_mass_ = true;         // every mass equal to mass_[0], bitwise
   double long_over_short_ = 0.0;     // 1/H_ij = this / h_ij exactly: 0.5 (H0 = 2 h0), 1, else 0
   bool supports_are_h0_ = false;     // no ADKE and R_k = h0 for every k at every call
+  double pilot_h_ = 0.0;             // the pilot sum's smoothing length (h0 without ADKE)
   bool fixed_radii_written_ = false; // no ADKE, and h, H, R and the records' R, h are written
   std::vector<double> support_;      // R_k = max(h_k, H_k) (h_k without the long range)
   CellGrid grid_;
@@ -173,7 +175,7 @@ private:
   // The force sweep's short-range sums, per particle, kept for the long-range sweep that adds
   // its own to them (split_ranges_): a_x, a_y, and the stress and conduction heating apart.
   std::vector<double> short_ax_, short_ay_, short_du_stress_, short_du_heat_;
-  std::vector<double> x_build_, y_build_;          // the positions of the build
+  std::vector<double> x_build_, y_build_; // the positions of the build
   bool list_valid_ = false, rebuild_every_call_ = false;
   // How far the internal fields are computed for the current order (run_phase checks it).
   enum class Stage { none, density, gradients } stage_ = Stage::none;

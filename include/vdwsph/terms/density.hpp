@@ -1,14 +1,15 @@
 // Density summation with adaptive kernel estimation (paper Eqs. 10, 23, 24).
 //
 //   rho_i      = sum_j m_j W(r_ij, h_ij),  h_ij = (h_i + h_j)/2                   (Eq. 10)
-//   lambda_i   = k (rho~_i / g)^(-epsilon),  rho~_i = sum_j m_j W(r_ij, h0)       (Eq. 23)
-//   log g      = (1/N) sum_i log rho~_i                                           (Eq. 24)
-//   h_i = lambda_i h0,  H_i = lambda_i H0  (the long range is adapted with the same factor)
+//   lambda_i   = k (rho~_i / g)^(-epsilon),  rho~_i = sum_j m_j W(r_ij, h_p)      (Eq. 23)
+//   log g      = (1/N) sum_i log rho~_i      (Eq. 24; or g = adke.reference_density)
+//   h_i = lambda_i h0,  H_i = lambda_i H0    (or H_i = H0: adke.scale_long_range = false)
+//   h_p = h0 (the paper's) or adke.pilot_h
 //
 // Bound: in a sparse vapor lambda_i grows like (rho~_i/g)^(-epsilon) and lambda_i H0 can exceed
 // half the box, where the minimum image would miss periodic images inside the support. lambda_i
 // is therefore clipped to [lambda_min, min(lambda_max, L / (2 R0))], R0 being the largest support
-// in use at t = 0 (H0 when the long range is on, else h0). See docs/deviations.md.
+// that lambda scales (H0 when the long range is on and adapts, else h0). See docs/deviations.md.
 #pragma once
 
 #include "vdwsph/kernel.hpp"
@@ -27,10 +28,10 @@ struct DensitySum {
 
 struct AdaptiveKernel {
   // Upper bound on lambda: the user's cap and the box cap.
-  static double lambda_cap(const Model& model);
+  static double lambda_cap(const Model &model);
 
   // lambda_i from the pilot densities; returns log of the geometric mean g.
-  static double bandwidth_factors(const Model& model, std::span<const double> rho_pilot,
+  static double bandwidth_factors(const Model &model, std::span<const double> rho_pilot,
                                   std::span<double> lambda);
 };
 
