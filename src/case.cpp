@@ -295,6 +295,7 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("equilibrium", "drift_T", eq.drift_T, fraction, "must be in (0, 1)", e);
   r.get("equilibrium", "drift_rho", eq.drift_rho, fraction, "must be in (0, 1)", e);
   r.get("equilibrium", "drift_R", eq.drift_R, fraction, "must be in (0, 1)", e);
+  r.get("equilibrium", "drift_rho_vapor", eq.drift_rho_vapor, fraction, "must be in (0, 1)", e);
   r.reject_unknown();
 
   // Checks that relate several keys.

@@ -481,3 +481,56 @@ BOOST_AUTO_TEST_CASE(missing_gnuplot_is_a_clear_error_and_keeps_the_script) {
   BOOST_TEST(std::filesystem::exists(dir / "profiles.dat"));
   BOOST_TEST(!std::filesystem::exists(dir / "profiles.png"));
 }
+
+// The vapor by mass count: the mass beyond r_c over the box area outside that circle. In the
+// synthetic drop the masses are a stratified quadrature of rho_v over that region; the ~2 pi r_c /
+// a = 260 cells cut by the circle are each in or out at random, so the counted mass scatters by
+// about rho_v a^2 sqrt(260 / 12) = 1.2 rho_v over rho_v (L^2 - pi r_c^2) = 2200 rho_v: 5e-4
+// relative. 3e-3 is 6 of those. The tanh tail at r_c = R0 + 6 w is e^-12 of rho_l: below 1e-5 of
+// rho_v. Without an explicit r_c the default is R + the mean H of the vapor ring's particles.
+BOOST_AUTO_TEST_CASE(vapor_by_mass_count_recovers_the_vapor_density) {
+  DropSpec d;
+  Snapshot s = make_drop(d);
+  AnalysisOptions o;
+  o.vapor_count_r_inner = d.R0 + 6.0 * d.w;
+  const DropAnalysis a = analyze_drop(s, thermo(), o);
+  BOOST_TEST(a.vapor_count_r_inner == d.R0 + 6.0 * d.w);
+  BOOST_TEST(a.rho_vapor_count == d.rho_v, boost::test_tools::tolerance(3e-3));
+  // No H in the snapshot: no default radius, and the count is NaN rather than a guess.
+  BOOST_TEST(std::isnan(analyze_drop(s, thermo()).rho_vapor_count));
+  s.H.assign(s.size(), 9.0);
+  const DropAnalysis b = analyze_drop(s, thermo());
+  BOOST_TEST(b.vapor_count_r_inner == b.R_equimolar + 9.0, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(b.rho_vapor_count == d.rho_v, boost::test_tools::tolerance(3e-3));
+}
+
+// Young-Laplace with the momentum equation's pressure p_rep - alpha rho rho^H. With rho^H = rho
+// it is the vdW pressure, so sigma_dynamic = sigma to round-off; lowering rho^H by a fraction
+// delta in the liquid circle raises p_l by alpha <rho^2> delta there, and sigma by R times that
+// (the circle holds only bulk liquid: the tanh tail at r < 0.35 R0 is below 1e-9).
+BOOST_AUTO_TEST_CASE(dynamic_pressure_uses_the_long_range_density) {
+  DropSpec d;
+  Snapshot s = make_drop(d);
+  s.rho_long = s.rho;
+  const DropAnalysis a = analyze_drop(s, thermo());
+  BOOST_TEST(a.sigma_dynamic == a.sigma, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(a.p_liquid_dynamic == a.liquid.p, boost::test_tools::tolerance(1e-12));
+  const double delta = 0.01, alpha = thermo().eos().alpha;
+  double sum_rho2 = 0.0;
+  std::size_t count = 0;
+  for (std::size_t j = 0; j < s.size(); ++j) {
+    const double r =
+        std::hypot(min_image(s.x[j] - a.center_x, d.L), min_image(s.y[j] - a.center_y, d.L));
+    if (r <= a.r_liquid) {
+      s.rho_long[j] *= 1.0 - delta;
+      sum_rho2 += s.rho[j] * s.rho[j];
+      ++count;
+    }
+  }
+  BOOST_TEST_REQUIRE(count == a.liquid.count);
+  const DropAnalysis b = analyze_drop(s, thermo());
+  const double shift = alpha * delta * sum_rho2 / static_cast<double>(count);
+  BOOST_TEST(b.p_liquid_dynamic - b.liquid.p == shift, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(b.sigma_dynamic - b.sigma == b.R_equimolar * shift,
+             boost::test_tools::tolerance(1e-9));
+}

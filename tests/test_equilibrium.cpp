@@ -189,3 +189,30 @@ BOOST_AUTO_TEST_CASE(a_drop_is_a_liquid_inside_the_box_in_its_vapor) {
   no_vapor.vapor_present = false;
   BOOST_TEST(!equilibrium_sample(no_vapor, 0.1, 720.0, 0.64, eos).drop);
 }
+
+// A vapor that still condenses is not in equilibrium, even with the liquid settled: rho_v falling
+// 2 % over the window ((max - min)/mean = 0.02 > drift_rho_vapor = 0.01) is unmet; once it is flat
+// the criterion holds after one more window.
+BOOST_AUTO_TEST_CASE(a_drifting_vapor_is_not_in_equilibrium) {
+  EquilibriumMonitor m(spec());
+  for (int k = 0; k <= 10; ++k) {
+    EquilibriumSample s = settled(5.0 * k);
+    s.rho_vapor = 0.019 * (1.0 - 0.002 * k);
+    BOOST_TEST(!m.add(s));
+  }
+  BOOST_TEST(m.status().unmet == "drift_rho_vapor");
+  BOOST_TEST(m.status().drift_rho_vapor == 0.02 / 0.99, boost::test_tools::tolerance(1e-9));
+  const double flat = 0.019 * 0.98;
+  int k = 11;
+  for (; k <= 40; ++k) {
+    EquilibriumSample s = settled(5.0 * k);
+    s.rho_vapor = flat;
+    if (m.add(s))
+      break;
+  }
+  // The drifting sample at t = 5 j is 0.2 (10 - j) % above the flat value: relative to the
+  // window's mean, j = 5 spreads it by 1.02 % (> 1 %), j = 6 by 0.82 %. So the first window that
+  // holds starts at t = 30 and ends at t = 80.
+  BOOST_TEST(m.status().reached);
+  BOOST_TEST(5.0 * k == 80.0);
+}

@@ -59,6 +59,7 @@ struct EquilibriumSpec {
   double drift_T = 0.005;   // (max - min) / mean of T_l over the window
   double drift_rho = 0.005; // the same for rho_l
   double drift_R = 0.01;    // the same for the equimolar radius R
+  double drift_rho_vapor = 0.01; // the same for rho_v (the vapor ring's SPH mean)
 };
 
 struct Case {

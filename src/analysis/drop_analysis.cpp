@@ -17,6 +17,7 @@ namespace vdw {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string fmt(const char *f, double v) {
   char buf[64];
@@ -331,6 +332,52 @@ DropAnalysis analyze_drop(const Snapshot &snap, const Thermodynamics &thermo,
     a.delta_p = a.sigma = a.sigma_err = a.sigma_paper_eq26 = kNaN;
   }
 
+  // --- The pressure of the momentum equation, over the same liquid circle and vapor ring.
+  const double alpha = thermo.eos().alpha;
+  // Snapshots without rho^H (or H) leave these NaN.
+  const bool has_long = snap.rho_long.size() == n, has_H = snap.H.size() == n;
+  auto dynamic_p = [&](double r_lo, double r_hi) {
+    if (!has_long)
+      return kNaN;
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (std::size_t j = 0; j < n; ++j)
+      if (r[j] >= r_lo && r[j] < r_hi) {
+        sum += snap.p[j] + alpha * snap.rho[j] * (snap.rho[j] - snap.rho_long[j]);
+        ++count;
+      }
+    return count ? sum / static_cast<double>(count) : kNaN;
+  };
+  a.p_liquid_dynamic = dynamic_p(-1.0, std::nextafter(a.r_liquid, kInf));
+  a.p_vapor_dynamic = a.vapor_present ? dynamic_p(a.vapor_r_inner, a.vapor_r_outer) : kNaN;
+  a.sigma_dynamic = a.R_equimolar * (a.p_liquid_dynamic - a.p_vapor_dynamic);
+
+  // --- The vapor by mass count.
+  if (opt.vapor_count_r_inner) {
+    a.vapor_count_r_inner = *opt.vapor_count_r_inner;
+  } else if (has_H && a.vapor_present) {
+    double H_sum = 0.0;
+    std::size_t H_count = 0;
+    for (std::size_t j = 0; j < n; ++j)
+      if (r[j] >= a.vapor_r_inner && r[j] < a.vapor_r_outer && std::isfinite(snap.H[j]))
+        H_sum += snap.H[j], ++H_count;
+    a.vapor_count_r_inner =
+        H_count ? std::min(a.R_equimolar + H_sum / static_cast<double>(H_count), a.vapor_r_inner)
+                : kNaN;
+  } else {
+    a.vapor_count_r_inner = kNaN;
+  }
+  const double rc = a.vapor_count_r_inner;
+  if (std::isfinite(rc) && rc > 0.0 && rc <= 0.5 * L) {
+    double m_out = 0.0;
+    for (std::size_t j = 0; j < n; ++j)
+      if (r[j] >= rc)
+        m_out += snap.mass[j];
+    a.rho_vapor_count = m_out / (L * L - std::numbers::pi * rc * rc);
+  } else {
+    a.rho_vapor_count = kNaN;
+  }
+
   // --- vdW reference at the liquid temperature. Each lookup is guarded on its own so that one
   // failing root search (e.g. p_l below the liquid spinodal pressure) does not hide the others.
   a.T_critical = thermo.eos().T_critical();
@@ -417,6 +464,11 @@ nlohmann::json to_json(const DropAnalysis &a) {
   j["sigma_err"] = num(a.sigma_err);
   j["sigma_paper_eq26"] = num(a.sigma_paper_eq26);
   j["sigma_paper_eq26_err"] = num(0.5 * a.sigma_err);
+  j["vapor_count_r_inner"] = num(a.vapor_count_r_inner);
+  j["rho_vapor_count"] = num(a.rho_vapor_count);
+  j["p_liquid_dynamic"] = num(a.p_liquid_dynamic);
+  j["p_vapor_dynamic"] = num(a.p_vapor_dynamic);
+  j["sigma_dynamic"] = num(a.sigma_dynamic);
   j["T_critical"] = num(a.T_critical);
   j["subcritical"] = a.subcritical;
   j["reference_note"] = a.reference_note;
@@ -473,6 +525,10 @@ std::string format_report(const DropAnalysis &a) {
   s += "    sigma = R (p_l - p_v)       = " + pm(a.sigma, a.sigma_err) + "   (2D)\n";
   s += "    sigma_paper_eq26 = sigma/2  = " + pm(a.sigma_paper_eq26, 0.5 * a.sigma_err) +
        "   (Eq. 26 as printed, 3D form)\n";
+  s += "    sigma_dynamic = R (p_l - p_v), p = p_rep - alpha rho rho^H = " + g(a.sigma_dynamic) +
+       "\n";
+  s += "  vapor by mass count, r >= " + g(a.vapor_count_r_inner) +
+       ":  rho_v = " + g(a.rho_vapor_count) + "\n";
   s += "  vdW reference at T_l (T_c = " + g(a.T_critical) + ")\n";
   if (a.subcritical) {
     s += "    binodal rho_l = " + g(a.binodal_rho_liquid) + "  (deviation " +

@@ -30,6 +30,8 @@ EquilibriumSample equilibrium_sample(const DropAnalysis &a, double E_kinetic, do
   s.p_liquid = a.liquid.p;
   s.p_vapor = a.vapor.p;
   s.sigma = a.sigma;
+  s.rho_vapor_count = a.rho_vapor_count;
+  s.sigma_dynamic = a.sigma_dynamic;
   // A drop is a liquid (denser than the critical density) inside the box, in a vapor (less
   // dense): a box that has evaporated has a "liquid" core at vapor density and R beyond L/2.
   s.drop = a.vapor_present && std::isfinite(s.R) && s.R > 0.0 && s.R < 0.5 * a.box_length &&
@@ -86,13 +88,15 @@ bool EquilibriumMonitor::add(const EquilibriumSample &s) {
   }
   if (!drop) {
     st.unmet = "drop";
-    st.drift_T = st.drift_rho = st.drift_R = NAN;
+    st.drift_T = st.drift_rho = st.drift_R = st.drift_rho_vapor = NAN;
     status_ = st;
     return false;
   }
   st.drift_T = drift(samples_, first, [](const EquilibriumSample &q) { return q.T_liquid; });
   st.drift_rho = drift(samples_, first, [](const EquilibriumSample &q) { return q.rho_liquid; });
   st.drift_R = drift(samples_, first, [](const EquilibriumSample &q) { return q.R; });
+  st.drift_rho_vapor =
+      drift(samples_, first, [](const EquilibriumSample &q) { return q.rho_vapor; });
   if (!(st.kinetic_max <= spec_.kinetic_tol))
     st.unmet = "flow";
   else if (!(st.temperature_gap_max <= spec_.temperature_tol))
@@ -103,6 +107,8 @@ bool EquilibriumMonitor::add(const EquilibriumSample &s) {
     st.unmet = "drift_rho";
   else if (!(st.drift_R <= spec_.drift_R))
     st.unmet = "drift_R";
+  else if (!(st.drift_rho_vapor <= spec_.drift_rho_vapor))
+    st.unmet = "drift_rho_vapor";
   const bool holds = st.unmet.empty();
   if (holds && !st.reached) {
     st.reached = true;
@@ -115,14 +121,14 @@ bool EquilibriumMonitor::add(const EquilibriumSample &s) {
 }
 
 const char *WindowStatistics::name(int field) {
-  static const char *names[kFields] = {"T_liquid", "T_vapor",  "rho_liquid", "rho_vapor",
-                                       "p_liquid", "p_vapor",  "R",          "sigma",
-                                       "kinetic_ratio"};
+  static const char *names[kFields] = {
+      "T_liquid", "T_vapor", "rho_liquid",    "rho_vapor",       "p_liquid",     "p_vapor",
+      "R",        "sigma",   "kinetic_ratio", "rho_vapor_count", "sigma_dynamic"};
   return names[field];
 }
 
-WindowStatistics window_statistics(const std::vector<EquilibriumSample> &samples,
-                                   std::size_t first, std::size_t end) {
+WindowStatistics window_statistics(const std::vector<EquilibriumSample> &samples, std::size_t first,
+                                   std::size_t end) {
   WindowStatistics w;
   end = std::min(end, samples.size());
   if (first >= end)
@@ -132,9 +138,9 @@ WindowStatistics window_statistics(const std::vector<EquilibriumSample> &samples
   w.t_last = samples[end - 1].t;
   for (int f = 0; f < WindowStatistics::kFields; ++f) {
     auto field = [f](const EquilibriumSample &q) {
-      const double v[WindowStatistics::kFields] = {q.T_liquid, q.T_vapor, q.rho_liquid,
-                                                   q.rho_vapor, q.p_liquid, q.p_vapor,
-                                                   q.R,        q.sigma,  q.kinetic_ratio};
+      const double v[WindowStatistics::kFields] = {
+          q.T_liquid, q.T_vapor, q.rho_liquid,    q.rho_vapor,       q.p_liquid,     q.p_vapor,
+          q.R,        q.sigma,   q.kinetic_ratio, q.rho_vapor_count, q.sigma_dynamic};
       return v[f];
     };
     double sum = 0.0;
@@ -168,7 +174,8 @@ nlohmann::json to_json(const EquilibriumMonitor &m) {
             {"temperature_gap_max", num(s.temperature_gap_max)},
             {"drift_T", num(s.drift_T)},
             {"drift_rho", num(s.drift_rho)},
-            {"drift_R", num(s.drift_R)}}},
+            {"drift_R", num(s.drift_R)},
+            {"drift_rho_vapor", num(s.drift_rho_vapor)}}},
           {"criterion",
            {{"check_every", spec.check_every},
             {"window", spec.window},
@@ -176,19 +183,22 @@ nlohmann::json to_json(const EquilibriumMonitor &m) {
             {"temperature_tol", spec.temperature_tol},
             {"drift_T", spec.drift_T},
             {"drift_rho", spec.drift_rho},
-            {"drift_R", spec.drift_R}}}};
+            {"drift_R", spec.drift_R},
+            {"drift_rho_vapor", spec.drift_rho_vapor}}}};
 }
 
 void write_equilibrium_csv(const std::filesystem::path &file,
                            const std::vector<EquilibriumSample> &samples) {
   std::ostringstream out;
-  out << "t,kinetic_ratio,T_liquid,T_vapor,rho_liquid,rho_vapor,p_liquid,p_vapor,R,sigma,drop\n";
+  out << "t,kinetic_ratio,T_liquid,T_vapor,rho_liquid,rho_vapor,p_liquid,p_vapor,R,sigma,drop,"
+         "rho_vapor_count,sigma_dynamic\n";
   char line[320];
   for (const auto &s : samples) {
     std::snprintf(line, sizeof line,
-                  "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d\n", s.t,
-                  s.kinetic_ratio, s.T_liquid, s.T_vapor, s.rho_liquid, s.rho_vapor, s.p_liquid,
-                  s.p_vapor, s.R, s.sigma, s.drop ? 1 : 0);
+                  "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%d,%.10g,%.10g\n",
+                  s.t, s.kinetic_ratio, s.T_liquid, s.T_vapor, s.rho_liquid, s.rho_vapor,
+                  s.p_liquid, s.p_vapor, s.R, s.sigma, s.drop ? 1 : 0, s.rho_vapor_count,
+                  s.sigma_dynamic);
     out << line;
   }
   io::write_text_atomically(file, out.str());
@@ -202,9 +212,10 @@ std::vector<EquilibriumSample> read_equilibrium_csv(const std::filesystem::path 
   while (std::getline(in, line)) {
     EquilibriumSample s;
     int drop = 0;
-    if (std::sscanf(line.c_str(), "%lg,%lg,%lg,%lg,%lg,%lg,%lg,%lg,%lg,%lg,%d", &s.t,
+    if (std::sscanf(line.c_str(), "%lg,%lg,%lg,%lg,%lg,%lg,%lg,%lg,%lg,%lg,%d,%lg,%lg", &s.t,
                     &s.kinetic_ratio, &s.T_liquid, &s.T_vapor, &s.rho_liquid, &s.rho_vapor,
-                    &s.p_liquid, &s.p_vapor, &s.R, &s.sigma, &drop) == 11) {
+                    &s.p_liquid, &s.p_vapor, &s.R, &s.sigma, &drop, &s.rho_vapor_count,
+                    &s.sigma_dynamic) == 13) {
       s.drop = drop != 0;
       out.push_back(s);
     }
@@ -212,8 +223,7 @@ std::vector<EquilibriumSample> read_equilibrium_csv(const std::filesystem::path 
   return out;
 }
 
-EquilibriumRecorder::EquilibriumRecorder(const Case &c, std::filesystem::path dir,
-                                         double t_restart)
+EquilibriumRecorder::EquilibriumRecorder(const Case &c, std::filesystem::path dir, double t_restart)
     : spec_(c.equilibrium), eos_(c.model.eos), dir_(std::move(dir)), monitor_(spec_) {
   if (!spec_.enabled || t_restart < 0.0)
     return;

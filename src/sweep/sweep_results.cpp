@@ -49,7 +49,7 @@ const std::vector<std::string> &value_columns() {
       "sigma",      "sigma_sd",    "rho_liquid_binodal", "rho_vapor_binodal", "p_coex",
       "dev_rho_liquid", "dev_rho_vapor", "t_equilibrium", "t_end", "wall_seconds",
       "mass", "rho0", "T0", "K", "H_interface", "sigma_sg_K", "sigma_sg_K_total",
-      "sigma_nonlocal"};
+      "sigma_nonlocal", "rho_vapor_count", "sigma_dynamic"};
   return c;
 }
 
@@ -107,6 +107,8 @@ nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
       v["R_sd"] = sd("R");
       v["sigma"] = mean("sigma");
       v["sigma_sd"] = sd("sigma");
+      v["rho_vapor_count"] = mean("rho_vapor_count");
+      v["sigma_dynamic"] = mean("sigma_dynamic");
       v["t_equilibrium"] = number(eq, "t_reached");
       row["equilibrium"] = eq.value("reached", false) ? "reached" : "not reached";
       row["unmet"] = eq.value("unmet_at_last_sample", "");
@@ -120,7 +122,9 @@ nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
                {"p_liquid", "p_liquid"},
                {"p_vapor", "p_vapor"},
                {"R", "R_equimolar"},
-               {"sigma", "sigma"}})
+               {"sigma", "sigma"},
+               {"rho_vapor_count", "rho_vapor_count"},
+               {"sigma_dynamic", "sigma_dynamic"}})
         v[col] = number(an, key);
       row["equilibrium"] = "not checked";
       source = "final snapshot";

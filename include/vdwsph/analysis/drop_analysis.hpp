@@ -40,6 +40,10 @@ struct AnalysisOptions {
   std::optional<double> vapor_r_inner;
   std::optional<double> vapor_r_outer;
   int min_vapor_particles = 5; // fewer in the ring: vapor reported absent
+  // Inner radius of the vapor counted by mass, rho_v = M(r >= r_c) / (L^2 - pi r_c^2). Default:
+  // R_equimolar plus the mean long range H of the vapor ring's particles (the interface's
+  // non-local tail has decayed over about one range), at most vapor_r_inner.
+  std::optional<double> vapor_count_r_inner;
 };
 
 // One concentric shell [r_mid - dr/2, r_mid + dr/2); means are over the particles in it (NaN when
@@ -90,6 +94,16 @@ struct DropAnalysis {
   double sigma = 0.0;            // R (p_l - p_v), 2D Young-Laplace
   double sigma_err = 0.0;        // from the standard errors of p_l and p_v (R held fixed)
   double sigma_paper_eq26 = 0.0; // R (p_l - p_v) / 2, Eq. 26 as printed
+
+  // The vapor by mass count (no kernel sum): particles at r >= r_c over the box area outside
+  // the circle r_c. NaN when r_c is not in (0, L/2].
+  double vapor_count_r_inner = 0.0;
+  double rho_vapor_count = 0.0;
+  // Young-Laplace with the pressure the momentum equation uses: the repulsive pressure at rho and
+  // the cohesion through the long-range density, p_dyn = p_rep(rho, T) - alpha rho rho^H
+  // (= the snapshot's p + alpha rho (rho - rho^H)); in a bulk phase rho^H = rho and p_dyn = p.
+  double p_liquid_dynamic = 0.0, p_vapor_dynamic = 0.0;
+  double sigma_dynamic = 0.0; // R (p_l,dyn - p_v,dyn)
 
   // vdW reference at T_l = liquid.T. All NaN when !subcritical or when a lookup failed
   // (reference_note then says why).

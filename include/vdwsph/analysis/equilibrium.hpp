@@ -6,8 +6,8 @@
 //            so all kinetic energy is collective flow left from the separation, measured against
 //            the thermal energy it is dissipated into;
 //   thermal  |T_l - T_v| / T_l <= temperature_tol: liquid and vapor at one temperature;
-// and over the window the liquid temperature, liquid density and equimolar radius are stationary:
-//   (max - min) / mean <= drift_T, drift_rho, drift_R.
+// and over the window the liquid temperature, liquid density, equimolar radius and vapor density
+// are stationary: (max - min) / mean <= drift_T, drift_rho, drift_R, drift_rho_vapor.
 // The first t_k where all hold is the time to equilibrium. Runs that never meet it (the paper's
 // near-critical drops) are reported with the criterion that failed.
 #pragma once
@@ -35,6 +35,9 @@ struct EquilibriumSample {
   // follows T_l with a gain of (R/sigma) dp/dT (~66 for the default drop), so it is the slowest
   // observable to settle: its window spread is reported beside its mean.
   double rho_vapor = 0.0, p_liquid = 0.0, p_vapor = 0.0, sigma = 0.0;
+  // The vapor by mass count and the Young-Laplace sigma with the momentum equation's pressure
+  // (DropAnalysis::rho_vapor_count, sigma_dynamic).
+  double rho_vapor_count = 0.0, sigma_dynamic = 0.0;
 };
 
 // The sample of an analyzed state: E_kinetic, total mass M and T_mean from the diagnostics.
@@ -48,7 +51,7 @@ struct EquilibriumStatus {
   // all hold; "window" while the run is shorter than the window).
   std::string unmet = "window";
   double kinetic_max = 0.0, temperature_gap_max = 0.0;
-  double drift_T = 0.0, drift_rho = 0.0, drift_R = 0.0;
+  double drift_T = 0.0, drift_rho = 0.0, drift_R = 0.0, drift_rho_vapor = 0.0;
   std::size_t window_first = 0; // index of the first sample of the latest window
 };
 
@@ -56,13 +59,14 @@ struct EquilibriumStatus {
 struct WindowStatistics {
   std::size_t n = 0;
   double t_first = 0.0, t_last = 0.0;
-  // Order: T_liquid, T_vapor, rho_liquid, rho_vapor, p_liquid, p_vapor, R, sigma, kinetic_ratio.
-  static constexpr int kFields = 9;
+  // Order: T_liquid, T_vapor, rho_liquid, rho_vapor, p_liquid, p_vapor, R, sigma, kinetic_ratio,
+  // rho_vapor_count, sigma_dynamic.
+  static constexpr int kFields = 11;
   static const char *name(int field);
   double mean[kFields] = {}, stddev[kFields] = {};
 };
-WindowStatistics window_statistics(const std::vector<EquilibriumSample> &samples,
-                                   std::size_t first, std::size_t end);
+WindowStatistics window_statistics(const std::vector<EquilibriumSample> &samples, std::size_t first,
+                                   std::size_t end);
 
 class EquilibriumMonitor {
 public:
