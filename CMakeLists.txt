@@ -104,15 +104,17 @@ if(VDWSPH_WERROR)
 endif()
 target_compile_options(vdwsph_lib PRIVATE ${VDWSPH_WARNINGS})
 # GCC 12 reports _mm256_undefined_pd inside Eigen's AVX-512 matrix-product packing (the dense
-# solves of the planar interface theory) as maybe-uninitialized: a false positive in system headers.
+# solves of the planar interface and finite-drop theories) as maybe-uninitialized: a false positive in
+# system headers.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND VDWSPH_MARCH MATCHES "v4|avx512|native")
-  set_source_files_properties(src/analysis/interface_theory.cpp PROPERTIES
+  set_source_files_properties(src/analysis/interface_theory.cpp
+    src/analysis/finite_drop_theory.cpp PROPERTIES
     COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
 target_compile_definitions(vdwsph_lib PUBLIC
   VDWSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(vdwsph apps/main.cpp)
+add_executable(vdwsph apps/main.cpp apps/theory_command.cpp)
 target_link_libraries(vdwsph PRIVATE vdwsph_lib CLI11::CLI11)
 target_compile_options(vdwsph PRIVATE ${VDWSPH_WARNINGS})
 

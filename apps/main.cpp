@@ -6,10 +6,12 @@
 //   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
 //   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots]
 //   vdwsph phase-diagram [--csv] [--T-min T] [-n N] [--set fluid.alpha=...]
+//   vdwsph theory finite-drop [--N N] [--L L] [--masses m ...] [--T T ...] [--kernel K ...]
 //
 // Exit status: 0 success, 2 bad input (nothing written), 1 a run or analysis that failed,
 // 128 + signal for a run stopped by SIGINT (130) or SIGTERM (143) after writing its checkpoint,
 // the shell's convention for a process ended by that signal.
+#include "theory_command.hpp"
 #include "vdwsph/analysis/report.hpp"
 #include "vdwsph/case.hpp"
 #include "vdwsph/integrators/butcher_tables.hpp"
@@ -152,6 +154,9 @@ int main(int argc, char** argv) {
   phase->add_option("-n,--points", points, "points per curve")->check(CLI::Range(2, 100000));
   phase->add_option("--set", phase_sets, "fluid.kB / fluid.alpha / fluid.beta overrides");
 
+  TheoryCommand theory;
+  add_theory_command(app, theory);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -239,6 +244,8 @@ int main(int argc, char** argv) {
         std::cout << j.dump(2) << "\n";
       return 0;
     }
+    if (*theory.sub)
+      return theory.run();
     if (*phase) {
       const vdw::Case c = vdw::parse_case("", "phase-diagram", phase_sets);
       const vdw::Thermodynamics th(c.model.eos);
