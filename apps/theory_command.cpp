@@ -25,6 +25,9 @@ void add_theory_command(CLI::App &app, TheoryCommand &cmd) {
   fd->add_option("--masses", cmd.masses, "particle masses")->check(CLI::PositiveNumber);
   fd->add_option("--T", cmd.temperatures, "temperatures")->check(CLI::PositiveNumber);
   fd->add_option("--kernel", cmd.kernels, "kernels")->check(CLI::IsMember({"lucy", "wendland-c2"}));
+  fd->add_flag(
+      "--korteweg-on-rhoH", cmd.korteweg_on_long_range,
+      "Korteweg term on rho^H as the dynamics evaluates it (no sigma_s: not a free energy)");
   fd->add_option("--set", cmd.sets, "fluid.kB / fluid.alpha / fluid.beta overrides");
 }
 
@@ -40,8 +43,9 @@ int TheoryCommand::run() const {
                          " is too small: the disc of area L^2 must "
                          "have a radius of at least 2 H = " +
                          std::to_string(2.0 * H));
-  std::printf("N = %g, L = %g (R_box = %.4f), K = %g, H = %g, kB = %g, alpha = %g, beta = %g\n\n",
-              N, L, std::sqrt(A / 3.141592653589793), K, H, c.model.eos.kB, c.model.eos.alpha,
+  std::printf("N = %g, L = %g (R_box = %.4f), K = %g%s, H = %g, kB = %g, alpha = %g, beta = %g\n\n",
+              N, L, std::sqrt(A / 3.141592653589793), K,
+              korteweg_on_long_range ? " (on rho^H)" : "", H, c.model.eos.kB, c.model.eos.alpha,
               c.model.eos.beta);
   std::printf("| kernel | m | T | drop | rho_l | rho_l flat | rho_v | rho_v flat | rho_v/flat - 1 "
               "| p_v | p_coex | R_e | sigma_s | sigma_laplace | note |\n");
@@ -50,6 +54,7 @@ int TheoryCommand::run() const {
     vdw::FiniteDropOptions o;
     o.kernel = k == "lucy" ? vdw::KernelType::lucy : vdw::KernelType::wendland_c2;
     o.dr = dr;
+    o.korteweg_on_long_range = korteweg_on_long_range;
     for (double m : masses)
       for (double T : temperatures) {
         const double M = N * m;
@@ -65,10 +70,11 @@ int TheoryCommand::run() const {
         if (r.drop_exists) {
           const vdw::FiniteDropValues &v = r.value;
           std::printf("| %s | %g | %g | yes | %.5f | %.5f | %.6g | %.6g | %+.1f %% | %.6g | %.6g "
-                      "| %.3f | %.4f | %.4f | Richardson error sigma_s %.1e |\n",
+                      "| %.3f | %.4f | %.4f | Richardson error sigma %.1e |\n",
                       k.c_str(), m, T, v.rho_l, f.rho_l_flat, v.rho_v_bulk, f.rho_v_flat,
                       100.0 * (v.rho_v_bulk / f.rho_v_flat - 1.0), v.p_v_bulk, p_coex,
-                      v.R_equimolar, v.sigma_tension, v.sigma_laplace, r.error.sigma_tension);
+                      v.R_equimolar, v.sigma_tension, v.sigma_laplace,
+                      std::isnan(v.sigma_tension) ? r.error.sigma_laplace : r.error.sigma_tension);
         } else {
           std::string why = !r.fine.drop_exists ? f.no_drop_reason : r.coarse.no_drop_reason;
           if (f.converged && f.stable && std::isfinite(f.v.R_equimolar))

@@ -208,6 +208,44 @@ BOOST_AUTO_TEST_CASE(wall_treatment_does_not_reach_the_drop) {
   BOOST_TEST(rel(a.v.rho_v, a.v.rho_v_bulk) < H / a.R_box * 1e-2);
 }
 
+// The Korteweg term on rho^H, as the dynamics evaluates it: the profile solves
+// mu_rep - 2 alpha rho^H - K lap rho^H = mu_c (recomputed here), and its change against the
+// variational drop is smaller than that of dropping the Korteweg term (K = 0): lap rho^H is lap rho
+// smoothed over H, between the full term and none.
+BOOST_AUTO_TEST_CASE(korteweg_on_the_long_range_density) {
+  FiniteDropOptions o;
+  o.dr = H / 16.0;
+  for (double T : {0.3, 0.5, 0.7}) {
+    const FiniteDrop a = finite_drop(th, T, K, H, kN * 0.8, kL * kL, o);
+    const FiniteDrop none = finite_drop(th, T, 0.0, H, kN * 0.8, kL * kL, o);
+    o.korteweg_on_long_range = true;
+    const FiniteDrop b = finite_drop(th, T, K, H, kN * 0.8, kL * kL, o);
+    o.korteweg_on_long_range = false;
+    BOOST_TEST_REQUIRE((a.drop_exists && b.drop_exists && none.drop_exists));
+    BOOST_TEST(std::isnan(b.v.sigma_tension));
+    const double alpha = th.eos().alpha, dr = b.dr;
+    double worst = 0.0;
+    for (std::size_t i = 0; i < b.r.size(); ++i) {
+      double flux = 0.0;
+      if (i + 1 < b.r.size())
+        flux += (b.r[i] + 0.5 * dr) * (b.rhoH[i + 1] - b.rhoH[i]);
+      if (i > 0)
+        flux -= (b.r[i] - 0.5 * dr) * (b.rhoH[i] - b.rhoH[i - 1]);
+      const double lap = flux / (b.r[i] * dr * dr);
+      const double mu_rep = th.chemical_potential(b.rho[i], T) + 2.0 * alpha * b.rho[i];
+      worst = std::fmax(worst, std::fabs(mu_rep - 2.0 * alpha * b.rhoH[i] - K * lap - b.v.mu_c));
+    }
+    BOOST_TEST(worst < 1e-10 * alpha / th.eos().beta);
+    BOOST_TEST_CONTEXT("T = " << T) {
+      BOOST_TEST(rel(b.v.rho_v_bulk, a.v.rho_v_bulk) > 1e-5); // the option changes something
+      BOOST_TEST(rel(b.v.rho_v_bulk, a.v.rho_v_bulk) < rel(none.v.rho_v_bulk, a.v.rho_v_bulk));
+      BOOST_TEST(rel(b.v.rho_l, a.v.rho_l) < rel(none.v.rho_l, a.v.rho_l));
+      BOOST_TEST(rel(b.v.sigma_laplace, a.v.sigma_laplace) <
+                 rel(none.v.sigma_laplace, a.v.sigma_laplace));
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(states_without_a_drop) {
   FiniteDropOptions o;
   o.dr = H / 8.0;

@@ -184,6 +184,8 @@ struct Problem {
   const Thermodynamics &th;
   const Disc &d;
   double T, K, M;
+  // The dynamics' Korteweg term, K lap rho^H (not a gradient of F).
+  bool korteweg_on_long_range = false;
 
   std::vector<double> conv(const std::vector<double> &rho) const { // (S rho)_i
     std::vector<double> out(rho.size(), 0.0);
@@ -199,14 +201,18 @@ struct Problem {
   std::vector<double> residual(const std::vector<double> &rho, double mu_c) const {
     const double alpha = th.eos().alpha;
     const std::vector<double> Sr = conv(rho);
+    std::vector<double> q = rho; // the field under the Laplacian
+    if (korteweg_on_long_range)
+      for (std::size_t i = 0; i < q.size(); ++i)
+        q[i] = Sr[i] / d.A[i];
     std::vector<double> F(rho.size());
     for (int i = 0; i < d.n; ++i) {
       const auto u = static_cast<std::size_t>(i);
       double lap = 0.0;
       if (i > 0)
-        lap -= d.c[u - 1] * (rho[u] - rho[u - 1]);
+        lap -= d.c[u - 1] * (q[u] - q[u - 1]);
       if (i + 1 < d.n)
-        lap += d.c[u] * (rho[u + 1] - rho[u]);
+        lap += d.c[u] * (q[u + 1] - q[u]);
       F[u] = mu_rep(th, rho[u], T) - (2.0 * alpha * Sr[u] + K * lap) / d.A[u] - mu_c;
     }
     return F;
@@ -230,24 +236,36 @@ struct Problem {
     return m;
   }
   // The Hessian of the discrete F in rho (symmetric).
+  // d(A_i F_i)/d rho_j: the Hessian of the discrete F (symmetric), or with
+  // korteweg_on_long_range the Jacobian of that variant, whose Korteweg part is the product
+  // -K Lap S / A (Lap the finite-volume operator, A_i lap_i q = sum_k Lap_ik q_k).
   std::vector<Eigen::Triplet<double>> hessian(const std::vector<double> &rho) const {
     const double alpha = th.eos().alpha;
+    const int b = d.band + (korteweg_on_long_range ? 1 : 0);
+    auto lap_entry = [&](int i, int k) { // Lap_ik
+      const auto u = static_cast<std::size_t>(i);
+      if (k == i)
+        return -((i > 0 ? d.c[u - 1] : 0.0) + (i + 1 < d.n ? d.c[u] : 0.0));
+      if (k == i - 1)
+        return d.c[u - 1];
+      if (k == i + 1)
+        return d.c[u];
+      return 0.0;
+    };
     std::vector<Eigen::Triplet<double>> tr;
-    tr.reserve(static_cast<std::size_t>(d.n * (2 * d.band + 1)));
+    tr.reserve(static_cast<std::size_t>(d.n * (2 * b + 1)));
     for (int i = 0; i < d.n; ++i) {
       const auto u = static_cast<std::size_t>(i);
-      for (int j = std::max(0, i - d.band); j <= std::min(d.n - 1, i + d.band); ++j) {
-        double h = -2.0 * alpha * d.s(i, j);
-        if (j == i) {
+      for (int j = std::max(0, i - b); j <= std::min(d.n - 1, i + b); ++j) {
+        double h = std::abs(j - i) <= d.band ? -2.0 * alpha * d.s(i, j) : 0.0;
+        if (j == i)
           h += d.A[u] * dmu_rep(th.eos(), rho[u], T);
-          if (i > 0)
-            h += K * d.c[u - 1];
-          if (i + 1 < d.n)
-            h += K * d.c[u];
-        } else if (j == i - 1) {
-          h -= K * d.c[u - 1];
-        } else if (j == i + 1) {
-          h -= K * d.c[u];
+        if (!korteweg_on_long_range) {
+          h -= K * lap_entry(i, j);
+        } else {
+          for (int k = std::max(0, i - 1); k <= std::min(d.n - 1, i + 1); ++k)
+            if (std::abs(j - k) <= d.band)
+              h -= K * lap_entry(i, k) * d.s(k, j) / d.A[static_cast<std::size_t>(k)];
         }
         if (h != 0.0)
           tr.emplace_back(i, j, h);
@@ -502,7 +520,7 @@ FiniteDrop finite_drop(const Thermodynamics &th, double T, double K, double H, d
   out.R_lever = std::sqrt((mass - c.rho_vapor * box_area) / (pi * (c.rho_liquid - c.rho_vapor)));
 
   const Disc disc = make_disc(out.R_box, n, H, opt.kernel, opt.boundary);
-  const Problem P{th, disc, T, K, mass};
+  const Problem P{th, disc, T, K, mass, false};
   out.r = disc.r;
 
   // Start: tanh at the lever-rule radius of mass M with the square-gradient (K + K_coh) 10-90
@@ -542,12 +560,12 @@ FiniteDrop finite_drop(const Thermodynamics &th, double T, double K, double H, d
     if (mass < M_hi) {
       std::vector<double> g = tanh_guess(M_hi);
       double mu_g = mu_coex;
-      NewtonResult ng = newton(Problem{th, disc, T, K, M_hi}, g, mu_g, false);
-      if (is_drop(Problem{th, disc, T, K, M_hi}, ng, g)) {
+      NewtonResult ng = newton(Problem{th, disc, T, K, M_hi, false}, g, mu_g, false);
+      if (is_drop(Problem{th, disc, T, K, M_hi, false}, ng, g)) {
         double cur = M_hi, step = (M_hi - mass) / 8.0;
         while (step > 1e-6 * mass && cur > mass) {
           const double next = std::fmax(mass, cur - step);
-          const Problem Q{th, disc, T, K, next};
+          const Problem Q{th, disc, T, K, next, false};
           std::vector<double> t = g;
           double mu_t = mu_g;
           const NewtonResult nt = newton(Q, t, mu_t, false);
@@ -575,24 +593,32 @@ FiniteDrop finite_drop(const Thermodynamics &th, double T, double K, double H, d
   out.converged = nr.converged;
   out.newton_iterations = nr.iterations;
   out.residual = nr.residual;
-  out.rho = rho;
-  const std::vector<double> Sr = P.conv(rho);
-  out.rhoH.resize(rho.size());
-  for (std::size_t i = 0; i < rho.size(); ++i)
-    out.rhoH[i] = Sr[i] / disc.A[i];
-  out.mass_error = (P.mass(rho) - mass) / mass;
+  FiniteDropValues &v = out.v;
+  auto fill_profile = [&](const std::vector<double> &g, double mu) {
+    out.rho = g;
+    const std::vector<double> Sg = P.conv(g);
+    out.rhoH.resize(g.size());
+    for (std::size_t i = 0; i < g.size(); ++i)
+      out.rhoH[i] = Sg[i] / disc.A[i];
+    out.mass_error = (P.mass(g) - mass) / mass;
+    v.mu_c = mu;
+    v.rho_l = end_value(g[0], g[1]);
+    v.rho_v = end_value(g[static_cast<std::size_t>(n - 1)], g[static_cast<std::size_t>(n - 2)]);
+    v.rhoH_l = end_value(out.rhoH[0], out.rhoH[1]);
+    v.rhoH_v = end_value(out.rhoH[static_cast<std::size_t>(n - 1)],
+                         out.rhoH[static_cast<std::size_t>(n - 2)]);
+    v.p_l = e.p_repulsive(v.rho_l, T) - e.alpha * v.rho_l * v.rhoH_l;
+    v.p_v = e.p_repulsive(v.rho_v, T) - e.alpha * v.rho_v * v.rhoH_v;
+    v.R_equimolar = std::sqrt((mass - v.rho_v * box_area) / (pi * (v.rho_l - v.rho_v)));
+    v.sigma_laplace = v.R_equimolar * (v.p_l - v.p_v);
+    v.rho_l_bulk = liquid_density_at_mu(th, T, mu);
+    v.rho_v_bulk = vapor_density_at_mu(th, T, mu);
+    v.p_l_bulk = e.pressure(v.rho_l_bulk, T);
+    v.p_v_bulk = e.pressure(v.rho_v_bulk, T);
+  };
+  fill_profile(rho, mu_c);
   out.F_drop = P.energy(rho);
   out.F_uniform = P.energy(std::vector<double>(rho.size(), out.rho_mean));
-
-  FiniteDropValues &v = out.v;
-  v.mu_c = mu_c;
-  v.rho_l = end_value(rho[0], rho[1]);
-  v.rho_v = end_value(rho[static_cast<std::size_t>(n - 1)], rho[static_cast<std::size_t>(n - 2)]);
-  v.rhoH_l = end_value(out.rhoH[0], out.rhoH[1]);
-  v.rhoH_v = end_value(out.rhoH[static_cast<std::size_t>(n - 1)],
-                       out.rhoH[static_cast<std::size_t>(n - 2)]);
-  v.p_l = e.p_repulsive(v.rho_l, T) - e.alpha * v.rho_l * v.rhoH_l;
-  v.p_v = e.p_repulsive(v.rho_v, T) - e.alpha * v.rho_v * v.rhoH_v;
   if (out.fold_mass > 0.0) {
     out.no_drop_reason = "the drop branch ends at a fold: no drop below M = " + num(out.fold_mass) +
                          " at this T in this box";
@@ -613,12 +639,6 @@ FiniteDrop finite_drop(const Thermodynamics &th, double T, double K, double H, d
   else if (!out.drop_exists)
     out.no_drop_reason = "a metastable drop: its F lies above the uniform state's";
 
-  v.R_equimolar = std::sqrt((mass - v.rho_v * box_area) / (pi * (v.rho_l - v.rho_v)));
-  v.sigma_laplace = v.R_equimolar * (v.p_l - v.p_v);
-  v.rho_l_bulk = liquid_density_at_mu(th, T, mu_c);
-  v.rho_v_bulk = vapor_density_at_mu(th, T, mu_c);
-  v.p_l_bulk = e.pressure(v.rho_l_bulk, T);
-  v.p_v_bulk = e.pressure(v.rho_v_bulk, T);
   // The vapor-filled disc at the same mu_c: it carries the same wall terms as the drop's vapor.
   std::vector<double> vap(rho.size(), v.rho_v_bulk);
   double mu_v = mu_c;
@@ -633,6 +653,24 @@ FiniteDrop finite_drop(const Thermodynamics &th, double T, double K, double H, d
     if (v.W > 0.0 && dp > 0.0) {
       v.sigma_tension = std::sqrt(v.W * dp / pi);
       v.R_tension = std::sqrt(v.W / (pi * dp));
+    }
+  }
+  if (opt.korteweg_on_long_range) {
+    // The dynamics' equilibrium, a perturbation of the drop above by K (lap rho^H - lap rho),
+    // by Newton with its own Jacobian.
+    // Without an F there is no excess grand potential: W and the sigmas from it are NaN.
+    const Problem Q{th, disc, T, K, mass, true};
+    double mu_q = mu_c;
+    const NewtonResult nq = newton(Q, rho, mu_q, false);
+    out.converged = nq.converged;
+    out.newton_iterations += nq.iterations;
+    out.residual = nq.residual;
+    fill_profile(rho, mu_q);
+    v.W = v.R_gibbs = v.sigma_equimolar = v.R_tension = v.sigma_tension = kNaN;
+    if (!out.converged) {
+      out.drop_exists = false;
+      out.no_drop_reason = "Newton did not converge for the Korteweg term on rho^H (residual " +
+                           num(nq.residual) + " alpha/beta)";
     }
   }
   return out;

@@ -31,6 +31,10 @@ struct FiniteDropOptions {
   double dr = 0.0; // target radial spacing; 0 picks H/32. The grid uses R_box/round(R_box/dr).
   KernelType kernel = KernelType::lucy;
   DiscBoundary boundary = DiscBoundary::reflect;
+  // true: the Korteweg term on rho^H, K lap rho^H, as the SPH dynamics evaluates it (not a
+  // gradient of F). The drop of F is solved first (existence, stability) and then corrected; W,
+  // R_gibbs, R_tension and the sigmas from W are NaN, sigma_laplace and the densities are filled.
+  bool korteweg_on_long_range = false;
 };
 
 // The scalars of one solution (NaN where they do not apply).
@@ -75,8 +79,9 @@ struct FiniteDrop {
 // box_area not finite and positive, a mean density >= 1/beta, a disc smaller than 2 H, or dr out
 // of (0, H/4]. Never throws for a state without a drop (T >= T_c, a mean density outside the
 // flat binodal, a branch that ends at a fold above M, a solution that is a saddle or has F above
-// the uniform state's): drop_exists = false and no_drop_reason say so. The profile values (v's
-// rho_l ... p_v) are filled whenever Newton converged; the rest only for a drop that is a minimum.
+// the uniform state's): drop_exists = false and no_drop_reason say so. v's profile values, bulk
+// phases at mu_c, R_equimolar and sigma_laplace belong to the last iterate (see converged); W and
+// the sigmas from it are filled for a converged solution that did not collapse.
 FiniteDrop finite_drop(const Thermodynamics &th, double T, double K, double H, double mass,
                        double box_area, const FiniteDropOptions &opt = {});
 
