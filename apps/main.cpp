@@ -24,6 +24,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <new>
 #include <string>
 
 namespace {
@@ -263,6 +264,10 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const vdw::PhysicsFault& e) {
     std::cerr << "vdwsph: the run stopped: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "vdwsph: error: out of memory: the run needed more memory than the system "
+                 "gave it (docs/robustness.md, \"Limits of a run\")\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "vdwsph: error: " << e.what() << "\n";

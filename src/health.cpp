@@ -177,7 +177,7 @@ HealthReport HealthCheck::check(const Snapshot &s, const io::DiagnosticsRow &row
   max_drift_ = std::max(max_drift_, drift);
   max_drift_plain_ =
       std::max(max_drift_plain_, std::abs(row.E_total - E0_plain_) / std::max(E_scale_, 1e-300));
-  if (!std::isfinite(E) || drift > limits_.energy_drift) {
+  if (limits_.check_energy && (!std::isfinite(E) || drift > limits_.energy_drift)) {
     std::ostringstream lim;
     lim << "must stay <= " << limits_.energy_drift << "; E = " << E;
     if (E_gradient != 0.0)
@@ -186,6 +186,33 @@ HealthReport HealthCheck::check(const Snapshot &s, const io::DiagnosticsRow &row
     r.ok = false;
     r.quantity = "energy drift |E - E0|/E_scale";
     r.value = drift;
+    r.limit = lim.str();
+    return r;
+  }
+
+  // 6. Momentum drift against the first checked state.
+  double gross = 0.0, mass = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    gross += s.mass[i] * std::hypot(s.vx[i], s.vy[i]);
+    mass += s.mass[i];
+  }
+  if (!has_P0_) {
+    P0x_ = row.Px;
+    P0y_ = row.Py;
+    P_scale_ = mass * std::sqrt(eos_.kB * std::max(row.T_mean, 0.0));
+    has_P0_ = true;
+  }
+  P_scale_ = std::max(P_scale_, gross);
+  const double p_drift = std::hypot(row.Px - P0x_, row.Py - P0y_) / std::max(P_scale_, 1e-300);
+  max_momentum_drift_ = std::max(max_momentum_drift_, p_drift);
+  if (!(p_drift <= limits_.momentum_drift)) {
+    std::ostringstream lim;
+    lim << "must stay <= " << limits_.momentum_drift << "; P = (" << row.Px << ", " << row.Py
+        << "), P0 = (" << P0x_ << ", " << P0y_ << "), P_scale = " << P_scale_
+        << ": the pair forces no longer cancel";
+    r.ok = false;
+    r.quantity = "momentum drift |P - P0|/P_scale";
+    r.value = p_drift;
     r.limit = lim.str();
   }
   return r;

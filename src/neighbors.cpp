@@ -21,9 +21,15 @@ void CellGrid::build(const PeriodicBox &box, std::span<const double> x, std::spa
     throw std::invalid_argument("CellGrid: cell size must be positive, got " +
                                 std::to_string(min_cell));
   box_ = box;
-  nc_ = std::max(1, static_cast<int>(std::floor(box.L / min_cell)));
-  cell_ = box.L / nc_;
   const std::size_t n = x.size();
+  // At most kCellsPerParticle cells per particle: more cells than that are nearly all empty, and
+  // a cell count that follows (L / min_cell)^2 would make the grid's memory unbounded (a box of
+  // side 1e5 at h0 = 3: 1e9 cells, 12 GB). Larger cells only add candidates the radius test drops.
+  constexpr double kCellsPerParticle = 4.0;
+  const double cap =
+      std::floor(std::sqrt(kCellsPerParticle * static_cast<double>(std::max<std::size_t>(n, 1))));
+  nc_ = static_cast<int>(std::max(1.0, std::min(std::floor(box.L / min_cell), cap)));
+  cell_ = box.L / nc_;
   const std::size_t ncell = static_cast<std::size_t>(nc_) * static_cast<std::size_t>(nc_);
   start_.assign(ncell + 1, 0);
   cell_index_.resize(n);

@@ -9,6 +9,8 @@
 #include "vdwsph/io/diagnostics_csv.hpp"
 #include "vdwsph/io/h5part.hpp"
 #include "vdwsph/io/splash_ascii.hpp"
+#include "vdwsph/output_folder.hpp"
+#include "vdwsph/run_limits.hpp"
 #include "vdwsph/step_estimate.hpp"
 #include "vdwsph/thermo.hpp"
 
@@ -109,7 +111,7 @@ void prepare_output_folder(const fs::path &dir, bool force) {
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir))
       throw CaseError("output folder '" + dir.string() + "' exists and is not a folder");
-    if (!fs::is_empty(dir) && !force)
+    if (!folder_is_empty(dir) && !force)
       throw CaseError("output folder '" + dir.string() +
                       "' exists and is not empty; nothing was written. Use --force to write into "
                       "it, or choose another folder with -o");
@@ -154,9 +156,6 @@ RunInterrupted::RunInterrupted(RunSummary summary, int signal)
 
 namespace {
 
-// The run loop of run_case and resume_case; `restart` is null for a fresh run. `prepare_folder`
-// runs once the scene is built (and restored), before the first file is written, so that a
-// checkpoint the scene refuses leaves the folder untouched.
 // Legal but questionable inputs of a fresh run: each gives a warning; the run goes on.
 std::vector<std::string> questionable_inputs(const Case &c, const Snapshot &initial) {
   std::vector<std::string> w;
@@ -183,29 +182,59 @@ std::vector<std::string> questionable_inputs(const Case &c, const Snapshot &init
   return w;
 }
 
+// An initial state that the right-hand side refuses (a density at close packing, say) is input
+// that could be refused before the run: the keys that make the initial state are named.
+[[noreturn]] void refuse_initial_state(const Case &c, const PhysicsFault &e) {
+  throw CaseError(c.file.string() + ": the initial state (t = 0) is refused: " + e.what() +
+                  "; it is set by lattice.spacing, fluid.mass, fluid.T0, kernel.h0 and kernel.H0. "
+                  "Nothing was written");
+}
+
+// The run loop of run_case and resume_case; `restart` is null for a fresh run. `prepare_folder`
+// runs once the scene is built (and restored) and the initial state evaluated, before the first
+// file is written, so that a checkpoint the scene refuses, or an initial state the RHS refuses,
+// leaves the folder untouched; it returns the folder's lock.
 RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
-                   const std::function<void()> &prepare_folder) {
+                   const std::function<std::shared_ptr<const FolderLock>()> &prepare_folder) {
   using Clock = std::chrono::steady_clock;
   const fs::path dir = opt.out_dir;
   const auto start = Clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
 
-  Scene scene = build_scene(c);
+  Scene scene = [&] {
+    try {
+      return build_scene(c);
+    } catch (const PhysicsFault &e) {
+      refuse_initial_state(c, e);
+    }
+  }();
   auto &integ = *scene.integrator;
   auto &rhs = *scene.rhs;
-  HealthCheck health(opt.health, c.model.eos, c.lattice.spacing);
+  HealthLimits limits = opt.health;
+  limits.check_energy = limits.check_energy && c.model.energy; // health.hpp: what is conserved
+  HealthCheck health(limits, c.model.eos, c.lattice.spacing);
 
   RunSummary sum;
   if (!restart) {
-    sum.warnings = questionable_inputs(c, make_snapshot(rhs, integ.state(), integ.time(), 0, c));
+    const Snapshot initial = [&] {
+      try {
+        return make_snapshot(rhs, integ.state(), integ.time(), 0, c);
+      } catch (const PhysicsFault &e) {
+        refuse_initial_state(c, e);
+      }
+    }();
+    sum.warnings = questionable_inputs(c, initial);
     for (const auto &w : sum.warnings)
       (opt.log ? *opt.log : std::cerr) << "warning: " << w << std::endl;
   }
   const double dt = c.time.dt;
-  const auto every = [&](double interval) {
-    return std::max<std::int64_t>(1, std::llround(interval / dt));
-  };
+  // check_step_count bounds t_end / dt; an interval longer than the run is the run's length.
   const std::int64_t n_end = std::llround(c.time.t_end / dt);
+  const auto every = [&](double interval) {
+    return std::max<std::int64_t>(
+        1, std::llround(
+               std::min(interval / dt, static_cast<double>(std::max<std::int64_t>(n_end, 1)))));
+  };
   const std::int64_t snap_every = every(c.output.snapshot_every);
   const std::int64_t diag_every = every(c.output.diagnostics_every);
   const fs::path checkpoint_file = dir / io::kCheckpointName;
@@ -241,7 +270,7 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     const auto done = static_cast<std::int64_t>(std::floor(integ.time() / dt * (1.0 + 1e-12)));
     step = std::max(ck.output_step, done / diag_every * diag_every);
   }
-  prepare_folder();
+  sum.folder_lock = prepare_folder();
   io::DiagnosticsCsv diagnostics(dir, restart ? io::DiagnosticsCsv::Mode::Append
                                               : io::DiagnosticsCsv::Mode::Truncate);
   EquilibriumRecorder equilibrium(c, dir, restart ? integ.time() : -1.0);
@@ -427,7 +456,10 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
   stats["energy_balance"] = {
       {"max_drift", health.max_energy_drift()},
       {"max_drift_without_gradient_energy", health.max_energy_drift_without_gradient_energy()},
-      {"limit", health.limits().energy_drift}};
+      {"limit", health.limits().energy_drift},
+      {"checked", health.limits().enabled && health.limits().check_energy}};
+  stats["momentum_balance"] = {{"max_drift", health.max_momentum_drift()},
+                               {"limit", health.limits().momentum_drift}};
   if (equilibrium.enabled()) {
     stats["equilibrium"] = equilibrium.json();
     if (opt.log)
@@ -440,6 +472,48 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
   }
   write_run_stats(stats);
   return sum;
+}
+
+// The checkpoint continues the run whose case is `<dir>/case.toml`: the same trajectory keys
+// (those a restart may not override) and so the same particle count. A checkpoint copied in from
+// another run would otherwise continue that run here, mixing its snapshots with this folder's.
+void check_checkpoint_belongs_to_folder(const Restart &r, const fs::path &dir) {
+  const fs::path case_file = dir / "case.toml";
+  const std::string refused = "cannot continue the run: the checkpoint '" + r.file.string() + "' ";
+  std::ifstream in(case_file, std::ios::binary);
+  if (!in)
+    throw CaseError(refused + "is not known to belong to folder '" + dir.string() + "': '" +
+                    case_file.string() + "' cannot be read; nothing was written");
+  std::ostringstream text;
+  text << in.rdbuf();
+  Case folder;
+  try {
+    folder = parse_case(text.str(), case_file.string());
+  } catch (const CaseError &e) {
+    throw CaseError(refused + "cannot be checked against '" + case_file.string() +
+                    "': " + e.what() + "; nothing was written");
+  }
+  std::string differs;
+  for (const auto &[key, value] : r.c.echo) {
+    if (restart_may_override(key))
+      continue;
+    const auto it = folder.echo.find(key);
+    const std::string there = it == folder.echo.end() ? "(absent)" : it->second;
+    if (there != value)
+      differs += (differs.empty() ? "" : ", ") + key + " (checkpoint " + value + ", case.toml " +
+                 there + ")";
+  }
+  const std::int64_t n_folder = static_cast<std::int64_t>(folder.lattice.nx) * folder.lattice.ny;
+  const auto n_checkpoint =
+      static_cast<std::int64_t>(r.checkpoint.integrator.y.size()) / (r.c.model.energy ? 5 : 4);
+  if (differs.empty() && n_folder == n_checkpoint)
+    return;
+  throw CaseError(
+      refused + "does not belong to the run in '" + dir.string() + "': particles: checkpoint " +
+      std::to_string(n_checkpoint) + ", case.toml " + std::to_string(n_folder) +
+      (differs.empty() ? ""
+                       : "; its case differs from '" + case_file.string() + "' in " + differs) +
+      "; nothing was written");
 }
 
 // Data rows of `<dir>/diagnostics.csv`, after checking its header.
@@ -461,10 +535,32 @@ std::vector<std::string> diagnostics_rows(const fs::path &file) {
 
 } // namespace
 
+namespace {
+
+// prepare_output_folder under the folder's lock; with force, the earlier run's files go (only
+// those: output_folder.hpp), so that nothing of it is mixed into this one.
+std::shared_ptr<const FolderLock> claim_output_folder(const fs::path &dir, bool force) {
+  refuse_if_locked(dir); // before the checks of prepare_output_folder, which the holder's run
+                         // would fail: the refusal names the holder
+  prepare_output_folder(dir, force);
+  auto lock = std::make_shared<const FolderLock>(dir);
+  if (force)
+    remove_run_outputs(dir);
+  else if (!folder_is_empty(dir)) // another run wrote here between the check and the lock
+    throw CaseError("output folder '" + dir.string() +
+                    "' is no longer empty (another run wrote into it); nothing was written");
+  return lock;
+}
+
+} // namespace
+
 RunSummary run_case(const Case &c, const RunOptions &opt) {
-  prepare_output_folder(opt.out_dir, opt.force);
-  return execute(c, opt, nullptr,
-                 [&] { io::write_text_atomically(opt.out_dir / "case.toml", to_toml(c)); });
+  check_run_limits(c);
+  return execute(c, opt, nullptr, [&] {
+    auto lock = claim_output_folder(opt.out_dir, opt.force);
+    io::write_text_atomically(opt.out_dir / "case.toml", to_toml(c));
+    return lock;
+  });
 }
 
 bool restart_may_override(const std::string &key) {
@@ -489,6 +585,7 @@ Restart load_restart(const fs::path &checkpoint_file, const std::vector<std::str
                       "run to change it)");
   }
   r.c = parse_case(r.checkpoint.case_toml, r.file.string() + " (case_toml)", overrides);
+  check_run_limits(r.c);
   const double t = r.checkpoint.integrator.t;
   const double t_last =
       static_cast<double>(std::llround(r.c.time.t_end / r.c.time.dt)) * r.c.time.dt;
@@ -504,6 +601,8 @@ Restart load_restart(const fs::path &checkpoint_file, const std::vector<std::str
 
 RunSummary resume_case(const Restart &r, const RunOptions &options) {
   const fs::path dir = r.file.has_parent_path() ? r.file.parent_path() : fs::path(".");
+  const auto lock = std::make_shared<const FolderLock>(dir);
+  check_checkpoint_belongs_to_folder(r, dir);
   const fs::path csv = dir / "diagnostics.csv";
   const std::int64_t keep = r.checkpoint.diagnostics_rows;
   std::vector<std::string> rows = diagnostics_rows(csv);
@@ -544,6 +643,7 @@ RunSummary resume_case(const Restart &r, const RunOptions &options) {
       fs::remove(dir / name, ec);
     }
     io::write_text_atomically(dir / "case.toml", to_toml(r.c));
+    return lock;
   };
   return execute(r.c, opt, &r, prepare_folder);
 }

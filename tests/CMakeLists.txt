@@ -18,6 +18,11 @@ add_test(NAME restart_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/restart_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(restart_cli PROPERTIES LABELS unit TIMEOUT 600)
 
+# `vdwsph run`'s refusals and guards (issue 27, items 1-7): exit codes, messages, folder state.
+add_test(NAME run_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
+set_tests_properties(run_cli PROPERTIES LABELS unit TIMEOUT 600)
+
 file(GLOB VDWSPH_VERIFICATION CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verify_*.cpp)
 foreach(src ${VDWSPH_VERIFICATION})
   get_filename_component(name ${src} NAME_WE)

@@ -185,6 +185,59 @@ BOOST_AUTO_TEST_CASE(gradient_energy_counts_in_the_energy_balance) {
   BOOST_TEST(contains(bad.limit, "Korteweg gradient energy"), bad.limit);
 }
 
+// The isothermal model (terms.energy = false) does not conserve E (health.hpp): a 1.5 % change
+// passes, and is still recorded.
+BOOST_AUTO_TEST_CASE(energy_is_not_checked_for_a_model_that_does_not_conserve_it) {
+  HealthLimits l;
+  l.check_energy = false;
+  HealthCheck h(l, VanDerWaals{}, 0.78);
+  const auto s0 = patch();
+  BOOST_TEST(h.check(s0).ok);
+  auto s = s0;
+  for (auto &u : s.u)
+    u += 0.015 * h.energy_scale() / (4 * 0.8);
+  const auto r = h.check(s);
+  BOOST_TEST(r.ok, r.describe());
+  BOOST_TEST(std::abs(h.max_energy_drift() - 0.015) < 1e-12); // sums of 4 terms ~1: ~1e-15
+}
+
+// P_scale of the patch: M sqrt(kB T_mean) = 3.2 sqrt(0.5) = 2.263 (above sum m |v| = 0.453). A
+// velocity change dv of one particle moves P by 0.8 dv: 1e-10 gives a drift 3.5e-11 (passes,
+// limit 1e-9), 1e-8 gives 3.5e-9 (fails). The energy changes by ~1e-10 of E_scale: no drift.
+BOOST_AUTO_TEST_CASE(momentum_drift_is_detected_and_round_off_is_not) {
+  auto h = checker();
+  const auto s0 = patch();
+  BOOST_TEST(h.check(s0).ok);
+  auto kicked = [&](double dv) {
+    auto s = s0;
+    s.time = 5.0;
+    s.vx[2] += dv;
+    return s;
+  };
+  BOOST_TEST(h.check(kicked(1e-10)).ok);
+  BOOST_TEST(std::abs(h.max_momentum_drift() - 0.8e-10 / (3.2 * std::sqrt(0.5))) < 1e-15);
+  const auto r = h.check(kicked(1e-8));
+  BOOST_TEST(!r.ok);
+  BOOST_TEST(contains(r.quantity, "momentum drift"), r.quantity);
+  BOOST_TEST(contains(r.describe(), "t = 5: momentum drift"), r.describe());
+}
+
+// The reproduction: the default drop without the energy equation stopped at t = 1 on an
+// energy drift of 1.28 % (limit 1 %). Now it runs; run_stats.json says the check did not apply.
+BOOST_AUTO_TEST_CASE(an_isothermal_run_is_not_stopped_by_the_energy_check) {
+  const Case c = test::default_case(
+      {"terms.energy=false", "time.t_end=2", "output.splash=false", "output.analyze=false"});
+  RunOptions opt;
+  opt.out_dir = scratch("isothermal");
+  BOOST_CHECK_NO_THROW(run_case(c, opt));
+  std::ifstream in(opt.out_dir / "run_stats.json");
+  const auto stats = nlohmann::json::parse(in);
+  BOOST_TEST(stats["energy_balance"]["checked"].get<bool>() == false);
+  BOOST_TEST(stats["energy_balance"]["max_drift"].get<double>() > 0.01); // what used to stop it
+  BOOST_TEST(stats["momentum_balance"]["max_drift"].get<double>() <= 1e-9);
+  fs::remove_all(opt.out_dir);
+}
+
 BOOST_AUTO_TEST_CASE(disabled_check_passes_everything) {
   auto s = patch();
   s.T[0] = -1.0;

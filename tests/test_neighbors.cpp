@@ -63,6 +63,30 @@ BOOST_AUTO_TEST_CASE(cell_list_equals_brute_force_radii_up_to_half_box) {
   compare_with_brute_force(20.0, 300, 1.0, 10.0, 3);
 }
 
+// A drop in a box of side 1e5 with cells of side >= 3: (L / 3)^2 = 1.1e9 cells (13 GB) if the grid
+// followed the box; it holds at most 4 per particle, and the list is still the exact one.
+BOOST_AUTO_TEST_CASE(cell_count_is_bounded_by_the_particles_not_the_box) {
+  const PeriodicBox box{1e5};
+  const std::size_t n = 200;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> pos(0.0, 20.0), rad(3.0, 6.0);
+  std::vector<double> x(n), y(n), r(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = pos(rng);
+    y[i] = i % 10 == 0 ? box.wrap(-pos(rng)) : pos(rng); // some across the periodic edge
+    r[i] = rad(rng);
+  }
+  CellGrid grid;
+  grid.build(box, x, y, 3.0);
+  BOOST_TEST(grid.cells_per_side() * grid.cells_per_side() <= 4 * static_cast<int>(n));
+  grid.set_radii(r);
+  NeighborList fast, brute;
+  build_neighbor_list(box, grid, x, y, r, fast);
+  build_neighbor_list_brute_force(box, x, y, r, brute);
+  BOOST_TEST(fast.pairs() > n); // not only the self pairs: the drop is dense
+  BOOST_TEST((sorted_rows(fast) == sorted_rows(brute)));
+}
+
 BOOST_AUTO_TEST_CASE(self_pair_listed_and_radius_checked) {
   const PeriodicBox box{10.0};
   std::vector<double> x{1.0}, y{1.0}, r{2.0};

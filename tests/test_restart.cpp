@@ -405,9 +405,9 @@ BOOST_AUTO_TEST_CASE(list_builds_add_up_over_a_restart) {
   BOOST_TEST(builds(two) >= n1 + 1); // the second part alone made 3 (its own count before this)
 }
 
-// CVODE's convergence failures travel with the checkpoint; a checkpoint written before they were
-// recorded (no such attribute) still loads, with 0 for the stretch it covers.
-BOOST_AUTO_TEST_CASE(convergence_failures_round_trip_and_older_checkpoints_load) {
+// CVODE's convergence failures travel with the checkpoint; a checkpoint without the attribute is
+// refused (every attribute is in the content checksum).
+BOOST_AUTO_TEST_CASE(convergence_failures_round_trip_and_a_missing_attribute_is_refused) {
   const fs::path dir = scratch("conv_fails");
   run_case(small_case({"time.t_end=0.2"}), options(dir));
   io::Checkpoint ck = checkpoint_of(dir);
@@ -422,9 +422,101 @@ BOOST_AUTO_TEST_CASE(convergence_failures_round_trip_and_older_checkpoints_load)
     H5Gclose(g);
     H5Fclose(f);
   }
-  const io::Checkpoint older = io::read_checkpoint(copy);
-  BOOST_TEST(older.stats.convergence_failures == 0);
-  BOOST_TEST(older.stats.steps == ck.stats.steps);
+  BOOST_CHECK_THROW(io::read_checkpoint(copy), std::runtime_error);
+}
+
+namespace {
+
+// Rewrites the string dataset /case_toml of `file` with `edit` applied (the same length, so that
+// the fixed-length string type still holds it).
+void edit_case_toml(const fs::path &file, const std::function<void(std::string &)> &edit) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, "case_toml", H5P_DEFAULT);
+  const hid_t type = H5Dget_type(d);
+  std::string text(H5Tget_size(type), '\0');
+  BOOST_REQUIRE(H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()) >= 0);
+  const std::size_t size = text.size();
+  edit(text);
+  BOOST_REQUIRE_EQUAL(text.size(), size);
+  BOOST_REQUIRE(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()) >= 0);
+  H5Tclose(type);
+  H5Dclose(d);
+  H5Fclose(f);
+}
+
+} // namespace
+
+// The reproductions: kappa edited inside checkpoint.h5 continued with the new physics; a
+// state written back through HDF5 passes Fletcher-32 (HDF5 recomputes it). Both are refused by
+// the content checksum before anything is written.
+BOOST_AUTO_TEST_CASE(a_checkpoint_changed_after_it_was_written_is_refused) {
+  const fs::path dir = scratch("edited");
+  run_case(small_case({"time.t_end=0.2"}), options(dir));
+  const fs::path file = dir / io::kCheckpointName;
+  const fs::path pristine = dir / "pristine.h5";
+  fs::copy_file(file, pristine);
+  const auto before = file_text(dir / "diagnostics.csv");
+  auto refusal = [&] {
+    try {
+      resume_case(load_restart(dir, {"time.t_end=1"}), RunOptions{});
+    } catch (const CaseError &e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  edit_case_toml(file, [](std::string &t) {
+    const auto at = t.find("kappa = 5.0");
+    BOOST_REQUIRE(at != std::string::npos);
+    t[at + 8] = '9';
+  });
+  std::string m = refusal();
+  BOOST_TEST(m.find("content_sha256") != std::string::npos, m);
+  BOOST_TEST(m.find(file.string()) != std::string::npos, m);
+  fs::copy_file(pristine, file, fs::copy_options::overwrite_existing);
+  {
+    io::Checkpoint ck = checkpoint_of(dir);
+    ck.integrator.y[0] += 1e-3;
+    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    const hid_t d = H5Dopen2(f, "/integrator/y", H5P_DEFAULT);
+    BOOST_REQUIRE(
+        H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, ck.integrator.y.data()) >= 0);
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  m = refusal();
+  BOOST_TEST(m.find("content_sha256") != std::string::npos, m);
+  BOOST_TEST(file_text(dir / "diagnostics.csv") == before);
+  BOOST_TEST(io::list_snapshots(dir).size() == 2u);
+}
+
+// A checkpoint of the 100-particle drop copied into the folder of a 400-particle one: refused,
+// naming the checkpoint, the particle counts and the keys that differ; the folder unchanged.
+BOOST_AUTO_TEST_CASE(a_checkpoint_of_another_case_is_refused_in_a_folder) {
+  const fs::path hundred = scratch("foreign_100"), four_hundred = scratch("foreign_400");
+  run_case(small_case({"time.t_end=0.2"}), options(hundred));
+  run_case(small_case({"time.t_end=0.2", "lattice.nx=20", "lattice.ny=20", "box.L=32"}),
+           options(four_hundred));
+  const fs::path file = four_hundred / io::kCheckpointName;
+  fs::copy_file(hundred / io::kCheckpointName, file, fs::copy_options::overwrite_existing);
+  const auto case_before = file_text(four_hundred / "case.toml");
+  const auto csv_before = file_text(four_hundred / "diagnostics.csv");
+  std::string m;
+  try {
+    resume_case(load_restart(file, {"time.t_end=1"}), RunOptions{});
+  } catch (const CaseError &e) {
+    m = e.what();
+  }
+  BOOST_TEST(m.find(file.string()) != std::string::npos, m);
+  BOOST_TEST(m.find("particles: checkpoint 100, case.toml 400") != std::string::npos, m);
+  BOOST_TEST(m.find("lattice.nx (checkpoint 10, case.toml 20)") != std::string::npos, m);
+  BOOST_TEST(m.find("box.L") != std::string::npos, m);
+  BOOST_TEST(file_text(four_hundred / "case.toml") == case_before);
+  BOOST_TEST(file_text(four_hundred / "diagnostics.csv") == csv_before);
+  BOOST_TEST(io::list_snapshots(four_hundred).size() == 2u);
+  BOOST_TEST(!fs::exists(four_hundred / ".vdwsph.lock"));
+  // Without case.toml the checkpoint is not known to belong to the folder either.
+  fs::remove(hundred / "case.toml");
+  BOOST_CHECK_THROW(resume_case(load_restart(hundred, {"time.t_end=1"}), RunOptions{}), CaseError);
 }
 
 BOOST_AUTO_TEST_CASE(stats_of_two_stretches_combine) {

@@ -5,7 +5,8 @@
 //   2. 0 < rho_i < 1/beta and 0 < rho^H_i < 1/beta       (Eq. 7 diverges at close packing)
 //   3. T_i > 0 and finite                                  (Eq. 8 inverted: T = (U + alpha rho)/kB)
 //   4. min_{i<j} |x_i - x_j| >= pair_floor * lattice spacing (periodic minimum image)
-//   5. |E - E0| / E_scale <= energy_drift                  (E = sum m (v^2/2 + U), Eqs. 3-4, 12)
+//   5. |E - E0| / E_scale <= energy_drift                  (E = sum m (v^2/2 + U), Eqs. 3-4, 12),
+//      only for a model that conserves E (check_energy; see below)
 //      With the Korteweg stress on, E also holds its gradient energy E_K = sum m K |grad rho^H|^2
 //      / (2 rho^H): Eq. 12 leaves the Korteweg work out of U (docs/deviations.md §4), and that
 //      work is what E_K loses, so sum m (v^2/2 + U) + E_K is the conserved balance (to the
@@ -14,6 +15,18 @@
 //      content. Not |E0|: U = kB T - alpha rho nearly cancels near the critical point (T0 = 1.1,
 //      rho0 = 0.66 gives |E0| ~ 0.03 E_scale), where a drift relative to |E0| would flag
 //      round-off-sized changes.
+//   6. |P - P0| / P_scale <= momentum_drift                (P = sum m v)
+// Items 5 and 6 are conservation laws, each checked only where the model has it. Mass needs no
+// check: particle masses are constant and no particle is created or removed. Momentum: every pair
+// force is antisymmetric (F_ij = -F_ji), with or without viscosity, conduction, Korteweg stress or
+// cohesion, and every integrator's update is a linear combination of RHS evaluations, so P holds
+// to round-off (measured: 7e-17 of P_scale over 10,000 steps of the default drop); P_scale = M
+// sqrt(kB T_mean) of the first checked state, the thermal momentum (the initial state is at rest),
+// or sum m |v| when that is larger. Energy: the adiabatic equations (terms.energy = true) conserve
+// E whether viscosity and conduction are on or off (viscous heating moves kinetic energy into U,
+// conduction moves U between particles). The isothermal model (terms.energy = false) holds T at
+// T0: the heat viscosity makes and the work of expansion leave through that implicit reservoir,
+// so E is not conserved and check 5 does not apply (its drift is still recorded).
 // Item 4 catches the pairing instability: the kernel gradient vanishes as r -> 0, so two particles
 // pushed together feel almost no repulsion and stay glued; a state can be finite and inside close
 // packing and still be numerically broken. Lucy's kernel (not positive definite in 2D) pairs in 24
@@ -34,13 +47,17 @@ namespace vdw {
 struct HealthLimits {
   bool enabled = true;
   double energy_drift = 0.01; // largest |E - E0| / E_scale (see above)
+  // Largest |P - P0| / P_scale: 1e7 times the round-off measured on the default drop (1e-16),
+  // far below what a force that is not antisymmetric gives (a relative error of the force sum).
+  double momentum_drift = 1e-9;
+  bool check_energy = true;   // false: the model does not conserve E (terms.energy = false)
   double pair_floor = 0.1;    // smallest pair distance, as a fraction of the lattice spacing
 };
 
 struct HealthReport {
   bool ok = true;
   double time = 0.0;
-  std::int64_t particle = -1; // -1: a global quantity (energy drift)
+  std::int64_t particle = -1; // -1: a global quantity (energy or momentum drift)
   std::int64_t partner = -1;  // the other particle of a pair (pair distance only)
   std::string quantity; // "vx", "density", "temperature", "energy drift", "pair distance", ...
   double value = 0.0;
@@ -74,8 +91,10 @@ public:
   bool has_reference() const { return has_E0_; }
   double reference_energy() const { return E0_; }
   double energy_scale() const { return E_scale_; }
-  // Largest |E - E0|/E_scale seen so far (check 5's balance), and the same without the
-  // Korteweg gradient energy (what the check measured before it counted E_K).
+  // Largest |P - P0|/P_scale seen so far (check 6).
+  double max_momentum_drift() const { return max_momentum_drift_; }
+  // Largest |E - E0|/E_scale seen so far (check 5's balance, recorded also where it is not
+  // checked), and the same without the Korteweg gradient energy.
   double max_energy_drift() const { return max_drift_; }
   double max_energy_drift_without_gradient_energy() const { return max_drift_plain_; }
   // pair_floor x spacing, lowered at the first check to half the initial closest distance when
@@ -89,7 +108,8 @@ private:
   double floor_;
   double E0_ = 0.0, E_scale_ = 0.0, E0_plain_ = 0.0;
   double max_drift_ = 0.0, max_drift_plain_ = 0.0;
-  bool has_E0_ = false;
+  double P0x_ = 0.0, P0y_ = 0.0, P_scale_ = 0.0, max_momentum_drift_ = 0.0;
+  bool has_E0_ = false, has_P0_ = false;
 };
 
 } // namespace vdw

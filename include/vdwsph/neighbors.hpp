@@ -36,7 +36,8 @@ struct NeighborList {
 
 class CellGrid {
 public:
-  // Bins positions (wrapped into the box) into square cells of side at least `min_cell`.
+  // Bins positions (wrapped into the box) into square cells of side at least `min_cell`, at most
+  // 4 cells per particle (larger cells where L / min_cell is larger than that).
   void build(const PeriodicBox &box, std::span<const double> x, std::span<const double> y,
              double min_cell);
 

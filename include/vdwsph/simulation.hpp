@@ -36,6 +36,8 @@ struct RunOptions {
   HealthLimits health;
 };
 
+class FolderLock; // output_folder.hpp
+
 struct RunSummary {
   std::string integrator;
   double t_end = 0.0;
@@ -50,6 +52,9 @@ struct RunSummary {
   std::int64_t neighbor_list_builds = 0, neighbor_list_builds_grown = 0;
   bool interrupted = false;         // stopped on a stop request before t_end
   std::vector<std::string> warnings; // legal but questionable inputs (T0 >= T_c, dt above estimate)
+  // The output folder's lock (run_case, resume_case), held while a copy of the summary lives, so
+  // that what the caller writes there next (the analysis) is written under it.
+  std::shared_ptr<const FolderLock> folder_lock;
 };
 
 // Thrown by run_case / resume_case when a stop request (interrupt.hpp) ended the run: the step in
@@ -78,7 +83,9 @@ struct Scene {
 Scene build_scene(const Case &c);
 
 // Checks the output folder before anything runs (exists and non-empty without force: error;
-// unwritable: error). Throws CaseError.
+// unwritable: error). Throws CaseError. run_case also takes the folder's lock (a second writer is
+// refused, naming the first) and, with force, removes the earlier run's files
+// (output_folder.hpp); resume_case takes the lock too.
 void prepare_output_folder(const std::filesystem::path &dir, bool force);
 
 // File names of the two states written when a run goes unhealthy; io::list_snapshots ignores them

@@ -76,12 +76,26 @@ void SundialsBackend::fail(const char *call, int flag, const char *(*flag_name)(
 
 // One accepted step per call of `one_step` (which advances t_ and returns the step size), with
 // the output time as stop time, until t_out; then t_ is t_out exactly. An interrupt request ends
-// the loop between steps, t_ then stays the back end's time.
+// the loop between steps, t_ then stays the back end's time. The back ends are driven one step at
+// a time, so their own step limit (Set*MaxNumSteps, per solver call) never binds: time.max_steps
+// is counted here, per call, that is per output interval.
 template <class OneStep> void SundialsBackend::step_until(double t_out, OneStep &&one_step) {
   const auto start = Clock::now();
   const auto reached = [&] { return !(t_ < t_out * (1.0 - 1e-14) - 1e-300); };
-  while (!reached() && !interrupt_requested())
+  long taken = 0;
+  while (!reached() && !interrupt_requested()) {
+    if (taken >= opt_.max_steps) {
+      stats_.wall_seconds += seconds_since(start);
+      std::ostringstream m;
+      m.precision(10);
+      m << "time.max_steps = " << opt_.max_steps
+        << " steps taken in the output interval without reaching its end t = " << t_out
+        << " (at t = " << t_ << "); raise time.max_steps, or shorten output.diagnostics_every";
+      throw SundialsError(m.str());
+    }
     sizes_.add(one_step());
+    ++taken;
+  }
   if (reached())
     t_ = std::max(t_, t_out);
   stats_.wall_seconds += seconds_since(start);

@@ -2,6 +2,7 @@
 #include "vdwsph/io/checkpoint.hpp"
 
 #include "vdwsph/io/atomic_file.hpp"
+#include "vdwsph/io/sha256.hpp"
 
 #include "hdf5_handles.hpp"
 
@@ -9,6 +10,7 @@
 
 #include <cstring>
 #include <stdexcept>
+#include <string_view>
 #include <system_error>
 #include <utility>
 #include <vector>
@@ -18,11 +20,65 @@ namespace vdw::io {
 namespace {
 
 constexpr const char *kFormat = "vdwsph-checkpoint";
-constexpr std::int64_t kFormatVersion = 1;
+constexpr std::int64_t kFormatVersion = 2;
 constexpr const char *kVersion = "0.1.0";
 
 using hdf5::Handle;
 using hdf5::QuietHdf5;
+
+// SHA-256 of everything read_checkpoint returns, each item tagged with its name and numbers in
+// the machine's byte order (little-endian on every machine vdwsph builds for).
+std::string content_digest(const Checkpoint &c) {
+  Sha256 h;
+  const auto tag = [&](std::string_view name) {
+    h.update(name);
+    h.update("=", 1);
+  };
+  const auto i64 = [&](std::string_view name, std::int64_t v) {
+    tag(name);
+    h.update(&v, sizeof v);
+  };
+  const auto f64 = [&](std::string_view name, double v) {
+    tag(name);
+    h.update(&v, sizeof v);
+  };
+  const auto text = [&](std::string_view name, const std::string &v) {
+    i64(name, static_cast<std::int64_t>(v.size()));
+    h.update(v);
+  };
+  const auto doubles = [&](std::string_view name, const std::vector<double> &v) {
+    i64(name, static_cast<std::int64_t>(v.size()));
+    h.update(v.data(), v.size() * sizeof(double));
+  };
+  text("case_toml", c.case_toml);
+  i64("output_step", c.output_step);
+  i64("snapshots", c.snapshots);
+  i64("diagnostics_rows", c.diagnostics_rows);
+  i64("restarts", c.restarts);
+  i64("interrupted", c.interrupted ? 1 : 0);
+  f64("wall_seconds", c.wall_seconds);
+  i64("neighbor_list_builds", c.neighbor_list_builds);
+  i64("neighbor_list_builds_grown", c.neighbor_list_builds_grown);
+  const IntegratorStats &s = c.stats;
+  i64("steps", s.steps);
+  i64("rhs_evaluations", s.rhs_evaluations);
+  i64("rejected_steps", s.rejected_steps);
+  i64("convergence_failures", s.convergence_failures);
+  f64("dt_min", s.dt_min);
+  f64("dt_max", s.dt_max);
+  f64("dt_mean", s.dt_mean);
+  f64("stats_wall_seconds", s.wall_seconds);
+  f64("rhs_wall_seconds", s.rhs_wall_seconds);
+  const IntegratorCheckpoint &ic = c.integrator;
+  text("name", ic.integrator);
+  f64("t", ic.t);
+  f64("internal_t", ic.internal_t);
+  f64("next_dt", ic.next_dt);
+  i64("step_count", ic.step_count);
+  doubles("y", ic.y);
+  doubles("rates", ic.rates);
+  return h.hex_digest();
+}
 
 class Writer {
 public:
@@ -138,10 +194,6 @@ public:
       fail(std::string("cannot read attribute '") + name + "'");
     return v;
   }
-  // An attribute that checkpoints of the same format version written before it was added lack.
-  std::int64_t integer_or(hid_t loc, const char *name, std::int64_t absent) const {
-    return H5Aexists(loc, name) > 0 ? integer(loc, name) : absent;
-  }
   // Fixed-length strings, as Writer writes them.
   std::string read_string(hid_t obj, hid_t type, bool is_attribute, const char *name) const {
     const std::size_t size = H5Tget_size(type);
@@ -206,6 +258,7 @@ void write_file(const std::filesystem::path &file, const std::filesystem::path &
     w.text(root, "format", kFormat);
     w.integer(root, "format_version", kFormatVersion);
     w.text(root, "vdwsph_version", kVersion);
+    w.text(root, "content_sha256", content_digest(c));
     w.text_dataset(root, "case_toml", c.case_toml);
 
     Handle run = w.group(root, "run");
@@ -282,7 +335,9 @@ Checkpoint read_checkpoint(const std::filesystem::path &file) {
   if (version != kFormatVersion)
     throw std::runtime_error("checkpoint '" + file.string() + "': format version " +
                              std::to_string(version) + "; this vdwsph reads version " +
-                             std::to_string(kFormatVersion));
+                             std::to_string(kFormatVersion) +
+                             " (version 1 carries no content checksum): start the run anew");
+  const std::string stored_digest = r.text(root, "content_sha256");
 
   Checkpoint c;
   c.case_toml = r.text_dataset(root, "case_toml");
@@ -294,9 +349,8 @@ Checkpoint read_checkpoint(const std::filesystem::path &file) {
   c.restarts = r.integer(run.get(), "restarts");
   c.interrupted = r.integer(run.get(), "interrupted") != 0;
   c.wall_seconds = r.number(run.get(), "wall_seconds");
-  // Both added 2026-12-17: an older checkpoint's stretch counts 0 builds.
-  c.neighbor_list_builds = r.integer_or(run.get(), "neighbor_list_builds", 0);
-  c.neighbor_list_builds_grown = r.integer_or(run.get(), "neighbor_list_builds_grown", 0);
+  c.neighbor_list_builds = r.integer(run.get(), "neighbor_list_builds");
+  c.neighbor_list_builds_grown = r.integer(run.get(), "neighbor_list_builds_grown");
   if (c.output_step < 0 || c.snapshots < 0 || c.diagnostics_rows < 0 || c.restarts < 0)
     r.fail("a negative counter in group 'run'");
 
@@ -305,7 +359,7 @@ Checkpoint read_checkpoint(const std::filesystem::path &file) {
   s.steps = r.integer(st.get(), "steps");
   s.rhs_evaluations = r.integer(st.get(), "rhs_evaluations");
   s.rejected_steps = r.integer(st.get(), "rejected_steps");
-  s.convergence_failures = r.integer_or(st.get(), "convergence_failures", 0); // added 2026-12-17
+  s.convergence_failures = r.integer(st.get(), "convergence_failures");
   s.dt_min = r.number(st.get(), "dt_min");
   s.dt_max = r.number(st.get(), "dt_max");
   s.dt_mean = r.number(st.get(), "dt_mean");
@@ -321,6 +375,11 @@ Checkpoint read_checkpoint(const std::filesystem::path &file) {
   ic.step_count = r.integer(in.get(), "step_count");
   ic.y = r.doubles(in.get(), "y");
   ic.rates = r.doubles(in.get(), "rates");
+  const std::string digest = content_digest(c);
+  if (digest != stored_digest)
+    r.fail("its content (case_toml, counters, statistics, state) does not match its checksum "
+           "content_sha256 (stored " +
+           stored_digest + ", computed " + digest + "): it was changed after vdwsph wrote it");
   return c;
 }
 

@@ -2,8 +2,9 @@
 // `<out_dir>/checkpoint.h5` (HDF5 C API), replaced atomically (atomic_file.hpp) at every snapshot
 // and when a run is interrupted.
 //
-// Layout (format "vdwsph-checkpoint", version 1; docs/robustness.md "Checkpoints and restart"):
-//   root attributes  format (string), format_version, vdwsph_version (string)
+// Layout (format "vdwsph-checkpoint", version 2; docs/robustness.md "Checkpoints and restart"):
+//   root attributes  format (string), format_version, vdwsph_version (string), content_sha256
+//                    (string: SHA-256 of everything below, in hex; checkpoint.cpp content_digest)
 //   case_toml        scalar string dataset: to_toml of the case the run used (all keys)
 //   /run             attributes output_step, snapshots, diagnostics_rows, restarts, interrupted
 //                    (int64), wall_seconds (double)
@@ -11,7 +12,9 @@
 //   /integrator      attributes name (string), t, internal_t, next_dt (double), step_count
 //                    (int64); datasets y and rates (double, 1-D; rates may be empty)
 // y and rates are stored as IEEE float64 with a Fletcher-32 checksum, so a restart sees the state
-// bit for bit or refuses a damaged file.
+// bit for bit or refuses a damaged file; content_sha256 covers the stored case and every counter
+// too, so that a file changed after it was written (an edited kappa in case_toml, a state written
+// back through HDF5, which recomputes Fletcher-32) is refused as well.
 #pragma once
 
 #include "vdwsph/integrators/integrator.hpp"
@@ -41,7 +44,8 @@ struct Checkpoint {
 // and the item that could not be written.
 void write_checkpoint(const std::filesystem::path &file, const Checkpoint &c);
 
-// Throws std::runtime_error naming the file and what is missing, malformed or damaged.
+// Throws std::runtime_error naming the file and what is missing, malformed, damaged or changed
+// (content_sha256 does not match), and for another format version.
 Checkpoint read_checkpoint(const std::filesystem::path &file);
 
 } // namespace vdw::io

@@ -1,0 +1,164 @@
+#!/usr/bin/env bash
+# `vdwsph run` against the defects of issue 27 (items 1-7): each reproduction's exit status, the
+# key or cause its message names, and that a refused command leaves the folder as it was.
+#   1. isothermal runs are not held to energy conservation (exit 0; the energy check recorded as
+#      not applied, the momentum one applied);
+#   2. --force clears the earlier run's files (and only those): analysis and snapshots.h5part
+#      describe the new run alone;
+#   3. a second writer into a folder in use is refused (exit 2, the holder's pid), also a restart;
+#      a SIGKILLed holder's lock file is no lock; of two runs started at once exactly one runs;
+#   4. step counts beyond 2^53 are refused (exit 2, time.t_end / time.dt), also on restart;
+#   5. time.max_steps binds the SUNDIALS back ends (exit 1 after max_steps steps, named);
+#   6. a checkpoint of another case copied into a run folder is refused (exit 2, lattice.nx);
+#   7. a case needing more memory than the machine has is refused (exit 2, lattice.nx); a huge
+#      box no longer allocates (L/h0)^2 cells.
+# Usage: run_cli.sh VDWSPH_BINARY SOURCE_DIR
+set -euo pipefail
+vdwsph=$1
+src=$2
+case_file=$src/cases/default_drop.toml
+work=$(mktemp -d "${TMPDIR:-/tmp}/vdwsph_run_cli.XXXXXX")
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -KILL "$p" 2>/dev/null || true; done
+  rm -rf "$work"
+}
+trap cleanup EXIT
+fail() {
+  echo "run_cli: FAIL: $*" >&2
+  exit 1
+}
+export OMP_NUM_THREADS=1
+small=(--set lattice.nx=10 --set lattice.ny=10 --set box.L=24 --set output.splash=false
+  --set output.plots=false -q)
+
+# Runs "$@", expects exit status $1 and the text $2 in its stderr.
+expect() {
+  local want=$1 text=$2
+  shift 2
+  set +e
+  "$@" >"$work/out.log" 2>"$work/err.log"
+  local code=$?
+  set -e
+  [[ $code -eq $want ]] || { cat "$work/err.log" >&2; fail "exit status $code, expected $want: $*"; }
+  grep -qF -- "$text" "$work/err.log" ||
+    { cat "$work/err.log" >&2; fail "the message lacks '$text': $*"; }
+}
+# Every file under $1 with its checksum (the folder's state, to compare before and after).
+state() { (cd "$1" && find . -type f -print0 | sort -z | xargs -0 -r md5sum); }
+
+# 1. The issue's command: it stopped at t = 1 on "energy drift 0.0128 > 0.01".
+expect 0 "t = 2" "$vdwsph" run "$case_file" -o "$work/iso" --set terms.energy=false \
+  --set time.t_end=2 --set output.analyze=false -q
+python3 - "$work/iso/run_stats.json" <<'PY' || fail "isothermal run_stats.json"
+import json, sys
+s = json.load(open(sys.argv[1]))
+assert s["energy_balance"]["checked"] is False, s["energy_balance"]
+assert s["momentum_balance"]["max_drift"] <= s["momentum_balance"]["limit"], s["momentum_balance"]
+PY
+
+# 2. A run to t = 4 with snapshots every 0.5, then --force to t = 1 into the same folder.
+expect 0 "" "$vdwsph" run "$case_file" -o "$work/f" "${small[@]}" --set time.t_end=4 \
+  --set output.snapshot_every=0.5
+echo "mine" >"$work/f/notes.txt"
+expect 0 "" "$vdwsph" run "$case_file" -o "$work/f" "${small[@]}" --set time.t_end=1 \
+  --set output.snapshot_every=0.5 --force
+[[ $(cat "$work/f/notes.txt") == mine ]] || fail "--force removed a file vdwsph does not write"
+snaps=("$work/f"/snap_*.h5part)
+[[ ${#snaps[@]} -eq 3 ]] || fail "--force left ${#snaps[@]} snapshots, expected 3 (t = 0, 0.5, 1)"
+python3 - "$work/f/analysis.json" <<'PY' || fail "analysis.json after --force"
+import json, sys
+a = json.load(open(sys.argv[1]))
+assert a["time"] == 1.0, a["time"]
+PY
+[[ $(h5ls "$work/f/snapshots.h5part" | grep -c '^Step#') -eq 3 ]] ||
+  fail "snapshots.h5part does not list exactly the 3 snapshots of the new run"
+
+# 3. A folder in use: the holder stopped (SIGSTOP) so that the folder holds still meanwhile.
+"$vdwsph" run "$case_file" -o "$work/l" "${small[@]}" --set time.t_end=1000 >/dev/null 2>&1 &
+holder=$!
+pids+=("$holder")
+for _ in $(seq 1 300); do
+  [[ -e $work/l/snap_000000.h5part ]] && break
+  sleep 0.1
+done
+[[ -e $work/l/snap_000000.h5part ]] || fail "the holder wrote no snapshot in 30 s"
+kill -STOP "$holder"
+before=$(state "$work/l")
+expect 2 "process $holder" "$vdwsph" run "$case_file" -o "$work/l" "${small[@]}"
+expect 2 "process $holder" "$vdwsph" run "$case_file" -o "$work/l" "${small[@]}" --force
+expect 2 "process $holder" "$vdwsph" run --restart "$work/l" --set time.t_end=2000
+[[ $(state "$work/l") == "$before" ]] || fail "a refused writer changed the folder in use"
+kill -KILL "$holder"
+wait "$holder" 2>/dev/null || true
+[[ -e $work/l/.vdwsph.lock ]] || fail "the SIGKILLed holder left no lock file (test premise)"
+expect 0 "" "$vdwsph" run "$case_file" -o "$work/l" "${small[@]}" --set time.t_end=0.2 --force
+[[ ! -e $work/l/.vdwsph.lock ]] || fail "a finished run left its lock file"
+# Two runs started at once (T0 0.5 and 0.6), five times: one runs, the other is refused.
+race=(--set time.t_end=0.5 --set output.diagnostics_every=0.05)
+for trial in 1 2 3 4 5; do
+  d=$work/race$trial
+  "$vdwsph" run "$case_file" -o "$d" "${small[@]}" "${race[@]}" --set fluid.T0=0.5 \
+    >/dev/null 2>"$work/race_a.log" &
+  a=$!
+  "$vdwsph" run "$case_file" -o "$d" "${small[@]}" "${race[@]}" --set fluid.T0=0.6 \
+    >/dev/null 2>"$work/race_b.log" &
+  b=$!
+  set +e
+  wait "$a"
+  ra=$?
+  wait "$b"
+  rb=$?
+  set -e
+  [[ $((ra + rb)) -eq 2 && $((ra * rb)) -eq 0 ]] ||
+    { cat "$work/race_a.log" "$work/race_b.log" >&2; fail "race $trial: exit statuses $ra, $rb"; }
+  t0=$(sed -n 's/^T0 = //p' "$d/case.toml")
+  rows=$(($(wc -l <"$d/diagnostics.csv") - 1))
+  [[ $rows -eq 11 ]] || fail "race $trial: $rows diagnostics rows, expected 11 (one run's)"
+  want=$([[ $ra -eq 0 ]] && echo 0.5 || echo 0.6)
+  awk -v a="$t0" -v b="$want" 'BEGIN { exit !(a + 0 == b + 0) }' ||
+    fail "race $trial: case.toml has T0 = $t0, the run that ran $want"
+done
+
+# 4. Step counts: refused before anything is written, the keys named.
+for s in time.t_end=1e17 time.t_end=1e300 time.dt=1e-19; do
+  expect 2 "'time.t_end'" "$vdwsph" run "$case_file" -o "$work/steps" --set "$s"
+  grep -qF "'time.dt'" "$work/err.log" || fail "$s: the message does not name time.dt"
+  [[ ! -e $work/steps ]] || fail "$s: the refused run created its folder"
+done
+before=$(state "$work/f")
+expect 2 "2^53" "$vdwsph" run --restart "$work/f" --set time.t_end=1e308
+grep -qF "'time.t_end'" "$work/err.log" || fail "restart to 1e308: time.t_end not named"
+[[ $(state "$work/f") == "$before" ]] || fail "the refused restart changed the folder"
+
+# 5. time.max_steps = 1: one step, then the run stops naming the key.
+for integ in "time.integrator=cvode-bdf" "time.integrator=cvode-adams" \
+  "time.integrator=erk --set time.adaptive=true"; do
+  rm -rf "$work/m"
+  # shellcheck disable=SC2086
+  expect 1 "time.max_steps = 1" "$vdwsph" run "$case_file" -o "$work/m" --set $integ \
+    --set time.max_steps=1 --set time.t_end=1 --set output.analyze=false -q
+  python3 -c "import json,sys; s=json.load(open(sys.argv[1])); assert s['steps']==1, s['steps']" \
+    "$work/m/run_stats.json" || fail "$integ: max_steps = 1 did not stop after 1 step"
+done
+
+# 6. A checkpoint of a 100-particle run copied into a 400-particle run's folder.
+expect 0 "" "$vdwsph" run "$case_file" -o "$work/c400" "${small[@]}" --set lattice.nx=20 \
+  --set lattice.ny=20 --set box.L=32 --set time.t_end=0.2 --set output.analyze=false
+expect 0 "" "$vdwsph" run "$case_file" -o "$work/c100" "${small[@]}" --set time.t_end=0.2 \
+  --set output.analyze=false
+cp "$work/c100/checkpoint.h5" "$work/c400/checkpoint.h5"
+before=$(state "$work/c400")
+expect 2 "lattice.nx" "$vdwsph" run --restart "$work/c400" --set time.t_end=0.4
+grep -qF "$work/c400/checkpoint.h5" "$work/err.log" || fail "the checkpoint is not named"
+grep -qF "particles: checkpoint 100, case.toml 400" "$work/err.log" ||
+  fail "the particle counts are not named"
+[[ $(state "$work/c400") == "$before" ]] || fail "the refused restart changed the folder"
+
+# 7. Memory: 10^8 particles need ~1 TB; a box of side 1e5 runs (the grid no longer follows it).
+expect 2 "'lattice.nx' = 10000" "$vdwsph" run "$case_file" -o "$work/mem" \
+  --set lattice.nx=10000 --set lattice.ny=10000 --set box.L=10000
+[[ ! -e $work/mem ]] || fail "the refused run created its folder"
+expect 0 "" "$vdwsph" run "$case_file" -o "$work/wide" "${small[@]}" --set box.L=100000 \
+  --set time.t_end=0.05 --set output.analyze=false
+echo "run_cli: ok"
