@@ -40,7 +40,8 @@ expect() {
   "$@" >"$work/out.log" 2>"$work/err.log"
   local code=$?
   set -e
-  [[ $code -eq $want ]] || { cat "$work/err.log" >&2; fail "exit status $code, expected $want: $*"; }
+  [[ $code -eq $want ]] ||
+    { cat "$work/err.log" >&2; fail "exit status $code, expected $want: $*"; }
   grep -qF -- "$text" "$work/err.log" ||
     { cat "$work/err.log" >&2; fail "the message lacks '$text': $*"; }
 }
@@ -79,10 +80,10 @@ PY
 holder=$!
 pids+=("$holder")
 for _ in $(seq 1 300); do
-  [[ -e $work/l/snap_000000.h5part ]] && break
+  [[ -e $work/l/checkpoint.h5 ]] && break
   sleep 0.1
 done
-[[ -e $work/l/snap_000000.h5part ]] || fail "the holder wrote no snapshot in 30 s"
+[[ -e $work/l/checkpoint.h5 ]] || fail "the holder wrote no checkpoint in 30 s"
 kill -STOP "$holder"
 before=$(state "$work/l")
 expect 2 "process $holder" "$vdwsph" run "$case_file" -o "$work/l" "${small[@]}"
