@@ -71,6 +71,21 @@ double memory_limit_bytes() {
 
 void check_run_limits(const Case &c) {
   check_step_count(c);
+  // Fixed-step ERK's steps per output interval are known now: a time.max_steps below them would
+  // stop the run at its first interval, after those steps were computed.
+  if (c.time.integrator == "erk" && !c.time.adaptive) {
+    const double run = std::max(1.0, std::round(c.time.t_end / c.time.dt));
+    const double per_interval =
+        std::max(1.0, std::round(std::min(c.output.diagnostics_every / c.time.dt, run)));
+    if (per_interval > static_cast<double>(c.time.max_steps)) {
+      std::ostringstream m;
+      m << c.file.string() << ": key 'time.max_steps' = " << c.time.max_steps
+        << ": fixed-step erk takes output.diagnostics_every / time.dt = " << per_interval
+        << " steps per output interval; allowed: at least that many (raise time.max_steps or "
+           "shorten output.diagnostics_every); nothing was written";
+      throw CaseError(m.str());
+    }
+  }
   const MemoryEstimate e = estimate_memory(c);
   const double limit = memory_limit_bytes();
   if (!(limit > 0.0) || e.bytes <= limit)

@@ -240,10 +240,25 @@ BOOST_AUTO_TEST_CASE(max_steps_binds_every_sundials_back_end) {
       const auto stats = nlohmann::json::parse(text_of(dir / "run_stats.json"));
       BOOST_TEST(stats["steps"].get<std::int64_t>() == 1);
       fs::remove_all(dir);
-      // The default limit does not bind a normal interval.
+      // The default limit does not bind a normal interval (100 steps of dt = 0.005 in 0.5).
       sets.back() = "time.max_steps=1000";
       BOOST_CHECK_NO_THROW(run_case(small_case(sets), options(dir)));
       fs::remove_all(dir);
     }
   }
+}
+
+// Fixed-step ERK's steps per interval are known before the run: 0.5 / 0.005 = 100 steps per
+// diagnostics interval against time.max_steps = 99 is refused up front, 100 passes.
+BOOST_AUTO_TEST_CASE(fixed_step_erk_below_its_interval_steps_is_refused_up_front) {
+  const fs::path dir = scratch("erk_max_steps");
+  const std::string m = refusal([&] {
+    run_case(small_case({"time.integrator=erk", "time.t_end=0.5", "time.max_steps=99"}),
+             options(dir));
+  });
+  BOOST_TEST(contains(m, "'time.max_steps' = 99"), m);
+  BOOST_TEST(contains(m, "100 steps per output interval"), m);
+  BOOST_TEST(!fs::exists(dir));
+  BOOST_CHECK_NO_THROW(check_run_limits(
+      small_case({"time.integrator=erk", "time.t_end=0.5", "time.max_steps=100"})));
 }

@@ -33,7 +33,8 @@ MemoryEstimate estimate_memory(const Case &c);
 // 0 when neither is known (no limit is then applied).
 double memory_limit_bytes();
 
-// check_step_count, then the memory estimate against memory_limit_bytes(). Throws CaseError.
+// check_step_count; for fixed-step erk, time.max_steps against its steps per output interval;
+// then the memory estimate against memory_limit_bytes(). Throws CaseError.
 void check_run_limits(const Case &c);
 
 } // namespace vdw
