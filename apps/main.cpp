@@ -14,6 +14,7 @@
 #include "vdwsph/case.hpp"
 #include "vdwsph/integrators/butcher_tables.hpp"
 #include "vdwsph/interrupt.hpp"
+#include "vdwsph/phase_diagram.hpp"
 #include "vdwsph/rhs.hpp"
 #include "vdwsph/simulation.hpp"
 #include "vdwsph/studies/studies.hpp"
@@ -143,14 +144,14 @@ int main(int argc, char** argv) {
   analyze->add_flag("--no-plots", no_plots, "do not write PNG plots");
 
   auto* phase = app.add_subcommand("phase-diagram", "binodal and spinodal of the vdW fluid");
-  bool csv = false;
-  double T_min = 0.2;
-  int points = 60;
-  std::vector<std::string> phase_sets;
-  phase->add_flag("--csv", csv, "CSV on stdout (binodal, blank line, spinodal)");
-  phase->add_option("--T-min", T_min, "lowest temperature")->check(CLI::PositiveNumber);
-  phase->add_option("-n,--points", points, "points per curve")->check(CLI::Range(2, 100000));
-  phase->add_option("--set", phase_sets, "fluid.kB / fluid.alpha / fluid.beta overrides");
+  vdw::PhaseDiagramRequest phase_rq;
+  std::string T_min;
+  phase->add_flag("--csv", phase_rq.csv, "CSV on stdout (binodal, blank line, spinodal)");
+  auto *T_min_opt = phase->add_option(
+      "--T-min", T_min, "lowest temperature, in [0.01 T_c, 0.99 T_c] (default 0.2 T_c/(32/27))");
+  phase->add_option("-n,--points", phase_rq.points, "points per curve")
+      ->check(CLI::Range(2, 100000));
+  phase->add_option("--set", phase_rq.sets, "fluid.kB / fluid.alpha / fluid.beta overrides");
 
   try {
     app.parse(argc, argv);
@@ -240,18 +241,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*phase) {
-      const vdw::Case c = vdw::parse_case("", "phase-diagram", phase_sets);
-      const vdw::Thermodynamics th(c.model.eos);
-      if (csv) {
-        vdw::write_phase_diagram_csv(std::cout, th, T_min, points);
-      } else {
-        const auto cp = th.critical_point();
-        std::cout << "critical point: T_c = " << cp.T << ", rho_c = " << cp.rho_liquid
-                  << ", p_c = " << cp.p_coex << "\n";
-        std::cout << "      T   rho_vapor  rho_liquid      p_coex\n";
-        for (const auto& b : th.binodal_curve(T_min, 0.999 * cp.T, 12))
-          std::printf("%7.4f  %10.6f  %10.6f  %10.6f\n", b.T, b.rho_vapor, b.rho_liquid, b.p_coex);
-      }
+      if (T_min_opt->count() > 0)
+        phase_rq.T_min = T_min;
+      vdw::write_phase_diagram(phase_rq, std::cout);
       return 0;
     }
   } catch (const vdw::RunInterrupted& e) {

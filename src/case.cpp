@@ -4,14 +4,20 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <limits>
-#include <utility>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
+#include <utility>
 
 namespace vdw {
 
@@ -156,6 +162,12 @@ void apply_override(toml::table& root, const std::string& assignment,
   try {
     parsed = toml::parse("v = " + value);
   } catch (const toml::parse_error&) {
+    // Digits that TOML cannot hold are a number out of range, not a bare word.
+    if (value.find_first_not_of("+-0123456789_") == std::string::npos &&
+        value.find_first_of("0123456789") != std::string::npos)
+      throw CaseError("--set: key '" + path + "' = " + value +
+                      ": integer out of range (a case integer is 64-bit, at most "
+                      "9223372036854775807 in magnitude; the key's own range is narrower)");
     parsed = toml::table{{"v", value}}; // a bare word is a string: --set time.integrator=rk4
   }
   if (!root.contains(section))
@@ -175,9 +187,37 @@ std::string erk_table_names() {
 }
 
 template <class T> auto positive = [](const T& v) { return v > T{0}; };
+
+// case.name becomes a folder name (runs/<name>) and an HDF5 attribute: a single path component.
+constexpr std::size_t kMaxNameBytes = 255; // NAME_MAX of Linux file systems
+bool safe_name(const std::string &s) {
+  if (s.empty() || s.size() > kMaxNameBytes || s.front() == '.' || s.front() == '-')
+    return false;
+  for (const unsigned char ch : s)
+    if (!(std::isalnum(ch) || ch == '.' || ch == '_' || ch == '+' || ch == '-'))
+      return false;
+  return true;
+}
+// case.description is echoed as an HDF5 string attribute (at most 64 KiB, cut at a NUL).
+constexpr std::size_t kMaxDescriptionBytes = 4096;
+bool safe_description(const std::string &s) {
+  if (s.size() > kMaxDescriptionBytes)
+    return false;
+  for (const unsigned char ch : s)
+    if ((ch < 0x20 && ch != '\n' && ch != '\t') || ch == 0x7f)
+      return false;
+  return true;
+}
 auto non_negative = [](double v) { return std::isfinite(v) && v >= 0.0; };
 auto any_bool = [](bool) { return true; };
 auto finite_positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+
+// A number for messages: 6 significant digits, never hundreds of digits.
+std::string num6(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
 
 } // namespace
 
@@ -200,9 +240,12 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   auto& m = c.model;
   auto& e = c.echo;
   Reader r(root, source_name, origin);
-  auto any_string = [](const std::string&) { return true; };
-  r.get("case", "name", c.name, [](const std::string& s) { return !s.empty(); }, "must be a non-empty string", e);
-  r.get("case", "description", c.description, any_string, "", e);
+  r.get("case", "name", c.name, safe_name,
+        "must be 1 to 255 characters from A-Z a-z 0-9 . _ + -, not starting with '.' or '-' "
+        "(it names the output folder runs/<name>)",
+        e);
+  r.get("case", "description", c.description, safe_description,
+        "must be at most 4096 bytes, without control characters other than newline and tab", e);
 
   r.get("box", "L", m.box.L, finite_positive, "must be a finite number > 0", e);
 
@@ -215,7 +258,11 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
 
   r.get("fluid", "mass", c.mass, finite_positive, "must be > 0", e);
   r.get("fluid", "kB", m.eos.kB, finite_positive, "must be > 0", e);
-  r.get("fluid", "alpha", m.eos.alpha, non_negative, "must be >= 0", e);
+  r.get("fluid", "alpha", m.eos.alpha, finite_positive,
+        "must be a finite number > 0: the attraction sets the critical point T_c = 8 alpha / "
+        "(27 beta kB) that the analysis and the health check refer to, and alpha = 0 has none "
+        "(terms.cohesion = false switches the attraction off in the dynamics)",
+        e);
   r.get("fluid", "beta", m.eos.beta, finite_positive, "must be > 0", e);
   r.get("fluid", "T0", c.T0, finite_positive, "must be > 0", e);
 
@@ -299,18 +346,47 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
     r.fail(path, node(path), given, allowed);
   };
   m.T_isothermal = c.T0;
+  {
+    // Every analysis works in units of the critical point: it must be a normal number.
+    const double Tc = m.eos.T_critical(), rho_c = m.eos.rho_critical(), p_c = m.eos.p_critical();
+    auto normal = [](double v) { return std::isnormal(v) && v > 0.0; };
+    const char *blame = "fluid.alpha"; // the key the user gave, when only one of them
+    for (const char *k : {"fluid.kB", "fluid.beta", "fluid.alpha"})
+      if (node(k) || origin.count(k))
+        blame = k;
+    if (!normal(Tc) || !normal(rho_c) || !normal(p_c))
+      fail(blame, e[blame],
+           "with fluid.kB = " + e["fluid.kB"] + ", fluid.alpha = " + e["fluid.alpha"] +
+               ", fluid.beta = " + e["fluid.beta"] +
+               " the critical point T_c = 8 alpha/(27 beta kB) = " + num6(Tc) +
+               ", rho_c = 1/(3 beta) = " + num6(rho_c) + ", p_c = alpha/(27 beta^2) = " +
+               num6(p_c) + " must be finite numbers > 0 (between 1e-308 and 1e308)");
+  }
+  if (m.energy && m.cohesion) {
+    // The run recovers kB T = U + alpha rho from U = kB T - alpha rho: a thermal energy below
+    // round-off of the cohesive one comes back as T = 0 at t = 0.
+    const double ratio = m.eos.kB * c.T0 / (m.eos.alpha * c.initial_density());
+    if (!(ratio >= 1e-9)) {
+      const char *blame = node("fluid.kB") || origin.count("fluid.kB") ? "fluid.kB" : "fluid.T0";
+      fail(blame, e[blame],
+           "the thermal energy kB T0 = " + num6(m.eos.kB * c.T0) + " is " + num6(ratio) +
+               " of the cohesive energy alpha rho0 = " + num6(m.eos.alpha * c.initial_density()) +
+               "; below 1e-9 the temperature cannot be recovered from the internal energy");
+    }
+  }
   if (m.H0 < m.h0)
     fail("kernel.H0", e["kernel.H0"], "must be >= kernel.h0 = " + e["kernel.h0"]);
   const double support = m.needs_long_range() ? m.H0 : m.h0;
   if (support > m.box.max_cutoff())
-    fail(m.needs_long_range() ? "kernel.H0" : "kernel.h0", e[m.needs_long_range() ? "kernel.H0" : "kernel.h0"],
-         "the kernel support must not exceed half the box, L/2 = " + std::to_string(m.box.L / 2));
+    fail(m.needs_long_range() ? "kernel.H0" : "kernel.h0",
+         e[m.needs_long_range() ? "kernel.H0" : "kernel.h0"],
+         "the kernel support must not exceed half the box, L/2 = " + num6(m.box.L / 2));
   if (m.adke.lambda_min > m.adke.lambda_max)
     fail("adke.lambda_min", e["adke.lambda_min"], "must be <= adke.lambda_max = " + e["adke.lambda_max"]);
   if (c.initial_density() >= m.eos.rho_max())
     fail("fluid.mass", e["fluid.mass"],
-         "the initial density mass/spacing^2 = " + std::to_string(c.initial_density()) +
-             " must be below close packing 1/beta = " + std::to_string(m.eos.rho_max()));
+         "the initial density mass/spacing^2 = " + num6(c.initial_density()) +
+             " must be below close packing 1/beta = " + num6(m.eos.rho_max()));
   constexpr std::int64_t kMaxParticles = 100'000'000; // 1e8: ~10 GB of state and fields
   if (static_cast<std::int64_t>(c.lattice.nx) * c.lattice.ny > kMaxParticles)
     fail("lattice.nx", e["lattice.nx"],
@@ -319,8 +395,17 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   const double side_x = c.lattice.nx * c.lattice.spacing, side_y = c.lattice.ny * c.lattice.spacing;
   if (side_x > m.box.L || side_y > m.box.L)
     fail("lattice.nx", e["lattice.nx"],
-         "the lattice (" + std::to_string(side_x) + " x " + std::to_string(side_y) +
+         "the lattice (" + num6(side_x) + " x " + num6(side_y) +
              ") must fit in the box L = " + e["box.L"]);
+  // Positions in [0, L) carry an absolute round-off of L * 2^-52; it must stay a tiny fraction
+  // of the spacing, or neighbours merge and the density at t = 0 is wrong.
+  constexpr double kMaxBoxOverSpacing = 1e9;
+  if (m.box.L / c.lattice.spacing > kMaxBoxOverSpacing)
+    fail("box.L", e["box.L"],
+         "box.L / lattice.spacing = " + num6(m.box.L / c.lattice.spacing) +
+             " exceeds 1e9: positions in a box that large cannot resolve the spacing " +
+             num6(c.lattice.spacing) + " (round-off L * 2.2e-16 = " + num6(m.box.L * 0x1p-52) +
+             ")");
   if (c.time.anderson_depth != 0 && c.time.integrator != "cvode-adams")
     fail("time.anderson_depth", e["time.anderson_depth"],
          "must be 0 unless time.integrator = 'cvode-adams' (the only fixed-point iteration; "
@@ -329,27 +414,81 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   if (c.time.integrator == "erk" && c.time.adaptive && erk_table(c.time.erk_table).embedding_order == 0)
     fail("time.erk_table", e["time.erk_table"],
          "has no embedded error estimate: use it with time.adaptive = false");
-  if (eq.window < eq.check_every)
-    fail("equilibrium.window", e["equilibrium.window"],
-         "must be >= equilibrium.check_every = " + e["equilibrium.check_every"]);
-  {
+  // Another key in a message: its value and where it came from (line, --set or default).
+  auto other = [&](const char *path) {
+    const toml::node *n = node(path);
+    const std::string src = origin.count(path) ? std::string("--set")
+                            : n                ? where(source_name, n)
+                                               : std::string("default");
+    std::string given = e[path];
+    if (const auto *d = n ? n->as_floating_point() : nullptr) {
+      char buf[32]; // the shortest text that reads back as the value, not the 17-digit echo
+      given.assign(buf, std::to_chars(buf, buf + sizeof buf, d->get()).ptr);
+    }
+    return std::string(path) + " = " + given + " (" + src + ")";
+  };
+  // The equilibrium keys matter only when the criterion is checked.
+  if (eq.enabled) {
+    if (eq.window < eq.check_every)
+      fail("equilibrium.window", e["equilibrium.window"],
+           "must be >= " + other("equilibrium.check_every"));
     const double ratio = eq.check_every / c.output.diagnostics_every;
     if (std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
       fail("equilibrium.check_every", e["equilibrium.check_every"],
-           "must be a multiple of output.diagnostics_every = " + e["output.diagnostics_every"]);
+           "must be a multiple of " + other("output.diagnostics_every") +
+               " while equilibrium.enabled = true");
   }
   if (c.time.dt > c.time.t_end)
-    fail("time.dt", e["time.dt"], "must not exceed time.t_end = " + e["time.t_end"]);
+    fail("time.dt", e["time.dt"], "must not exceed " + other("time.t_end"));
+  {
+    // The run advances on the grid k * dt (every back end); t_end off it would be overshot.
+    const double steps = c.time.t_end / c.time.dt;
+    if (std::abs(steps - std::round(steps)) > 1e-9 * steps)
+      fail("time.t_end", e["time.t_end"],
+           "must be a whole number of steps of " + other("time.dt") + "; t_end / dt = " +
+               num6(steps) + " (e.g. t_end = " + num6(std::round(steps) * c.time.dt) + ")");
+  }
   return c;
 }
 
-Case load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+std::string read_input_file(const std::filesystem::path &file, const std::string &what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(file, ec);
+  if (ec || !fs::exists(st))
+    throw CaseError(file.string() + ": cannot open the " + what + ": " +
+                    (ec ? ec.message() : std::string("No such file or directory")));
+  if (fs::is_directory(st))
+    throw CaseError(file.string() + ": the " + what + " is a directory");
+  if (!fs::is_regular_file(st))
+    throw CaseError(file.string() + ": the " + what +
+                    " is not a regular file (a device, pipe or socket)");
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (!ec && size > kMaxInputFileBytes)
+    throw CaseError(file.string() + ": the " + what + " has " + std::to_string(size) +
+                    " bytes; at most " + std::to_string(kMaxInputFileBytes) + " (1 MiB) allowed");
   std::ifstream in(file, std::ios::binary);
   if (!in)
-    throw CaseError(file.string() + ": cannot open the case file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  Case c = parse_case(text.str(), file.string(), overrides);
+    throw CaseError(file.string() + ": cannot open the " + what + ": " + std::strerror(errno));
+  // One byte past the size: a file that grew after the size check beyond the limit is refused.
+  std::string text(static_cast<std::size_t>(std::min<std::uintmax_t>(ec ? kMaxInputFileBytes : size,
+                                                                     kMaxInputFileBytes)) +
+                       1,
+                   '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad())
+    throw CaseError(file.string() + ": cannot read the " + what + ": " + std::strerror(errno));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxInputFileBytes)
+    throw CaseError(file.string() + ": the " + what + " has more than " +
+                    std::to_string(kMaxInputFileBytes) + " bytes (1 MiB) allowed");
+  if (!ec && text.size() > size)
+    throw CaseError(file.string() + ": the " + what + " grew while it was read");
+  return text;
+}
+
+Case load_case(const std::filesystem::path &file, const std::vector<std::string> &overrides) {
+  Case c = parse_case(read_input_file(file, "case file"), file.string(), overrides);
   c.file = file;
   return c;
 }

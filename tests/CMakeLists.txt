@@ -18,6 +18,11 @@ add_test(NAME restart_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/restart_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(restart_cli PROPERTIES LABELS unit TIMEOUT 600)
 
+# Bad input at the command line: exit 2, the key named, nothing written (issue 27, 8-13).
+add_test(NAME input_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
+set_tests_properties(input_cli PROPERTIES LABELS unit TIMEOUT 300)
+
 file(GLOB VDWSPH_VERIFICATION CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verify_*.cpp)
 foreach(src ${VDWSPH_VERIFICATION})
   get_filename_component(name ${src} NAME_WE)

@@ -152,10 +152,15 @@ BOOST_AUTO_TEST_CASE(case_keys_are_checked) {
     return "";
   };
   BOOST_TEST(error_of({"equilibrium.enabled=true"}).empty());
-  const auto not_multiple = error_of({"equilibrium.check_every=0.75"});
-  BOOST_TEST(not_multiple.find("multiple of output.diagnostics_every") != std::string::npos);
-  const auto short_window = error_of({"equilibrium.window=2.5"});
-  BOOST_TEST(short_window.find("must be >= equilibrium.check_every") != std::string::npos);
+  const auto not_multiple = error_of({"equilibrium.enabled=true", "equilibrium.check_every=0.75"});
+  BOOST_TEST(not_multiple.find("multiple of output.diagnostics_every = 0.5 (default)") !=
+             std::string::npos);
+  const auto short_window = error_of({"equilibrium.enabled=true", "equilibrium.window=2.5"});
+  BOOST_TEST(short_window.find("must be >= equilibrium.check_every = 5.0 (default)") !=
+             std::string::npos);
+  // With equilibrium off its keys are unused, and they do not constrain the output cadence.
+  BOOST_TEST(error_of({"equilibrium.check_every=0.75"}).empty());
+  BOOST_TEST(error_of({"output.diagnostics_every=0.3"}).empty());
   BOOST_TEST(error_of({"equilibrium.kinetic_tol=0"}).find("(0, 1)") != std::string::npos);
   BOOST_TEST(error_of({"equilibrium.colour=1"}).find("colour") != std::string::npos);
 }

@@ -82,6 +82,12 @@ struct Case {
 // validates, and returns the case. Throws CaseError.
 Case load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 
+// The text of an input file (case or sweep file, `what` in messages). Throws CaseError naming
+// the file when it is missing, a directory, not a regular file (e.g. /dev/zero) or larger than
+// kMaxInputFileBytes.
+inline constexpr std::size_t kMaxInputFileBytes = 1 << 20;
+std::string read_input_file(const std::filesystem::path &file, const std::string &what);
+
 // The same from TOML text (the name is used in messages).
 Case parse_case(const std::string& toml_text, const std::string& source_name,
                 const std::vector<std::string>& overrides = {});

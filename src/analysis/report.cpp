@@ -6,6 +6,9 @@
 #include "vdwsph/io/atomic_file.hpp"
 #include "vdwsph/io/h5part.hpp"
 
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
 #include <ostream>
 
 namespace vdw {
@@ -16,12 +19,17 @@ namespace {
 
 // The equation of state is taken from the case echoed into the snapshot, so that a snapshot is
 // analyzed with the constants it was run with.
-VanDerWaals eos_of(const Snapshot &s) {
+VanDerWaals eos_of(const Snapshot &s, const fs::path &file) {
   VanDerWaals eos;
   auto get = [&](const char *key, double &v) {
     auto it = s.case_echo.find(key);
-    if (it != s.case_echo.end())
-      v = std::stod(it->second);
+    if (it == s.case_echo.end())
+      return;
+    char *end = nullptr;
+    v = std::strtod(it->second.c_str(), &end);
+    if (it->second.empty() || *end != '\0' || !std::isfinite(v) || !(v > 0.0))
+      throw CaseError("'" + file.string() + "': its case echo has " + key + " = '" + it->second +
+                      "', not a finite number > 0: not a snapshot vdwsph can analyze");
   };
   get("fluid.kB", eos.kB);
   get("fluid.alpha", eos.alpha);
@@ -41,17 +49,43 @@ KernelType kernel_of(const Snapshot &s) {
 
 nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options,
                             std::ostream *log) {
+  // Input that cannot be analyzed is a CaseError (exit 2): a missing target, a folder without a
+  // readable snapshot, a file that is not one. A folder whose newest snapshot is damaged (a run
+  // killed while writing it, a full disk) falls back to the newest readable one.
   fs::path file = target;
+  Snapshot snap;
   if (fs::is_directory(target)) {
     const auto snaps = io::list_snapshots(target);
     if (snaps.empty())
       throw CaseError("'" + target.string() + "' holds no snapshot (snap_*.h5part)");
-    file = snaps.back();
+    std::string damaged;
+    bool found = false;
+    for (auto it = snaps.rbegin(); it != snaps.rend() && !found; ++it) {
+      try {
+        snap = io::read_h5part(*it);
+        file = *it;
+        found = true;
+      } catch (const std::exception &e) {
+        std::cerr << "warning: " << e.what() << "; trying the snapshot before it\n";
+        damaged += (damaged.empty() ? "" : ", ") + it->filename().string();
+      }
+    }
+    if (!found)
+      throw CaseError("'" + target.string() + "' holds no readable snapshot (damaged: " + damaged +
+                      ")");
+    if (!damaged.empty())
+      std::cerr << "warning: analyzing " << file.string() << ", the newest readable snapshot ("
+                << damaged << " cannot be read)\n";
   } else if (!fs::exists(target)) {
     throw CaseError("'" + target.string() + "': no such file or folder");
+  } else {
+    try {
+      snap = io::read_h5part(file);
+    } catch (const std::exception &e) {
+      throw CaseError(std::string(e.what()) + ": not a readable snapshot");
+    }
   }
-  const Snapshot snap = io::read_h5part(file);
-  const Thermodynamics thermo(eos_of(snap));
+  const Thermodynamics thermo(eos_of(snap, file));
   const DropAnalysis a = analyze_drop(snap, thermo);
   // A bare file name has an empty parent: its folder is the current one.
   fs::path out = options.out_dir.empty() ? file.parent_path() : options.out_dir;

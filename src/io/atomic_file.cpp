@@ -65,14 +65,17 @@ void write_text_atomically(const std::filesystem::path &file, const std::string 
       throw std::runtime_error("cannot create '" + tmp.string() + "' (to write '" + file.string() +
                                "'): " + std::strerror(errno));
     }
+    errno = 0;
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
     if (!out) {
+      // The stream keeps no reason; write(2) left it in errno (ENOSPC: the disk is full).
+      const int err = errno;
       out.close();
       std::error_code ignored;
       std::filesystem::remove(tmp, ignored);
       throw std::runtime_error("cannot write '" + tmp.string() + "' (to write '" + file.string() +
-                               "')");
+                               "')" + (err ? std::string(": ") + std::strerror(err) : ""));
     }
   }
   commit_temporary(tmp, file);

@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -140,9 +142,11 @@ void DiagnosticsCsv::append(const DiagnosticsRow &r) {
     append_number(line, v);
   }
   line += '\n';
+  errno = 0;
   out_ << line << std::flush;
   if (!out_) {
-    throw std::runtime_error("DiagnosticsCsv: cannot append a row to '" + path_.string() + "'");
+    throw std::runtime_error("DiagnosticsCsv: cannot append a row to '" + path_.string() + "'" +
+                             (errno ? std::string(": ") + std::strerror(errno) : ""));
   }
 }
 

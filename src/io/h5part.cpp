@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <cstring>
@@ -31,6 +32,12 @@ using hdf5::QuietHdf5;
 
 [[noreturn]] void fail(const std::filesystem::path &file, const std::string &what) {
   throw std::runtime_error("H5Part file '" + file.string() + "': " + what);
+}
+
+// The system's reason for a failed write (ENOSPC: a full disk), when the failing call set errno;
+// writers clear errno first, so that a stale value is not reported.
+std::string os_cause() {
+  return errno != 0 ? std::string(": ") + std::strerror(errno) : std::string();
 }
 
 struct Field {
@@ -70,11 +77,11 @@ void write_dataset(const std::filesystem::path &file, hid_t group, const char *n
   Handle ds(H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
             H5Dclose);
   if (!ds.valid()) {
-    fail(file, std::string("cannot create dataset '") + kStepGroup + "/" + name + "'");
+    fail(file, std::string("cannot create dataset '") + kStepGroup + "/" + name + "'" + os_cause());
   }
   // A zero-length dataset needs no write, and std::vector::data() may be null then.
   if (n > 0 && H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0) {
-    fail(file, std::string("cannot write dataset '") + kStepGroup + "/" + name + "'");
+    fail(file, std::string("cannot write dataset '") + kStepGroup + "/" + name + "'" + os_cause());
   }
 }
 
@@ -134,9 +141,10 @@ void validate(const Snapshot &s, std::int64_t index) {
 
 void write_snapshot_file(const std::filesystem::path &target, const std::filesystem::path &tmp,
                          const Snapshot &s, std::int64_t index) {
+  errno = 0;
   Handle fid(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!fid.valid()) {
-    fail(target, "cannot create temporary file '" + tmp.string() + "'");
+    fail(target, "cannot create temporary file '" + tmp.string() + "'" + os_cause());
   }
   {
     const hid_t root = fid.get();
@@ -185,7 +193,7 @@ void write_snapshot_file(const std::filesystem::path &target, const std::filesys
     write_dataset(target, group.get(), "id", H5T_STD_I64LE, H5T_NATIVE_INT64, ids.data(), n);
   }
   if (H5Fflush(fid.get(), H5F_SCOPE_GLOBAL) < 0 || fid.close() < 0) {
-    fail(target, "cannot flush and close temporary file '" + tmp.string() + "'");
+    fail(target, "cannot flush and close temporary file '" + tmp.string() + "'" + os_cause());
   }
 }
 

@@ -143,11 +143,15 @@ private:
     std::vector<std::string> sets = base_sets_;
     sets.insert(sets.end(), opt_.sets.begin(), opt_.sets.end());
     sets.insert(sets.end(), sc.sets.begin(), sc.sets.end());
+    // The horizon on the step grid (t_end is a whole number of steps, cases/README.md).
+    double t_end = horizon_;
     if (integ) {
       sets.insert(sets.end(), integ->sets.begin(), integ->sets.end());
       sets.push_back("time.dt=" + g(dt, 17));
+      if (const auto n = std::llround(horizon_ / dt); n >= 1)
+        t_end = static_cast<double>(n) * dt;
     }
-    sets.push_back("time.t_end=" + g(horizon_, 17));
+    sets.push_back("time.t_end=" + g(t_end, 17));
     sets.push_back("output.snapshot_every=" + g(horizon_, 17));
     sets.push_back("output.diagnostics_every=0.5");
     sets.push_back("output.splash=false");

@@ -64,6 +64,18 @@ std::string name_part(const std::string &key, const std::string &value) {
   return s;
 }
 
+constexpr std::size_t kMaxFileNameBytes = 255; // NAME_MAX
+
+// The sweep name names a folder and starts every case name ("<sweep>_<point>", at most 255).
+bool safe_sweep_name(const std::string &s) {
+  if (s.empty() || s.size() > 200 || s.front() == '.' || s.front() == '-')
+    return false;
+  for (const unsigned char ch : s)
+    if (!(std::isalnum(ch) || ch == '.' || ch == '_' || ch == '+' || ch == '-'))
+      return false;
+  return true;
+}
+
 void check_key(const fs::path &file, const toml::node *where, const std::string &key) {
   const auto dot = key.find('.');
   if (dot == std::string::npos || dot == 0 || dot + 1 == key.size())
@@ -76,8 +88,9 @@ void check_key(const fs::path &file, const toml::node *where, const std::string 
 
 Sweep load_sweep(const fs::path &file) {
   toml::table root;
+  const std::string text = read_input_file(file, "sweep file");
   try {
-    root = toml::parse_file(file.string());
+    root = toml::parse(text, file.string());
   } catch (const toml::parse_error &e) {
     std::ostringstream s;
     s << file.string() << ":" << e.source().begin.line << ": TOML syntax error: "
@@ -98,8 +111,10 @@ Sweep load_sweep(const fs::path &file) {
     const std::string key(k.str());
     if (key == "name") {
       auto s = v.as_string();
-      if (!s || s->get().empty() || s->get().find('/') != std::string::npos)
-        fail(file, &v, "sweep.name must be a non-empty string without '/'");
+      if (!s || !safe_sweep_name(s->get()))
+        fail(file, &v,
+             "sweep.name must be 1 to 200 characters from A-Z a-z 0-9 . _ + -, not starting with "
+             "'.' or '-' (it names the output folder runs/<name> and prefixes the case names)");
       sw.name = s->get();
     } else if (key == "template") {
       auto s = v.as_string();
@@ -120,9 +135,11 @@ Sweep load_sweep(const fs::path &file) {
     fail(file, head, "sweep.name is required");
   if (sw.template_file.empty())
     fail(file, head, "sweep.template is required");
-  if (!fs::exists(sw.template_file))
-    fail(file, root["sweep"]["template"].node(),
-         "sweep.template '" + sw.template_file.string() + "': no such file");
+  try {
+    sw.template_text = read_input_file(sw.template_file, "sweep template");
+  } catch (const CaseError &e) {
+    fail(file, root["sweep"]["template"].node(), std::string("sweep.template: ") + e.what());
+  }
 
   std::vector<std::string> common;
   if (auto set = root["set"].as_table())
@@ -151,16 +168,41 @@ Sweep load_sweep(const fs::path &file) {
       sw.parameter_keys.push_back(axes.back().key);
     }
 
+  // The number of points, before any is generated (each is validated, which takes time).
+  std::size_t n_points = axes.empty() ? 0 : 1;
+  bool too_many = false;
+  for (const auto &a : axes) {
+    too_many = too_many || n_points > kMaxSweepPoints / a.values.size();
+    n_points = too_many ? kMaxSweepPoints : n_points * a.values.size();
+  }
+  if (auto runs = root["runs"].as_array())
+    n_points += runs->size();
+  if (too_many || n_points > kMaxSweepPoints)
+    fail(
+        file, root["grid"].node(),
+        "the sweep has " +
+            (too_many ? "more than " + std::to_string(kMaxSweepPoints) : std::to_string(n_points)) +
+            " points; at most " + std::to_string(kMaxSweepPoints) +
+            " allowed (docs/sweeps.md; split it into several sweeps)");
+
   std::set<std::string> names;
   auto add_point = [&](SweepPoint p, const toml::node *where) {
     if (p.name.empty())
       p.name = "base";
+    // The point's folder DIR/<name> and its log DIR/logs/<name>.log are file names.
+    if (p.name.size() + 4 > kMaxFileNameBytes)
+      fail(
+          file, where,
+          "point folder name '" + p.name.substr(0, 40) + "...' has " +
+              std::to_string(p.name.size()) + " bytes; at most " +
+              std::to_string(kMaxFileNameBytes - 4) +
+              " allowed (255, the file-name limit, less '.log'): use shorter values or fewer keys");
     if (!names.insert(p.name).second)
       fail(file, where, "two points of the sweep have the same parameters ('" + p.name + "')");
     p.overrides.insert(p.overrides.begin(), common.begin(), common.end());
     p.overrides.push_back("case.name=\"" + sw.name + "_" + p.name + "\"");
     try {
-      load_case(sw.template_file, p.overrides);
+      parse_case(sw.template_text, sw.template_file.string(), p.overrides);
     } catch (const CaseError &e) {
       fail(file, where, "point '" + p.name + "' gives an invalid case: " + e.what());
     }

@@ -38,10 +38,15 @@ struct Sweep {
   std::filesystem::path file;
   std::string name;
   std::filesystem::path template_file;
+  std::string template_text; // the template as read once by load_sweep
   int jobs = 0;
   std::vector<std::string> parameter_keys; // every key that varies, in column order
   std::vector<SweepPoint> points;
 };
+
+// Most points a sweep may have (grid product plus [[runs]]): each is validated before anything
+// runs, and each becomes a folder and a child process.
+inline constexpr std::size_t kMaxSweepPoints = 10000;
 
 // Parses and validates the sweep file, and every case it generates (load_case with the point's
 // overrides), so that bad input stops the sweep before any run starts. Throws CaseError naming

@@ -1,0 +1,122 @@
+#!/usr/bin/env bash
+# Bad input at the command line (issue 27, defects 8-13): each command must exit with the status
+# given, print a message naming the key or option (and the value or allowed range where there is
+# one), and write nothing: the working folder, where every command runs, stays as it was (no
+# runs/ or -o folder created). Then the analyze fallback from a damaged last snapshot.
+# Usage: input_cli.sh VDWSPH_BINARY SOURCE_DIR
+set -euo pipefail
+vdwsph=$1
+src=$2
+work=$(mktemp -d "${TMPDIR:-/tmp}/vdwsph_input_cli.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+fail() {
+  echo "input_cli: FAIL: $*" >&2
+  exit 1
+}
+export OMP_NUM_THREADS=1
+case=$src/cases/default_drop.toml
+cwd=$work/cwd
+mkdir -p "$cwd"
+cd "$cwd"
+# Fixtures, outside the folder that must stay untouched.
+fix=$work/fixtures
+mkdir -p "$fix/dir.toml" "$fix/tmpl_dir"
+head -c 1100000 /dev/zero | tr '\0' '#' >"$fix/big.toml"
+printf '[sweep]\nname = "s"\ntemplate = "tmpl_dir"\n[grid]\n"fluid.T0" = [0.5]\n' >"$fix/tmpl.toml"
+big_grid=$(seq -s, 1 101 | sed 's/[0-9]*/0.&/g')
+printf '[sweep]\nname = "s"\ntemplate = "%s"\n[grid]\n"fluid.T0" = [%s]\n"fluid.mass" = [%s]\n' \
+  "$case" "$big_grid" "$big_grid" >"$fix/many.toml"
+long=$(printf 'x%.0s' $(seq 1 300))
+printf '[sweep]\nname = "s"\ntemplate = "%s"\n[grid]\n"case.description" = ["a"]\n' "$case" \
+  >"$fix/casekey.toml"
+printf '[sweep]\nname = "s"\ntemplate = "%s"\n[grid]\n"time.integrator" = ["%s"]\n' "$case" \
+  "$long" >"$fix/longname.toml"
+
+# expect CODE PATTERN... -- COMMAND...: exit status CODE, every PATTERN (grep -E) in stderr+stdout,
+# and the working folder still empty.
+n=0
+expect() {
+  local code=$1
+  shift
+  local patterns=()
+  while [[ $1 != -- ]]; do
+    patterns+=("$1")
+    shift
+  done
+  shift
+  set +e
+  "$@" >"$work/out.log" 2>&1
+  local rc=$?
+  set -e
+  [[ $rc -eq $code ]] || { cat "$work/out.log" >&2; fail "exit status $rc, expected $code: $*"; }
+  for p in "${patterns[@]}"; do
+    grep -qE -- "$p" "$work/out.log" || { cat "$work/out.log" >&2; fail "no '$p' in the message of: $*"; }
+  done
+  # No bare exception text (std::bad_alloc, stoi, Brent) reaches the user.
+  if grep -qE 'bad_alloc|stoi|stod|Brent|vdw::Thermodynamics' "$work/out.log"; then
+    cat "$work/out.log" >&2
+    fail "an internal message reached the user: $*"
+  fi
+  [[ -z $(ls -A "$cwd") ]] || { ls -lA "$cwd" >&2; fail "something was written by: $*"; }
+  n=$((n + 1))
+}
+run() { "$vdwsph" run "$case" -o out "$@"; }
+
+# 8. fluid.alpha = 0: no critical point; refused before the run.
+expect 2 "fluid.alpha" "= 0" "> 0" -- run --set fluid.alpha=0
+expect 2 "fluid.alpha" -- run --set fluid.alpha=0 --set terms.cohesion=false
+expect 2 "fluid.alpha" "> 0" -- "$vdwsph" phase-diagram --set fluid.alpha=0
+# 9. Case and sweep files that are not regular files, or too large.
+expect 2 "dir.toml" "is a directory" -- "$vdwsph" run "$fix/dir.toml" -o out
+expect 2 "/dev/zero" "not a regular file" -- "$vdwsph" run /dev/zero -o out
+expect 2 "big.toml" "1048576" -- "$vdwsph" run "$fix/big.toml" -o out
+expect 2 "tmpl_dir" "is a directory" -- "$vdwsph" sweep "$fix/tmpl.toml" -o out --dry-run
+expect 2 "dir.toml" "is a directory" -- "$vdwsph" sweep "$fix/dir.toml" -o out
+# 10. case.name and case.description: length and characters at input time.
+expect 2 "case.description" "4096" -- run --set "case.description=\"$(head -c 70000 /dev/zero | tr '\0' d)\""
+expect 2 "case.name" "255" -- run --set "case.name=\"$(head -c 300 /dev/zero | tr '\0' n)\""
+# 11. phase-diagram: option or key, value and the allowed range in readable numbers.
+for t in 2 1.185 nan 1e-300 -1 abc; do
+  expect 2 "--T-min = $t" "\[0\.0118519, 1\.17333\]" -- "$vdwsph" phase-diagram --T-min "$t"
+done
+expect 2 "fluid.beta" "rho_c" -- "$vdwsph" phase-diagram --set fluid.beta=1e308
+expect 2 "lattice.nx=5" "only fluid.kB, fluid.alpha and fluid.beta" -- \
+  "$vdwsph" phase-diagram --set lattice.nx=5
+expect 2 "fluid.kB" "finite number > 0" -- "$vdwsph" phase-diagram --set fluid.kB=-1
+# A run of it cannot recover T from U = kB T - alpha rho: refused, not failed at t = 0.
+expect 2 "fluid.kB" "thermal energy" -- run --set fluid.kB=1e-308
+# kB = 1e-308 is a fluid with T_c = 1.2e308: it has a phase diagram (exit 0, on stdout only).
+"$vdwsph" phase-diagram --set fluid.kB=1e-308 --csv >"$work/pd.csv" || fail "kB = 1e-308"
+[[ -z $(ls -A "$cwd") ]] || fail "phase-diagram wrote a file"
+grep -q '^T,rho_vapor' "$work/pd.csv" || fail "no CSV for kB = 1e-308"
+# 12. Sweeps.
+expect 2 "more than 10000 points" -- "$vdwsph" sweep "$fix/many.toml" -o out --dry-run
+expect 2 "point folder name" "255" -- "$vdwsph" sweep "$fix/longname.toml" -o out --dry-run
+expect 2 "missing.toml" "No such file" -- "$vdwsph" sweep "$fix/missing.toml" -o out
+expect 2 "case\.\*" -- "$vdwsph" sweep "$fix/casekey.toml" -o out --dry-run
+# 13. Smaller ones.
+expect 2 "time.t_end" "time.dt = 0.4" "whole number of steps" -- run --set time.dt=0.4 --set time.t_end=1
+expect 2 "case.name" "A-Z a-z 0-9" -- run --set 'case.name="../../x"'
+expect 2 "case.name" -- "$vdwsph" run "$case" --set 'case.name=".hidden"'
+expect 2 "box.L" "lattice.spacing" -- run --set box.L=1e20
+expect 2 "lattice.nx" "integer out of range" -- run --set lattice.nx=99999999999999999999
+expect 2 "equilibrium.check_every" "output.diagnostics_every = 0.3 \(--set\)" -- \
+  run --set output.diagnostics_every=0.3 --set equilibrium.enabled=true
+expect 2 "holds no snapshot" -- "$vdwsph" analyze "$fix/tmpl_dir"
+expect 2 "not a readable snapshot" -- "$vdwsph" analyze "$fix/big.toml"
+expect 2 "no such file" -- "$vdwsph" analyze "$fix/none"
+
+# diagnostics_every = 0.3 is fine while equilibrium is off (check_every is then unused).
+"$vdwsph" run "$case" -o "$work/ok" -q --set lattice.nx=6 --set lattice.ny=6 --set box.L=24 \
+  --set time.t_end=0.6 --set output.diagnostics_every=0.3 --set output.snapshot_every=0.3 \
+  --set output.splash=false --set output.plots=false >"$work/ok.log" 2>&1 ||
+  { cat "$work/ok.log" >&2; fail "diagnostics_every = 0.3 with equilibrium off"; }
+# analyze: a truncated last snapshot falls back to the one before, with a warning naming it.
+last=$(ls "$work/ok"/snap_*.h5part | tail -n 1)
+head -c 100 "$last" >"$last.cut" && mv "$last.cut" "$last"
+"$vdwsph" analyze "$work/ok" --no-plots >"$work/an.log" 2>&1 ||
+  { cat "$work/an.log" >&2; fail "analyze did not fall back from a truncated snapshot"; }
+grep -q "warning: .*$(basename "$last")" "$work/an.log" ||
+  { cat "$work/an.log" >&2; fail "no warning naming $(basename "$last")"; }
+grep -q "snap_000001.h5part" "$work/ok/analysis.json" || fail "analysis.json is not of snap_000001"
+echo "input_cli: ok ($n refusals)"
