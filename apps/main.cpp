@@ -133,6 +133,9 @@ int main(int argc, char** argv) {
   sweep->add_flag("--dry-run", sweep_dry, "list what would run, run nothing");
   sweep->add_flag("--report-only", sweep_report_only,
                   "run nothing: the results table and report from the folders as they are");
+  std::string sweep_results;
+  sweep->add_option("--results", sweep_results,
+                    "with --report-only: the report from this results.csv, not from the folders");
 
   auto* integrators = app.add_subcommand("integrators", "list the time integrators and ERK tables");
 
@@ -194,6 +197,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*sweep) {
+      if (!sweep_results.empty() && !sweep_report_only)
+        throw vdw::CaseError("--results applies with --report-only only");
       const vdw::Sweep sw = vdw::load_sweep(sweep_file);
       vdw::SweepOptions so;
       so.out_dir = sweep_out.empty() ? "runs/" + sw.name : sweep_out;
@@ -209,8 +214,13 @@ int main(int argc, char** argv) {
         if (sweep_dry)
           return 0;
       }
-      const auto results = vdw::collect_sweep_results(sw, so.out_dir);
-      vdw::write_sweep_results(sw, so.out_dir, results);
+      const auto results = sweep_results.empty()
+                               ? vdw::collect_sweep_results(sw, so.out_dir)
+                               : vdw::read_sweep_results_csv(sw, sweep_results, so.out_dir);
+      if (sweep_results.empty())
+        vdw::write_sweep_results(sw, so.out_dir, results);
+      else
+        std::filesystem::create_directories(so.out_dir);
       vdw::write_sweep_report(sw, so.out_dir, results, &std::cerr);
       if (sum.interrupted > 0 || vdw::interrupt_requested())
         return 128 + (vdw::interrupt_signal() ? vdw::interrupt_signal() : 2);

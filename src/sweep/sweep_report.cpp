@@ -101,10 +101,13 @@ std::string series_title(const SeriesKey &k) { return "m = " + g(k.first, 3) + "
 
 // Writes one block per series with `columns(row)` and returns the plot clauses that draw them
 // (filled points for K = the smallest K, open points otherwise; one point type per mass).
+// `block` is the gnuplot index of the first series block: the number of blocks already in `dat`;
+// on return it is the index after the last series block.
 template <class Columns>
 std::string series_plot(const std::map<SeriesKey, std::vector<const Row *>> &series,
-                        std::ostringstream &dat, const std::string &file, const std::string &using_,
-                        Columns columns, const std::string &style = "points") {
+                        std::ostringstream &dat, int &block, const std::string &file,
+                        const std::string &using_, Columns columns,
+                        const std::string &style = "points") {
   std::map<double, int> mass_index;
   double K_min = std::numeric_limits<double>::infinity();
   for (const auto &[k, v] : series) {
@@ -117,14 +120,14 @@ std::string series_plot(const std::map<SeriesKey, std::vector<const Row *>> &ser
   const int filled[] = {7, 5, 9, 11, 13, 15};
   const int open[] = {6, 4, 8, 10, 12, 14};
   std::ostringstream plot;
-  int block = 0;
+  const int first = block;
   for (const auto &[k, rows] : series) {
     dat << "# " << series_title(k) << "\n";
     for (const Row *r : rows)
       dat << columns(*r) << "\n";
     dat << "\n\n";
     const int mi = mass_index[k.first] % 6;
-    plot << (block ? ", \\\n     " : "") << "'" << file << "' index " << block << " using "
+    plot << (block > first ? ", \\\n     " : "") << "'" << file << "' index " << block << " using "
          << using_ << " with " << style << " pt " << (k.second == K_min ? filled[mi] : open[mi])
          << " ps 1.6 lc " << mi + 1 << " title '" << series_title(k) << "'";
     ++block;
@@ -148,15 +151,30 @@ struct Figures {
 };
 
 // Binodal and spinodal (rho, T) blocks 0 and 1 of a data file.
+constexpr int kPhaseCurveBlocks = 2;
 std::string phase_curves(const Thermodynamics &th) {
   std::ostringstream d;
-  const double Tc = th.critical_point().T;
+  const auto cp = th.critical_point();
+  const double Tc = cp.T, T_lo = std::min(0.2, 0.5 * Tc);
+  // T = T_c (1 - s^2), s uniform: both curves open as sqrt(T_c - T), so equal steps in s are
+  // equal steps along the curve near the critical point, where equal steps in T leave a corner.
+  constexpr int n = 300;
+  const double s_max = std::sqrt(1.0 - T_lo / Tc);
+  auto T_at = [&](int i) {
+    const double s = s_max * (n - 1 - i) / (n - 1);
+    return i == 0 ? T_lo : Tc * (1.0 - s * s);
+  };
   d << "# binodal: rho_v rho_l T\n";
-  for (const auto &b : th.binodal_curve(0.2, Tc, 120))
+  for (int i = 0; i < n; ++i) {
+    const auto b = i == n - 1 ? cp : th.binodal(T_at(i));
     d << g(b.rho_vapor, 10) << " " << g(b.rho_liquid, 10) << " " << g(b.T, 10) << "\n";
+  }
   d << "\n\n# spinodal: rho_low rho_high T\n";
-  for (const auto &s : th.spinodal_curve(0.2, Tc, 120))
+  for (int i = 0; i < n; ++i) {
+    const auto s = i == n - 1 ? SpinodalPoint{Tc, cp.rho_vapor, cp.rho_liquid, cp.p_coex, cp.p_coex}
+                              : th.spinodal(T_at(i));
     d << g(s.rho_low, 10) << " " << g(s.rho_high, 10) << " " << g(s.T, 10) << "\n";
+  }
   d << "\n\n";
   return d.str();
 }
@@ -220,7 +238,8 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   {
     std::ostringstream d;
     d << phase_curves(th);
-    const std::string pts = series_plot(series, d, "fig1a.dat", "1:2", [](const Row &r) {
+    int block = kPhaseCurveBlocks;
+    const std::string pts = series_plot(series, d, block, "fig1a.dat", "1:2", [](const Row &r) {
       return g(r.rho0, 8) + " " + g(r.T0, 8);
     });
     std::ostringstream gp;
@@ -235,7 +254,8 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   {
     std::ostringstream d;
     d << phase_curves(th);
-    const std::string liq = series_plot(settled, d, "fig1b.dat", "1:2", [](const Row &r) {
+    int block = kPhaseCurveBlocks;
+    const std::string liq = series_plot(settled, d, block, "fig1b.dat", "1:2", [](const Row &r) {
       return g(r.rho_l, 8) + " " + g(r.T_l, 8) + " " + g(r.rho_v, 8) + " " + g(r.T_v, 8);
     });
     std::string vap = liq;
@@ -257,9 +277,11 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   // Fig. 2: four equilibrated drops spread in temperature: (rho_i, T_i) over the phase diagram
   // and the particle positions coloured by density.
   {
+    // Only drops whose folder still holds a snapshot: each picked drop is one data block.
     std::vector<const Row *> eq;
     for (const auto &r : rows)
-      if (std::isfinite(r.T_l) && r.vapor)
+      if (std::isfinite(r.T_l) && r.vapor && fs::is_directory(r.folder) &&
+          !io::list_snapshots(r.folder).empty())
         eq.push_back(&r);
     std::sort(eq.begin(), eq.end(), [](const Row *a, const Row *b) { return a->T_l < b->T_l; });
     std::vector<const Row *> pick;
@@ -272,10 +294,7 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
       std::ostringstream d, gp;
       d << phase_curves(th);
       for (const Row *r : pick) {
-        const auto snaps = io::list_snapshots(r->folder);
-        if (snaps.empty())
-          continue;
-        const Snapshot s = io::read_h5part(snaps.back());
+        const Snapshot s = io::read_h5part(io::list_snapshots(r->folder).back());
         d << "# " << r->name << ": x y rho T\n";
         for (std::size_t i = 0; i < s.size(); ++i)
           d << g(s.x[i], 7) << " " << g(s.y[i], 7) << " " << g(s.rho[i], 7) << " " << g(s.T[i], 7)
@@ -286,7 +305,7 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
          << "set multiplot layout " << pick.size() << ",2\nset cbrange [0:2]\n";
       for (std::size_t k = 0; k < pick.size(); ++k) {
         const Row &r = *pick[k];
-        const int block = 2 + static_cast<int>(k);
+        const int block = kPhaseCurveBlocks + static_cast<int>(k);
         gp << "set size noratio\nunset key\nset xlabel 'density'\nset ylabel 'temperature'\n"
            << "set xrange [0:2]\nset yrange [0.2:" << g(std::max(1.25, Tc * 1.05)) << "]\n"
            << "set title '" << enhanced_literal(r.name) << ": T_l = " << g(r.T_l, 3)
@@ -308,8 +327,15 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   auto profiles = [&](const std::string &name, const std::vector<const Row *> &runs,
                       const std::string &title) {
     std::ostringstream d, gp;
-    for (const Row *r : runs)
-      d << "# " << r->name << ": r rho p T\n" << profile_block(*r) << "\n\n";
+    for (const Row *r : runs) {
+      const std::string block = profile_block(*r);
+      if (block.empty()) { // a report from a results table alone, or a run without analysis
+        if (log)
+          *log << "sweep report: " << name << " left out: no profiles.csv in " << r->folder << "\n";
+        return;
+      }
+      d << "# " << r->name << ": r rho p T\n" << block << "\n\n";
+    }
     gp << plot_preamble(name, 1500, 500) << "set multiplot layout 1,3 title '" << title << "'\n"
        << "set xlabel 'r'\nset key top right\n";
     const char *ylabel[] = {"density", "pressure", "temperature"};
@@ -346,8 +372,9 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   // Fig. 5: sigma(T) with the square-gradient theory.
   {
     std::ostringstream d, gp;
+    int block = 0;
     const std::string pts = series_plot(
-        settled, d, "fig5.dat", "1:2:3",
+        settled, d, block, "fig5.dat", "1:2:3",
         [](const Row &r) { return g(r.T_l, 8) + " " + g(r.sigma, 8) + " " + g(r.sigma_sd, 8); },
         "yerrorbars");
     // Theory curves for the template's K and, with the cohesive coefficient, for the median H
@@ -369,7 +396,7 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
         << g(square_gradient_sigma(th, T, 1.0 + Kc), 8) << " "
         << g(planar_interface_nonlocal(th, T, K0, H_med, 0.0, kernel).sigma, 8) << "\n";
     }
-    const int theory = static_cast<int>(series.size());
+    const int theory = block;
     gp << plot_preamble("fig5", 1000, 700)
        << "set xlabel 'T'\nset ylabel 'sigma = R (p_l - p_v)'\nset key outside right\n"
        << "set title 'Fig. 5: surface tension (2D Young-Laplace) and square-gradient theory'\n"
@@ -387,8 +414,9 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
   // Fig. 6: R(T).
   {
     std::ostringstream d, gp;
+    int block = 0;
     const std::string pts = series_plot(
-        settled, d, "fig6.dat", "1:2:3",
+        settled, d, block, "fig6.dat", "1:2:3",
         [](const Row &r) { return g(r.T_l, 8) + " " + g(r.R, 8) + " " + g(r.R_sd, 8); },
         "yerrorbars");
     gp << plot_preamble("fig6", 1000, 700)
@@ -440,13 +468,14 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
     fits["low_T_limit_alpha_over_beta"] = base.model.eos.alpha / (base.model.eos.beta * base.model.eos.kB);
     summary["clapeyron"] = fits;
     std::ostringstream d, gp7, gp8;
-    const std::string pts7 = series_plot(series, d, "fig7.dat", "(1/$1):(log($2))", [](const Row &r) {
-      return g(r.T_l, 8) + " " + g(r.vapor ? r.p_v : nan_v, 8);
-    });
+    int block = 0;
+    const std::string pts7 =
+        series_plot(series, d, block, "fig7.dat", "(1/$1):(log($2))",
+                    [](const Row &r) { return g(r.T_l, 8) + " " + g(r.vapor ? r.p_v : nan_v, 8); });
     std::string pts8 = pts7;
     for (std::size_t p = 0; (p = pts8.find("(1/$1):(log($2))", p)) != std::string::npos; p += 3)
       pts8.replace(p, 16, "1:2");
-    const int exact = static_cast<int>(series.size());
+    const int exact = block;
     d << "# exact binodal: T p_coex\n";
     for (int k = 0; k <= 80; ++k) {
       const double T = 0.3 + (Tc - 0.3) * (k / 80.0) * 0.999;

@@ -8,8 +8,10 @@
 #include "vdwsph/sweep/sweep.hpp"
 #include "vdwsph/thermo.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -166,6 +168,69 @@ nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
     }
     for (const auto &c : value_columns())
       row[c] = jnum(v[c]);
+    rows.push_back(row);
+  }
+  return {{"sweep", sw.name},
+          {"sweep_file", sw.file.string()},
+          {"template", sw.template_file.string()},
+          {"parameter_keys", sw.parameter_keys},
+          {"rows", rows}};
+}
+
+nlohmann::json read_sweep_results_csv(const Sweep &sw, const fs::path &csv_file,
+                                      const fs::path &out) {
+  std::istringstream in(read_input_file(csv_file, "results table"));
+  auto split = [](const std::string &line) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ','))
+      f.push_back(x);
+    if (!line.empty() && line.back() == ',')
+      f.emplace_back();
+    return f;
+  };
+  std::string line;
+  std::getline(in, line);
+  const auto header = split(line);
+  auto column = [&](const std::string &name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end())
+      throw CaseError(csv_file.string() + ":1: no column '" + name +
+                      "' (expected a results.csv that vdwsph sweep wrote)");
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  for (const char *c : {"name", "status", "equilibrium", "unmet", "source"})
+    column(c);
+  for (const auto &c : value_columns())
+    column(c);
+  nlohmann::json rows = nlohmann::json::array();
+  for (int lineno = 2; std::getline(in, line); ++lineno) {
+    if (line.empty())
+      continue;
+    const auto f = split(line);
+    if (f.size() != header.size())
+      throw CaseError(csv_file.string() + ":" + std::to_string(lineno) + ": " +
+                      std::to_string(f.size()) + " fields; the header has " +
+                      std::to_string(header.size()));
+    const std::string name = f[column("name")];
+    nlohmann::json row = {{"name", name}, {"folder", (out / name).string()}};
+    nlohmann::json params = nlohmann::json::object();
+    for (const auto &k : sw.parameter_keys)
+      if (std::find(header.begin(), header.end(), k) != header.end())
+        params[k] = f[column(k)];
+    row["parameters"] = params;
+    for (const char *c : {"status", "equilibrium", "unmet", "source"})
+      row[c] = f[column(c)];
+    for (const auto &c : value_columns()) {
+      const std::string &v = f[column(c)];
+      char *end = nullptr;
+      const double d = std::strtod(v.c_str(), &end);
+      if (!v.empty() && *end != '\0')
+        throw CaseError(csv_file.string() + ":" + std::to_string(lineno) + ": column '" + c +
+                        "' = '" + v + "' is not a number");
+      row[c] = v.empty() ? nlohmann::json() : nlohmann::json(d);
+    }
     rows.push_back(row);
   }
   return {{"sweep", sw.name},

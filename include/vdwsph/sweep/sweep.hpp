@@ -74,6 +74,11 @@ SweepSummary run_sweep(const Sweep &sweep, const SweepOptions &options);
 nlohmann::json collect_sweep_results(const Sweep &sweep, const std::filesystem::path &out_dir);
 void write_sweep_results(const Sweep &sweep, const std::filesystem::path &out_dir,
                          const nlohmann::json &results);
+// The same table read back from a results.csv that write_sweep_results wrote (e.g. a committed
+// copy), for a report without the point folders; `out_dir` is where their folders would be.
+// Throws CaseError naming the file and line when it is not such a table.
+nlohmann::json read_sweep_results_csv(const Sweep &sweep, const std::filesystem::path &csv_file,
+                                      const std::filesystem::path &out_dir);
 
 // The paper's Figs. 1-8 (PNG, <out>/figures/), report.md and report.json (fits, theory) from
 // the results; returns the summary written to report.json.
