@@ -12,12 +12,15 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 namespace fs = std::filesystem;
 
 BOOST_AUTO_TEST_CASE(a_full_disk_is_named_in_the_message) {
   if (!fs::exists("/dev/full"))
     return; // not Linux: nothing to simulate a full disk with
-  const fs::path dir = fs::temp_directory_path() / "vdwsph_test_write_errors";
+  const fs::path dir =
+      fs::temp_directory_path() / ("vdwsph_test_write_errors_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const fs::path target = dir / "out.json";
