@@ -2,10 +2,10 @@
 //
 //   vdwsph run CASE [-o DIR] [--force] [--set section.key=value ...] [-q] [--json]
 //   vdwsph run --restart DIR/checkpoint.h5 [--set time.t_end=... | output.*=...] [-q] [--json]
-//   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run] [--report-only]
-//   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
-//   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots]
-//   vdwsph phase-diagram [--csv] [--T-min T] [-n N] [--set fluid.alpha=...]
+//   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run] [--report-only [--results
+//   CSV]] vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze] vdwsph
+//   analyze DIR|SNAPSHOT [--json] [--no-plots] vdwsph phase-diagram [--csv] [--T-min T] [-n N]
+//   [--set fluid.alpha=...]
 //
 // Exit status: 0 success, 2 bad input (nothing written), 1 a run or analysis that failed,
 // 128 + signal for a run stopped by SIGINT (130) or SIGTERM (143) after writing its checkpoint,

@@ -202,7 +202,7 @@ Sweep load_sweep(const fs::path &file) {
     p.overrides.insert(p.overrides.begin(), common.begin(), common.end());
     p.overrides.push_back("case.name=\"" + sw.name + "_" + p.name + "\"");
     try {
-      parse_case(sw.template_text, sw.template_file.string(), p.overrides);
+      p.case_toml = to_toml(parse_case(sw.template_text, sw.template_file.string(), p.overrides));
     } catch (const CaseError &e) {
       fail(file, where, "point '" + p.name + "' gives an invalid case: " + e.what());
     }

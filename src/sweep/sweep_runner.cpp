@@ -53,7 +53,7 @@ struct Plan {
 Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool force) {
   Plan plan{&p, out / p.name, Action::Fresh, ""};
   const std::string expected =
-      to_toml(parse_case(sw.template_text, sw.template_file.string(), p.overrides));
+      !p.case_toml.empty() ? p.case_toml : to_toml(load_case(sw.template_file, p.overrides));
   const fs::path case_file = plan.dir / "case.toml";
   if (!fs::exists(plan.dir) || fs::is_empty(plan.dir))
     return plan;

@@ -32,6 +32,7 @@ struct SweepPoint {
   std::string name;                   // folder name, e.g. "mass_0.8-T0_0.5"
   std::vector<std::string> overrides; // "section.key=value", [set] first, then the point's own
   std::map<std::string, std::string> parameters; // the keys that vary (grid and run keys) -> value
+  std::string case_toml; // to_toml of the case it generates (load_sweep validated it)
 };
 
 struct Sweep {
