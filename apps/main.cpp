@@ -2,7 +2,7 @@
 //
 //   vdwsph run CASE [-o DIR] [--force] [--set section.key=value ...] [-q] [--json]
 //   vdwsph run --restart DIR/checkpoint.h5 [--set time.t_end=... | output.*=...] [-q] [--json]
-//   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run] [--report-only]
+//   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run] [--report-only [--results CSV]]
 //   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
 //   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots]
 //   vdwsph phase-diagram [--csv] [--T-min T] [-n N] [--set fluid.alpha=...]
@@ -16,6 +16,7 @@
 #include "vdwsph/case.hpp"
 #include "vdwsph/integrators/butcher_tables.hpp"
 #include "vdwsph/interrupt.hpp"
+#include "vdwsph/phase_diagram.hpp"
 #include "vdwsph/rhs.hpp"
 #include "vdwsph/simulation.hpp"
 #include "vdwsph/studies/studies.hpp"
@@ -135,6 +136,9 @@ int main(int argc, char** argv) {
   sweep->add_flag("--dry-run", sweep_dry, "list what would run, run nothing");
   sweep->add_flag("--report-only", sweep_report_only,
                   "run nothing: the results table and report from the folders as they are");
+  std::string sweep_results;
+  sweep->add_option("--results", sweep_results,
+                    "with --report-only: the report from this results.csv, not from the folders");
 
   auto* integrators = app.add_subcommand("integrators", "list the time integrators and ERK tables");
 
@@ -146,14 +150,14 @@ int main(int argc, char** argv) {
   analyze->add_flag("--no-plots", no_plots, "do not write PNG plots");
 
   auto* phase = app.add_subcommand("phase-diagram", "binodal and spinodal of the vdW fluid");
-  bool csv = false;
-  double T_min = 0.2;
-  int points = 60;
-  std::vector<std::string> phase_sets;
-  phase->add_flag("--csv", csv, "CSV on stdout (binodal, blank line, spinodal)");
-  phase->add_option("--T-min", T_min, "lowest temperature")->check(CLI::PositiveNumber);
-  phase->add_option("-n,--points", points, "points per curve")->check(CLI::Range(2, 100000));
-  phase->add_option("--set", phase_sets, "fluid.kB / fluid.alpha / fluid.beta overrides");
+  vdw::PhaseDiagramRequest phase_rq;
+  std::string T_min;
+  phase->add_flag("--csv", phase_rq.csv, "CSV on stdout (binodal, blank line, spinodal)");
+  auto *T_min_opt = phase->add_option(
+      "--T-min", T_min, "lowest temperature, in [0.01 T_c, 0.99 T_c] (default 0.2 T_c/(32/27))");
+  phase->add_option("-n,--points", phase_rq.points, "points per curve")
+      ->check(CLI::Range(2, 100000));
+  phase->add_option("--set", phase_rq.sets, "fluid.kB / fluid.alpha / fluid.beta overrides");
 
   TheoryCommand theory;
   add_theory_command(app, theory);
@@ -199,6 +203,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*sweep) {
+      if (!sweep_results.empty() && !sweep_report_only)
+        throw vdw::CaseError("--results applies with --report-only only");
       const vdw::Sweep sw = vdw::load_sweep(sweep_file);
       vdw::SweepOptions so;
       so.out_dir = sweep_out.empty() ? "runs/" + sw.name : sweep_out;
@@ -214,8 +220,13 @@ int main(int argc, char** argv) {
         if (sweep_dry)
           return 0;
       }
-      const auto results = vdw::collect_sweep_results(sw, so.out_dir);
-      vdw::write_sweep_results(sw, so.out_dir, results);
+      const auto results = sweep_results.empty()
+                               ? vdw::collect_sweep_results(sw, so.out_dir)
+                               : vdw::read_sweep_results_csv(sw, sweep_results, so.out_dir);
+      if (sweep_results.empty())
+        vdw::write_sweep_results(sw, so.out_dir, results);
+      else
+        std::filesystem::create_directories(so.out_dir);
       vdw::write_sweep_report(sw, so.out_dir, results, &std::cerr);
       if (sum.interrupted > 0 || vdw::interrupt_requested())
         return 128 + (vdw::interrupt_signal() ? vdw::interrupt_signal() : 2);
@@ -248,18 +259,9 @@ int main(int argc, char** argv) {
     if (*theory.sub)
       return theory.run();
     if (*phase) {
-      const vdw::Case c = vdw::parse_case("", "phase-diagram", phase_sets);
-      const vdw::Thermodynamics th(c.model.eos);
-      if (csv) {
-        vdw::write_phase_diagram_csv(std::cout, th, T_min, points);
-      } else {
-        const auto cp = th.critical_point();
-        std::cout << "critical point: T_c = " << cp.T << ", rho_c = " << cp.rho_liquid
-                  << ", p_c = " << cp.p_coex << "\n";
-        std::cout << "      T   rho_vapor  rho_liquid      p_coex\n";
-        for (const auto& b : th.binodal_curve(T_min, 0.999 * cp.T, 12))
-          std::printf("%7.4f  %10.6f  %10.6f  %10.6f\n", b.T, b.rho_vapor, b.rho_liquid, b.p_coex);
-      }
+      if (T_min_opt->count() > 0)
+        phase_rq.T_min = T_min;
+      vdw::write_phase_diagram(phase_rq, std::cout);
       return 0;
     }
   } catch (const vdw::RunInterrupted& e) {

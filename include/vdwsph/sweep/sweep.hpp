@@ -32,16 +32,22 @@ struct SweepPoint {
   std::string name;                   // folder name, e.g. "mass_0.8-T0_0.5"
   std::vector<std::string> overrides; // "section.key=value", [set] first, then the point's own
   std::map<std::string, std::string> parameters; // the keys that vary (grid and run keys) -> value
+  std::string case_toml; // to_toml of the case it generates (load_sweep validated it)
 };
 
 struct Sweep {
   std::filesystem::path file;
   std::string name;
   std::filesystem::path template_file;
+  std::string template_text; // the template as read once by load_sweep
   int jobs = 0;
   std::vector<std::string> parameter_keys; // every key that varies, in column order
   std::vector<SweepPoint> points;
 };
+
+// Most points a sweep may have (grid product plus [[runs]]): each is validated before anything
+// runs, and each becomes a folder and a child process.
+inline constexpr std::size_t kMaxSweepPoints = 10000;
 
 // Parses and validates the sweep file, and every case it generates (load_case with the point's
 // overrides), so that bad input stops the sweep before any run starts. Throws CaseError naming
@@ -69,6 +75,11 @@ SweepSummary run_sweep(const Sweep &sweep, const SweepOptions &options);
 nlohmann::json collect_sweep_results(const Sweep &sweep, const std::filesystem::path &out_dir);
 void write_sweep_results(const Sweep &sweep, const std::filesystem::path &out_dir,
                          const nlohmann::json &results);
+// The same table read back from a results.csv that write_sweep_results wrote (e.g. a committed
+// copy), for a report without the point folders; `out_dir` is where their folders would be.
+// Throws CaseError naming the file and line when it is not such a table.
+nlohmann::json read_sweep_results_csv(const Sweep &sweep, const std::filesystem::path &csv_file,
+                                      const std::filesystem::path &out_dir);
 
 // The paper's Figs. 1-8 (PNG, <out>/figures/), report.md and report.json (fits, theory) from
 // the results; returns the summary written to report.json.
