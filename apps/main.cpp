@@ -4,7 +4,7 @@
 //   vdwsph run --restart DIR/checkpoint.h5 [--set time.t_end=... | output.*=...] [-q] [--json]
 //   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run] [--report-only [--results CSV]]
 //   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
-//   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots]
+//   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots] [--theory]
 //   vdwsph phase-diagram [--csv] [--T-min T] [-n N] [--set fluid.alpha=...]
 //   vdwsph theory finite-drop [--N N] [--L L] [--masses m ...] [--T T ...] [--kernel K ...]
 //
@@ -144,8 +144,10 @@ int main(int argc, char** argv) {
 
   auto* analyze = app.add_subcommand("analyze", "analyze a run folder (last snapshot) or a snapshot");
   std::string target;
-  bool json = false, no_plots = false;
+  bool json = false, no_plots = false, analyze_theory = false;
   analyze->add_option("target", target, "run folder or snap_*.h5part")->required();
+  analyze->add_flag("--theory", analyze_theory,
+                    "add the finite-drop theory of this drop at its T_l (docs/finite_drop_theory.md)");
   analyze->add_flag("--json", json, "print the analysis as JSON on stdout");
   analyze->add_flag("--no-plots", no_plots, "do not write PNG plots");
 
@@ -251,6 +253,7 @@ int main(int argc, char** argv) {
     if (*analyze) {
       vdw::ReportOptions ro;
       ro.plots = !no_plots;
+      ro.theory = analyze_theory;
       const auto j = vdw::analyze_path(target, ro, json ? nullptr : &std::cout);
       if (json)
         std::cout << j.dump(2) << "\n";

@@ -162,4 +162,28 @@ expect 2 "'lattice.nx' = 10000" "$vdwsph" run "$case_file" -o "$work/mem" \
 [[ ! -e $work/mem ]] || fail "the refused run created its folder"
 expect 0 "" "$vdwsph" run "$case_file" -o "$work/wide" "${small[@]}" --set box.L=100000 \
   --set time.t_end=0.05 --set output.analyze=false
+# The finite-drop theory beside a run's analysis (analyze --theory): the theory of the same N,
+# mass, box, K, H0 and kernel at the measured T_l; each deviation is measured / theory - 1 of the
+# fields printed beside it (exact: the same doubles), and the theory's sigma_laplace is its own
+# R_e (p_l - p_v) up to the Richardson extrapolation of each scalar on its own (O(dr^2)).
+# The scene: 256 particles of mass 0.8 in a box of 24.
+expect 0 "" "$vdwsph" run "$case_file" -o "$work/th" "${small[@]}" --set lattice.nx=16 \
+  --set lattice.ny=16 --set fluid.T0=0.3 --set time.t_end=1 --set output.analyze=false
+"$vdwsph" analyze "$work/th" --json --no-plots --theory >"$work/theory.json" 2>"$work/err.log" ||
+  fail "analyze --theory failed: $(cat "$work/err.log")"
+python3 - "$work/theory.json" <<'PY' || fail "analyze --theory"
+import json, sys
+a = json.load(open(sys.argv[1]))
+t = a["finite_drop_theory"]
+assert t["drop_exists"], t
+assert abs(t["mass_total"] - 256 * 0.8) < 1e-12 and t["H"] == 6.24 and t["K"] == 0.1, t
+assert abs(t["T"] - a["T_liquid"]) == 0.0
+assert t["rel_dev_rho_liquid"] == a["rho_liquid"] / t["rho_liquid"] - 1.0
+if a["sigma_dynamic"] is None:  # no vapor ring yet at t = 1: no measured sigma, no deviation
+    assert t["rel_dev_sigma_dynamic"] is None
+else:
+    assert t["rel_dev_sigma_dynamic"] == a["sigma_dynamic"] / t["sigma_laplace"] - 1.0
+assert abs(t["sigma_laplace"] - t["R_equimolar"] * (t["p_liquid"] - t["p_vapor"])) < 1e-3 * t["sigma_laplace"]  # Richardson per scalar
+assert t["rho_vapor"] < t["rho_liquid"] and t["sigma_laplace"] > 0.0
+PY
 echo "run_cli: ok"

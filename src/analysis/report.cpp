@@ -1,6 +1,7 @@
 #include "vdwsph/analysis/report.hpp"
 
 #include "vdwsph/analysis/drop_analysis.hpp"
+#include "vdwsph/analysis/finite_drop_theory.hpp"
 #include "vdwsph/analysis/plots.hpp"
 #include "vdwsph/case.hpp"
 #include "vdwsph/io/atomic_file.hpp"
@@ -43,6 +44,60 @@ KernelType kernel_of(const Snapshot &s) {
   return it != s.case_echo.end() && it->second.find("wendland-c2") != std::string::npos
              ? KernelType::wendland_c2
              : KernelType::lucy;
+}
+
+double echo_number(const Snapshot &s, const char *key, double fallback) {
+  auto it = s.case_echo.find(key);
+  if (it == s.case_echo.end())
+    return fallback;
+  char *end = nullptr;
+  const double v = std::strtod(it->second.c_str(), &end);
+  return it->second.empty() || *end != '\0' ? fallback : v;
+}
+
+nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// The non-local mean-field drop of the same N, total mass, box area, K, H0 and kernel at the
+// measured T_l, beside the measured values: the same estimators (centre density, vapor bulk at
+// the drop's chemical potential, Young-Laplace with the dynamics' pressure).
+nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics &thermo,
+                                      const DropAnalysis &a) {
+  const double K = echo_number(snap, "korteweg.K", 0.1), H = echo_number(snap, "kernel.H0", 6.24);
+  double M = 0.0;
+  for (double m : snap.mass)
+    M += m;
+  nlohmann::json j = {{"T", jnum(a.liquid.T)}, {"K", K}, {"H", H}, {"mass_total", M}};
+  if (!a.subcritical) {
+    j["drop_exists"] = false;
+    j["note"] = "T_liquid is not below T_c";
+    return j;
+  }
+  FiniteDropOptions o;
+  o.kernel = kernel_of(snap);
+  const FiniteDropRichardson t =
+      finite_drop_richardson(thermo, a.liquid.T, K, H, M, snap.box_length * snap.box_length, o);
+  j["drop_exists"] = t.drop_exists;
+  j["note"] = t.fine.no_drop_reason;
+  if (!t.drop_exists)
+    return j;
+  const FiniteDropValues &v = t.value;
+  j["rho_liquid"] = jnum(v.rho_l);
+  j["rho_vapor"] = jnum(v.rho_v_bulk);
+  j["rho_vapor_edge"] = jnum(v.rho_v);
+  j["p_liquid"] = jnum(v.p_l);
+  j["p_vapor"] = jnum(v.p_v);
+  j["R_equimolar"] = jnum(v.R_equimolar);
+  j["sigma_laplace"] = jnum(v.sigma_laplace);
+  j["sigma_tension"] = jnum(v.sigma_tension);
+  j["sigma_equimolar"] = jnum(v.sigma_equimolar);
+  j["richardson_error_sigma_laplace"] = jnum(t.error.sigma_laplace);
+  auto dev = [](double measured, double theory) { return jnum(measured / theory - 1.0); };
+  j["rel_dev_rho_liquid"] = dev(a.liquid.rho, v.rho_l);
+  j["rel_dev_rho_vapor"] = dev(a.vapor.rho, v.rho_v_bulk);
+  j["rel_dev_rho_vapor_count"] = dev(a.rho_vapor_count, v.rho_v_bulk);
+  j["rel_dev_R"] = dev(a.R_equimolar, v.R_equimolar);
+  j["rel_dev_sigma_dynamic"] = dev(a.sigma_dynamic, v.sigma_laplace);
+  return j;
 }
 
 } // namespace
@@ -94,6 +149,8 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
   fs::create_directories(out);
   nlohmann::json j = to_json(a);
   j["snapshot"] = file.string();
+  if (options.theory)
+    j["finite_drop_theory"] = finite_drop_comparison(snap, thermo, a);
   io::write_text_atomically(out / "analysis.json", j.dump(2) + "\n");
   write_profiles_csv(out / "profiles.csv", a);
   if (options.plots) {
