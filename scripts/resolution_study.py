@@ -91,12 +91,29 @@ def write_sweep(path, case_file, sets, levels, case, mode):
         f.write("\n".join(lines) + "\n")
 
 
-def order(e_coarse, e_fine, dx_coarse, dx_fine):
-    if not all(map(math.isfinite, (e_coarse, e_fine))) or e_coarse == 0 or e_fine == 0:
-        return float("nan")
-    if (e_coarse > 0) != (e_fine > 0):
-        return float("nan")  # the deviation changes sign: no asymptotic order yet
-    return math.log(abs(e_coarse) / abs(e_fine)) / math.log(dx_coarse / dx_fine)
+def richardson(dx, e):
+    """e = e_inf + C dx^p through the three finest levels: (p, e_inf), NaN where no p in
+    [0.5, 8] fits (a deviation that is not yet monotone in dx has no asymptotic order)."""
+    nan = (float("nan"), float("nan"))
+    if len(dx) < 3 or not all(isinstance(v, float) and math.isfinite(v) for v in e[-3:]):
+        return nan
+    (d1, d2, d3), (e1, e2, e3) = dx[-3:], e[-3:]
+    if e2 == e3 or (e1 - e2) * (e2 - e3) <= 0:
+        return nan
+    target = (e1 - e2) / (e2 - e3)
+    g = lambda q: (d1 ** q - d2 ** q) / (d2 ** q - d3 ** q) - target
+    lo, hi = 0.5, 8.0  # below 1/2 the levels are read as not yet asymptotic
+    if g(lo) * g(hi) > 0:
+        return nan
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if g(lo) * g(mid) <= 0:
+            hi = mid
+        else:
+            lo = mid
+    q = 0.5 * (lo + hi)
+    C = (e2 - e3) / (d2 ** q - d3 ** q)
+    return q, e3 - C * d3 ** q
 
 
 def main():
@@ -131,7 +148,8 @@ def main():
             fail(f"vdwsph sweep exited with {rc}", rc)
     listing = subprocess.run([a.vdwsph, "sweep", sweep_file, "-o", runs, "--dry-run"],
                              capture_output=True, text=True)
-    names = [ln.split()[0] for ln in listing.stdout.splitlines() if ln.startswith("  ")]
+    names = [ln.split()[0] for ln in (listing.stdout + listing.stderr).splitlines()
+             if ln.startswith("  ")]
     rows = []
     for nx, name in zip(levels, names):
         d = os.path.join(runs, name)
@@ -177,18 +195,14 @@ def main():
             + [f(100 * r[k], "%+.2f %%") if isinstance(r[k], float) else "—" for k in devs]) + " |")
         if not r["theory_drop"]:
             out.append(f"|  | theory: no drop ({r['theory_note']}) |" + " |" * 14)
-    if len(rows) >= 2:
-        c, fi = rows[-2], rows[-1]
-        out += ["", f"Observed order of each deviation between N = {c['N']} and {fi['N']}, "
-                    "and the Richardson limit of the deviation with that order:", "",
-                "| deviation | order | limit |", "|---|---|---|"]
+    if len(rows) >= 3:
+        out += ["", "Each deviation fitted as e_inf + C dx^p through the three finest levels: the "
+                    "observed order p and the limit e_inf (— where the deviation is not monotone "
+                    "in dx, so that no order can be read off yet):", "",
+                "| deviation | order p | limit e_inf |", "|---|---|---|"]
         for k in devs:
-            p = order(c[k] or float("nan"), fi[k] or float("nan"), c["dx"], fi["dx"])
-            lim = float("nan")
-            if math.isfinite(p) and p > 0:
-                s = (c["dx"] / fi["dx"]) ** p
-                lim = (s * fi[k] - c[k]) / (s - 1)
-            out.append(f"| {k} | {f(p, '%.2f')} | {f(100 * lim, '%+.2f %%') if math.isfinite(lim) else '—'} |")
+            q, lim = richardson([r["dx"] for r in rows], [r[k] for r in rows])
+            out.append(f"| {k} | {f(q, '%.2f')} | {f(100 * lim, '%+.2f %%')} |")
     text = "\n".join(out) + "\n"
     with open(os.path.join(a.output, "resolution.md"), "w") as fo:
         fo.write(text)
@@ -204,16 +218,18 @@ def main():
             fo.write(" ".join(["%.8g" % r["dx"]] + ["%.8g" % v for v in vals]) + "\n")
     gp = os.path.join(a.output, "resolution.gp")
     with open(gp, "w") as fo:
-        fo.write(f"""set terminal pngcairo size 900,650 font ',12'
+        fo.write(f"""set terminal pngcairo size 1100,600 font ',12'
 set output '{os.path.join(a.output, 'resolution.png')}'
 set logscale xy
 set xlabel 'lattice spacing Δx'
 set ylabel '|measured / finite-drop theory − 1|'
 set title 'Resolution study ({a.mode}): deviation from the finite-drop theory'
-set key top left
+set key outside right
 set grid
 plot '{dat}' u 1:2 w lp pt 7 t 'ρ_l', '' u 1:3 w lp pt 5 t 'ρ_v (ring mean)', \\
-     '' u 1:4 w lp pt 9 t 'ρ_v (mass count)', '' u 1:5 w lp pt 11 t 'σ (Young–Laplace, dynamic p)'
+     '' u 1:4 w lp pt 9 t 'ρ_v (mass count)', '' u 1:5 w lp pt 11 t 'σ (Young–Laplace, dynamic p)', \
+     0.003 w l dt 2 lc 1 t 'target ρ_l (0.3 %)', 0.05 w l dt 2 lc 2 t 'target ρ_v (5 %)', \
+     0.1 w l dt 2 lc 4 t 'target σ (10 %)'
 """)
     if subprocess.call(["gnuplot", gp]) != 0:
         print("resolution_study: gnuplot failed; resolution.gp kept", file=sys.stderr)
