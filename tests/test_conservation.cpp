@@ -19,7 +19,7 @@ namespace {
 
 constexpr double eps = std::numeric_limits<double>::epsilon();
 
-std::vector<double> rhs_of(SphRhs& rhs, const std::vector<double>& y) {
+std::vector<double> rhs_of(SphRhs &rhs, const std::vector<double> &y) {
   std::vector<double> ydot(y.size());
   rhs.evaluate(0.0, y.data(), ydot.data());
   return ydot;
@@ -27,7 +27,7 @@ std::vector<double> rhs_of(SphRhs& rhs, const std::vector<double>& y) {
 
 // Largest pair count in one row: each row sum of that many terms carries at most that many
 // rounding errors of relative size eps (a bound for the tolerances below).
-double max_row(const NeighborList& nl) {
+double max_row(const NeighborList &nl) {
   std::int64_t m = 0;
   for (std::size_t i = 0; i < nl.rows(); ++i)
     m = std::max(m, nl.offsets[i + 1] - nl.offsets[i]);
@@ -146,8 +146,8 @@ BOOST_AUTO_TEST_CASE(energy_rate_with_korteweg_is_the_korteweg_power) {
     power += m * (y.vx[i] * (a.vx[i] - b.vx[i]) + y.vy[i] * (a.vy[i] - b.vy[i]));
     scale += m * (std::abs(y.vx[i] * a.vx[i]) + std::abs(y.vy[i] * a.vy[i]) + std::abs(a.u[i]));
   }
-  BOOST_TEST_MESSAGE("Korteweg on: dE/dt = " << dE << ", Korteweg power " << power
-                                              << ", |terms| " << scale);
+  BOOST_TEST_MESSAGE("Korteweg on: dE/dt = " << dE << ", Korteweg power " << power << ", |terms| "
+                                             << scale);
   BOOST_TEST(std::abs(power) > 1e3 * max_row(on.rhs.neighbors()) * eps * scale); // really missing
   BOOST_TEST(std::abs(dE - power) < 2 * max_row(on.rhs.neighbors()) * eps * scale);
 }
@@ -242,29 +242,75 @@ BOOST_AUTO_TEST_CASE(a_bad_state_is_named_by_its_smallest_particle_index) {
 #endif
 }
 
-// An isothermal scene carries no energy block, and a term that is off contributes nothing.
-BOOST_AUTO_TEST_CASE(isothermal_scene_has_no_energy_block) {
-  auto s = perturbed_scene({"terms.energy=false"});
-  BOOST_TEST(s.rhs.layout().blocks() == 4);
-  BOOST_TEST(s.init.y.size() == 4u * 900u);
-  const auto d = rhs_of(s.rhs, s.init.y);
-  for (double T : s.rhs.fields().T)
-    BOOST_TEST_REQUIRE(T == s.c.T0);
-  BOOST_TEST(std::isfinite(d[0]));
+// An isothermal scene carries no energy block, every temperature is T0, and at a uniform T0 its
+// accelerations are the full model's: the energy equation adds the du/dt block and changes nothing
+// else. The full model's T_i = (U_i + alpha rho^H_i)/kB with U_i = kB T0 - alpha rho^H_i (from
+// set_uniform_temperature) is T0 up to the rounding of that round trip: two products, two sums and
+// a division, |dT|/T0 <= 4 eps (1 + alpha rho^H / (kB T0)). Only p_rep reads T, so each
+// acceleration differs by at most that relative error times its pressure pair sum
+// P_i = sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) |dW/dr(r_ij, h_ij)|.
+BOOST_AUTO_TEST_CASE(isothermal_accelerations_equal_the_full_models_at_uniform_temperature) {
+  auto iso = perturbed_scene({"terms.energy=false"});
+  BOOST_TEST(iso.rhs.layout().blocks() == 4);
+  BOOST_TEST(iso.init.y.size() == 4u * 900u);
+  // The full model on the same positions and velocities ([x | y | vx | vy] is the full state's
+  // prefix), with U for T0.
+  Case full_c = iso.c;
+  full_c.model.energy = true;
+  SphRhs full(full_c.model, iso.init.mass);
+  std::vector<double> y(static_cast<std::size_t>(full.layout().size()), 0.0);
+  std::copy(iso.init.y.begin(), iso.init.y.end(), y.begin());
+  full.set_uniform_temperature(y.data(), full_c.T0);
+  const auto d_iso = rhs_of(iso.rhs, iso.init.y), d_full = rhs_of(full, y);
+  for (double T : iso.rhs.fields().T)
+    BOOST_TEST_REQUIRE(T == iso.c.T0);
+  const auto &f = full.fields();
+  const auto &nl = full.neighbors();
+  const auto &eos = full_c.model.eos;
+  double rho_h_max = 0;
+  for (double r : f.rho_long)
+    rho_h_max = std::max(rho_h_max, r);
+  const double rel = 4.0 * eps * (1.0 + eos.alpha * rho_h_max / (eos.kB * full_c.T0));
+  const auto n = static_cast<std::size_t>(full.layout().n);
+  double worst = 0; // largest |a_iso - a_full| / (rel P_i)
+  for (std::size_t i = 0; i < n; ++i) {
+    double P = 0;
+    for (auto e = nl.offsets[i]; e < nl.offsets[i + 1]; ++e) {
+      const auto j = static_cast<std::size_t>(nl.j[static_cast<std::size_t>(e)]);
+      const double h = 0.5 * (f.h[i] + f.h[j]);
+      P += full.mass()[j] *
+           (f.p_rep[i] / (f.rho[i] * f.rho[i]) + f.p_rep[j] / (f.rho[j] * f.rho[j])) *
+           std::abs(LucyKernel::dw_dr(nl.r[static_cast<std::size_t>(e)], h));
+    }
+    for (std::size_t block : {2u, 3u}) {
+      const std::size_t k = block * n + i;
+      BOOST_TEST_REQUIRE(d_iso[k] != 0.0);
+      worst = std::max(worst, std::abs(d_iso[k] - d_full[k]) / (rel * P));
+    }
+  }
+  BOOST_TEST_MESSAGE("isothermal - full acceleration: " << worst << " of the rounding bound");
+  BOOST_TEST(worst <= 1.0);
+  // The positions' rates are the velocities in both.
+  for (std::size_t k = 0; k < 2 * n; ++k)
+    BOOST_TEST_REQUIRE(d_iso[k] == d_full[k]);
 }
 
-// Density summation conserves mass: every particle's density is the sum of the masses around it,
-// so the particle-volume integral sum_i (m_i / rho_i) rho_i is the total mass; and the masses
-// in the state never change (they are not part of it).
-BOOST_AUTO_TEST_CASE(densities_positive_and_mass_fixed) {
+// Every density holds the particle's own term m_i W(0, h_i) (rho^H: W(0, H_i)) plus the
+// non-negative terms of its partners (Lucy's W >= 0), so it is at least that self term; a liquid
+// particle (the 30 x 30 lattice at 1.315) has ~50 partners and sits far above it.
+BOOST_AUTO_TEST_CASE(densities_hold_their_self_term) {
   auto s = perturbed_scene();
   s.rhs.update_fields(s.init.y.data());
-  for (double r : s.rhs.fields().rho)
-    BOOST_TEST_REQUIRE(r > 0.0);
-  double m = 0;
-  for (double mi : s.rhs.mass())
-    m += mi;
-  BOOST_TEST(m == 900 * 0.8, boost::test_tools::tolerance(1e-14));
+  const auto &f = s.rhs.fields();
+  double largest_ratio = 0;
+  for (std::size_t i = 0; i < f.rho.size(); ++i) {
+    const double m = s.rhs.mass()[i];
+    // The sums' rounding: ~100 terms, relative 100 eps at most.
+    BOOST_TEST_REQUIRE(f.rho[i] >= m * LucyKernel::w0(f.h[i]) * (1.0 - 100.0 * eps));
+    BOOST_TEST_REQUIRE(f.rho_long[i] >= m * LucyKernel::w0(f.H[i]) * (1.0 - 100.0 * eps));
+    largest_ratio = std::max(largest_ratio, f.rho[i] / (m * LucyKernel::w0(f.h[i])));
+  }
+  BOOST_TEST(largest_ratio > 5.0);
 }
 
 #ifdef _OPENMP

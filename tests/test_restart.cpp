@@ -197,6 +197,23 @@ BOOST_AUTO_TEST_CASE(verlet_pc_continues_bitwise) {
   BOOST_TEST(st["interrupted"].get<bool>() == false);
 }
 
+// An isothermal run (terms.energy = false: no energy block in the state, T = T0 everywhere)
+// continues bitwise too: the checkpoint holds the four-block state and the restart rebuilds the
+// isothermal model from the stored case.
+BOOST_AUTO_TEST_CASE(an_isothermal_run_continues_bitwise) {
+  const std::vector<std::string> iso{"terms.energy=false"};
+  const fs::path two = run_in_two_parts("isothermal", iso, 0.6, 1.0);
+  check_bitwise(two, reference(with_t_end(iso, 1.0)));
+  const auto c = checkpoint_of(two);
+  BOOST_TEST(c.integrator.y.size() == 4u * 100u);
+  const auto snaps = io::list_snapshots(two);
+  BOOST_REQUIRE(!snaps.empty());
+  const Snapshot last = io::read_h5part(snaps.back());
+  BOOST_TEST(last.time == 1.0, boost::test_tools::tolerance(1e-12));
+  for (double T : last.T)
+    BOOST_TEST_REQUIRE(T == 0.5); // the default drop's T0
+}
+
 // A checkpoint older than the folder's newest files (a run killed after it, or the one above
 // continued again from an earlier copy): later rows and snapshots are replaced, same result.
 BOOST_AUTO_TEST_CASE(restart_from_an_earlier_checkpoint_replaces_later_outputs) {
