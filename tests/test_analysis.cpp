@@ -206,17 +206,16 @@ BOOST_AUTO_TEST_CASE(liquid_and_vapor_averages_and_young_laplace) {
   // Means of n equal values: summation round-off below n eps (n ≈ 1400 -> 3e-13).
   BOOST_TEST(a.liquid.T == d.T_l, boost::test_tools::tolerance(1e-12));
   BOOST_TEST(a.vapor.T == d.T_v, boost::test_tools::tolerance(1e-12));
-  // Young-Laplace from the reported averages: the same products, up to round-off.
-  BOOST_TEST(a.delta_p == a.liquid.p - a.vapor.p, boost::test_tools::tolerance(1e-14));
-  BOOST_TEST(a.sigma == a.R_equimolar * (a.liquid.p - a.vapor.p),
-             boost::test_tools::tolerance(1e-14));
-  BOOST_TEST(a.sigma_paper_eq26 == 0.5 * a.sigma, boost::test_tools::tolerance(1e-14));
-  BOOST_TEST(a.sigma_err == a.R_equimolar * std::hypot(a.liquid.p_err, a.vapor.p_err),
-             boost::test_tools::tolerance(1e-14));
-  // Against the planted values: R within kRadiusTol of R_exact, Δp within 5 (se_l + se_v).
+  // Young-Laplace against the planted values: Δp within 5 (se_l + se_v) of p_l - p_v; sigma =
+  // R Δp (2D) and the printed Eq. 26's R Δp / 2 with R within kRadiusTol of R_exact; the standard
+  // error of sigma is R_exact sqrt(se_l^2 + se_v^2), within the 25 % scatter of the p_err above.
   const double sigma_true = equimolar_exact(d) * (d.p_l - d.p_v);
   const double tol = kRadiusTol * (d.p_l - d.p_v) + equimolar_exact(d) * 5.0 * (se_l + se_v);
+  BOOST_TEST(std::abs(a.delta_p - (d.p_l - d.p_v)) < 5.0 * (se_l + se_v));
   BOOST_TEST(std::abs(a.sigma - sigma_true) < tol);
+  BOOST_TEST(std::abs(a.sigma_paper_eq26 - 0.5 * sigma_true) < 0.5 * tol);
+  BOOST_TEST(a.sigma_err == equimolar_exact(d) * std::hypot(se_l, se_v),
+             boost::test_tools::tolerance(0.25));
 }
 
 BOOST_AUTO_TEST_CASE(explicit_liquid_radius_and_small_min_count) {
@@ -238,24 +237,38 @@ BOOST_AUTO_TEST_CASE(explicit_liquid_radius_and_small_min_count) {
   BOOST_TEST(b.r_liquid > 0.35 * b.R_equimolar);
 }
 
+// The references are the thermodynamics at the liquid's temperature (the vapor is planted 0.02
+// warmer, so that the wrong phase's T fails), and each derived number is checked against the raw
+// equation of state or the planted drop, not against the formula that produced it.
 BOOST_AUTO_TEST_CASE(binodal_reference_comes_from_thermodynamics) {
-  const DropSpec d;
+  DropSpec d;
+  d.T_v = d.T_l + 0.02;
   const Thermodynamics th = thermo();
   const DropAnalysis a = analyze_drop(make_drop(d), th);
   BOOST_TEST(a.subcritical);
   const CoexistencePoint b = th.binodal(a.liquid.T);
   const SpinodalPoint sp = th.spinodal(a.liquid.T);
+  BOOST_TEST(a.liquid.T == d.T_l, boost::test_tools::tolerance(1e-12));
   BOOST_TEST(a.binodal_rho_liquid == b.rho_liquid);
   BOOST_TEST(a.binodal_rho_vapor == b.rho_vapor);
   BOOST_TEST(a.binodal_p == b.p_coex);
   BOOST_TEST(a.spinodal_rho_low == sp.rho_low);
   BOOST_TEST(a.spinodal_rho_high == sp.rho_high);
-  BOOST_TEST(a.rel_dev_rho_liquid == (a.liquid.rho - b.rho_liquid) / b.rho_liquid,
+  // Against the planted liquid density (liquid.rho is within 1e-4 of it, first test above).
+  BOOST_TEST(std::abs(a.rel_dev_rho_liquid - (d.rho_l - b.rho_liquid) / b.rho_liquid) <=
+             1e-4 / b.rho_liquid);
+  BOOST_TEST(std::abs(a.rel_dev_rho_vapor - (d.rho_v - b.rho_vapor) / b.rho_vapor) <=
+             1e-8 / b.rho_vapor);
+  // The Laplace-expected density lies on the liquid branch of the isotherm at the liquid's
+  // pressure: the raw EOS gives that pressure back (relative 1e-12: a root solved to round-off,
+  // conditioned by p / (rho dp/drho) ~ 10 at these densities).
+  const VanDerWaals eos{};
+  BOOST_TEST(a.rho_liquid_laplace_expected > a.spinodal_rho_high);
+  BOOST_TEST(eos.pressure(a.rho_liquid_laplace_expected, a.liquid.T) == a.liquid.p,
              boost::test_tools::tolerance(1e-12));
-  BOOST_TEST(a.rel_dev_rho_vapor == (a.vapor.rho - b.rho_vapor) / b.rho_vapor,
-             boost::test_tools::tolerance(1e-12));
-  BOOST_TEST(a.rho_liquid_laplace_expected == th.rho_liquid_at(a.liquid.p, a.liquid.T));
-  const double kappa = th.isothermal_compressibility(b.rho_liquid, a.liquid.T);
+  // The linearisation rho_b (1 + kappa_T (p_l - p_coex)) with kappa_T = 1/(rho dp/drho)_T from
+  // the raw EOS (Eq. 25's c_T^2).
+  const double kappa = 1.0 / (b.rho_liquid * eos.c_isothermal_sq(b.rho_liquid, a.liquid.T));
   BOOST_TEST(a.rho_liquid_compressibility_expected ==
                  b.rho_liquid * (1.0 + kappa * (a.liquid.p - b.p_coex)),
              boost::test_tools::tolerance(1e-12));

@@ -57,8 +57,11 @@ Outcome replay(const fs::path &p) {
   }
 }
 
-void replay_all(const fs::path &dir) {
+// `at_least`: the inputs committed to `dir`, so that a moved folder or a wrong path (no inputs,
+// nothing replayed) fails instead of passing vacuously.
+void replay_all(const fs::path &dir, std::size_t at_least) {
   const auto files = files_in(dir);
+  BOOST_TEST_REQUIRE(files.size() >= at_least, dir << " holds " << files.size() << " inputs");
   for (const auto &p : files) {
     BOOST_TEST_CONTEXT("input " << p) { BOOST_CHECK_NO_THROW(replay(p)); }
   }
@@ -81,7 +84,7 @@ BOOST_AUTO_TEST_CASE(seed_corpus_parses) {
 }
 
 BOOST_AUTO_TEST_CASE(fuzzer_regressions_return_or_throw_case_error) {
-  replay_all(kFuzzDir / "regressions");
+  replay_all(kFuzzDir / "regressions", 7); // two crash-* and five toml_* inputs
 }
 
 namespace {
