@@ -204,3 +204,59 @@ BOOST_AUTO_TEST_CASE(pilot_length_reference_and_fixed_long_range_match_plain_sum
              10u); // the vapor hits the cap: h = 2.5 h0 > H0 would pair (docs/deviations.md)
   BOOST_TEST(*std::min_element(lambda.begin(), lambda.end()) < 1.0); // and the liquid shrinks
 }
+
+// The same with the paper's settings (Lucy's kernel, pilot h0, Eq. 24's geometric mean over all
+// particles, H_i = lambda_i H0) and a cap that the vapor reaches (adke.lambda_max = 2.5; the box
+// cap L / (2 H0) = 4.8 is not reached): pilot, g, lambda, h, H, rho and rho^H with h_ij and H_ij
+// varying across the interface, against plain sums over all pairs. Sums of ~100 positive terms in
+// another order, and a mean of 900 logarithms: 1e-13 relative.
+BOOST_AUTO_TEST_CASE(default_settings_match_plain_sums_across_the_interface) {
+  auto s = two_phase_scene({"adke.lambda_max=2.5"});
+  std::vector<double> ydot(s.init.y.size());
+  s.rhs.evaluate(0.0, s.init.y.data(), ydot.data());
+  const auto &f = s.rhs.fields();
+  const auto &model = s.c.model;
+  BOOST_TEST_REQUIRE(model.adke.reference_density == 0.0);
+  BOOST_TEST_REQUIRE(model.long_range_adapts());
+  const ConstStateView v(s.init.y.data(), s.rhs.layout());
+  const auto n = static_cast<std::size_t>(v.x.size());
+  auto r_of = [&](std::size_t i, std::size_t j) {
+    const double dx =
+        model.box.min_image(v.x[static_cast<Eigen::Index>(i)] - v.x[static_cast<Eigen::Index>(j)]);
+    const double dy =
+        model.box.min_image(v.y[static_cast<Eigen::Index>(i)] - v.y[static_cast<Eigen::Index>(j)]);
+    return std::hypot(dx, dy);
+  };
+  auto W = [](double r, double h) { return LucyKernel::w(r, h); };
+  std::vector<double> pilot(n, 0.0), lambda(n);
+  double log_g = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < n; ++j)
+      pilot[i] += s.init.mass[j] * W(r_of(i, j), model.h0);
+    BOOST_TEST(f.rho_pilot[i] == pilot[i], boost::test_tools::tolerance(1e-13));
+    log_g += std::log(pilot[i]) / static_cast<double>(n);
+  }
+  BOOST_TEST(f.log_geometric_mean == log_g, boost::test_tools::tolerance(1e-13));
+  std::size_t capped = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    lambda[i] = std::min(0.9 * std::pow(pilot[i] / std::exp(log_g), -0.6), 2.5);
+    capped += lambda[i] == 2.5;
+    BOOST_TEST(f.lambda[i] == lambda[i], boost::test_tools::tolerance(1e-13));
+    BOOST_TEST(f.h[i] == lambda[i] * model.h0, boost::test_tools::tolerance(1e-13));
+    BOOST_TEST(f.H[i] == lambda[i] * model.H0, boost::test_tools::tolerance(1e-13));
+  }
+  double h_min = 1e300, h_max = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double rho = 0.0, rho_long = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double r = r_of(i, j);
+      rho += s.init.mass[j] * W(r, 0.5 * model.h0 * (lambda[i] + lambda[j]));
+      rho_long += s.init.mass[j] * W(r, 0.5 * model.H0 * (lambda[i] + lambda[j]));
+    }
+    BOOST_TEST(f.rho[i] == rho, boost::test_tools::tolerance(1e-13));
+    BOOST_TEST(f.rho_long[i] == rho_long, boost::test_tools::tolerance(1e-13));
+    h_min = std::min(h_min, f.h[i]), h_max = std::max(h_max, f.h[i]);
+  }
+  BOOST_TEST(capped > 10u);        // the vapor reaches the cap
+  BOOST_TEST(h_max > 2.0 * h_min); // h_ij varies by more than a factor 2 across the interface
+}
