@@ -22,6 +22,7 @@
 #include "../src/studies/study_common.hpp"
 
 #include <cmath>
+#include <string>
 
 using namespace vdw;
 using namespace vdw::studies;
@@ -104,4 +105,22 @@ BOOST_AUTO_TEST_CASE(anderson_depth_changes_the_fixed_point_iterates) {
       block_errors(accelerated.y, plain.y, static_cast<std::ptrdiff_t>(f.start.mass.size()),
                    f.start.c.model.energy);
   BOOST_TEST(d.max() > 0.0);
+}
+
+// The error control is two-sided: the error must follow the tolerance, not only stay below it (a
+// back end that ignored rtol and stepped finely would pass the bound above). Over rtol = 1e-4 ..
+// 1e-8 the amplification A = e / rtol of each back end lies in [2, 45] (header), so from rtol =
+// 1e-5 to 1e-7 the error falls by 100 A(1e-5) / A(1e-7), between 100 * 2/45 = 4.4 and
+// 100 * 45/2 = 2250; a back end that ignores rtol gives 1.
+BOOST_AUTO_TEST_CASE(adaptive_error_falls_with_the_tolerance) {
+  for (const std::string which : {"erk", "adams", "bdf"}) {
+    auto method = [&](double rtol) {
+      return which == "erk" ? erk_adaptive_method("ARKODE_DORMAND_PRINCE_7_4_5", rtol, 1.0)
+                            : cvode_method(which, rtol, 1.0);
+    };
+    const double loose = run(method(1e-5)).max(), tight = run(method(1e-7)).max();
+    BOOST_TEST_MESSAGE(which << ": error ratio " << loose / tight);
+    BOOST_TEST(loose / tight >= 100.0 * 2.0 / 45.0, which << ": " << loose << " / " << tight);
+    BOOST_TEST(loose / tight <= 100.0 * 45.0 / 2.0, which << ": " << loose << " / " << tight);
+  }
 }

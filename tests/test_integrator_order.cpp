@@ -23,6 +23,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include "../src/studies/study_common.hpp"
+#include "vdwsph/integrators/butcher_tables.hpp"
 
 #include <cmath>
 #include <string>
@@ -116,4 +117,70 @@ BOOST_AUTO_TEST_CASE(knoth_wolke_is_third_order) {
 // workaround in ErkIntegrator (a reset after each step, so that f(y_n+1) is evaluated).
 BOOST_AUTO_TEST_CASE(ark324_is_third_order_with_the_last_stage_fix) {
   check_order(erk_fixed_method("ARKODE_ARK324L2SA_ERK_4_2_3", 0.0), {0.05, 0.025, 0.0125});
+}
+
+namespace {
+
+// Five of the six tables below have, on this 100-particle drop, no three-step range where every
+// block's slope is within +-0.3 of nominal: the per-block slopes scatter by up to 0.6 either side
+// (measured over dt = 0.25 ... 0.0125: the energy block steeper, the fifth-order tables' positions
+// flatter, the window between the pre-asymptotic steps and the ~1e-10 floor narrow). The error
+// of the largest block converges cleanly over dt = 0.2, 0.1, 0.05, 0.025 (measured 3.96-4.08 for
+// the fourth-order tables, 5.10-5.29 for the fifth): it must be within +-0.3 of nominal, and each
+// block within +-1. The smallest fifth-order errors (1.5e-9 at dt = 0.025) are 45x the
+// reference's own error (3e-11): that biases their logarithm by < 0.03 and the slope by < 0.02.
+// With the last-stage workaround above disabled (SUNDIALS 6.4's reuse, issue #311) this drop
+// measures SAYFY_ABURUB 2.62 (largest block), ARK548L2SA 3.95 (positions) and ARK548L2SAb 5.33,
+// which fail; ARK436 (3.96) and ARK437 (3.89) keep their order on it.
+void check_order_of_largest_block(const Method &m0) {
+  const auto &f = fixture();
+  const auto n = static_cast<std::ptrdiff_t>(f.start.mass.size());
+  const std::vector<double> dts{0.2, 0.1, 0.05, 0.025};
+  std::vector<double> ex, ev, eu, emax;
+  for (double dt : dts) {
+    Method m = m0;
+    m.spec.dt = dt;
+    const ShortRun r = run_short(f.start, m.spec, 1.0);
+    BOOST_TEST_REQUIRE(r.ok, m.label << " dt = " << dt << " failed: " << r.failure);
+    const BlockErrors e = block_errors(r.y, f.ref.y, n, f.start.c.model.energy);
+    ex.push_back(e.x), ev.push_back(e.v), eu.push_back(e.u), emax.push_back(e.max());
+    BOOST_TEST(e.max() > 30.0 * f.ref.self_error.max());
+  }
+  const double p = m0.nominal_order, pmax = observed_order(dts, emax, 0.0);
+  BOOST_TEST_MESSAGE(m0.label << " (last stage not FSAL: "
+                              << erk_table("ARKODE_" + m0.label).last_stage_not_fsal << ") nominal "
+                              << p << " observed (largest block) " << pmax << ", blocks "
+                              << observed_order(dts, ex, 0.0) << " " << observed_order(dts, ev, 0.0)
+                              << " " << observed_order(dts, eu, 0.0));
+  BOOST_TEST(std::abs(pmax - p) <= 0.3, m0.label << " largest block: observed " << pmax);
+  for (const auto *e : {&ex, &ev, &eu})
+    BOOST_TEST(std::abs(observed_order(dts, *e, 0.0) - p) <= 1.0, m0.label);
+}
+
+} // namespace
+
+// The tables no other test runs. All but FEHLBERG_6_4_5 have c_s = 1 with a last row that is not
+// b (ErkTableInfo::last_stage_not_fsal: the reset workaround above, as for ARK324).
+BOOST_AUTO_TEST_CASE(sayfy_aburub_is_fourth_order_with_the_last_stage_fix) {
+  check_order_of_largest_block(erk_fixed_method("ARKODE_SAYFY_ABURUB_6_3_4", 0.0));
+}
+
+BOOST_AUTO_TEST_CASE(ark436_is_fourth_order_with_the_last_stage_fix) {
+  check_order_of_largest_block(erk_fixed_method("ARKODE_ARK436L2SA_ERK_6_3_4", 0.0));
+}
+
+BOOST_AUTO_TEST_CASE(ark548_is_fifth_order_with_the_last_stage_fix) {
+  check_order_of_largest_block(erk_fixed_method("ARKODE_ARK548L2SA_ERK_8_4_5", 0.0));
+}
+
+BOOST_AUTO_TEST_CASE(ark437_is_fourth_order) {
+  check_order_of_largest_block(erk_fixed_method("ARKODE_ARK437L2SA_ERK_7_3_4", 0.0));
+}
+
+BOOST_AUTO_TEST_CASE(ark548b_is_fifth_order) {
+  check_order_of_largest_block(erk_fixed_method("ARKODE_ARK548L2SAb_ERK_8_4_5", 0.0));
+}
+
+BOOST_AUTO_TEST_CASE(fehlberg_645_is_fifth_order) {
+  check_order_of_largest_block(erk_fixed_method("ARKODE_FEHLBERG_6_4_5", 0.0));
 }
