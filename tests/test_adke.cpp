@@ -6,6 +6,7 @@
 #include "scene_fixture.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <span>
@@ -259,4 +260,63 @@ BOOST_AUTO_TEST_CASE(default_settings_match_plain_sums_across_the_interface) {
   }
   BOOST_TEST(capped > 10u);        // the vapor reaches the cap
   BOOST_TEST(h_max > 2.0 * h_min); // h_ij varies by more than a factor 2 across the interface
+}
+
+// The gradient sweep's sums with per-pair smoothing lengths across the interface (paper Eq. 14
+// and the Korteweg operators, gradient.hpp, laplacian.hpp), against plain sums over all pairs in
+// the two-phase scene with the paper's settings and the cap reached:
+//   grad v, grad T: V_ij = m_j / rho_ij, rho_ij = (rho_i + rho_j)/2, W'(r, h_ij)
+//   grad rho^H, lap rho^H: V_j = m_j / rho^H_j, W'(r, H_ij)
+// with h, H, rho, rho^H and T taken from the fields (checked above). Each field is a sum of ~100
+// to 400 terms of both signs in another order, each term a few ulp from the RHS's (which computes
+// W' from 1/h_ij): the tolerance is 1e-13 of the sum of the terms' magnitudes.
+BOOST_AUTO_TEST_CASE(gradients_with_pair_smoothing_lengths_match_plain_sums) {
+  auto s = two_phase_scene({"adke.lambda_max=2.5"});
+  std::vector<double> ydot(s.init.y.size());
+  s.rhs.evaluate(0.0, s.init.y.data(), ydot.data());
+  const auto &f = s.rhs.fields();
+  const auto &model = s.c.model;
+  const ConstStateView v(s.init.y.data(), s.rhs.layout());
+  const auto n = static_cast<std::size_t>(v.x.size());
+  auto at = [](const auto &vec, std::size_t i) { return vec[static_cast<Eigen::Index>(i)]; };
+  std::size_t checked = 0;
+  double h_ratio = 0; // largest h_i / h_j over the pairs with a term
+  for (std::size_t i = 0; i < n; ++i) {
+    // sums and the sums of their terms' magnitudes: vxx vxy vyx vyy Tx Ty rx ry lap
+    std::array<double, 9> sum{}, mag{};
+    auto add = [&](std::size_t k, double t) { sum[k] += t, mag[k] += std::abs(t); };
+    for (std::size_t j = 0; j < n; ++j) {
+      if (j == i)
+        continue;
+      const double dx = model.box.min_image(at(v.x, i) - at(v.x, j));
+      const double dy = model.box.min_image(at(v.y, i) - at(v.y, j));
+      const double r = std::hypot(dx, dy);
+      const double w = LucyKernel::dw_dr_over_r(r, 0.5 * (f.h[i] + f.h[j]));
+      if (w != 0.0) {
+        h_ratio = std::max(h_ratio, f.h[i] / f.h[j]);
+        const double V = s.init.mass[j] / (0.5 * (f.rho[i] + f.rho[j]));
+        const double dvx = at(v.vx, j) - at(v.vx, i), dvy = at(v.vy, j) - at(v.vy, i);
+        const double dT = f.T[j] - f.T[i];
+        add(0, V * dvx * w * dx), add(1, V * dvx * w * dy);
+        add(2, V * dvy * w * dx), add(3, V * dvy * w * dy);
+        add(4, V * dT * w * dx), add(5, V * dT * w * dy);
+      }
+      const double wH = LucyKernel::dw_dr_over_r(r, 0.5 * (f.H[i] + f.H[j]));
+      if (wH != 0.0) {
+        const double VH = s.init.mass[j] / f.rho_long[j], drho = f.rho_long[j] - f.rho_long[i];
+        add(6, VH * drho * wH * dx), add(7, VH * drho * wH * dy);
+        add(8, -2.0 * VH * drho * wH);
+      }
+    }
+    const std::array<double, 9> got{f.dvx_dx[i],  f.dvx_dy[i],  f.dvy_dx[i],
+                                    f.dvy_dy[i],  f.dT_dx[i],   f.dT_dy[i],
+                                    f.drho_dx[i], f.drho_dy[i], f.lap_rho[i]};
+    for (std::size_t k = 0; k < 9; ++k) {
+      BOOST_TEST_REQUIRE(std::abs(got[k] - sum[k]) <= 1e-13 * mag[k] + 1e-300,
+                         "particle " << i << " field " << k << ": " << got[k] << " vs " << sum[k]);
+      ++checked;
+    }
+  }
+  BOOST_TEST(checked == 9 * n);
+  BOOST_TEST(h_ratio > 2.0); // pairs whose two smoothing lengths differ by more than a factor 2
 }
