@@ -208,6 +208,9 @@ BOOST_AUTO_TEST_CASE(korteweg_acceleration_is_K_grad_laplacian_of_rho_H) {
                                  << max_ay << ", max |du| " << max_du);
       BOOST_TEST_CONTEXT("H0 = " << H0 << ", mode " << mode) {
         BOOST_TEST(force.amplitude > 0.0);
+        // Other modes come only from the O(eps) nonlinearity (harmonics of relative size ~eps,
+        // measured 6e-6): 10 eps.
+        BOOST_TEST(force.residual <= 10.0 * eps * std::abs(force.amplitude));
         BOOST_TEST(std::abs(force.amplitude / predicted - 1.0) <=
                    mode_tolerance(2, H, b.dx) + 10.0 * eps);
       }
@@ -365,6 +368,8 @@ BOOST_AUTO_TEST_CASE(viscous_acceleration_of_sinusoidal_shear) {
                                        << force.residual / std::abs(force.amplitude));
       BOOST_TEST_CONTEXT("long range " << long_range << ", mode " << mode) {
         BOOST_TEST(force.amplitude < 0.0);
+        // Linear in v: the same mode out, up to the sums' rounding (~4e-13 measured); 1e-9.
+        BOOST_TEST(force.residual <= 1e-9 * std::abs(force.amplitude));
         BOOST_TEST(std::abs(force.amplitude / predicted - 1.0) <=
                    mode_tolerance(2, model.h0, b.dx));
       }
@@ -431,6 +436,9 @@ BOOST_AUTO_TEST_CASE(cohesive_force_is_two_alpha_grad_rho_H) {
                                  << max_ay << ", max |du| at rest " << max_du);
       BOOST_TEST_CONTEXT("H0 = " << H0 << ", mode " << mode) {
         BOOST_TEST(force.amplitude < 0.0);
+        // The force is linear in the masses, so a mode in gives the same mode out; the rest is the
+        // rounding of the sums, ~5e-12 of the amplitude (measured); 1e-9.
+        BOOST_TEST(force.residual <= 1e-9 * std::abs(force.amplitude));
         BOOST_TEST(std::abs(force.amplitude / predicted - 1.0) <=
                    mode_tolerance(1, b.c.model.H0, b.dx));
       }
@@ -482,6 +490,9 @@ BOOST_AUTO_TEST_CASE(cohesive_heating_is_minus_alpha_d_rho_H_dt) {
                                  << heating.residual / std::abs(heating.amplitude));
       BOOST_TEST_CONTEXT("H0 = " << H0 << ", mode " << mode) {
         BOOST_TEST(heating.amplitude > 0.0);
+        // A mode in gives the same mode out (the response is linear in v): what else is there is
+        // the rounding of the sums, ~1e-14 of the amplitude (measured); 1e-9.
+        BOOST_TEST(heating.residual <= 1e-9 * std::abs(heating.amplitude));
         BOOST_TEST(std::abs(heating.amplitude / predicted - 1.0) <=
                    mode_tolerance(1, model.H0, b.dx));
       }
