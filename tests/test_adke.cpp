@@ -156,6 +156,12 @@ test::PerturbedScene two_phase_scene(std::vector<std::string> overrides) {
   return s;
 }
 
+// |x_i - x_j| by the minimum image: the plain all-pairs sums' distance.
+double pair_distance(const Model &model, const ConstStateView &v, std::size_t i, std::size_t j) {
+  const auto a = static_cast<Eigen::Index>(i), b = static_cast<Eigen::Index>(j);
+  return std::hypot(model.box.min_image(v.x[a] - v.x[b]), model.box.min_image(v.y[a] - v.y[b]));
+}
+
 } // namespace
 
 // The RHS's pilot sum, lambda, h, H, rho and rho^H against plain sums over all pairs (minimum
@@ -171,13 +177,7 @@ BOOST_AUTO_TEST_CASE(pilot_length_reference_and_fixed_long_range_match_plain_sum
   const auto &model = s.c.model;
   const ConstStateView v(s.init.y.data(), s.rhs.layout());
   const auto n = static_cast<std::size_t>(v.x.size());
-  auto r_of = [&](std::size_t i, std::size_t j) {
-    const double dx =
-        model.box.min_image(v.x[static_cast<Eigen::Index>(i)] - v.x[static_cast<Eigen::Index>(j)]);
-    const double dy =
-        model.box.min_image(v.y[static_cast<Eigen::Index>(i)] - v.y[static_cast<Eigen::Index>(j)]);
-    return std::hypot(dx, dy);
-  };
+  auto r_of = [&](std::size_t i, std::size_t j) { return pair_distance(model, v, i, j); };
   auto W = [](double r, double h) { return WendlandC2Kernel::w(r, h); };
   std::vector<double> lambda(n);
   std::size_t capped = 0;
@@ -221,13 +221,7 @@ BOOST_AUTO_TEST_CASE(default_settings_match_plain_sums_across_the_interface) {
   BOOST_TEST_REQUIRE(model.long_range_adapts());
   const ConstStateView v(s.init.y.data(), s.rhs.layout());
   const auto n = static_cast<std::size_t>(v.x.size());
-  auto r_of = [&](std::size_t i, std::size_t j) {
-    const double dx =
-        model.box.min_image(v.x[static_cast<Eigen::Index>(i)] - v.x[static_cast<Eigen::Index>(j)]);
-    const double dy =
-        model.box.min_image(v.y[static_cast<Eigen::Index>(i)] - v.y[static_cast<Eigen::Index>(j)]);
-    return std::hypot(dx, dy);
-  };
+  auto r_of = [&](std::size_t i, std::size_t j) { return pair_distance(model, v, i, j); };
   auto W = [](double r, double h) { return LucyKernel::w(r, h); };
   std::vector<double> pilot(n, 0.0), lambda(n);
   double log_g = 0.0;

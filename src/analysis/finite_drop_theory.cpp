@@ -11,6 +11,8 @@
 // O(dr^2).
 #include "vdwsph/analysis/finite_drop_theory.hpp"
 
+#include "gauss_legendre.hpp"
+
 #include "vdwsph/analysis/interface_theory.hpp"
 
 #include <Eigen/SparseCholesky>
@@ -37,35 +39,8 @@ std::string num(double v) {
   return s.str();
 }
 
-struct Rule {
-  std::vector<double> x, w; // on [-1, 1]
-};
-Rule gauss_legendre(int n) {
-  Rule g;
-  g.x.resize(static_cast<std::size_t>(n));
-  g.w.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < (n + 1) / 2; ++i) {
-    double x = std::cos(pi * (i + 0.75) / (n + 0.5)), dp = 0.0;
-    for (int it = 0; it < 100; ++it) {
-      double p0 = 1.0, p1 = x;
-      for (int k = 2; k <= n; ++k) {
-        const double p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
-        p0 = p1;
-        p1 = p2;
-      }
-      dp = n * (x * p1 - p0) / (x * x - 1.0);
-      const double dx = p1 / dp;
-      x -= dx;
-      if (std::fabs(dx) < 1e-16)
-        break;
-    }
-    const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(n - 1 - i);
-    g.x[a] = -x;
-    g.x[b] = x;
-    g.w[a] = g.w[b] = 2.0 / ((1.0 - x * x) * dp * dp);
-  }
-  return g;
-}
+using Rule = detail::GaussLegendreRule;
+using detail::gauss_legendre;
 
 // G(r, s) = ∫_0^{2 pi} W(|x - x'|, H) dphi for |x| = r, |x'| = s. The integrand is smooth on
 // [0, phi_max] (phi_max where the distance reaches H; W is C^2 there) and varies fastest near

@@ -14,6 +14,8 @@
 // s = ln|delta|, where the integrand tends to the tail length xi.
 #include "vdwsph/analysis/interface_theory.hpp"
 
+#include "gauss_legendre.hpp"
+
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
 
@@ -39,36 +41,10 @@ std::string num(double v) {
   return s.str();
 }
 
-// 16-point Gauss-Legendre rule on [-1, 1] (Newton on P_16 from Tricomi's starts).
-struct GaussLegendre {
-  std::array<double, 16> x{}, w{};
-};
+// The 16-point Gauss-Legendre rule of the panels below.
+using GaussLegendre = detail::GaussLegendreRule;
 const GaussLegendre &gl16() {
-  static const GaussLegendre rule = [] {
-    GaussLegendre g;
-    constexpr int n = 16;
-    for (int i = 0; i < n / 2; ++i) {
-      double x = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5));
-      double dp = 0.0;
-      for (int it = 0; it < 100; ++it) {
-        double p0 = 1.0, p1 = x;
-        for (int k = 2; k <= n; ++k) {
-          const double p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
-          p0 = p1;
-          p1 = p2;
-        }
-        dp = n * (x * p1 - p0) / (x * x - 1.0);
-        const double dx = p1 / dp;
-        x -= dx;
-        if (std::fabs(dx) < 1e-16)
-          break;
-      }
-      g.x[i] = -x;
-      g.x[n - 1 - i] = x;
-      g.w[i] = g.w[n - 1 - i] = 2.0 / ((1.0 - x * x) * dp * dp);
-    }
-    return g;
-  }();
+  static const GaussLegendre rule = detail::gauss_legendre(16);
   return rule;
 }
 
