@@ -170,6 +170,10 @@ void apply_override(toml::table& root, const std::string& assignment,
                       "9223372036854775807 in magnitude; the key's own range is narrower)");
     parsed = toml::table{{"v", value}}; // a bare word is a string: --set time.integrator=rk4
   }
+  // "v = 0.7\nfluid.mass = 0.5" parses, but everything after the value would be dropped silently.
+  if (parsed.size() != 1)
+    throw CaseError("--set '" + assignment + "': the value of '" + path +
+                    "' must be a single TOML value (one --set per key)");
   if (!root.contains(section))
     root.insert(section, toml::table{});
   auto* tbl = root[section].as_table();
@@ -372,10 +376,17 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
     // round-off of the cohesive one comes back as T = 0 at t = 0.
     const double ratio = m.eos.kB * c.T0 / (m.eos.alpha * c.initial_density());
     if (!(ratio >= 1e-9)) {
-      const char *blame = node("fluid.kB") || origin.count("fluid.kB") ? "fluid.kB" : "fluid.T0";
+      // Blame a key the user set on the command line, if any: the case file's kB is not the
+      // cause of --set fluid.T0=1e-300.
+      const char *blame = node("fluid.kB") ? "fluid.kB" : "fluid.T0";
+      for (const char *k : {"lattice.spacing", "fluid.mass", "fluid.alpha", "fluid.kB", "fluid.T0"})
+        if (origin.count(k))
+          blame = k;
       fail(blame, e[blame],
-           "the thermal energy kB T0 = " + num6(m.eos.kB * c.T0) + " is " + num6(ratio) +
-               " of the cohesive energy alpha rho0 = " + num6(m.eos.alpha * c.initial_density()) +
+           "the thermal energy fluid.kB * fluid.T0 = " + num6(m.eos.kB * c.T0) + " is " +
+               num6(ratio) + " of the cohesive energy fluid.alpha * rho0 = " +
+               num6(m.eos.alpha * c.initial_density()) +
+               " (rho0 = fluid.mass / lattice.spacing^2)" +
                "; below 1e-9 the temperature cannot be recovered from the internal energy");
     }
   }
@@ -385,10 +396,11 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   if (support > m.box.max_cutoff())
     fail(m.needs_long_range() ? "kernel.H0" : "kernel.h0",
          e[m.needs_long_range() ? "kernel.H0" : "kernel.h0"],
-         "the kernel support must not exceed half the box, L/2 = " + num6(m.box.L / 2));
+         "the kernel support must not exceed half the box, box.L / 2 = " + num6(m.box.L / 2));
   if (m.pilot_h() > m.box.max_cutoff())
     fail("adke.pilot_h", e["adke.pilot_h"],
-         "the pilot smoothing length must not exceed half the box, L/2 = " + num6(m.box.L / 2));
+         "the pilot smoothing length must not exceed half the box, box.L / 2 = " +
+             num6(m.box.L / 2));
   if (m.adke.lambda_min > m.adke.lambda_max)
     fail("adke.lambda_min", e["adke.lambda_min"], "must be <= adke.lambda_max = " + e["adke.lambda_max"]);
   if (c.initial_density() >= m.eos.rho_max())

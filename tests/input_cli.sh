@@ -105,6 +105,12 @@ expect 2 "equilibrium.check_every" "output.diagnostics_every = 0.3 \(--set\)" --
 expect 2 "holds no snapshot" -- "$vdwsph" analyze "$fix/tmpl_dir"
 expect 2 "not a readable snapshot" -- "$vdwsph" analyze "$fix/big.toml"
 expect 2 "no such file" -- "$vdwsph" analyze "$fix/none"
+# Found by the CLI fuzz campaign (docs/robustness.md, "Fuzz campaigns"): an override value with a
+# second line had it dropped silently (exit 0, fluid.mass unchanged); the thermal-energy check
+# named the case file's fluid.kB for --set fluid.T0=1e-300.
+expect 2 "fluid.T0" "single TOML value" -- run --set $'fluid.T0=0.7\nfluid.mass=0.5'
+expect 2 "--set: key 'fluid.T0' = 1e-300" "thermal energy" -- run --set fluid.T0=1e-300
+expect 2 "--set: key 'fluid.alpha'" "thermal energy" -- run --set fluid.alpha=1e300
 
 # diagnostics_every = 0.3 is fine while equilibrium is off (check_every is then unused).
 "$vdwsph" run "$case" -o "$work/ok" -q --set lattice.nx=6 --set lattice.ny=6 --set box.L=24 \

@@ -72,6 +72,37 @@ BOOST_AUTO_TEST_CASE(overrides_apply_and_are_checked) {
   BOOST_TEST(contains(error_of("", {"nodot=1"}), "section.key=value"));
 }
 
+// Found by the CLI fuzz campaign: the value is parsed as the TOML document "v = VALUE", so a
+// value with a second line ("0.7\nfluid.mass=0.5") parsed, and the second assignment was dropped
+// without a word (exit 0, fluid.mass unchanged).
+BOOST_AUTO_TEST_CASE(an_override_value_is_one_toml_value) {
+  for (const std::string v : {"0.7\nfluid.mass=0.5", "0.7\n[x]\ny = 1", "0.7\nw = 2"}) {
+    const std::string e = error_of("", {"fluid.T0=" + v});
+    BOOST_TEST_INFO("value: " << v << " message: " << e);
+    BOOST_TEST(contains(e, "fluid.T0"));
+    BOOST_TEST(contains(e, "single TOML value"));
+  }
+  // A trailing comment and a bare word with a newline stay what they were: a number, a string.
+  BOOST_TEST(load_case(kDefault, {"fluid.T0=0.7 # warmer"}).T0 == 0.7);
+  BOOST_TEST(contains(error_of("", {"fluid.T0=warm\nx"}), "must be a number"));
+}
+
+// The thermal-energy check (kB T0 against alpha rho0) names the key the user set on the command
+// line; default_drop.toml lists fluid.kB, which was named for --set fluid.T0=1e-300 as well.
+BOOST_AUTO_TEST_CASE(thermal_energy_check_names_the_overridden_key) {
+  for (const std::string k : {"fluid.T0=1e-300", "fluid.alpha=1e300", "fluid.kB=1e-300"}) {
+    std::string e;
+    try {
+      load_case(kDefault, {k});
+    } catch (const CaseError &err) {
+      e = err.what();
+    }
+    BOOST_TEST_INFO("override: " << k << " message: " << e);
+    BOOST_TEST(contains(e, "--set: key '" + k.substr(0, k.find('=')) + "'"));
+    BOOST_TEST(contains(e, "thermal energy"));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_inputs_name_file_line_key_value_and_what_is_allowed) {
   struct Bad {
     std::string text, key, value, allowed;
