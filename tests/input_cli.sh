@@ -108,6 +108,10 @@ expect 2 "no such file" -- "$vdwsph" analyze "$fix/none"
 # Found by the CLI fuzz campaign (docs/robustness.md, "Fuzz campaigns"): an override value with a
 # second line had it dropped silently (exit 0, fluid.mass unchanged); the thermal-energy check
 # named the case file's fluid.kB for --set fluid.T0=1e-300.
+# A path component over 255 bytes was the bare std::filesystem error, exit 1.
+expect 2 "$long" "File name too long" -- "$vdwsph" analyze "$fix/$long"
+expect 2 "sweep point" "File name too long" -- \
+  "$vdwsph" sweep "$src/cases/sweeps/reduced.toml" -o "$long" --dry-run
 expect 2 "fluid.T0" "single TOML value" -- run --set $'fluid.T0=0.7\nfluid.mass=0.5'
 expect 2 "--set: key 'fluid.T0' = 1e-300" "thermal energy" -- run --set fluid.T0=1e-300
 expect 2 "--set: key 'fluid.alpha'" "thermal energy" -- run --set fluid.alpha=1e300

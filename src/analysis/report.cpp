@@ -54,7 +54,13 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
   // killed while writing it, a full disk) falls back to the newest readable one.
   fs::path file = target;
   Snapshot snap;
-  if (fs::is_directory(target)) {
+  // The non-throwing status: a name too long or a folder without search permission is bad input
+  // to report with the path, not a std::filesystem exception.
+  std::error_code status_error;
+  const fs::file_status status = fs::status(target, status_error);
+  if (status_error && status_error != std::errc::no_such_file_or_directory)
+    throw CaseError("'" + target.string() + "': " + status_error.message());
+  if (fs::is_directory(status)) {
     const auto snaps = io::list_snapshots(target);
     if (snaps.empty())
       throw CaseError("'" + target.string() + "' holds no snapshot (snap_*.h5part)");
@@ -76,7 +82,7 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
     if (!damaged.empty())
       std::cerr << "warning: analyzing " << file.string() << ", the newest readable snapshot ("
                 << damaged << " cannot be read)\n";
-  } else if (!fs::exists(target)) {
+  } else if (!fs::exists(status)) {
     throw CaseError("'" + target.string() + "': no such file or folder");
   } else {
     try {

@@ -55,7 +55,13 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
   const std::string expected =
       !p.case_toml.empty() ? p.case_toml : to_toml(load_case(sw.template_file, p.overrides));
   const fs::path case_file = plan.dir / "case.toml";
-  if (!fs::exists(plan.dir) || fs::is_empty(plan.dir))
+  // Non-throwing: a folder name too long for the system is the user's input, not an exception.
+  std::error_code ec;
+  const bool exists = fs::exists(plan.dir, ec);
+  if (ec)
+    throw CaseError("sweep point '" + p.name + "': folder '" + plan.dir.string() +
+                    "': " + ec.message() + "; nothing was run");
+  if (!exists || fs::is_empty(plan.dir))
     return plan;
   // Compared as cases, not as text: a folder written before a key was added is still this point.
   const bool same_case =
