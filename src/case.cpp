@@ -355,6 +355,15 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
     r.fail(path, node(path), given, allowed);
   };
   m.T_isothermal = c.T0;
+  // A check of several keys names the one given with --set (the last listed wins), else `first`:
+  // --set box.L=1 is the cause of "kernel.H0 exceeds half the box", not the file's kernel.H0.
+  auto set_key = [&](const char *first, std::initializer_list<const char *> keys) {
+    const char *k = first;
+    for (const char *key : keys)
+      if (origin.count(key))
+        k = key;
+    return k;
+  };
   {
     // Every analysis works in units of the critical point: it must be a normal number.
     const double Tc = m.eos.T_critical(), rho_c = m.eos.rho_critical(), p_c = m.eos.p_critical();
@@ -376,12 +385,9 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
     // round-off of the cohesive one comes back as T = 0 at t = 0.
     const double ratio = m.eos.kB * c.T0 / (m.eos.alpha * c.initial_density());
     if (!(ratio >= 1e-9)) {
-      // Blame a key the user set on the command line, if any: the case file's kB is not the
-      // cause of --set fluid.T0=1e-300.
-      const char *blame = node("fluid.kB") ? "fluid.kB" : "fluid.T0";
-      for (const char *k : {"lattice.spacing", "fluid.mass", "fluid.alpha", "fluid.kB", "fluid.T0"})
-        if (origin.count(k))
-          blame = k;
+      const char *blame =
+          set_key(node("fluid.kB") ? "fluid.kB" : "fluid.T0",
+                  {"lattice.spacing", "fluid.mass", "fluid.alpha", "fluid.kB", "fluid.T0"});
       fail(blame, e[blame],
            "the thermal energy fluid.kB * fluid.T0 = " + num6(m.eos.kB * c.T0) + " is " +
                num6(ratio) + " of the cohesive energy fluid.alpha * rho0 = " +
@@ -393,10 +399,13 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   if (m.H0 < m.h0)
     fail("kernel.H0", e["kernel.H0"], "must be >= kernel.h0 = " + e["kernel.h0"]);
   const double support = m.needs_long_range() ? m.H0 : m.h0;
-  if (support > m.box.max_cutoff())
-    fail(m.needs_long_range() ? "kernel.H0" : "kernel.h0",
-         e[m.needs_long_range() ? "kernel.H0" : "kernel.h0"],
-         "the kernel support must not exceed half the box, box.L / 2 = " + num6(m.box.L / 2));
+  if (support > m.box.max_cutoff()) {
+    const char *range = m.needs_long_range() ? "kernel.H0" : "kernel.h0";
+    const char *k = set_key(range, {"box.L", range});
+    fail(k, e[k],
+         std::string("the kernel support ") + range + " = " + e[range] +
+             " must not exceed half the box, box.L / 2 = " + num6(m.box.L / 2));
+  }
   if (m.pilot_h() > m.box.max_cutoff())
     fail("adke.pilot_h", e["adke.pilot_h"],
          "the pilot smoothing length must not exceed half the box, box.L / 2 = " +
@@ -413,10 +422,13 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
          "nx * ny = " + std::to_string(static_cast<std::int64_t>(c.lattice.nx) * c.lattice.ny) +
              " particles exceeds the limit of 1e8");
   const double side_x = c.lattice.nx * c.lattice.spacing, side_y = c.lattice.ny * c.lattice.spacing;
-  if (side_x > m.box.L || side_y > m.box.L)
-    fail("lattice.nx", e["lattice.nx"],
-         "the lattice (" + num6(side_x) + " x " + num6(side_y) +
-             ") must fit in the box L = " + e["box.L"]);
+  if (side_x > m.box.L || side_y > m.box.L) {
+    const char *k = set_key("lattice.nx", {"box.L", "lattice.spacing", "lattice.ny", "lattice.nx"});
+    fail(k, e[k],
+         "the lattice (lattice.nx * lattice.spacing = " + num6(side_x) +
+             " by lattice.ny * lattice.spacing = " + num6(side_y) +
+             ") must fit in the box box.L = " + e["box.L"]);
+  }
   // Positions in [0, L) carry an absolute round-off of L * 2^-52; it must stay a tiny fraction
   // of the spacing, or neighbours merge and the density at t = 0 is wrong.
   constexpr double kMaxBoxOverSpacing = 1e9;

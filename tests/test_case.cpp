@@ -103,6 +103,31 @@ BOOST_AUTO_TEST_CASE(thermal_energy_check_names_the_overridden_key) {
   }
 }
 
+// The same for the box checks: --set box.L=1 or --set lattice.spacing=100 named the file's
+// kernel.H0 or lattice.nx, keys the user had not touched.
+BOOST_AUTO_TEST_CASE(box_checks_name_the_overridden_key) {
+  struct Set {
+    std::vector<std::string> sets;
+    std::string key, what;
+  };
+  for (const Set &t :
+       std::vector<Set>{{{"box.L=1"}, "box.L", "half the box"},
+                        {{"box.L=1", "kernel.H0=6.5"}, "kernel.H0", "half the box"},
+                        {{"lattice.spacing=100"}, "lattice.spacing", "must fit in the box"},
+                        {{"box.L=20"}, "box.L", "must fit in the box"},
+                        {{"lattice.ny=100"}, "lattice.ny", "must fit in the box"}}) {
+    std::string e;
+    try {
+      load_case(kDefault, t.sets);
+    } catch (const CaseError &err) {
+      e = err.what();
+    }
+    BOOST_TEST_INFO("overrides: " << t.sets.front() << " message: " << e);
+    BOOST_TEST(contains(e, "--set: key '" + t.key + "'"));
+    BOOST_TEST(contains(e, t.what));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_inputs_name_file_line_key_value_and_what_is_allowed) {
   struct Bad {
     std::string text, key, value, allowed;
