@@ -412,10 +412,12 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
              num6(m.box.L / 2));
   if (m.adke.lambda_min > m.adke.lambda_max)
     fail("adke.lambda_min", e["adke.lambda_min"], "must be <= adke.lambda_max = " + e["adke.lambda_max"]);
-  if (c.initial_density() >= m.eos.rho_max())
-    fail("fluid.mass", e["fluid.mass"],
-         "the initial density mass/spacing^2 = " + num6(c.initial_density()) +
-             " must be below close packing 1/beta = " + num6(m.eos.rho_max()));
+  if (c.initial_density() >= m.eos.rho_max()) {
+    const char *k = set_key("fluid.mass", {"lattice.spacing", "fluid.beta", "fluid.mass"});
+    fail(k, e[k],
+         "the initial density fluid.mass / lattice.spacing^2 = " + num6(c.initial_density()) +
+             " must be below close packing 1 / fluid.beta = " + num6(m.eos.rho_max()));
+  }
   constexpr std::int64_t kMaxParticles = 100'000'000; // 1e8: ~10 GB of state and fields
   if (static_cast<std::int64_t>(c.lattice.nx) * c.lattice.ny > kMaxParticles)
     fail("lattice.nx", e["lattice.nx"],

@@ -103,8 +103,9 @@ BOOST_AUTO_TEST_CASE(thermal_energy_check_names_the_overridden_key) {
   }
 }
 
-// The same for the box checks: --set box.L=1 or --set lattice.spacing=100 named the file's
-// kernel.H0 or lattice.nx, keys the user had not touched.
+// The same for the box and close-packing checks: --set box.L=1, --set lattice.spacing=100 or
+// --set fluid.beta=10 named the file's kernel.H0, lattice.nx or fluid.mass, keys the user had not
+// touched.
 BOOST_AUTO_TEST_CASE(box_checks_name_the_overridden_key) {
   struct Set {
     std::vector<std::string> sets;
@@ -115,7 +116,9 @@ BOOST_AUTO_TEST_CASE(box_checks_name_the_overridden_key) {
                         {{"box.L=1", "kernel.H0=6.5"}, "kernel.H0", "half the box"},
                         {{"lattice.spacing=100"}, "lattice.spacing", "must fit in the box"},
                         {{"box.L=20"}, "box.L", "must fit in the box"},
-                        {{"lattice.ny=100"}, "lattice.ny", "must fit in the box"}}) {
+                        {{"lattice.ny=100"}, "lattice.ny", "must fit in the box"},
+                        {{"fluid.beta=10"}, "fluid.beta", "close packing"},
+                        {{"lattice.spacing=0.5"}, "lattice.spacing", "close packing"}}) {
     std::string e;
     try {
       load_case(kDefault, t.sets);
