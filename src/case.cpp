@@ -423,6 +423,16 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
     fail("lattice.nx", e["lattice.nx"],
          "nx * ny = " + std::to_string(static_cast<std::int64_t>(c.lattice.nx) * c.lattice.ny) +
              " particles exceeds the limit of 1e8");
+  // The drop analysis (and so the equilibrium check) needs a liquid circle of at least
+  // AnalysisOptions::min_liquid_particles = 10 particles.
+  const std::int64_t n_particles = static_cast<std::int64_t>(c.lattice.nx) * c.lattice.ny;
+  if (n_particles < 10 && (c.output.analyze || c.equilibrium.enabled)) {
+    const char *k = set_key("lattice.nx", {"lattice.ny", "lattice.nx"});
+    fail(k, e[k],
+         "nx * ny = " + std::to_string(n_particles) +
+             " particles; the drop analysis needs at least 10 (or output.analyze = false and "
+             "equilibrium.enabled = false)");
+  }
   const double side_x = c.lattice.nx * c.lattice.spacing, side_y = c.lattice.ny * c.lattice.spacing;
   if (side_x > m.box.L || side_y > m.box.L) {
     const char *k = set_key("lattice.nx", {"box.L", "lattice.spacing", "lattice.ny", "lattice.nx"});

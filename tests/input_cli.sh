@@ -115,6 +115,9 @@ expect 2 "sweep point" "File name too long" -- \
 expect 2 "fluid.T0" "single TOML value" -- run --set $'fluid.T0=0.7\nfluid.mass=0.5'
 expect 2 "--set: key 'fluid.T0' = 1e-300" "thermal energy" -- run --set fluid.T0=1e-300
 expect 2 "--set: key 'fluid.alpha'" "thermal energy" -- run --set fluid.alpha=1e300
+# Fewer particles than the analysis's liquid circle needs: refused before the run, not after it.
+expect 2 "lattice.nx" "at least 10" -- run --set lattice.nx=3 --set lattice.ny=3
+
 
 # diagnostics_every = 0.3 is fine while equilibrium is off (check_every is then unused).
 "$vdwsph" run "$case" -o "$work/ok" -q --set lattice.nx=6 --set lattice.ny=6 --set box.L=24 \
@@ -129,4 +132,10 @@ head -c 100 "$last" >"$last.cut" && mv "$last.cut" "$last"
 grep -q "warning: .*$(basename "$last")" "$work/an.log" ||
   { cat "$work/an.log" >&2; fail "no warning naming $(basename "$last")"; }
 grep -q "snap_000001.h5part" "$work/ok/analysis.json" || fail "analysis.json is not of snap_000001"
+# A snapshot name that is not a regular file (here a folder) is named, not skipped silently.
+rm "$last" && mkdir "$last"
+"$vdwsph" analyze "$work/ok" --no-plots >"$work/an.log" 2>&1 ||
+  { cat "$work/an.log" >&2; fail "analyze beside an irregular snapshot"; }
+grep -q "warning: .*$(basename "$last") is not a regular file" "$work/an.log" ||
+  { cat "$work/an.log" >&2; fail "no warning naming the irregular $(basename "$last")"; }
 echo "input_cli: ok ($n refusals)"

@@ -120,6 +120,10 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
     if (snaps.empty())
       throw CaseError("'" + target.string() + "' holds no snapshot (snap_*.h5part)");
     std::string damaged;
+    for (const auto &odd : io::list_irregular_snapshots(target)) {
+      std::cerr << "warning: " << odd.string() << " is not a regular file; it is not analyzed\n";
+      damaged += (damaged.empty() ? "" : ", ") + odd.filename().string();
+    }
     bool found = false;
     for (auto it = snaps.rbegin(); it != snaps.rend() && !found; ++it) {
       try {

@@ -15,8 +15,8 @@
 #include <system_error>
 #include <utility>
 
-#include "vdwsph/io/atomic_file.hpp"
 #include "hdf5_handles.hpp"
+#include "vdwsph/io/atomic_file.hpp"
 
 namespace vdw::io {
 
@@ -459,6 +459,21 @@ Snapshot read_h5part(const std::filesystem::path &file) {
   }
   open_dataset(file, group.get(), group_name, "id", H5T_INTEGER, n, "x");
   return s;
+}
+
+std::vector<std::filesystem::path> list_irregular_snapshots(const std::filesystem::path &dir) {
+  std::vector<std::filesystem::path> out;
+  std::error_code ec;
+  std::filesystem::directory_iterator it(dir, ec);
+  if (ec)
+    return out;
+  for (const auto &entry : it) {
+    std::int64_t index = 0;
+    if (!entry.is_regular_file(ec) && parse_snapshot_index(entry.path().filename().string(), index))
+      out.push_back(entry.path());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 std::vector<std::filesystem::path> list_snapshots(const std::filesystem::path &dir) {

@@ -47,6 +47,9 @@ Snapshot read_h5part(const std::filesystem::path &file);
 // The `snap_<digits>.h5part` files in `dir`, sorted by their numeric index. Throws
 // std::runtime_error when `dir` is not a readable folder.
 std::vector<std::filesystem::path> list_snapshots(const std::filesystem::path &dir);
+// Entries of `dir` named like snapshots that are not regular files (a folder, a FIFO, a dangling
+// link): list_snapshots leaves them out, and a reader must say so rather than skip them silently.
+std::vector<std::filesystem::path> list_irregular_snapshots(const std::filesystem::path &dir);
 
 // Rebuilds `<dir>/snapshots.h5part` (external links `Step#k` -> k-th snapshot's `/Step#0`).
 // Removes it when the folder holds no snapshot. Called by write_h5part; public for tools that
