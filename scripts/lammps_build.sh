@@ -22,8 +22,8 @@
 # Env:   VDWSPH_LAMMPS_CACHE  cache folder (default ~/.cache/vdwsph/lammps)
 #        VDWSPH_LAMMPS_JOBS   parallel compile jobs (default 2)
 #        VDWSPH_LAMMPS_MARCH  -march value (default none)
-#        VDWSPH_DEBIAN_MIRROR archive URI (default: the first deb.debian.org-style URI of the
-#                             system's sources, else http://deb.debian.org/debian)
+#        VDWSPH_DEBIAN_MIRROR archive URI (default: the first non-security URI of the system's
+#                             apt sources; none found is an error)
 set -euo pipefail
 
 cache="${VDWSPH_LAMMPS_CACHE:-$HOME/.cache/vdwsph/lammps}"
@@ -65,7 +65,14 @@ if [[ -z "$mirror" && -f /etc/apt/sources.list.d/debian.sources ]]; then
   mirror=$(awk '/^URIs:/ && $2 !~ /security/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources)
   suite=$(awk '/^Suites:/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources)
 fi
-mirror="${mirror:-http://deb.debian.org/debian}"
+if [[ -z "$mirror" && -f /etc/apt/sources.list ]]; then
+  mirror=$(awk '$1 == "deb" && $0 !~ /security/ {for (i = 2; i <= NF; ++i) if ($i !~ /^\[/) {print $i; exit}}' \
+    /etc/apt/sources.list)
+fi
+if [[ -z "$mirror" ]]; then
+  echo "lammps_build: no Debian archive in the system's apt sources; set VDWSPH_DEBIAN_MIRROR" >&2
+  exit 2
+fi
 suite="${suite:-$(. /etc/os-release && echo "${VERSION_CODENAME:-bookworm}")}"
 echo "deb-src $mirror $suite main" >"$cache/apt/sources.list"
 apt_opts=(-o "Dir::Etc::SourceList=$cache/apt/sources.list" -o "Dir::Etc::SourceParts=/dev/null"
