@@ -7,7 +7,7 @@ packages=(
   build-essential cmake
   libsundials-dev libeigen3-dev libhdf5-dev hdf5-tools libboost-test-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
-  gnuplot-nox
+  gnuplot-nox python3
 )
 
 missing=()
