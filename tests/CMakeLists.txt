@@ -42,6 +42,12 @@ foreach(src ${VDWSPH_VERIFICATION})
     ENVIRONMENT "VDWSPH_VERIFICATION_DIR=${PROJECT_BINARY_DIR}/verification")
 endforeach()
 
+# The reduced resolution study of docs/resolution_study.md (about 10 minutes on 2 cores).
+add_test(NAME verify_resolution
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_resolution.sh $<TARGET_FILE:vdwsph>
+    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/verification/resolution)
+set_tests_properties(verify_resolution PROPERTIES LABELS verification TIMEOUT 3600)
+
 # libFuzzer target for the case parser (label "fuzz", not run by default): tests/fuzz/.
 if(VDWSPH_FUZZ)
   add_subdirectory(fuzz)

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Reduced resolution study (docs/resolution_study.md): the hot drop (m = 0.5 at N = 900, T0 = 0.9,
+# converging settings) at N = 2,500 and 3,600, each beside its finite-drop theory. Asserts that
+# the deviations of rho_v (ring and mass count), R and sigma fall from the coarser level to the
+# finer one by more than the realization scatter, and reports the targets (rho_v within 5 %,
+# sigma within 10 %, rho_l within 0.3 %) without failing on them: they are not met at these
+# sizes (measured: rho_v +21.8 -> +11.8 %, sigma -6.9 -> -4.8 %, R -5.5 -> -3.3 %,
+# rho_l -0.58 -> -0.55 %). The scatter: three realizations at N = 2,500 (lattice.jitter 0.01,
+# seeds 2-4, and the study's own run) spread by 0.24 points in rho_v, 0.78 in sigma and 0.27 in R;
+# a fall must exceed 1 point.
+# About 10 minutes on 2 cores. Usage: verify_resolution.sh VDWSPH SOURCE_DIR OUT_DIR
+set -euo pipefail
+vdwsph=$1 src=$2 out=$3
+rm -rf "$out"
+export OMP_NUM_THREADS=1
+python3 "$src/scripts/resolution_study.py" "$src/cases/default_drop.toml" -o "$out" --levels 50,60 \
+  --vdwsph "$vdwsph" --set fluid.mass=0.5 --set fluid.T0=0.9 --set kernel.type=wendland-c2 \
+  --set time.integrator=cvode-adams --set time.rtol=1e-5 --set time.atol_position=1e-5 \
+  --set time.atol_velocity=1e-5 --set time.atol_energy=1e-5 --set time.t_end=800 \
+  --set output.snapshot_every=25
+python3 - "$out/resolution.json" <<'PY'
+import json, sys
+rows = json.load(open(sys.argv[1]))
+assert len(rows) == 2, f"{len(rows)} levels analyzed, expected 2"
+coarse, fine = rows
+bad = []
+for r in rows:
+    if not (r["equilibrium"] and r["theory_drop"]):
+        bad.append(f"N = {r['N']}: equilibrium {r['equilibrium']}, theory drop {r['theory_drop']}")
+for k in ("dev_rho_v", "dev_rho_v_count", "dev_R", "dev_sigma"):
+    a, b = abs(coarse[k]), abs(fine[k])
+    ok = a - b > 0.01
+    print(("PASS  " if ok else "FAIL  ") + f"|{k}| falls from {100 * a:.2f} % to {100 * b:.2f} %")
+    if not ok:
+        bad.append(k)
+for k, target in (("dev_rho_l", 0.003), ("dev_rho_v", 0.05), ("dev_sigma", 0.10)):
+    met = abs(fine[k]) < target
+    print(("MET   " if met else "UNMET ") + f"{k} = {100 * fine[k]:+.2f} % (target {100 * target:g} %)")
+if bad:
+    sys.exit("verify_resolution: " + "; ".join(bad))
+PY
+echo "verify_resolution: ok"
