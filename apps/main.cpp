@@ -25,6 +25,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <new>
@@ -64,6 +65,15 @@ int run_command(const std::string& case_file, std::string out_dir,
   const vdw::Case c = vdw::load_case(case_file, sets);
   if (out_dir.empty())
     out_dir = "runs/" + c.name;
+  // "a/../b" where a does not exist: the system cannot resolve it, and creating it would leave a
+  // stray a/ behind. The existing prefix resolved, the rest normalized, is the folder meant.
+  const std::filesystem::path requested(out_dir);
+  if (std::any_of(requested.begin(), requested.end(), [](const auto &p) { return p == ".."; })) {
+    std::error_code ec;
+    const auto resolved = std::filesystem::weakly_canonical(requested, ec);
+    if (!ec)
+      out_dir = resolved.string();
+  }
   vdw::RunOptions opt;
   opt.out_dir = out_dir;
   opt.force = force;

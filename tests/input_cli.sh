@@ -132,6 +132,14 @@ head -c 100 "$last" >"$last.cut" && mv "$last.cut" "$last"
 grep -q "warning: .*$(basename "$last")" "$work/an.log" ||
   { cat "$work/an.log" >&2; fail "no warning naming $(basename "$last")"; }
 grep -q "snap_000001.h5part" "$work/ok/analysis.json" || fail "analysis.json is not of snap_000001"
+# -o a/../b where a does not exist runs into b and leaves no stray a/ behind.
+mkdir -p "$work/dotdot/D" "$work/dotdot/out2"
+(cd "$work/dotdot/D" && "$vdwsph" run "$case" -o missing/../../out2 -q --set lattice.nx=6 \
+  --set lattice.ny=6 --set box.L=24 --set time.t_end=0.2 --set output.splash=false \
+  --set output.plots=false >"$work/dotdot.log" 2>&1) ||
+  { cat "$work/dotdot.log" >&2; fail "-o missing/../../out2"; }
+[[ ! -e $work/dotdot/D/missing ]] || fail "-o missing/../../out2 left a stray folder 'missing'"
+[[ -f $work/dotdot/out2/analysis.json ]] || fail "-o missing/../../out2 did not write into out2"
 # A snapshot name that is not a regular file (here a folder) is named, not skipped silently.
 rm "$last" && mkdir "$last"
 "$vdwsph" analyze "$work/ok" --no-plots >"$work/an.log" 2>&1 ||
