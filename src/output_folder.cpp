@@ -114,6 +114,9 @@ bool is_run_output(const std::string &name_in) {
   std::string_view name = name_in;
   if (name.size() > 4 && name.substr(name.size() - 4) == ".tmp")
     name.remove_suffix(4);
+  // A snapshot's checksum (io::snapshot_checksum_path) belongs with the snapshot.
+  if (name.size() > 14 && name.substr(name.size() - 14) == ".h5part.sha256")
+    name.remove_suffix(7);
   static constexpr std::array<std::string_view, 13> fixed = {
       "case.toml",         "diagnostics.csv",  "run_stats.json",   "checkpoint.h5",
       "snapshots.h5part",  "last_good.h5part", "failed.h5part",    "analysis.json",

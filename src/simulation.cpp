@@ -633,6 +633,7 @@ RunSummary resume_case(const Restart &r, const RunOptions &options) {
         std::error_code ec;
         fs::remove(snap, ec);
         fs::remove(fs::path(snap).replace_extension(".ascii"), ec);
+        fs::remove(io::snapshot_checksum_path(snap), ec);
         removed = true;
       }
     }

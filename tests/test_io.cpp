@@ -21,6 +21,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <set>
@@ -270,6 +271,34 @@ BOOST_AUTO_TEST_CASE(h5part_round_trip_is_bitwise) {
   }
 }
 
+// A snapshot carries the SHA-256 of its bytes beside it; one flipped bit anywhere (here in the
+// middle of the data, where HDF5 itself would not notice) is refused before HDF5 parses the file,
+// naming the checksum. Without the checksum file the snapshot is read unchecked.
+BOOST_AUTO_TEST_CASE(a_damaged_snapshot_is_refused_by_its_checksum) {
+  ScratchDir dir;
+  const Snapshot s = random_snapshot(257, 99);
+  const fs::path file = dir.path / "snap_000003.h5part";
+  vdw::io::write_h5part(file, s, 3);
+  const fs::path sum = vdw::io::snapshot_checksum_path(file);
+  BOOST_TEST_REQUIRE(fs::is_regular_file(sum));
+  BOOST_TEST(vdw::io::read_h5part(file).size() == s.size());
+  std::string bytes;
+  {
+    std::ifstream in(file, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  bytes[bytes.size() / 2] ^= 0x10;
+  std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
+  try {
+    vdw::io::read_h5part(file);
+    BOOST_FAIL("a damaged snapshot was read");
+  } catch (const std::runtime_error &e) {
+    BOOST_TEST(std::string(e.what()).find("snap_000003.h5part.sha256") != std::string::npos);
+  }
+  fs::remove(sum);
+  BOOST_CHECK_NO_THROW(vdw::io::read_h5part(file)); // the flip sits in raw data HDF5 does not check
+}
+
 BOOST_AUTO_TEST_CASE(h5part_round_trip_of_an_empty_snapshot) {
   ScratchDir dir;
   Snapshot s;
@@ -461,6 +490,12 @@ BOOST_AUTO_TEST_CASE(read_errors_name_the_file_and_dataset_and_print_nothing) {
     H5Gclose(g);
     H5Fclose(f);
   }
+  // Edited after writing, so their checksums no longer match (a_damaged_snapshot_is_refused_by_its
+  // _checksum); without them, as from another writer, the structural checks must name the dataset.
+  for (const auto &f : {no_rho, short_t}) {
+    expect_runtime_error([&] { vdw::io::read_h5part(f); }, {f.string(), "SHA-256"});
+    fs::remove(vdw::io::snapshot_checksum_path(f));
+  }
   const std::string printed2 = capture_stderr(sink, [&] {
     expect_runtime_error([&] { vdw::io::read_h5part(no_rho); }, {no_rho.string(), "Step#0/rho"});
     expect_runtime_error([&] { vdw::io::read_h5part(short_t); },
@@ -523,7 +558,10 @@ BOOST_AUTO_TEST_CASE(failed_writes_leave_no_tmp_and_keep_the_old_file) {
   // A folder that does not exist.
   const fs::path nowhere = dir.path / "absent" / "snap.h5part";
   expect_runtime_error([&] { vdw::io::write_h5part(nowhere, good, 0); }, {nowhere.string()});
-  BOOST_TEST(files_in(dir.path) == (std::vector<std::string>{"blocked.h5part", "keep.h5part"}));
+  // keep.h5part's checksum still describes keep.h5part; the failed writes left none of their own.
+  BOOST_TEST(files_in(dir.path) ==
+             (std::vector<std::string>{"blocked.h5part", "keep.h5part", "keep.h5part.sha256"}));
+  BOOST_CHECK_NO_THROW(vdw::io::read_h5part(file));
 }
 
 // ============================================================================ atomic text

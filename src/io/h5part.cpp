@@ -17,6 +17,9 @@
 
 #include "hdf5_handles.hpp"
 #include "vdwsph/io/atomic_file.hpp"
+#include "vdwsph/io/sha256.hpp"
+
+#include <fstream>
 
 namespace vdw::io {
 
@@ -367,9 +370,25 @@ bool parse_snapshot_index(const std::string &filename, std::int64_t &index) {
   return ec == std::errc() && ptr == digits.data() + digits.size();
 }
 
+// SHA-256 of a file's bytes ("" when it cannot be read).
+std::string file_sha256(const std::filesystem::path &file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in)
+    return "";
+  Sha256 h;
+  std::array<char, 1 << 16> buf;
+  while (in.read(buf.data(), buf.size()) || in.gcount() > 0)
+    h.update(buf.data(), static_cast<std::size_t>(in.gcount()));
+  return h.hex_digest();
+}
+
 } // namespace
 
 // -----------------------------------------------------------------------------------------------
+
+std::filesystem::path snapshot_checksum_path(const std::filesystem::path &file) {
+  return std::filesystem::path(file.string() + ".sha256");
+}
 
 std::string snapshot_file_name(std::int64_t index) {
   if (index < 0) {
@@ -387,12 +406,26 @@ void write_h5part(const std::filesystem::path &file, const Snapshot &s, std::int
   const std::filesystem::path tmp = temporary_path_for(file);
   try {
     write_snapshot_file(file, tmp, s, index);
+    // The checksum first, then the file: a reader finds either both or a mismatch, never a
+    // damaged file that HDF5 has to parse (it can crash on corrupt metadata).
+    const std::filesystem::path sum = snapshot_checksum_path(file);
+    write_text_atomically(sum, file_sha256(tmp) + "\n");
+    try {
+      commit_temporary(tmp, file);
+    } catch (...) {
+      // The file was not replaced: its checksum goes back to describing what is there.
+      std::error_code ignored;
+      if (std::filesystem::is_regular_file(file, ignored))
+        write_text_atomically(sum, file_sha256(file) + "\n");
+      else
+        std::filesystem::remove(sum, ignored);
+      throw;
+    }
   } catch (...) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
     throw;
   }
-  commit_temporary(tmp, file);
 
   std::int64_t parsed = 0;
   if (parse_snapshot_index(file.filename().string(), parsed)) {
@@ -409,6 +442,14 @@ Snapshot read_h5part(const std::filesystem::path &file) {
   const QuietHdf5 quiet;
   if (std::filesystem::is_directory(file, ec) || !is_hdf5(file)) {
     fail(file, "not an HDF5 file");
+  }
+  const std::filesystem::path sum = snapshot_checksum_path(file);
+  if (std::filesystem::is_regular_file(sum, ec)) {
+    std::ifstream in(sum);
+    std::string expected;
+    in >> expected;
+    if (expected != file_sha256(file))
+      fail(file, "damaged: its SHA-256 does not match " + sum.filename().string());
   }
   Handle fid(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!fid.valid()) {

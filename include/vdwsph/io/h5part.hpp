@@ -43,6 +43,9 @@ void write_h5part(const std::filesystem::path &file, const Snapshot &s, std::int
 // Reads back everything write_h5part stores, case_echo included (z, vz and id are checked for
 // length but not returned). The file must hold exactly one group whose name begins "Step#".
 Snapshot read_h5part(const std::filesystem::path &file);
+// `file`.sha256: the SHA-256 of the snapshot's bytes, written with it by write_h5part and checked
+// by read_h5part before HDF5 opens the file (a file without one is read unchecked).
+std::filesystem::path snapshot_checksum_path(const std::filesystem::path &file);
 
 // The `snap_<digits>.h5part` files in `dir`, sorted by their numeric index. Throws
 // std::runtime_error when `dir` is not a readable folder.
