@@ -11,7 +11,7 @@
 // O(dr^2).
 #include "vdwsph/analysis/finite_drop_theory.hpp"
 
-#include "gauss_legendre.hpp"
+#include "theory_common.hpp"
 
 #include "vdwsph/analysis/interface_theory.hpp"
 
@@ -32,12 +32,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double pi = std::numbers::pi;
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+std::string num(double v) { return detail::full_precision(v); }
 
 using Rule = detail::GaussLegendreRule;
 using detail::gauss_legendre;

@@ -14,7 +14,7 @@
 // s = ln|delta|, where the integrand tends to the tail length xi.
 #include "vdwsph/analysis/interface_theory.hpp"
 
-#include "gauss_legendre.hpp"
+#include "theory_common.hpp"
 
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
@@ -34,12 +34,7 @@ namespace {
 constexpr double eps = std::numeric_limits<double>::epsilon();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+std::string num(double v) { return detail::full_precision(v); }
 
 // The 16-point Gauss-Legendre rule of the panels below.
 using GaussLegendre = detail::GaussLegendreRule;

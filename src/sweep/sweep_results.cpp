@@ -75,6 +75,15 @@ double interface_long_range(const fs::path &dir, double rho_v, double rho_l) {
   return n ? sum / n : nan_v;
 }
 
+// The results object of a sweep: its identity and the rows.
+nlohmann::json results_table(const Sweep &sw, nlohmann::json rows) {
+  return {{"sweep", sw.name},
+          {"sweep_file", sw.file.string()},
+          {"template", sw.template_file.string()},
+          {"parameter_keys", sw.parameter_keys},
+          {"rows", std::move(rows)}};
+}
+
 } // namespace
 
 nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
@@ -174,11 +183,7 @@ nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
       row[c] = jnum(v[c]);
     rows.push_back(row);
   }
-  return {{"sweep", sw.name},
-          {"sweep_file", sw.file.string()},
-          {"template", sw.template_file.string()},
-          {"parameter_keys", sw.parameter_keys},
-          {"rows", rows}};
+  return results_table(sw, std::move(rows));
 }
 
 nlohmann::json read_sweep_results_csv(const Sweep &sw, const fs::path &csv_file,
@@ -249,11 +254,7 @@ nlohmann::json read_sweep_results_csv(const Sweep &sw, const fs::path &csv_file,
     }
     rows.push_back(row);
   }
-  return {{"sweep", sw.name},
-          {"sweep_file", sw.file.string()},
-          {"template", sw.template_file.string()},
-          {"parameter_keys", sw.parameter_keys},
-          {"rows", rows}};
+  return results_table(sw, std::move(rows));
 }
 
 void write_sweep_results(const Sweep &sw, const fs::path &out, const nlohmann::json &results) {

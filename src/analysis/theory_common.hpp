@@ -1,10 +1,12 @@
-// n-point Gauss-Legendre rule on [-1, 1]: Newton on P_n from Tricomi's starts, to ~1e-16 in the
-// nodes. Private to the analysis sources (the interface and finite-drop theories).
+// What the interface and finite-drop theories share, private to the analysis sources: the
+// n-point Gauss-Legendre rule and the number format of their messages.
 #pragma once
 
 #include <cmath>
 #include <cstddef>
 #include <numbers>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace vdw::detail {
@@ -13,6 +15,7 @@ struct GaussLegendreRule {
   std::vector<double> x, w;
 };
 
+// n-point rule on [-1, 1]: Newton on P_n from Tricomi's starts, to ~1e-16 in the nodes.
 inline GaussLegendreRule gauss_legendre(int n) {
   GaussLegendreRule g;
   g.x.resize(static_cast<std::size_t>(n));
@@ -38,6 +41,14 @@ inline GaussLegendreRule gauss_legendre(int n) {
     g.w[a] = g.w[b] = 2.0 / ((1.0 - x * x) * dp * dp);
   }
   return g;
+}
+
+// A double with all 17 significant digits, so that a message shows the value that failed.
+inline std::string full_precision(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
 }
 
 } // namespace vdw::detail
