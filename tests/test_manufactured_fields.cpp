@@ -55,6 +55,19 @@ BoxLattice box_lattice(int nx, const std::vector<std::string> &extra) {
   return b;
 }
 
+// The scene with `term` on, and the case with it off on the same lattice: the difference of their
+// right-hand sides is the term's contribution alone.
+struct OnOff {
+  BoxLattice on;
+  Case off;
+};
+OnOff with_and_without(int nx, std::vector<std::string> o, const std::string &term) {
+  auto off_o = o;
+  o.push_back(term + "=true");
+  off_o.push_back(term + "=false");
+  return {box_lattice(nx, o), box_lattice(nx, off_o).c};
+}
+
 std::vector<double> rate(SphRhs &rhs, const std::vector<double> &y) {
   std::vector<double> d(y.size());
   rhs.evaluate(0.0, y.data(), d.data());
@@ -156,11 +169,9 @@ BOOST_AUTO_TEST_CASE(korteweg_acceleration_is_K_grad_laplacian_of_rho_H) {
     for (int mode : {1, 2}) {
       const std::vector<std::string> o{"kernel.H0=" + H0, "terms.viscosity=false",
                                        "terms.conduction=false", "korteweg.K=1"};
-      auto on_o = o, off_o = o;
-      on_o.push_back("terms.korteweg=true");
-      off_o.push_back("terms.korteweg=false");
-      BoxLattice b = box_lattice(32, on_o);
-      const Case off_c = box_lattice(32, off_o).c;
+      OnOff scenes = with_and_without(32, o, "terms.korteweg");
+      BoxLattice &b = scenes.on;
+      const Case &off_c = scenes.off;
       const double k = 2.0 * pi * mode / b.L, eps = 1e-5, H = b.c.model.H0, K = b.c.model.K;
       const std::size_t n = b.init.mass.size();
       const StateLayout layout{static_cast<std::ptrdiff_t>(n), true};
@@ -227,11 +238,9 @@ BOOST_AUTO_TEST_CASE(conduction_heats_a_parabolic_temperature_at_two_kappa_c_ove
     std::vector<std::string> o{"terms.viscosity=false", "terms.korteweg=false"};
     if (!long_range)
       o.push_back("terms.cohesion=false");
-    auto on_o = o, off_o = o;
-    on_o.push_back("terms.conduction=true");
-    off_o.push_back("terms.conduction=false");
-    BoxLattice b = box_lattice(40, on_o);
-    const Case off_c = box_lattice(40, off_o).c;
+    OnOff scenes = with_and_without(40, o, "terms.conduction");
+    BoxLattice &b = scenes.on;
+    const Case &off_c = scenes.off;
     const Model &model = b.c.model;
     const std::size_t n = b.init.mass.size();
     SphRhs on(model, b.init.mass), off(off_c.model, b.init.mass);
@@ -281,11 +290,9 @@ BOOST_AUTO_TEST_CASE(viscous_heating_of_linear_shear_and_compression) {
       std::vector<std::string> o{"terms.conduction=false", "terms.korteweg=false"};
       if (!long_range)
         o.push_back("terms.cohesion=false");
-      auto on_o = o, off_o = o;
-      on_o.push_back("terms.viscosity=true");
-      off_o.push_back("terms.viscosity=false");
-      BoxLattice b = box_lattice(40, on_o);
-      const Case off_c = box_lattice(40, off_o).c;
+      OnOff scenes = with_and_without(40, o, "terms.viscosity");
+      BoxLattice &b = scenes.on;
+      const Case &off_c = scenes.off;
       const Model &model = b.c.model;
       SphRhs on(model, b.init.mass), off(off_c.model, b.init.mass);
       on.set_uniform_temperature(b.init.y.data(), b.c.T0);
@@ -335,11 +342,9 @@ BOOST_AUTO_TEST_CASE(viscous_acceleration_of_sinusoidal_shear) {
       std::vector<std::string> o{"terms.conduction=false", "terms.korteweg=false"};
       if (!long_range)
         o.push_back("terms.cohesion=false");
-      auto on_o = o, off_o = o;
-      on_o.push_back("terms.viscosity=true");
-      off_o.push_back("terms.viscosity=false");
-      BoxLattice b = box_lattice(32, on_o);
-      const Case off_c = box_lattice(32, off_o).c;
+      OnOff scenes = with_and_without(32, o, "terms.viscosity");
+      BoxLattice &b = scenes.on;
+      const Case &off_c = scenes.off;
       const Model &model = b.c.model;
       const std::size_t n = b.init.mass.size();
       SphRhs on(model, b.init.mass), off(off_c.model, b.init.mass);
@@ -387,11 +392,9 @@ BOOST_AUTO_TEST_CASE(cohesive_force_is_two_alpha_grad_rho_H) {
     for (int mode : {1, 2}) {
       const std::vector<std::string> o{"kernel.H0=" + H0, "terms.viscosity=false",
                                        "terms.conduction=false", "terms.korteweg=false"};
-      auto on_o = o, off_o = o;
-      on_o.push_back("terms.cohesion=true");
-      off_o.push_back("terms.cohesion=false");
-      BoxLattice b = box_lattice(32, on_o);
-      const Case off_c = box_lattice(32, off_o).c;
+      OnOff scenes = with_and_without(32, o, "terms.cohesion");
+      BoxLattice &b = scenes.on;
+      const Case &off_c = scenes.off;
       const double k = 2.0 * pi * mode / b.L, eps = 1e-3, alpha = b.c.model.eos.alpha;
       const std::size_t n = b.init.mass.size();
       std::vector<double> cos_kx(n), sin_kx(n);
@@ -455,11 +458,9 @@ BOOST_AUTO_TEST_CASE(cohesive_heating_is_minus_alpha_d_rho_H_dt) {
     for (int mode : {1, 2}) {
       const std::vector<std::string> o{"kernel.H0=" + H0, "terms.viscosity=false",
                                        "terms.conduction=false", "terms.korteweg=false"};
-      auto on_o = o, off_o = o;
-      on_o.push_back("terms.cohesion=true");
-      off_o.push_back("terms.cohesion=false");
-      BoxLattice b = box_lattice(32, on_o);
-      const Case off_c = box_lattice(32, off_o).c;
+      OnOff scenes = with_and_without(32, o, "terms.cohesion");
+      BoxLattice &b = scenes.on;
+      const Case &off_c = scenes.off;
       const Model &model = b.c.model;
       const double k = 2.0 * pi * mode / b.L, v0 = 0.01, alpha = model.eos.alpha;
       const std::size_t n = b.init.mass.size();
