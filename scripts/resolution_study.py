@@ -178,12 +178,15 @@ def main():
                      "dev_rho_l": th.get("rel_dev_rho_liquid"), "dev_rho_v": th.get("rel_dev_rho_vapor"),
                      "dev_rho_v_count": th.get("rel_dev_rho_vapor_count"),
                      "dev_R": th.get("rel_dev_R"), "dev_sigma": th.get("rel_dev_sigma_dynamic"),
+                     "sigma_virial": j.get("sigma_virial"),
+                     "theory_sigma_virial": th.get("sigma_virial"),
+                     "dev_sigma_virial": th.get("rel_dev_sigma_virial"),
                      "theory_note": th.get("note", "")})
     f = lambda v, fmt: (fmt % v) if isinstance(v, (int, float)) and math.isfinite(v) else "—"
-    devs = ["dev_rho_l", "dev_rho_v", "dev_rho_v_count", "dev_R", "dev_sigma"]
+    devs = ["dev_rho_l", "dev_rho_v", "dev_rho_v_count", "dev_R", "dev_sigma", "dev_sigma_virial"]
     out = ["# Resolution study", "", f"case `{a.case}`, mode `{a.mode}`, overrides {a.set or 'none'}", "",
-           "| N | Δx | eq. | t | wall s | T_l | ρ_l (theory) | ρ_v ring (theory) | ρ_v count | R (theory) | σ_dyn (theory σ_L) | dev ρ_l | dev ρ_v | dev ρ_v count | dev R | dev σ |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           "| N | Δx | eq. | t | wall s | T_l | ρ_l (theory) | ρ_v ring (theory) | ρ_v count | R (theory) | σ_dyn (theory σ_L) | σ_virial (theory) | dev ρ_l | dev ρ_v | dev ρ_v count | dev R | dev σ_dyn | dev σ_virial |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         out.append("| " + " | ".join([
             str(r["N"]), f(r["dx"], "%.4g"), "yes" if r["equilibrium"] else "no", f(r["t"], "%g"),
@@ -191,10 +194,11 @@ def main():
             f"{f(r['rho_l'], '%.4f')} ({f(r['theory_rho_l'], '%.4f')})",
             f"{f(r['rho_v'], '%.4f')} ({f(r['theory_rho_v'], '%.4f')})", f(r["rho_v_count"], "%.4f"),
             f"{f(r['R'], '%.2f')} ({f(r['theory_R'], '%.2f')})",
-            f"{f(r['sigma_dynamic'], '%.3f')} ({f(r['theory_sigma_laplace'], '%.3f')})"]
+            f"{f(r['sigma_dynamic'], '%.3f')} ({f(r['theory_sigma_laplace'], '%.3f')})",
+            f"{f(r['sigma_virial'], '%.3f')} ({f(r['theory_sigma_virial'], '%.3f')})"]
             + [f(100 * r[k], "%+.2f %%") if isinstance(r[k], float) else "—" for k in devs]) + " |")
         if not r["theory_drop"]:
-            out.append(f"|  | theory: no drop ({r['theory_note']}) |" + " |" * 14)
+            out.append(f"|  | theory: no drop ({r['theory_note']}) |" + " |" * 16)
     if len(rows) >= 3:
         out += ["", "Each deviation fitted as e_inf + C dx^p through the three finest levels: the "
                     "observed order p and the limit e_inf (— where the deviation is not monotone "
@@ -211,10 +215,11 @@ def main():
     print(text)
     dat = os.path.join(a.output, "resolution.dat")
     with open(dat, "w") as fo:
-        fo.write("# dx |dev_rho_l| |dev_rho_v| |dev_rho_v_count| |dev_sigma|\n")
+        fo.write("# dx |dev_rho_l| |dev_rho_v| |dev_rho_v_count| |dev_sigma| |dev_sigma_virial|\n")
         for r in rows:
             vals = [abs(r[k]) if isinstance(r[k], float) else float("nan")
-                    for k in ("dev_rho_l", "dev_rho_v", "dev_rho_v_count", "dev_sigma")]
+                    for k in ("dev_rho_l", "dev_rho_v", "dev_rho_v_count", "dev_sigma",
+                              "dev_sigma_virial")]
             fo.write(" ".join(["%.8g" % r["dx"]] + ["%.8g" % v for v in vals]) + "\n")
     gp = os.path.join(a.output, "resolution.gp")
     with open(gp, "w") as fo:
@@ -228,6 +233,7 @@ set key outside right
 set grid
 plot '{dat}' u 1:2 w lp pt 7 t 'ρ_l', '' u 1:3 w lp pt 5 t 'ρ_v (ring mean)', \\
      '' u 1:4 w lp pt 9 t 'ρ_v (mass count)', '' u 1:5 w lp pt 11 t 'σ (Young–Laplace, dynamic p)', \
+     '' u 1:6 w lp pt 13 t 'σ (virial)', \
      0.003 w l dt 2 lc 1 t 'target ρ_l (0.3 %)', 0.05 w l dt 2 lc 2 t 'target ρ_v (5 %)', \
      0.1 w l dt 2 lc 4 t 'target σ (10 %)'
 """)

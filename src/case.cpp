@@ -547,10 +547,12 @@ bool same_effective_case(const std::string &stored, const std::string &expected)
   }
 }
 
-std::string to_toml(const Case& c) {
+std::string to_toml(const Case& c) { return to_toml(c.echo); }
+
+std::string to_toml(const std::map<std::string, std::string>& echo) {
   std::ostringstream s;
   std::string section;
-  for (auto& [path, value] : c.echo) {
+  for (auto& [path, value] : echo) {
     const auto dot = path.find('.');
     const std::string sec = path.substr(0, dot);
     if (sec != section) {

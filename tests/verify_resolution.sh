@@ -33,7 +33,8 @@ for k in ("dev_rho_v", "dev_rho_v_count", "dev_R", "dev_sigma"):
     print(("PASS  " if ok else "FAIL  ") + f"|{k}| falls from {100 * a:.2f} % to {100 * b:.2f} %")
     if not ok:
         bad.append(k)
-for k, target in (("dev_rho_l", 0.003), ("dev_rho_v", 0.05), ("dev_sigma", 0.10)):
+for k, target in (("dev_rho_l", 0.003), ("dev_rho_v", 0.05), ("dev_sigma", 0.10),
+                  ("dev_sigma_virial", 0.10)):
     met = abs(fine[k]) < target
     print(("MET   " if met else "UNMET ") + f"{k} = {100 * fine[k]:+.2f} % (target {100 * target:g} %)")
 if bad:

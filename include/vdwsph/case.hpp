@@ -93,8 +93,10 @@ std::string read_input_file(const std::filesystem::path &file, const std::string
 Case parse_case(const std::string& toml_text, const std::string& source_name,
                 const std::vector<std::string>& overrides = {});
 
-// The effective case as TOML text (all keys, defaults included).
+// The effective case as TOML text (all keys, defaults included); the second form from an echo
+// ("section.key" -> TOML text, as Case::echo and every snapshot hold it), for parse_case.
 std::string to_toml(const Case& c);
+std::string to_toml(const std::map<std::string, std::string>& echo);
 
 // True when `stored` (a case.toml an earlier vdwsph wrote, perhaps without keys added since,
 // which take their defaults) gives the effective case `expected` (a to_toml text). A stored text

@@ -3,6 +3,7 @@
 #include "vdwsph/analysis/drop_analysis.hpp"
 #include "vdwsph/analysis/finite_drop_theory.hpp"
 #include "vdwsph/analysis/plots.hpp"
+#include "vdwsph/analysis/virial_tension.hpp"
 #include "vdwsph/case.hpp"
 #include "vdwsph/io/atomic_file.hpp"
 #include "vdwsph/io/h5part.hpp"
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <numbers>
 #include <ostream>
 
 namespace vdw {
@@ -57,11 +59,32 @@ double echo_number(const Snapshot &s, const char *key, double fallback) {
 
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+// The virial route (virial_tension.hpp) with the model of the snapshot's own case and the
+// dynamics' pressure difference. A snapshot whose case echo does not rebuild its densities gets
+// no virial values and a note saying why; the rest of its analysis stands on the snapshot alone.
+nlohmann::json virial_comparison(const Snapshot &snap, const DropAnalysis &a) {
+  nlohmann::json j;
+  try {
+    const Case c = parse_case(to_toml(snap.case_echo), "the snapshot's case echo");
+    const VirialTension v = virial_tension(c.model, snap, a.center_x, a.center_y, a.R_equimolar,
+                                           a.p_liquid_dynamic - a.p_vapor_dynamic);
+    j["sigma_virial"] = jnum(v.sigma_equimolar);
+    j["sigma_virial_tension"] = jnum(v.sigma_tension);
+    j["R_virial_tension"] = jnum(v.R_tension);
+    j["virial_anisotropy"] = jnum(v.anisotropy);
+    j["virial_anisotropy_kinetic"] = jnum(v.anisotropy_kinetic);
+  } catch (const std::exception &e) {
+    j["sigma_virial"] = j["sigma_virial_tension"] = j["R_virial_tension"] = nullptr;
+    j["virial_note"] = e.what();
+  }
+  return j;
+}
+
 // The non-local mean-field drop of the same N, total mass, box area, K, H0 and kernel at the
 // measured T_l, beside the measured values: the same estimators (centre density, vapor bulk at
 // the drop's chemical potential, Young-Laplace with the dynamics' pressure).
 nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics &thermo,
-                                      const DropAnalysis &a) {
+                                      const DropAnalysis &a, const nlohmann::json &virial) {
   const double K = echo_number(snap, "korteweg.K", 0.1), H = echo_number(snap, "kernel.H0", 6.24);
   double M = 0.0;
   for (double m : snap.mass)
@@ -97,6 +120,20 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
   j["rel_dev_rho_vapor_count"] = dev(a.rho_vapor_count, v.rho_v_bulk);
   j["rel_dev_R"] = dev(a.R_equimolar, v.R_equimolar);
   j["rel_dev_sigma_dynamic"] = dev(a.sigma_dynamic, v.sigma_laplace);
+  // The virial estimator on the theory's profile, extrapolated like the other values; beside it
+  // D / 2W, which the stationary profile makes 1 (virial_tension.hpp).
+  const double alpha = thermo.eos().alpha;
+  const double D_fine = theory_anisotropy(t.fine, alpha).total;
+  const double D = (4.0 * D_fine - theory_anisotropy(t.coarse, alpha).total) / 3.0;
+  const double sigma_virial = D / (2.0 * std::numbers::pi * v.R_equimolar);
+  j["sigma_virial"] = jnum(sigma_virial);
+  j["virial_anisotropy"] = jnum(D);
+  j["virial_over_2W"] = jnum(D / (2.0 * v.W));
+  if (virial.contains("sigma_virial") && virial["sigma_virial"].is_number())
+    j["rel_dev_sigma_virial"] = dev(virial["sigma_virial"].get<double>(), sigma_virial);
+  if (virial.contains("sigma_virial_tension") && virial["sigma_virial_tension"].is_number())
+    j["rel_dev_sigma_virial_tension"] =
+        dev(virial["sigma_virial_tension"].get<double>(), v.sigma_tension);
   return j;
 }
 
@@ -159,8 +196,10 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
   fs::create_directories(out);
   nlohmann::json j = to_json(a);
   j["snapshot"] = file.string();
+  const nlohmann::json virial = virial_comparison(snap, a);
+  j.update(virial);
   if (options.theory)
-    j["finite_drop_theory"] = finite_drop_comparison(snap, thermo, a);
+    j["finite_drop_theory"] = finite_drop_comparison(snap, thermo, a, virial);
   io::write_text_atomically(out / "analysis.json", j.dump(2) + "\n");
   write_profiles_csv(out / "profiles.csv", a);
   if (options.plots) {
