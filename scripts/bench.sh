@@ -1,22 +1,20 @@
 #!/usr/bin/env bash
 # Benchmarks of the RHS and the integrator steps (docs/performance.md).
 #
-#   scripts/bench.sh [--build DIR] [--tag NAME] [--reps R] [--min-time S] [--filter REGEX]
-#                    [--threads "1 2"]
+#   scripts/bench.sh [--build DIR] [-o OUT] [--tag NAME] [--reps R] [--min-time S]
+#                    [--filter REGEX] [--threads "1 2"]
 #       runs DIR/bench/bench_rhs with OMP_NUM_THREADS=1 and =2, R repetitions (median, mean, cv
-#       are computed by Google Benchmark), and writes bench/results/NAME_1t.json, NAME_2t.json.
-#   scripts/bench.sh --ab OTHER_DIR [--build DIR] [--tag NAME] [--rounds K] [--filter REGEX]
-#       paired comparison on a machine whose speed drifts: runs OTHER_DIR's bench_rhs (1 thread),
-#       DIR's (1 thread) and DIR's (2 threads) in turn, K rounds, and writes
-#       bench/results/NAME_ab_{other,this,this2t}_rK.json.
-#   scripts/bench.sh --callgrind [--build DIR] [--tag NAME] [--scale S]
+#       are computed by Google Benchmark), and writes OUT/NAME_1t.json, OUT/NAME_2t.json.
+#   scripts/bench.sh --callgrind [--build DIR] [-o OUT] [--tag NAME] [--scale S]
 #       counts instructions (valgrind callgrind, 1 thread) of DIR/bench/profile_rhs for one RHS,
 #       each phase and one Verlet-PC step at N = 900 S^2 (default S = 2, N = 3,600) and writes
-#       bench/results/callgrind_NAME.json. DIR must be built with -march=x86-64-v3 (valgrind stops
+#       OUT/callgrind_NAME.json. DIR must be built with -march=x86-64-v3 (valgrind stops
 #       on AVX-512 instructions), e.g.
 #       cmake -S . -B build-cg -DCMAKE_BUILD_TYPE=Release -DVDWSPH_ARCH=x86-64-v3 -DCMAKE_CXX_FLAGS=-g
 #
-# Then scripts/bench_report.py regenerates the tables and the plot of docs/performance.md.
+# OUT defaults to DIR/bench-results (results are regenerated, never committed). Then
+# scripts/bench_report.py --results OUT writes the tables and the plot into OUT. A paired A/B of
+# two builds, for a machine whose speed drifts, is scripts/bench_alternate.py.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build"
@@ -27,8 +25,7 @@ filter="."
 callgrind=0
 scale=2
 thread_counts="1 2"
-other=""
-rounds=3
+results=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build) build="$(cd "$2" && pwd)"; shift 2 ;;
@@ -39,18 +36,17 @@ while [[ $# -gt 0 ]]; do
     --scale) scale="$2"; shift 2 ;;
     --threads) thread_counts="$2"; shift 2 ;;
     --callgrind) callgrind=1; shift ;;
-    --ab) other="$(cd "$2" && pwd)"; shift 2 ;;
-    --rounds) rounds="$2"; shift 2 ;;
+    -o | --out) results="$2"; shift 2 ;;
     *) echo "bench.sh: unknown argument '$1' (see the header of $0)" >&2; exit 2 ;;
   esac
 done
-results="$root/bench/results"
-mkdir -p "$results"
+results="${results:-$build/bench-results}"
 
 if [[ $callgrind == 1 ]]; then
   exe="$build/bench/profile_rhs"
   [[ -x "$exe" ]] || { echo "bench.sh: $exe not built (target profile_rhs)" >&2; exit 1; }
   command -v valgrind >/dev/null || { echo "bench.sh: valgrind not found" >&2; exit 1; }
+  mkdir -p "$results"
   tmp="$(mktemp -d)"
   trap 'rm -rf "$tmp"' EXIT
   json="$results/callgrind_$tag.json"
@@ -100,22 +96,7 @@ fi
 exe="$build/bench/bench_rhs"
 [[ -x "$exe" ]] || { echo "bench.sh: $exe not built (configure with Google Benchmark installed)" >&2; exit 1; }
 
-if [[ -n "$other" ]]; then
-  [[ -x "$other/bench/bench_rhs" ]] || { echo "bench.sh: $other/bench/bench_rhs not built" >&2; exit 1; }
-  for ((k = 1; k <= rounds; ++k)); do
-    for side in other this this2t; do
-      bin="$exe"
-      nt=1
-      [[ $side == other ]] && bin="$other/bench/bench_rhs"
-      [[ $side == this2t ]] && nt=2
-      OMP_NUM_THREADS=$nt OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}" "$bin" \
-        --benchmark_filter="$filter" --benchmark_min_time="$min_time" \
-        --benchmark_out="$results/${tag}_ab_${side}_r$k.json" --benchmark_out_format=json >/dev/null
-      echo "wrote $results/${tag}_ab_${side}_r$k.json"
-    done
-  done
-  exit 0
-fi
+mkdir -p "$results"
 for threads in $thread_counts; do
   out="$results/${tag}_${threads}t.json"
   # Waiting threads sleep (passive): on a machine shared with other jobs a spinning thread

@@ -2,18 +2,21 @@
 """Alternating benchmark rounds, for a machine whose speed drifts (docs/performance.md).
 
     scripts/bench_alternate.py [--rounds R] [--filter REGEX] [--threads 1,2] [--reps K]
-                               [--min-time S] [--json OUT] [--report-as TAG] BENCH_RHS [...]
+                               [--min-time S] [--json FILE] [--report-as TAG] [-o OUT]
+                               BENCH_RHS [...]
 
 Each round runs every binary (a bench_rhs, e.g. build/bench/bench_rhs and a copy built from
 another commit) with every thread count in turn, K repetitions (median of K per round), so that
 the drift between rounds hits every variant alike. Prints per benchmark and variant the median
 and the best round (ms), the ratios of the first variant to the others, and with two thread
 counts the speed-up per round. With --report-as TAG it also writes the last binary's rounds as
-bench/results/TAG_<t>t.json in Google Benchmark's layout, for scripts/bench_report.py --current
-TAG: per benchmark a "median" record (wall and CPU times the medians over the rounds, the counters
-of the round with the median wall time) and a "cv" record (over the rounds), so that the generated
-tables come from alternating rounds when a single scripts/bench.sh run is disturbed. Python 3
-standard library only.
+OUT/TAG_<t>t.json (OUT defaults to build/bench-results) in Google Benchmark's layout, for
+scripts/bench_report.py --results OUT --current TAG: per benchmark a "median" record (wall and
+CPU times the medians over the rounds, the counters of the round with the median wall time) and
+a "cv" record (over the rounds), so that the generated tables come from alternating rounds when a
+single scripts/bench.sh run is disturbed. With --json FILE it writes every round's times ("runs":
+binary, threads, ms per round of each benchmark): the paired A/B of a baseline build against this
+one, which scripts/bench_report.py --paired FILE tabulates. Python 3 standard library only.
 """
 import argparse
 import collections
@@ -45,9 +48,8 @@ def run(binary, threads, filt, reps, min_time):
     return data["context"], records
 
 
-def report_as(tag, threads, rounds, context, records, argv):
-    """Writes bench/results/<tag>_<threads>t.json: medians and cv over the rounds."""
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+def report_as(out_dir, tag, threads, rounds, context, records, argv):
+    """Writes OUT/<tag>_<threads>t.json: medians and cv over the rounds."""
     benchmarks = []
     for name, per_round in sorted(records.items()):
         wall = [r["real_time"] for r in per_round]
@@ -63,7 +65,8 @@ def report_as(tag, threads, rounds, context, records, argv):
         benchmarks += [med, cv]
     context = dict(context, omp_threads=threads, alternating_rounds=rounds,
                    alternating_command=" ".join(argv))
-    path = os.path.join(root, "bench", "results", f"{tag}_{threads}t.json")
+    os.makedirs(out_dir, exist_ok=True)
+    path = os.path.join(out_dir, f"{tag}_{threads}t.json")
     with open(path, "w") as f:
         json.dump({"context": context, "benchmarks": benchmarks}, f, indent=1)
     print(f"wrote {path}")
@@ -79,6 +82,9 @@ def main():
     ap.add_argument("--min-time", type=float, default=0.3)
     ap.add_argument("--json")
     ap.add_argument("--report-as", metavar="TAG")
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    ap.add_argument("-o", "--out", default=os.path.join(root, "build", "bench-results"),
+                    help="folder for --report-as (default build/bench-results)")
     a = ap.parse_args()
     threads = [int(t) for t in a.threads.split(",")]
     variants = [(b, t) for b in a.binaries for t in threads]
@@ -96,8 +102,10 @@ def main():
                 contexts.setdefault(t, context)
     names = sorted({n for n, _ in times},
                    key=lambda s: (s.split("/")[0], int(s.split(":")[1].split("/")[0])))
-    label = [f"{os.path.basename(os.path.dirname(os.path.dirname(b))) or b}:{t}t"
-             for b, t in variants]
+    # BUILD/bench/bench_rhs is labelled BUILD; two builds of the same name by their full path
+    short = [os.path.basename(os.path.dirname(os.path.dirname(b))) or b for b in a.binaries]
+    name_of = {b: (sh if short.count(sh) == 1 else b) for b, sh in zip(a.binaries, short)}
+    label = [f"{name_of[b]}:{t}t" for b, t in variants]
     for n in names:
         cols = [f"{label[k]} med {statistics.median(times[(n, k)]):.3f} best "
                 f"{min(times[(n, k)]):.3f}" for k in range(len(variants))]
@@ -110,11 +118,14 @@ def main():
         with open(a.json, "w") as f:
             json.dump({"date": datetime.datetime.now().isoformat(), "rounds": a.rounds,
                        "filter": a.filter, "variants": label, "binaries": a.binaries,
-                       "ms_per_round": {f"{n}|{label[k]}": v for (n, k), v in times.items()}},
+                       "runs": [{"binary": b, "threads": t, "label": label[k],
+                                 "ms_per_round": {n: times[(n, k)] for n in names
+                                                  if (n, k) in times}}
+                                for k, (b, t) in enumerate(variants)]},
                       f, indent=1)
     if a.report_as:
         for t in threads:
-            report_as(a.report_as, t, a.rounds, contexts[t], last[t], sys.argv)
+            report_as(a.out, a.report_as, t, a.rounds, contexts[t], last[t], sys.argv)
 
 
 if __name__ == "__main__":

@@ -1,18 +1,16 @@
 #!/usr/bin/env python3
-"""Regenerates the measured part of docs/performance.md from the benchmark JSON.
+"""Writes the benchmark report (tables and plot) from the benchmark JSON of one results folder.
 
-    scripts/bench_report.py [--results bench/results] [--doc docs/performance.md]
-                            [--baseline baseline] [--current final] [--rerun baseline_rerun]
-                            [--paired paired]
+    scripts/bench_report.py [--results build/bench-results] [--out RESULTS/report.md]
+                            [--baseline TAG] [--current TAG] [--rerun TAG] [--paired FILE]
 
 Reads RESULTS/<tag>_1t.json and <tag>_2t.json (Google Benchmark, scripts/bench.sh) for the
-baseline, the current code and optionally a rerun of the baseline next to the current code; the
-rounds RESULTS/<paired>_ab_{other,this,this2t}_r<k>.json of scripts/bench.sh --ab; and every
-RESULTS/callgrind_*.json (scripts/bench.sh --callgrind; names sort in optimization order).
-Writes the tables between the markers
-    <!-- BEGIN GENERATED: scripts/bench_report.py -->  and  <!-- END GENERATED -->
-of the document (the prose around them is kept) and the plot docs/performance_rhs_per_particle.png
-(gnuplot, pngcairo). Python 3 standard library only.
+current code and, where present, a baseline (a reference build, e.g. an older commit) and a
+rerun of that baseline next to the current code; the alternating rounds of a baseline build and
+the current one (scripts/bench_alternate.py --threads 1,2 --json, default RESULTS/paired.json);
+and every RESULTS/callgrind_*.json (scripts/bench.sh --callgrind; names sort in the order shown).
+Writes the report (markdown) to OUT and the plot rhs_per_particle.png beside it (gnuplot, pngcairo).
+Nothing is written into the repository. Python 3 standard library only.
 """
 import argparse
 import glob
@@ -24,8 +22,6 @@ import subprocess
 import sys
 import tempfile
 
-BEGIN = "<!-- BEGIN GENERATED: scripts/bench_report.py -->"
-END = "<!-- END GENERATED -->"
 SIZES = [900, 3600, 14400, 57600]
 PHASES = ["phase_neighbors", "phase_density", "phase_gradients", "phase_forces"]
 STEPS = ["step_verlet-pc", "step_erk", "step_cvode-adams", "step_cvode-bdf"]
@@ -244,30 +240,27 @@ def section_callgrind(callgrind):
     return table(header, rows)
 
 
-def load_single(path):
-    """{(benchmark, N): record} of a run without repetitions."""
+def load_paired(path):
+    """Alternating rounds of scripts/bench_alternate.py --json (first binary: the baseline, last:
+    the current code): {"base", "now", "two": {(benchmark, N): [ms per round]}, "rounds"}, or
+    None without a file."""
+    if not path or not os.path.exists(path):
+        return None
     with open(path) as f:
         data = json.load(f)
-    out = {}
-    for b in data["benchmarks"]:
-        m = re.match(r"([^/]+)/N:(\d+)/", b["run_name"])
-        if m and b.get("run_type") == "iteration":
-            out[(m.group(1), int(m.group(2)))] = b
-    return out, data["context"]
-
-
-def load_paired(results, tag):
-    """Rounds of scripts/bench.sh --ab: [(other, this, this2t)] of {(name, N): record}."""
-    rounds = []
-    k = 1
-    while True:
-        paths = [os.path.join(results, f"{tag}_ab_{side}_r{k}.json")
-                 for side in ("other", "this", "this2t")]
-        if not all(os.path.exists(p) for p in paths):
-            break
-        rounds.append([load_single(p) for p in paths])
-        k += 1
-    return rounds
+    first, last = data["binaries"][0], data["binaries"][-1]
+    out = {"base": {}, "now": {}, "two": {}, "rounds": data["rounds"], "date": data.get("date")}
+    for run in data.get("runs", []):
+        side = ("base" if run["binary"] == first and run["threads"] == 1 and first != last else
+                "now" if run["binary"] == last and run["threads"] == 1 else
+                "two" if run["binary"] == last and run["threads"] == 2 else None)
+        if side is None:
+            continue
+        for name, ms in run["ms_per_round"].items():
+            m = re.match(r"([^/]+)/N:(\d+)/", name)
+            if m:
+                out[side][(m.group(1), int(m.group(2)))] = ms
+    return out
 
 
 def med(values):
@@ -278,24 +271,22 @@ def med(values):
     return v[m] if len(v) % 2 else 0.5 * (v[m - 1] + v[m])
 
 
-def section_paired(rounds):
-    if not rounds:
-        return "(no paired runs: scripts/bench.sh --ab)"
-    loads = [r[1][1].get("load_avg", [0])[0] for r in rounds]
-    lines = [f"{len(rounds)} rounds, each running the baseline binary (1 thread), the current "
-             "binary (1 thread) and the current binary (2 threads) in turn, so that the drift of "
-             "the machine's speed between rounds cancels in the ratios. Medians over the rounds; "
-             f"load average at the rounds' starts {', '.join(f'{x:.1f}' for x in loads)}.", ""]
+def section_paired(paired):
+    if not paired:
+        return ("(no paired rounds: scripts/bench_alternate.py --threads 1,2 --json FILE "
+                "BASELINE/bench/bench_rhs build/bench/bench_rhs, then --paired FILE)")
+    lines = [f"{paired['rounds']} rounds ({paired['date']}), each running the baseline binary "
+             "(1 thread) and the current binary (1 and 2 threads) in turn, so that the drift of "
+             "the machine's speed between rounds cancels in the ratios. Medians over the rounds, "
+             "and of the per-round ratios.", ""]
     header = ["benchmark", "N", "baseline ms", "now ms", "speed-up", "now 2 threads ms",
               "2-thread speed-up", "now µs / particle", "ratio to N=900"]
     rows = []
-    keys = sorted({k for r in rounds for k in r[1][0]}, key=lambda k: (k[0], k[1]))
     per_particle_ref = {}
-    for name, n in keys:
-        base = [r[0][0].get((name if name != "rhs_fresh" else "rhs", n), {}).get("real_time")
-                for r in rounds]
-        now = [r[1][0].get((name, n), {}).get("real_time") for r in rounds]
-        two = [r[2][0].get((name, n), {}).get("real_time") for r in rounds]
+    for name, n in sorted(paired["now"], key=lambda k: (k[0], k[1])):
+        base = paired["base"].get((name, n), [])
+        now = paired["now"][(name, n)]
+        two = paired["two"].get((name, n), [])
         speed = med([ratio(b, c) for b, c in zip(base, now)])
         speed2 = med([ratio(c, t) for c, t in zip(now, two)])
         us = None if med(now) is None else 1e3 * med(now) / n
@@ -305,17 +296,14 @@ def section_paired(rounds):
         rows.append([f"`{name}`", str(n), fmt(med(base)), fmt(med(now)), fmt(speed),
                      fmt(med(two)), fmt(speed2), fmt(us), fmt(ratio(us, ref))])
     lines.append(table(header, rows))
-    lines.append("")
-    lines.append("(`rhs_fresh` is compared with the baseline's `rhs`, which rebuilt its lists at "
-                 "every call.)")
     return "\n".join(lines)
 
 
-def paired_per_particle(rounds, side, name):
-    """{N: (µs per particle,)} from the medians over the paired rounds."""
+def paired_per_particle(paired, name):
+    """{N: (µs per particle,)} from the current binary's medians over the paired rounds."""
     out = {}
     for n in SIZES:
-        t = med([r[side][0].get((name, n), {}).get("real_time") for r in rounds])
+        t = med(paired["now"].get((name, n), []))
         if t is not None:
             out[n] = (1e3 * t / n,)
     return out
@@ -325,11 +313,11 @@ def plot(base1, cur1, cur2, rounds, png):
     if not shutil.which("gnuplot"):
         print("bench_report.py: gnuplot not found, plot skipped", file=sys.stderr)
         return False
-    # The current runs, against the baseline and (when recorded) the first stop's paired rounds.
+    # The current runs, against the baseline and (when recorded) the paired rounds.
     series = [("baseline, 1 thread (CPU time)", per_particle(base1, "rhs", "cpu_time"))]
     if rounds:
-        series.append(("first optimization stop (scalar RHS), 1 thread",
-                       paired_per_particle(rounds, 1, "rhs")))
+        series.append(("paired rounds, this build, 1 thread",
+                       paired_per_particle(rounds, "rhs")))
     series += [("now, list reused, 1 thread", per_particle(cur1, "rhs", "real_time")),
                ("now, list rebuilt at every call, 1 thread",
                 per_particle(cur1, "rhs_fresh", "real_time")),
@@ -365,12 +353,14 @@ plot {', '.join(plots)}
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    ap.add_argument("--results", default=os.path.join(root, "bench", "results"))
-    ap.add_argument("--doc", default=os.path.join(root, "docs", "performance.md"))
+    ap.add_argument("--results", default=os.path.join(root, "build", "bench-results"))
+    ap.add_argument("--out", help="report file (default RESULTS/report.md)")
     ap.add_argument("--baseline", default="baseline")
     ap.add_argument("--rerun", default="baseline_rerun")
-    ap.add_argument("--current", default="final")
-    ap.add_argument("--paired", default="paired")
+    ap.add_argument("--current", default="current")
+    ap.add_argument("--paired", metavar="FILE",
+                    help="alternating rounds (scripts/bench_alternate.py --json; default "
+                         "RESULTS/paired.json)")
     a = ap.parse_args()
 
     def run(tag, t):
@@ -381,22 +371,21 @@ def main():
     cur1, cur2 = run(a.current, 1), run(a.current, 2)
     if not cur1:
         sys.exit(f"bench_report.py: {a.results}/{a.current}_1t.json missing (run scripts/bench.sh)")
-    paired = load_paired(a.results, a.paired)
+    paired = load_paired(a.paired or os.path.join(a.results, "paired.json"))
     callgrind = []
     for path in sorted(glob.glob(os.path.join(a.results, "callgrind_*.json"))):
         with open(path) as f:
             callgrind.append(json.load(f))
 
-    png_name = "performance_rhs_per_particle.png"
-    have_plot = plot(base1, cur1, cur2, paired, os.path.join(os.path.dirname(a.doc), png_name))
+    out = a.out or os.path.join(a.results, "report.md")
+    png_name = "rhs_per_particle.png"
+    have_plot = plot(base1, cur1, cur2, paired, os.path.join(os.path.dirname(out) or ".", png_name))
     parts = [
         "### Runs", section_context([("baseline, 1 thread", base1), ("baseline, 2 threads", base2),
                                      ("baseline rerun, 1 thread", rerun1),
                                      ("baseline rerun, 2 threads", rerun2),
                                      ("now, 1 thread", cur1), ("now, 2 threads", cur2)]),
         "### Paired before/after and thread speed-up (the fair wall-clock comparison)",
-        "Of the first optimization stop: \"now\" in this table is that stop's scalar RHS "
-        "(commit f805898), not the lanes; the second stop's rounds are in the section \"Lanes\".",
         section_paired(paired),
         "### Benchmark table (now)",
         "Medians of the repetitions, milliseconds per call (per step for `step_*`); cv = "
@@ -415,21 +404,14 @@ def main():
         section_phases(cur1),
         "### Thread speed-up (now, from the runs above)",
         section_threads(cur1, cur2, callgrind),
-        "### Instruction counts per optimization step (callgrind, 1 thread)",
+        "### Instruction counts (callgrind, 1 thread)",
         "Instructions per call at N = 3,600 (`verlet`: per Verlet-PC step, list rebuilds "
         "included); the ratios use `verlet` (or `rhs` where missing).",
         section_callgrind(callgrind),
     ]
-    generated = "\n\n".join(parts)
-    with open(a.doc) as f:
-        doc = f.read()
-    if BEGIN not in doc or END not in doc:
-        sys.exit(f"bench_report.py: {a.doc} has no markers {BEGIN} ... {END}")
-    head, rest = doc.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    with open(a.doc, "w") as f:
-        f.write(head + BEGIN + "\n" + generated + "\n" + END + tail)
-    print(f"wrote {a.doc}" + (f" and {png_name}" if have_plot else ""))
+    with open(out, "w") as f:
+        f.write("# Benchmark report (scripts/bench_report.py)\n\n" + "\n\n".join(parts) + "\n")
+    print(f"wrote {out}" + (f" and {png_name}" if have_plot else ""))
 
 
 if __name__ == "__main__":

@@ -9,14 +9,14 @@
 #   verlet-0.1       the same at dt = 0.1 (work-precision winner at 1 %, docs/integrator_studies.md)
 #   cvode-adams      CVODE Adams, rtol = atol = 1e-5
 #   cvode-adams-aa1  the same with Anderson acceleration (time.anderson_depth = 1)
-# Writes one JSON line per run to FILE (default bench/results/time_to_equilibrium_runs.jsonl) and
-# prints, per configuration, the median and best wall time and the per-round ratios
-# wall(verlet-0.005) / wall(configuration).
+# Writes one JSON line per run to FILE (default DIR/bench-results/time_to_equilibrium_runs.jsonl,
+# regenerated, never committed) and prints, per configuration, the median and best wall time and
+# the per-round ratios wall(verlet-0.005) / wall(configuration).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="$root/build"
 rounds=3
-out="$root/bench/results/time_to_equilibrium_runs.jsonl"
+out=""
 configs="cvode-adams-aa1 verlet-0.005 cvode-adams verlet-0.1"
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -29,6 +29,7 @@ while [[ $# -gt 0 ]]; do
 done
 [[ "$rounds" =~ ^[1-9][0-9]*$ ]] ||
   { echo "time_to_equilibrium.sh: --rounds '$rounds': must be an integer >= 1" >&2; exit 2; }
+out="${out:-$build/bench-results/time_to_equilibrium_runs.jsonl}"
 exe="$build/vdwsph"
 [[ -x "$exe" ]] || { echo "time_to_equilibrium.sh: $exe not built" >&2; exit 1; }
 
@@ -75,6 +76,7 @@ PY
   done
 done
 
+mkdir -p "$(dirname "$out")"
 mv "$runs" "$out"
 python3 - "$out" <<'PY'
 import collections, json, statistics as st, sys
