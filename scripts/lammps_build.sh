@@ -14,16 +14,16 @@
 # package itself uses dpkg-buildflags, -O2.) Serial: no MPI, no OpenMP; the comparison runs both
 # codes on one thread.
 #
-# The source index comes from a private apt configuration (a deb-src line for the archive that
-# /etc/apt/sources.list.d/debian.sources names, lists kept in the cache): nothing under /etc/apt
-# is changed.
+# The source index comes from a private apt configuration kept in the cache: every deb entry of
+# the system's own apt sources (/etc/apt/sources.list, /etc/apt/sources.list.d/*.list and
+# *.sources) whose suite is this system's release (VERSION_CODENAME of /etc/os-release, or
+# CODENAME-*) becomes the same entry as deb-src, so the source package matches the installed
+# binary package. No archive is named here, and nothing under /etc/apt is changed.
 #
 # Usage: scripts/lammps_build.sh            (prints the binary's path on its last line)
 # Env:   VDWSPH_LAMMPS_CACHE  cache folder (default ~/.cache/vdwsph/lammps)
 #        VDWSPH_LAMMPS_JOBS   parallel compile jobs (default 2)
 #        VDWSPH_LAMMPS_MARCH  -march value (default none)
-#        VDWSPH_DEBIAN_MIRROR archive URI (default: the first non-security URI of the system's
-#                             apt sources; none found is an error)
 set -euo pipefail
 
 cache="${VDWSPH_LAMMPS_CACHE:-$HOME/.cache/vdwsph/lammps}"
@@ -58,30 +58,56 @@ done
 
 mkdir -p "$cache"/{apt/lists/partial,apt/cache/archives/partial,src,bin}
 
-# The archive: the system's own Debian URI and suite, so the source matches the binary package.
-mirror="${VDWSPH_DEBIAN_MIRROR:-}"
-suite=""
-if [[ -z "$mirror" && -f /etc/apt/sources.list.d/debian.sources ]]; then
-  mirror=$(awk '/^URIs:/ && $2 !~ /security/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources)
-  suite=$(awk '/^Suites:/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources)
+# The system's own deb entries for its release, as deb-src lines (one-line format).
+codename=$(. /etc/os-release && echo "${VERSION_CODENAME:-}")
+if [[ -z "$codename" ]]; then
+  echo "lammps_build.sh: /etc/os-release names no VERSION_CODENAME; cannot tell the release's" \
+    "sources" >&2
+  exit 1
 fi
-if [[ -z "$mirror" && -f /etc/apt/sources.list ]]; then
-  mirror=$(awk '$1 == "deb" && $0 !~ /security/ {for (i = 2; i <= NF; ++i) if ($i !~ /^\[/) {print $i; exit}}' \
-    /etc/apt/sources.list)
+sources=(/etc/apt/sources.list /etc/apt/sources.list.d/*.list /etc/apt/sources.list.d/*.sources)
+awk -v rel="$codename" '
+  function ours(suite) { return suite == rel || index(suite, rel "-") == 1 }
+  # one-line format: deb [options] URI SUITE COMPONENT...
+  FILENAME !~ /\.sources$/ && $1 == "deb" {
+    i = 2; opts = ""
+    if ($2 ~ /^\[/) { while ($i !~ /\]$/) opts = opts $(i++) " "; opts = opts $(i++) " " }
+    if (ours($(i + 1))) { $1 = ""; print "deb-src" $0 }
+    next
+  }
+  # deb822 format: stanzas of Key: value lines, separated by blank lines
+  FILENAME ~ /\.sources$/ {
+    if (FNR == 1 || $0 ~ /^[ \t]*$/) flush()
+    if ($0 ~ /^#/) next
+    key = tolower($1); sub(/:$/, "", key); $1 = ""; sub(/^ +/, "")
+    if (key == "types") types = $0; else if (key == "uris") uris = $0
+    else if (key == "suites") suites = $0; else if (key == "components") comps = $0
+    else if (key == "signed-by") signed = $0; else if (key == "enabled") enabled = $0
+  }
+  function flush(   nu, ns, u, s, k, uv, sv) {
+    if (types ~ /(^| )deb( |$)/ && tolower(enabled) != "no") {
+      nu = split(uris, uv, " "); ns = split(suites, sv, " ")
+      for (u = 1; u <= nu; ++u) for (s = 1; s <= ns; ++s) if (ours(sv[s]))
+        print "deb-src " (signed ~ /^\// ? "[signed-by=" signed "] " : "") uv[u] " " sv[s] " " comps
+    }
+    types = uris = suites = comps = signed = enabled = ""
+  }
+  END { flush() }
+' $(for f in "${sources[@]}"; do [[ -f "$f" ]] && echo "$f"; done) >"$cache/apt/sources.list.tmp"
+if [[ ! -s "$cache/apt/sources.list.tmp" ]]; then
+  echo "lammps_build.sh: the apt sources (${sources[*]}) have no deb entry for release" \
+    "'$codename'; configure one for apt first" >&2
+  exit 1
 fi
-if [[ -z "$mirror" ]]; then
-  echo "lammps_build: no Debian archive in the system's apt sources; set VDWSPH_DEBIAN_MIRROR" >&2
-  exit 2
-fi
-suite="${suite:-$(. /etc/os-release && echo "${VERSION_CODENAME:-bookworm}")}"
-echo "deb-src $mirror $suite main" >"$cache/apt/sources.list"
+mv "$cache/apt/sources.list.tmp" "$cache/apt/sources.list"
 apt_opts=(-o "Dir::Etc::SourceList=$cache/apt/sources.list" -o "Dir::Etc::SourceParts=/dev/null"
   -o "Dir::State::Lists=$cache/apt/lists" -o "Dir::Cache=$cache/apt/cache"
   -o "APT::Sandbox::User=root")
 
 srcdir=$(find "$cache/src" -maxdepth 1 -type d -name 'lammps-*' | head -n 1)
 if [[ -z "$srcdir" || ! -f "$srcdir/src/SPH/pair_sph_taitwater.cpp" ]]; then
-  log "fetching Debian's source package lammps ($mirror $suite)"
+  log "fetching the source package lammps ($(wc -l <"$cache/apt/sources.list") deb-src entries" \
+    "from the system's sources for $codename)"
   apt-get "${apt_opts[@]}" update >&2
   (cd "$cache/src" && apt-get "${apt_opts[@]}" source lammps >&2)
   srcdir=$(find "$cache/src" -maxdepth 1 -type d -name 'lammps-*' | head -n 1)
