@@ -70,8 +70,8 @@ void replay_all(const fs::path &dir, std::size_t at_least) {
 } // namespace
 
 BOOST_AUTO_TEST_CASE(seed_corpus_parses) {
-  // The seeds are copies of cases/*.toml and cases/fig1a/*.toml: valid cases, so each must parse
-  // (not merely avoid a crash); a seed that stopped parsing would starve the fuzzer.
+  // The seeds are copies of cases/*.toml and points of the Fig. 1a grid: valid cases, so each must
+  // parse (not merely avoid a crash); a seed that stopped parsing would starve the fuzzer.
   const auto files = files_in(kFuzzDir / "corpus");
   BOOST_TEST(files.size() >= 2u);
   for (const auto &p : files) {
@@ -101,11 +101,10 @@ std::string error_of(const std::string &text) {
 
 } // namespace
 
-// Found by reading src/case.cpp while triaging the fuzzer's output (not a crash: a silent change
-// of the user's value). Reader::get casts the TOML int64 with static_cast<T>, so a value outside
-// T's range wraps instead of being rejected: nx = 2^32 + 1 becomes nx = 1 and seed = -1 becomes
-// 2^64 - 1, and the echo then reports the wrapped value as if the user had written it.
-// Fixed: Reader::get now range-checks integers (std::in_range) and names the allowed range.
+// Not a crash but a silent change of the user's value: a TOML int64 cast to the key's type with
+// static_cast<T> would wrap instead of being rejected (nx = 2^32 + 1 becoming nx = 1, seed = -1
+// becoming 2^64 - 1) and the echo would report the wrapped value as the user's. Reader::get
+// range-checks integers (std::in_range) and names the allowed range.
 BOOST_AUTO_TEST_CASE(integers_outside_the_keys_type_are_rejected) {
   BOOST_TEST(!error_of("[lattice]\nnx = 4294967297\n").empty());
   BOOST_TEST(!error_of("[lattice]\nseed = -1\n").empty());
