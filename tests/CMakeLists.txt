@@ -18,12 +18,12 @@ add_test(NAME restart_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/restart_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(restart_cli PROPERTIES LABELS unit TIMEOUT 600)
 
-# `vdwsph run`'s refusals and guards (issue 27, items 1-7): exit codes, messages, folder state.
+# `vdwsph run`'s refusals and guards: exit codes, messages, folder state.
 add_test(NAME run_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(run_cli PROPERTIES LABELS unit TIMEOUT 600)
 
-# Bad input at the command line: exit 2, the key named, nothing written (issue 27, 8-13).
+# Bad input at the command line: exit 2, the key named, nothing written.
 add_test(NAME input_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(input_cli PROPERTIES LABELS unit TIMEOUT 300)

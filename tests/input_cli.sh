@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Bad input at the command line (issue 27, defects 8-13): each command must exit with the status
+# Bad input at the command line: each command must exit with the status
 # given, print a message naming the key or option (and the value or allowed range where there is
 # one), and write nothing: the working folder, where every command runs, stays as it was (no
 # runs/ or -o folder created). Then the analyze fallback from a damaged last snapshot.
@@ -105,10 +105,10 @@ expect 2 "equilibrium.check_every" "output.diagnostics_every = 0.3 \(--set\)" --
 expect 2 "holds no snapshot" -- "$vdwsph" analyze "$fix/tmpl_dir"
 expect 2 "not a readable snapshot" -- "$vdwsph" analyze "$fix/big.toml"
 expect 2 "no such file" -- "$vdwsph" analyze "$fix/none"
-# Found by the CLI fuzz campaign (docs/robustness.md, "Fuzz campaigns"): an override value with a
-# second line had it dropped silently (exit 0, fluid.mass unchanged); the thermal-energy check
-# named the case file's fluid.kB for --set fluid.T0=1e-300.
-# A path component over 255 bytes was the bare std::filesystem error, exit 1.
+# Cases from the CLI fuzz campaign (docs/robustness.md, "Fuzz campaigns"): an override value with
+# a second line is refused, not applied in part (exit 0, fluid.mass unchanged); the thermal-energy
+# check names the key that was set, not the case file's fluid.kB, for --set fluid.T0=1e-300.
+# A path component over 255 bytes is exit 2 naming the path, not a bare std::filesystem error.
 expect 2 "$long" "File name too long" -- "$vdwsph" analyze "$fix/$long"
 expect 2 "sweep point" "File name too long" -- \
   "$vdwsph" sweep "$src/cases/sweeps/reduced.toml" -o "$long" --dry-run

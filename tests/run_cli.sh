@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# `vdwsph run` against the defects of issue 27 (items 1-7): each reproduction's exit status, the
-# key or cause its message names, and that a refused command leaves the folder as it was.
+# `vdwsph run`'s guards: each reproduction's exit status, the key or cause its message names, and
+# that a refused command leaves the folder as it was.
 #   1. isothermal runs are not held to energy conservation (exit 0; the energy check recorded as
 #      not applied, the momentum one applied);
 #   2. --force clears the earlier run's files (and only those): analysis and snapshots.h5part
@@ -11,7 +11,7 @@
 #   5. time.max_steps binds the SUNDIALS back ends (exit 1 after max_steps steps, named);
 #   6. a checkpoint of another case copied into a run folder is refused (exit 2, lattice.nx);
 #   7. a case needing more memory than the machine has is refused (exit 2, lattice.nx); a huge
-#      box no longer allocates (L/h0)^2 cells.
+#      box does not allocate (L/h0)^2 cells.
 # Usage: run_cli.sh VDWSPH_BINARY SOURCE_DIR
 set -euo pipefail
 vdwsph=$1
@@ -156,7 +156,8 @@ grep -qF "particles: checkpoint 100, case.toml 400" "$work/err.log" ||
   fail "the particle counts are not named"
 [[ $(state "$work/c400") == "$before" ]] || fail "the refused restart changed the folder"
 
-# 7. Memory: 10^8 particles need ~1 TB; a box of side 1e5 runs (the grid no longer follows it).
+# 7. Memory: 10^8 particles need ~1 TB; a box of side 1e5 runs (the cell grid does not grow with
+#    it).
 expect 2 "'lattice.nx' = 10000" "$vdwsph" run "$case_file" -o "$work/mem" \
   --set lattice.nx=10000 --set lattice.ny=10000 --set box.L=10000
 [[ ! -e $work/mem ]] || fail "the refused run created its folder"

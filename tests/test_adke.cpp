@@ -123,7 +123,8 @@ BOOST_AUTO_TEST_CASE(a_fixed_reference_density_replaces_the_geometric_mean) {
     const double expected =
         std::min(0.9 * std::pow(rho[i] / 0.7, -0.6), AdaptiveKernel::lambda_cap(m));
     BOOST_TEST(lambda[i] == expected, boost::test_tools::tolerance(1e-14));
-    // The vapor fraction no longer matters: the same particle alone gets the same factor.
+    // With a fixed reference the vapor fraction does not matter: the same particle alone gets the
+    // same factor.
     AdaptiveKernel::bandwidth_factors(m, std::span<const double>(&rho[i], 1), lambda_alone);
     BOOST_TEST(lambda_alone[0] == lambda[i]);
   }

@@ -72,9 +72,9 @@ BOOST_AUTO_TEST_CASE(overrides_apply_and_are_checked) {
   BOOST_TEST(contains(error_of("", {"nodot=1"}), "section.key=value"));
 }
 
-// Found by the CLI fuzz campaign: the value is parsed as the TOML document "v = VALUE", so a
-// value with a second line ("0.7\nfluid.mass=0.5") parsed, and the second assignment was dropped
-// without a word (exit 0, fluid.mass unchanged).
+// A CLI fuzz finding: the value is parsed as the TOML document "v = VALUE", so a value with a
+// second line ("0.7\nfluid.mass=0.5") would parse and its second assignment be dropped without a
+// word (exit 0, fluid.mass unchanged); it is refused.
 BOOST_AUTO_TEST_CASE(an_override_value_is_one_toml_value) {
   for (const std::string v : {"0.7\nfluid.mass=0.5", "0.7\n[x]\ny = 1", "0.7\nw = 2"}) {
     const std::string e = error_of("", {"fluid.T0=" + v});
@@ -88,7 +88,8 @@ BOOST_AUTO_TEST_CASE(an_override_value_is_one_toml_value) {
 }
 
 // The thermal-energy check (kB T0 against alpha rho0) names the key the user set on the command
-// line; default_drop.toml lists fluid.kB, which was named for --set fluid.T0=1e-300 as well.
+// line; default_drop.toml lists fluid.kB too, which is not the key to name for
+// --set fluid.T0=1e-300.
 BOOST_AUTO_TEST_CASE(thermal_energy_check_names_the_overridden_key) {
   for (const std::string k : {"fluid.T0=1e-300", "fluid.alpha=1e300", "fluid.kB=1e-300"}) {
     std::string e;

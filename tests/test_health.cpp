@@ -233,7 +233,7 @@ BOOST_AUTO_TEST_CASE(an_isothermal_run_is_not_stopped_by_the_energy_check) {
   std::ifstream in(opt.out_dir / "run_stats.json");
   const auto stats = nlohmann::json::parse(in);
   BOOST_TEST(stats["energy_balance"]["checked"].get<bool>() == false);
-  BOOST_TEST(stats["energy_balance"]["max_drift"].get<double>() > 0.01); // what used to stop it
+  BOOST_TEST(stats["energy_balance"]["max_drift"].get<double>() > 0.01); // would fail the check
   BOOST_TEST(stats["momentum_balance"]["max_drift"].get<double>() <= 1e-9);
   fs::remove_all(opt.out_dir);
 }

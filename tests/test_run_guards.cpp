@@ -1,8 +1,8 @@
-// The guards of `vdwsph run` (issue 27, items 2-5 and 7; docs/robustness.md): the output folder's
-// lock and what --force clears, the step-count and memory limits, time.max_steps in the SUNDIALS
-// back ends, and the SHA-256 the checkpoint's checksum uses. tests/run_cli.sh drives the same
-// guards through the command line (exit codes); items 1 and 6 are in test_health and
-// test_restart.
+// The guards of `vdwsph run` (docs/robustness.md): the output folder's lock and what --force
+// clears, the step-count and memory limits, time.max_steps in the SUNDIALS back ends, and the
+// SHA-256 the checkpoint's checksum uses. tests/run_cli.sh drives the same guards through the
+// command line (exit codes); the energy check of isothermal runs and the refusal of another
+// case's checkpoint are in test_health and test_restart.
 #define BOOST_TEST_MODULE run_guards
 #include <boost/test/unit_test.hpp>
 

@@ -2,10 +2,10 @@
 #include <boost/test/unit_test.hpp>
 
 // The sweep report's figures plot what their legends say: every gnuplot clause
-// `'F.dat' index N ... title 'X'` reads the data block of X (issue 27, defect 14: the series of
-// Figs. 1a and 1b read the binodal and spinodal blocks). The report is written from a synthetic
-// results table, so each series' rows are known; gnuplot is not needed (the .dat and .gp files
-// are written before it runs).
+// `'F.dat' index N ... title 'X'` reads the data block of X (an index off by the theory's blocks
+// would plot the binodal and spinodal under the drops' titles in Figs. 1a and 1b). The report is
+// written from a synthetic results table, so each series' rows are known; gnuplot is not needed
+// (the .dat and .gp files are written before it runs).
 
 #include "vdwsph/case.hpp"
 #include "vdwsph/sweep/sweep.hpp"

@@ -25,7 +25,7 @@ const std::string kHeader =
     "part,method,mode,parameter,rhs_evals,steps,rejected,d_rho_l,d_rho_v,d_T_l,d_R,d_sigma,d_max,"
     "wall_s,cpu_s,failure\n";
 
-// Rows: reference; Verlet-PC dt = 0.005 and one perturbed twin (the layout before 2026-12-17);
+// Rows: reference; Verlet-PC dt = 0.005 and one perturbed twin (the layout with one twin);
 // a fast run within 1 % on rho_l, T_l, R (A), an accurate one (B), and a faster one 2 % off in
 // rho_l (C), which a rule that ignored rho_l would pick.
 const std::string kOlderRows =

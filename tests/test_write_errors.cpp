@@ -1,8 +1,8 @@
 #define BOOST_TEST_MODULE write_errors
 #include <boost/test/unit_test.hpp>
 
-// A failed write names its cause (issue 27, defect 13: on a full disk the message said only
-// "cannot write"). /dev/full fails every write with ENOSPC, as a full disk does; the temporary
+// A failed write names its cause (on a full disk: "No space left on device", not only "cannot
+// write"). /dev/full fails every write with ENOSPC, as a full disk does; the temporary
 // file of write_text_atomically is made a link to it.
 
 #include "vdwsph/io/atomic_file.hpp"

@@ -119,7 +119,7 @@ BOOST_AUTO_TEST_CASE(reduced_sweep_reproduces_the_papers_trends) {
   BOOST_TEST(verdict(cc.r2 >= 0.9, "ln p_v linear in 1/T (r^2 = " + std::to_string(cc.r2) + ")"));
 }
 
-// The coexistence targets of issue 26, against the finite-drop theory of each drop at its own T_l
+// The coexistence targets, against the finite-drop theory of each drop at its own T_l
 // (docs/resolution_study.md): rho_l within 0.3 %, rho_v within 5 %, the dynamic-pressure
 // Young-Laplace sigma within 10 % of the theory's same estimator, sigma falling with T, and the
 // Clausius-Clapeyron slope within 5 % of the same fit to the theory's vapor pressures. The

@@ -3,8 +3,8 @@
 // which std::allocator does not give (glibc's malloc returns addresses 16 bytes past a line).
 // Unaligned, every 64-byte lane vector of the weights and every other 32-byte record quad
 // (simd.hpp: gather_quad) spans two cache lines, and a load that splits is two accesses. Aligned,
-// the RHS is 2-4 % faster for N <= 14,400 and the same at 57,600 (docs/performance.md, "Ninth
-// stop"); the values, and so every result, are the same bits.
+// the RHS is 2-4 % faster for N <= 14,400 and the same at 57,600 (docs/performance.md, "Memory
+// layout"); the values, and so every result, are the same bits.
 #pragma once
 
 #include <cstddef>
