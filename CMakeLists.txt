@@ -13,6 +13,7 @@ option(VDWSPH_BUILD_TESTS "Build the Boost.Test suite" ON)
 option(VDWSPH_SANITIZE "Build library, driver and tests with ASan + UBSan (scripts/sanitize.sh)" OFF)
 option(VDWSPH_FUZZ "Build the libFuzzer target for the case parser (needs clang++; docs/robustness.md)" OFF)
 option(VDWSPH_BUILD_BENCH "Build the Google Benchmark target bench_rhs if benchmark is found (docs/performance.md)" ON)
+option(VDWSPH_PYTHON "Build the Python module (python/) if pybind11 and NumPy are found" ON)
 
 # Applied directory-wide before any target exists, so the library, the driver and every test
 # get the same instrumentation (mixing instrumented and plain objects hides container overflows).
@@ -145,4 +146,9 @@ endif()
 if(VDWSPH_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# The Python module: not with the sanitizers (an instrumented module cannot load into python3).
+if(VDWSPH_PYTHON AND NOT VDWSPH_SANITIZE)
+  add_subdirectory(python)
 endif()
