@@ -8,6 +8,7 @@ packages=(
   libsundials-dev libeigen3-dev libhdf5-dev hdf5-tools libboost-test-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   gnuplot-nox python3
+  pybind11-dev python3-dev python3-numpy python3-h5py python3-scipy python3-matplotlib
 )
 
 missing=()
