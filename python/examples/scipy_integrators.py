@@ -35,9 +35,11 @@ import vdwsph
 SOURCE = os.environ.get("VDWSPH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "../.."))
 CASE = os.path.join(SOURCE, "cases/default_drop.toml")
 RTOL, ATOL = 1e-10, 1e-12
+# t = 10: particles have moved by 0.34 (median) to 1.5 (max), 0.4 to 2 spacings, at
+# speeds up to 0.22: long enough for a perturbation to grow (G = 70), short enough for seconds.
 HORIZON = 10.0
 # 144 particles on a jittered lattice in a box of 24, every term on: about 0.1 ms per f on one
-# core, so SciPy's Python loop (13 f per DOP853 step) takes seconds, not minutes.
+# core, so SciPy's Python loop (12 stages per DOP853 step, 4,500 f) takes seconds, not minutes.
 SCENE = ["lattice.nx=12", "lattice.ny=12", "box.L=24", "lattice.jitter=0.2"]
 TOLERANCES = [
     f"time.rtol={RTOL}",
