@@ -21,6 +21,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <unistd.h>
 
 namespace {
 
@@ -367,7 +368,8 @@ BOOST_AUTO_TEST_CASE(json_csv_and_report) {
   BOOST_TEST(j["n_liquid"].get<std::size_t>() == a.liquid.count);
   BOOST_TEST(j["profile"].size() == a.profile.size());
 
-  const auto dir = std::filesystem::temp_directory_path() / "vdwsph_test_analysis";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("vdwsph_test_analysis_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const auto csv = dir / "profiles.csv";
   write_profiles_csv(csv, a);
@@ -448,7 +450,8 @@ BOOST_AUTO_TEST_CASE(plots_write_png_files) {
   const Snapshot s = make_drop(d);
   const Thermodynamics th = thermo();
   const DropAnalysis a = analyze_drop(s, th);
-  const auto dir = std::filesystem::temp_directory_path() / "vdwsph_test_plots";
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("vdwsph_test_plots_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   const std::filesystem::path pngs[] = {plot_particles(s, dir), plot_density_field(s, dir),
                                         plot_profiles(a, dir), plot_phase_diagram(a, th, dir)};
@@ -480,7 +483,8 @@ BOOST_AUTO_TEST_CASE(missing_gnuplot_is_a_clear_error_and_keeps_the_script) {
   ::setenv("PATH", "/nonexistent-vdwsph-test", 1);
   const DropSpec d;
   const DropAnalysis a = analyze_drop(make_drop(d), thermo());
-  const auto dir = std::filesystem::temp_directory_path() / "vdwsph_test_noplot";
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("vdwsph_test_noplot_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   bool named = false;
   try {

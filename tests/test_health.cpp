@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include <unistd.h>
 
 using namespace vdw;
 namespace fs = std::filesystem;
@@ -49,7 +50,8 @@ bool contains(const std::string &text, const std::string &part) {
 }
 
 fs::path scratch(const std::string &name) {
-  const fs::path d = fs::temp_directory_path() / ("vdwsph_test_health_" + name);
+  const fs::path d =
+      fs::temp_directory_path() / ("vdwsph_test_health_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }

@@ -33,6 +33,7 @@
 #include <streambuf>
 #include <string>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
 using namespace vdw;
@@ -57,7 +58,8 @@ std::vector<fs::path> &scratch_folders() {
 }
 
 fs::path scratch(const std::string &name) {
-  const fs::path d = fs::temp_directory_path() / ("vdwsph_test_restart_" + name);
+  const fs::path d = fs::temp_directory_path() /
+                     ("vdwsph_test_restart_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   scratch_folders().push_back(d);
   return d;

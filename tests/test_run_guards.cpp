@@ -29,7 +29,8 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path scratch(const std::string &name) {
-  const fs::path d = fs::temp_directory_path() / ("vdwsph_test_run_guards_" + name);
+  const fs::path d = fs::temp_directory_path() /
+                     ("vdwsph_test_run_guards_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <unistd.h>
 
 using namespace vdw;
 namespace fs = std::filesystem;
@@ -16,11 +17,12 @@ namespace {
 
 // A small drop (100 particles) run for a few steps; returns the summary and what was logged.
 RunSummary run_small(const std::vector<std::string> &sets, std::string *log_text) {
-  std::vector<std::string> all = {"lattice.nx=10",      "lattice.ny=10",  "box.L=24.0",
+  std::vector<std::string> all = {"lattice.nx=10", "lattice.ny=10", "box.L=24.0",
                                   "output.analyze=false", "output.splash=false"};
   all.insert(all.end(), sets.begin(), sets.end());
   const Case c = load_case(std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml", all);
-  const fs::path dir = fs::temp_directory_path() / "vdwsph_test_warnings";
+  const fs::path dir =
+      fs::temp_directory_path() / ("vdwsph_test_warnings_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   std::ostringstream log;
   RunOptions opt;
@@ -31,7 +33,9 @@ RunSummary run_small(const std::vector<std::string> &sets, std::string *log_text
   return s;
 }
 
-bool has(const std::string &s, const std::string &part) { return s.find(part) != std::string::npos; }
+bool has(const std::string &s, const std::string &part) {
+  return s.find(part) != std::string::npos;
+}
 
 } // namespace
 

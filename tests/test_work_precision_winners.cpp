@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -38,7 +39,8 @@ const std::string kOlderRows =
     "b,DORMAND_PRINCE_7_4_5,adaptive,0.001,4384,687,40,2e-2,8e-3,9e-3,3e-3,0.1,0.1,1,1,\"\"\n";
 
 nlohmann::json winners(const std::string &name, const std::string &rows) {
-  const fs::path dir = fs::temp_directory_path() / ("vdwsph_test_wp_" + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("vdwsph_test_wp_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "work_precision_b.csv") << kHeader << rows;
@@ -51,8 +53,8 @@ nlohmann::json winners(const std::string &name, const std::string &rows) {
 
 BOOST_AUTO_TEST_CASE(an_older_table_with_one_twin_is_still_ranked) {
   const auto w = winners("older", kOlderRows);
-  BOOST_TEST(w["floor"]["rho_l"].get<double>() == 4e-4);  // the unperturbed run's
-  BOOST_TEST(w["floor"]["R"].get<double>() == 1.7e-3);    // the twin's
+  BOOST_TEST(w["floor"]["rho_l"].get<double>() == 4e-4); // the unperturbed run's
+  BOOST_TEST(w["floor"]["R"].get<double>() == 1.7e-3);   // the twin's
   BOOST_TEST(w["floor"]["rho_v"].get<double>() == 3.0e-2);
   BOOST_TEST(w["floor_runs"].get<int>() == 2);
 
