@@ -9,6 +9,10 @@
 // -> gradients -> tensors -> rates), so the chain's factor is computed, not guessed: a difference
 // T_j - T_i, for example, carries the errors of both temperatures, each of them that of its
 // U + alpha rho^H. The two evaluations then differ by at most 2 e per component.
+// Written as e = c n eps S (n terms, S = sum |t_k| of the final sum), the chain makes c about 2-6
+// for rho without ADKE, up to about 120 with it (lambda's error enters every h_ij), up to a few
+// thousand for the gradients (f_j - f_i is small beside the errors of f_j and f_i) and for the
+// rates. The bound is a worst case: the measured |fast - ref| stays below 1/100 of 2 e.
 #define BOOST_TEST_MODULE reference_rhs
 #include <boost/test/data/test_case.hpp>
 #include <boost/test/unit_test.hpp>
