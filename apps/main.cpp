@@ -3,6 +3,8 @@
 //   vdwsph run CASE [-o DIR] [--force] [--set section.key=value ...] [-q] [--json]
 //   vdwsph run --restart DIR/checkpoint.h5 [--set time.t_end=... | output.*=...] [-q] [--json]
 //   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run] [--report-only [--results CSV]]
+//   vdwsph sweep SWEEP.toml --list [--json]
+//   vdwsph sweep SWEEP.toml --point K|NAME|--shard I/N [-o DIR] [-j JOBS] [--force] [--dry-run]
 //   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
 //   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots] [--theory]
 //   vdwsph phase-diagram [--csv] [--T-min T] [-n N] [--set fluid.alpha=...]
@@ -95,6 +97,12 @@ int restart_command(const std::string& checkpoint, const std::vector<std::string
   return report(r.c, vdw::resume_case(r, opt), dir, json);
 }
 
+int sweep_exit_status(const vdw::SweepSummary &sum) {
+  if (sum.interrupted > 0 || vdw::interrupt_requested())
+    return 128 + (vdw::interrupt_signal() ? vdw::interrupt_signal() : 2);
+  return sum.failed > 0 ? 1 : 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -149,6 +157,14 @@ int main(int argc, char** argv) {
   std::string sweep_results;
   sweep->add_option("--results", sweep_results,
                     "with --report-only: the report from this results.csv, not from the folders");
+  bool sweep_list = false, sweep_list_json = false;
+  std::string sweep_point, sweep_shard;
+  sweep->add_flag("--list", sweep_list, "print the points (INDEX<TAB>NAME), run nothing");
+  sweep->add_flag("--json", sweep_list_json, "with --list: the points as JSON");
+  sweep->add_option("--point", sweep_point,
+                    "run this point only (index of --list or name); no results.csv");
+  sweep->add_option("--shard", sweep_shard,
+                    "run the points with index % N == I only (I/N); no results.csv");
 
   auto* integrators = app.add_subcommand("integrators", "list the time integrators and ERK tables");
 
@@ -217,8 +233,29 @@ int main(int argc, char** argv) {
     if (*sweep) {
       if (!sweep_results.empty() && !sweep_report_only)
         throw vdw::CaseError("--results applies with --report-only only");
+      const bool point = sweep->count("--point") > 0, shard = sweep->count("--shard") > 0;
+      if (point && shard)
+        throw vdw::CaseError("--point " + sweep_point + " and --shard " + sweep_shard +
+                             ": give one of them (a point, or a share of the points)");
+      if ((point || shard) && sweep_report_only)
+        throw vdw::CaseError(std::string(point ? "--point" : "--shard") +
+                             " runs points and --report-only runs none: give one of them");
+      if (sweep_list_json && !sweep_list)
+        throw vdw::CaseError("--json applies with --list only");
+      if (sweep_list && (point || shard || sweep_report_only || sweep_dry || sweep_force ||
+                         sweep_jobs >= 0 || !sweep_out.empty()))
+        throw vdw::CaseError("--list prints the points and runs nothing: it takes the sweep "
+                             "file and --json only");
       const vdw::Sweep sw = vdw::load_sweep(sweep_file);
+      if (sweep_list) {
+        vdw::write_sweep_list(sw, std::cout, sweep_list_json);
+        return 0;
+      }
       vdw::SweepOptions so;
+      if (point)
+        so.only = std::vector<std::size_t>{vdw::find_sweep_point(sw, sweep_point)};
+      if (shard)
+        so.only = vdw::sweep_shard(sw, sweep_shard);
       so.out_dir = sweep_out.empty() ? "runs/" + sw.name : sweep_out;
       so.executable = std::filesystem::read_symlink("/proc/self/exe");
       so.jobs = sweep_jobs;
@@ -231,6 +268,13 @@ int main(int argc, char** argv) {
         sum = vdw::run_sweep(sw, so);
         if (sweep_dry)
           return 0;
+        // A selection writes its points' folders only: the table is --report-only's.
+        if (so.only)
+          return sweep_exit_status(sum);
+      } else if (sweep_results.empty() && !std::filesystem::is_directory(so.out_dir)) {
+        throw vdw::CaseError("--report-only: output folder '" + so.out_dir.string() +
+                             "' does not exist: nothing to gather (-o names the folder the "
+                             "sweep or its points ran in)");
       }
       const auto results = sweep_results.empty()
                                ? vdw::collect_sweep_results(sw, so.out_dir)
@@ -240,9 +284,7 @@ int main(int argc, char** argv) {
       else
         std::filesystem::create_directories(so.out_dir);
       vdw::write_sweep_report(sw, so.out_dir, results, &std::cerr);
-      if (sum.interrupted > 0 || vdw::interrupt_requested())
-        return 128 + (vdw::interrupt_signal() ? vdw::interrupt_signal() : 2);
-      return sum.failed > 0 ? 1 : 0;
+      return sweep_exit_status(sum);
     }
     if (*integrators) {
       std::cout << "time.integrator = \"verlet-pc\"    velocity Verlet predictor-corrector, order 2, "

@@ -28,6 +28,11 @@ add_test(NAME input_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(input_cli PROPERTIES LABELS unit TIMEOUT 300)
 
+# Cluster sweeps (issue 29): --list, --point, --shard and the --report-only gather agree.
+add_test(NAME sweep_cli
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
+set_tests_properties(sweep_cli PROPERTIES LABELS unit TIMEOUT 600)
+
 file(GLOB VDWSPH_VERIFICATION CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verify_*.cpp)
 foreach(src ${VDWSPH_VERIFICATION})
   get_filename_component(name ${src} NAME_WE)

@@ -5,8 +5,11 @@
 #include "vdwsph/sweep/sweep.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <sched.h>
 #include <string>
 
 using namespace vdw;
@@ -98,5 +101,124 @@ BOOST_AUTO_TEST_CASE(the_papers_sweep_file_parses) {
   for (const auto &p : sw.points) {
     const Case c = load_case(sw.template_file, p.overrides);
     BOOST_TEST(c.equilibrium.enabled);
+  }
+}
+
+namespace {
+
+// A sweep of n points (fluid.T0 = 0.30, 0.31, ...) in a scratch folder.
+Sweep sweep_of(const std::string &name, int n) {
+  std::string grid = "[grid]\n\"fluid.T0\" = [";
+  for (int k = 0; k < n; ++k)
+    grid += (k ? ", " : "") + std::to_string(0.3 + 0.01 * k);
+  return load_sweep(write_sweep(name, grid + "]\n"));
+}
+
+std::string message_of(const std::function<void()> &f) {
+  try {
+    f();
+  } catch (const CaseError &e) {
+    return e.what();
+  }
+  return "";
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(points_by_index_or_name_and_shards_partition_them) {
+  const auto sw = sweep_of("select", 7);
+  for (std::size_t k = 0; k < sw.points.size(); ++k) {
+    BOOST_TEST(find_sweep_point(sw, std::to_string(k)) == k);
+    BOOST_TEST(find_sweep_point(sw, sw.points[k].name) == k);
+  }
+  // Every shard count splits the points into disjoint shards that together hold each once, each
+  // shard in index order, round-robin (k % N == I).
+  for (std::size_t n = 1; n <= sw.points.size(); ++n) {
+    std::vector<int> seen(sw.points.size(), 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto shard = sweep_shard(sw, std::to_string(i) + "/" + std::to_string(n));
+      BOOST_TEST(!shard.empty());
+      BOOST_TEST(std::is_sorted(shard.begin(), shard.end()));
+      for (const std::size_t k : shard) {
+        BOOST_TEST(k % n == i);
+        ++seen.at(k);
+      }
+    }
+    BOOST_TEST(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+  }
+  BOOST_TEST(has(message_of([&] { find_sweep_point(sw, "7"); }), "--point 7"));
+  BOOST_TEST(has(message_of([&] { find_sweep_point(sw, "7"); }), "0 to 6"));
+  BOOST_TEST(has(message_of([&] { find_sweep_point(sw, " 1"); }), "index or name"));
+  for (const char *bad : {"3/2", "x", "1/", "/2", "0/0", "0/8", "-1/2", "1/2/3", "1.0/2"}) {
+    const auto e = message_of([&] { sweep_shard(sw, bad); });
+    BOOST_TEST(has(e, "--shard"), bad);
+    BOOST_TEST(has(e, "1 <= N <= 7"), bad);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(threads_per_run_from_omp_then_slurm) {
+  BOOST_TEST(sweep_threads(nullptr, nullptr).threads == 1);
+  BOOST_TEST(sweep_threads(nullptr, "4").threads == 4);
+  BOOST_TEST(sweep_threads(nullptr, "4").source == "SLURM_CPUS_PER_TASK");
+  // The caller's OMP_NUM_THREADS is the explicit choice; SLURM's count is what the task has.
+  BOOST_TEST(sweep_threads("2", "4").threads == 2);
+  BOOST_TEST(sweep_threads("2", "4").source == "OMP_NUM_THREADS");
+  BOOST_TEST(sweep_threads("4,2", nullptr).threads == 1);
+  for (const char *bad : {"", "0", "-1", "x", "2x", "4097", "99999999999999999999"}) {
+    const auto e = message_of([&] { sweep_threads(nullptr, bad); });
+    BOOST_TEST(has(e, "SLURM_CPUS_PER_TASK"), bad);
+    BOOST_TEST(has(e, "[1, 4096]"), bad);
+  }
+}
+
+// Under a one-CPU affinity mask (`taskset -c 0`) the sweep runs one point at a time, and each
+// child gets SLURM_CPUS_PER_TASK threads. The children are a stand-in for vdwsph that records
+// how many of them run at once and the OMP_NUM_THREADS it got.
+BOOST_AUTO_TEST_CASE(jobs_follow_the_affinity_mask_threads_slurm) {
+  cpu_set_t saved;
+  BOOST_REQUIRE(sched_getaffinity(0, sizeof saved, &saved) == 0);
+  int first = 0;
+  while (!CPU_ISSET(first, &saved))
+    ++first;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(first, &one);
+  BOOST_REQUIRE(sched_setaffinity(0, sizeof one, &one) == 0);
+  BOOST_TEST(affinity_cpus() == 1);
+
+  const auto sw = sweep_of("affinity", 3);
+  const fs::path dir = sw.file.parent_path();
+  const fs::path fake = dir / "fake_vdwsph";
+  std::ofstream(fake) << "#!/bin/sh\n"
+                         "while [ $# -gt 0 ]; do [ \"$1\" = -o ] && out=$2; shift; done\n"
+                         "a=\"$(dirname \"$0\")/active\"\n"
+                         "mkdir -p \"$out\" \"$a\"; touch \"$a/$$\"\n"
+                         "ls \"$a\" | wc -l >\"$out/concurrent\"; sleep 0.3\n"
+                         "ls \"$a\" | wc -l >>\"$out/concurrent\"; rm \"$a/$$\"\n"
+                         "echo \"$OMP_NUM_THREADS\" >\"$out/threads\"\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  const char *omp = std::getenv("OMP_NUM_THREADS");
+  const std::string omp_saved = omp ? omp : "";
+  unsetenv("OMP_NUM_THREADS");
+  setenv("SLURM_CPUS_PER_TASK", "3", 1);
+  SweepOptions opt;
+  opt.out_dir = dir / "out";
+  opt.executable = fake;
+  opt.jobs = 0;
+  const auto sum = run_sweep(sw, opt);
+  unsetenv("SLURM_CPUS_PER_TASK");
+  if (omp)
+    setenv("OMP_NUM_THREADS", omp_saved.c_str(), 1);
+  sched_setaffinity(0, sizeof saved, &saved);
+
+  BOOST_TEST(sum.ran == 3);
+  for (const auto &p : sw.points) {
+    std::ifstream c(opt.out_dir / p.name / "concurrent"), t(opt.out_dir / p.name / "threads");
+    int at_start = 0, at_end = 0, threads = 0;
+    c >> at_start >> at_end;
+    t >> threads;
+    BOOST_TEST(at_start == 1, p.name);
+    BOOST_TEST(at_end == 1, p.name);
+    BOOST_TEST(threads == 3, p.name);
   }
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <ostream>
 #include <set>
 #include <sstream>
 
@@ -254,6 +255,78 @@ Sweep load_sweep(const fs::path &file) {
   if (sw.points.empty())
     fail(file, nullptr, "the sweep has no point: give [grid] lists or [[runs]] tables");
   return sw;
+}
+
+namespace {
+
+// A non-negative decimal integer (digits only, no sign, no spaces) into `v`; false otherwise.
+bool index_text(const std::string &s, std::size_t &v) {
+  if (s.empty() || s.size() > 9 ||
+      !std::all_of(s.begin(), s.end(), [](unsigned char c) { return std::isdigit(c); }))
+    return false;
+  v = static_cast<std::size_t>(std::stoul(s));
+  return true;
+}
+
+} // namespace
+
+std::size_t find_sweep_point(const Sweep &sw, const std::string &key, const std::string &option) {
+  const std::size_t n = sw.points.size();
+  const std::string allowed = "allowed: an index 0 to " + std::to_string(n - 1) +
+                              " or a point name (vdwsph sweep " + sw.file.string() + " --list)";
+  if (std::size_t k = 0; index_text(key, k)) {
+    if (k < n)
+      return k;
+    throw CaseError(option + " " + key + ": the sweep " + sw.file.string() + " has " +
+                    std::to_string(n) + " points; " + allowed);
+  }
+  for (std::size_t k = 0; k < n; ++k)
+    if (sw.points[k].name == key)
+      return k;
+  throw CaseError(option + " '" + key + "': no point of the sweep " + sw.file.string() +
+                  " has this index or name; " + allowed);
+}
+
+std::vector<std::size_t> sweep_shard(const Sweep &sw, const std::string &shard,
+                                     const std::string &option) {
+  const std::size_t n = sw.points.size();
+  const auto slash = shard.find('/');
+  std::size_t i = 0, count = 0;
+  const bool parsed = slash != std::string::npos && index_text(shard.substr(0, slash), i) &&
+                      index_text(shard.substr(slash + 1), count);
+  const std::string allowed =
+      "allowed: I/N with 1 <= N <= " + std::to_string(n) + " (the sweep's points) and 0 <= I < N";
+  if (!parsed)
+    throw CaseError(option + " '" + shard + "': expected I/N, two integers (e.g. 0/4); " + allowed);
+  if (count < 1 || count > n || i >= count)
+    throw CaseError(option + " " + shard + ": " +
+                    (count < 1 || count > n ? "N = " + std::to_string(count) + " shards of " +
+                                                  std::to_string(n) + " points"
+                                            : "shard I = " + std::to_string(i) + " of N = " +
+                                                  std::to_string(count) + " (I counts from 0)") +
+                    "; " + allowed);
+  std::vector<std::size_t> points;
+  for (std::size_t k = i; k < n; k += count)
+    points.push_back(k);
+  return points;
+}
+
+void write_sweep_list(const Sweep &sw, std::ostream &out, bool json) {
+  if (!json) {
+    for (std::size_t k = 0; k < sw.points.size(); ++k)
+      out << k << "\t" << sw.points[k].name << "\n";
+    return;
+  }
+  nlohmann::json points = nlohmann::json::array();
+  for (std::size_t k = 0; k < sw.points.size(); ++k)
+    points.push_back(
+        {{"index", k}, {"name", sw.points[k].name}, {"parameters", sw.points[k].parameters}});
+  out << nlohmann::json{{"sweep", sw.name},
+                        {"sweep_file", sw.file.string()},
+                        {"parameter_keys", sw.parameter_keys},
+                        {"points", std::move(points)}}
+             .dump(2)
+      << "\n";
 }
 
 } // namespace vdw

@@ -516,6 +516,15 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
     fig.render("fig8", d.str(), gp8s);
   }
   summary["figures"] = fig.made;
+  // A gather of a sweep run point by point or in shards names what is not there yet, so that
+  // a table with fewer results is not mistaken for the whole sweep.
+  summary["missing"] = nlohmann::json::array();
+  summary["unfinished"] = nlohmann::json::array();
+  for (const auto &j : results["rows"]) {
+    const std::string status = j.value("status", "");
+    if (status == "missing" || status == "unfinished")
+      summary[status].push_back(j.value("name", ""));
+  }
 
   // report.md: the table of coexistence states and the fits.
   std::ostringstream md;
@@ -533,11 +542,29 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
        << g(r.p_v, 3) << " | " << g(r.R, 4) << " | " << g(r.sigma, 3) << " ± " << g(r.sigma_sd, 2)
        << " | " << g(r.sg_K, 3) << " | " << g(r.sg_Kt, 3) << " | "
        << g(num(*r.j, "sigma_nonlocal"), 3) << " |\n";
+  const std::size_t n_absent = summary["missing"].size() + summary["unfinished"].size();
+  if (n_absent > 0) {
+    md << "\n## Points without a result (" << n_absent << " of " << rows.size() << ")\n\n";
+    for (const char *status : {"missing", "unfinished"})
+      for (const auto &name : summary[status])
+        md << "- " << name.get<std::string>() << ": " << status << "\n";
+  }
   md << "\n## Clausius-Clapeyron\n\n```\n" << summary["clapeyron"].dump(2) << "\n```\n\n## Figures\n\n";
   for (const auto &f : fig.made)
     md << "![" << f << "](figures/" << f << ")\n\n";
   io::write_text_atomically(out / "report.md", md.str());
   io::write_text_atomically(out / "report.json", summary.dump(2) + "\n");
+  if (log)
+    for (const char *status : {"missing", "unfinished"})
+      if (!summary[status].empty()) {
+        *log << "sweep report: " << summary[status].size() << " of " << rows.size() << " points "
+             << status
+             << (std::string(status) == "missing" ? " (no folder)" : " (a folder, no result)")
+             << ":";
+        for (const auto &name : summary[status])
+          *log << " " << name.get<std::string>();
+        *log << "\n";
+      }
   if (log)
     *log << "sweep report: " << (out / "report.md").string() << ", " << fig.made.size()
          << " figures in " << fig.dir.string() << "\n";

@@ -92,7 +92,12 @@ nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
     const fs::path dir = out / p.name;
     nlohmann::json row = {{"name", p.name}, {"parameters", p.parameters}, {"folder", dir.string()}};
     const auto rec = read_json(dir / kSweepResultName);
-    row["status"] = rec.is_object() ? rec.value("status", "unknown") : "not run";
+    // Without a record: "missing" when the point has no folder (not run here, or its folder
+    // is elsewhere), "unfinished" when it has one (running now, or killed before the record).
+    std::error_code ec;
+    row["status"] = rec.is_object()             ? rec.value("status", "unknown")
+                    : fs::is_directory(dir, ec) ? "unfinished"
+                                                : "missing";
     const auto stats = read_json(dir / "run_stats.json");
     const auto eq = read_json(dir / "equilibrium.json");
     const auto an = read_json(dir / "analysis.json");

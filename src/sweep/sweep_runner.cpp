@@ -12,14 +12,17 @@
 #include "vdwsph/io/atomic_file.hpp"
 #include "vdwsph/sweep/sweep.hpp"
 
+#include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
 #include <fstream>
 #include <iomanip>
 #include <map>
 #include <ostream>
+#include <sched.h>
 #include <spawn.h>
 #include <sstream>
 #include <sys/wait.h>
@@ -100,7 +103,7 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
   return plan;
 }
 
-// argv for the child, and its environment (OMP_NUM_THREADS=1 added when absent).
+// argv for the child.
 std::vector<std::string> child_args(const SweepOptions &opt, const Sweep &sw, const Plan &plan) {
   std::vector<std::string> a = {opt.executable.string(), "run"};
   if (plan.action == Action::Restart) {
@@ -114,7 +117,8 @@ std::vector<std::string> child_args(const SweepOptions &opt, const Sweep &sw, co
   return a;
 }
 
-pid_t spawn(const std::vector<std::string> &args, const fs::path &log_file) {
+// Starts the child with this process's environment, OMP_NUM_THREADS=threads added when absent.
+pid_t spawn(const std::vector<std::string> &args, const fs::path &log_file, int threads) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log_file.c_str(),
@@ -131,7 +135,7 @@ pid_t spawn(const std::vector<std::string> &args, const fs::path &log_file) {
     has_omp = has_omp || env_store.back().rfind("OMP_NUM_THREADS=", 0) == 0;
   }
   if (!has_omp)
-    env_store.emplace_back("OMP_NUM_THREADS=1");
+    env_store.emplace_back("OMP_NUM_THREADS=" + std::to_string(threads));
   std::vector<char *> envp;
   for (auto &s : env_store)
     envp.push_back(s.data());
@@ -163,19 +167,81 @@ std::string fmt_seconds(double s) {
   return o.str();
 }
 
+// A positive integer of at most `max` (digits only), or 0.
+int positive_count(const char *text, int max) {
+  if (!text || !*text)
+    return 0;
+  long v = 0;
+  for (const char *c = text; *c; ++c) {
+    if (*c < '0' || *c > '9')
+      return 0;
+    v = v * 10 + (*c - '0');
+    if (v > max)
+      return 0;
+  }
+  return static_cast<int>(v);
+}
+
 } // namespace
+
+int affinity_cpus() {
+  // The mask can be larger than cpu_set_t's 1024 CPUs: grow it until the call accepts it.
+  for (int n = 1024; n <= (1 << 20); n *= 2) {
+    cpu_set_t *set = CPU_ALLOC(n);
+    if (!set)
+      break;
+    const std::size_t size = CPU_ALLOC_SIZE(n);
+    CPU_ZERO_S(size, set);
+    const int rc = sched_getaffinity(0, size, set);
+    const int count = rc == 0 ? CPU_COUNT_S(size, set) : 0;
+    CPU_FREE(set);
+    if (rc == 0)
+      return std::max(1, count);
+    if (errno != EINVAL)
+      break;
+  }
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+SweepThreads sweep_threads(const char *omp, const char *slurm) {
+  constexpr int kMaxThreads = 4096;
+  if (slurm) {
+    const int n = positive_count(slurm, kMaxThreads);
+    if (n == 0)
+      throw CaseError("environment variable SLURM_CPUS_PER_TASK = '" + std::string(slurm) +
+                      "': expected an integer in [1, " + std::to_string(kMaxThreads) +
+                      "] (the CPUs of each task: the threads of each run); nothing was run");
+    if (!omp)
+      return {n, "SLURM_CPUS_PER_TASK"};
+  }
+  if (omp)
+    // The caller's choice goes to the children unchanged (the OpenMP runtime validates it);
+    // a list ("4,2") or a value this does not read counts as one thread for the job count.
+    return {std::max(1, positive_count(omp, kMaxThreads)), "OMP_NUM_THREADS"};
+  return {1, "default"};
+}
 
 SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
   using Clock = std::chrono::steady_clock;
   const fs::path out = opt.out_dir.empty() ? fs::path("runs") / sw.name : opt.out_dir;
+  const SweepThreads threads =
+      sweep_threads(std::getenv("OMP_NUM_THREADS"), std::getenv("SLURM_CPUS_PER_TASK"));
   int jobs = opt.jobs >= 0 ? opt.jobs : sw.jobs;
-  if (jobs == 0)
-    jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const bool auto_jobs = jobs == 0;
+  if (auto_jobs)
+    jobs = std::max(1, affinity_cpus() / threads.threads);
 
-  // Every decision before anything runs, so that a refused folder leaves all untouched.
+  // Every decision before anything runs, so that a refused folder leaves all untouched. A
+  // selection plans its own points only: the others may be running elsewhere at this moment.
   std::vector<Plan> plans;
-  for (const auto &p : sw.points)
-    plans.push_back(plan_point(sw, p, out, opt.force));
+  if (opt.only)
+    for (const std::size_t k : *opt.only)
+      plans.push_back(plan_point(sw, sw.points.at(k), out, opt.force));
+  else
+    for (const auto &p : sw.points)
+      plans.push_back(plan_point(sw, p, out, opt.force));
+  if (static_cast<int>(plans.size()) < jobs)
+    jobs = std::max(1, static_cast<int>(plans.size()));
   SweepSummary sum;
   sum.total = static_cast<int>(plans.size());
   std::vector<const Plan *> todo;
@@ -190,9 +256,14 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
                << (pl.note.empty() ? "" : " (" + pl.note + ")") << "\n";
   }
   if (opt.log)
-    *opt.log << "sweep '" << sw.name << "': " << sum.total << " points, " << sum.skipped
-             << " with results, " << todo.size() << " to run, " << jobs
-             << " at a time -> " << out.string() << std::endl;
+    *opt.log << "sweep '" << sw.name << "': " << sum.total
+             << (opt.only ? " of " + std::to_string(sw.points.size()) + " points selected"
+                          : std::string(" points"))
+             << ", " << sum.skipped << " with results, " << todo.size() << " to run, " << jobs
+             << " at a time"
+             << (auto_jobs ? " (CPU affinity: " + std::to_string(affinity_cpus()) + ")" : "")
+             << ", " << threads.threads << " thread(s) each (" << threads.source << ") -> "
+             << out.string() << std::endl;
   if (opt.dry_run)
     return sum;
   fs::create_directories(out / "logs");
@@ -213,7 +284,7 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
       const Plan *pl = todo[next++];
       fs::create_directories(pl->dir);
       const fs::path log_file = out / "logs" / (pl->point->name + ".log");
-      const pid_t pid = spawn(child_args(opt, sw, *pl), log_file);
+      const pid_t pid = spawn(child_args(opt, sw, *pl), log_file, threads.threads);
       running[pid] = {pl, Clock::now()};
     }
     if (interrupt_requested() && !forwarded) {
@@ -265,11 +336,14 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
     }
   }
   sum.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  write_sweep_results(sw, out, collect_sweep_results(sw, out));
+  if (!opt.only)
+    write_sweep_results(sw, out, collect_sweep_results(sw, out));
   if (opt.log)
     *opt.log << "sweep '" << sw.name << "' done in " << fmt_seconds(sum.wall_seconds) << ": "
              << sum.ran << " ran, " << sum.skipped << " skipped, " << sum.failed << " failed, "
-             << sum.interrupted << " interrupted; results: " << (out / "results.csv").string()
+             << sum.interrupted << " interrupted; "
+             << (opt.only ? "gather the table with --report-only"
+                          : "results: " + (out / "results.csv").string())
              << std::endl;
   return sum;
 }

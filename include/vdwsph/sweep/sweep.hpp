@@ -23,6 +23,7 @@
 #include <iosfwd>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,12 +55,46 @@ inline constexpr std::size_t kMaxSweepPoints = 10000;
 // the sweep file, the key and the value.
 Sweep load_sweep(const std::filesystem::path &file);
 
+// A point of a sweep by its index (decimal digits: the position in Sweep::points, which is the
+// grid product in the file's order, last key fastest, then the [[runs]] in order: it depends on
+// the sweep file only) or by its folder name (names always hold a '_', so never read as an
+// index). Throws CaseError naming `option`, the value and what is allowed.
+std::size_t find_sweep_point(const Sweep &sweep, const std::string &index_or_name,
+                             const std::string &option = "--point");
+
+// "I/N" -> the indices k with k % N == I (round-robin, so that each shard gets points from all
+// over the grid and shards of a grid whose cost grows along an axis take about equal time).
+// N is at most the number of points (no empty shard). Throws CaseError naming `option`.
+std::vector<std::size_t> sweep_shard(const Sweep &sweep, const std::string &shard,
+                                     const std::string &option = "--shard");
+
+// The points as `vdwsph sweep FILE --list` prints them: "INDEX<TAB>NAME" lines, or JSON.
+void write_sweep_list(const Sweep &sweep, std::ostream &out, bool json);
+
+// CPUs this process may run on (its affinity mask: 1 under `taskset -c 0`, the allocation under
+// SLURM or cgroups), at least 1.
+int affinity_cpus();
+
+// Threads each run gets, and where the number comes from: OMP_NUM_THREADS when the caller set
+// it (passed to the children as it is), else SLURM_CPUS_PER_TASK (validated: an integer in
+// [1, 4096], else CaseError naming the variable), else 1. The arguments are the variables'
+// values (nullptr: not set).
+struct SweepThreads {
+  int threads = 1;
+  std::string source; // "OMP_NUM_THREADS", "SLURM_CPUS_PER_TASK" or "default"
+};
+SweepThreads sweep_threads(const char *omp_num_threads, const char *slurm_cpus_per_task);
+
 struct SweepOptions {
   std::filesystem::path out_dir;    // default runs/<sweep.name>
   std::filesystem::path executable; // the vdwsph binary that runs each point
-  int jobs = -1;                    // -1: the sweep file's value
+  int jobs = -1;                    // -1: the sweep file's value; 0: affinity CPUs / threads
   bool force = false;               // re-run points whose folder holds a different case
   bool dry_run = false;             // list what would run, run nothing
+  // Indices of the points to run (--point, --shard). Set: only those are planned and run, and
+  // nothing is written at the sweep level (no results.csv, results.json, report), so that
+  // several invocations at once never write the same file; `--report-only` gathers them.
+  std::optional<std::vector<std::size_t>> only;
   std::ostream *log = nullptr;
 };
 
@@ -68,7 +103,9 @@ struct SweepSummary {
   double wall_seconds = 0.0;
 };
 
-// Runs the points that have no result yet, then writes <out>/results.csv and results.json.
+// Runs the points that have no result yet, then (unless options.only) writes <out>/results.csv
+// and results.json. Throws CaseError before anything is written when a point's folder holds
+// another case (without force) or SLURM_CPUS_PER_TASK is not a CPU count.
 SweepSummary run_sweep(const Sweep &sweep, const SweepOptions &options);
 
 // The results table of the points' folders as they are now (also what run_sweep writes).

@@ -1,0 +1,174 @@
+#!/usr/bin/env bash
+# Cluster sweeps (issue 29): `vdwsph sweep FILE --list`, `--point K|NAME`, `--shard I/N` and the
+# `--report-only` gather. A tiny sweep (5 points of 100 particles to t = 1) run three ways -- one
+# local sweep, point by point, and in two shards -- gives the same results.csv once gathered:
+# identical text except the column wall_seconds (each run's own wall time). Then the rules a
+# point shares with the sweep (skip, refuse another case), the gather of a partial sweep (its
+# missing points listed), bad --point/--shard values and SLURM_CPUS_PER_TASK (exit 2, nothing
+# written), and the job count from the CPU affinity (`taskset -c 0`: one run at a time).
+# Usage: sweep_cli.sh VDWSPH_BINARY SOURCE_DIR
+set -euo pipefail
+vdwsph=$1
+src=$2
+work=$(mktemp -d "${TMPDIR:-/tmp}/vdwsph_sweep_cli.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+fail() {
+  echo "sweep_cli: FAIL: $*" >&2
+  exit 1
+}
+export OMP_NUM_THREADS=1
+unset SLURM_CPUS_PER_TASK
+cd "$work"
+cat >s.toml <<EOF
+[sweep]
+name = "tiny"
+template = "$src/cases/default_drop.toml"
+[set]
+"lattice.nx" = 10
+"lattice.ny" = 10
+"box.L" = 24.0
+"time.t_end" = 1.0
+"output.splash" = false
+"output.plots" = false
+[grid]
+"fluid.T0" = [0.5, 0.7]
+"fluid.mass" = [0.5, 0.8]
+[[runs]]
+"korteweg.K" = 1.0
+"fluid.T0" = 0.5
+"fluid.mass" = 0.8
+EOF
+
+# Runs "$@", expects exit status $1 and every further text before -- in its stdout + stderr.
+expect() {
+  local want=$1
+  shift
+  local texts=()
+  while [[ $1 != -- ]]; do
+    texts+=("$1")
+    shift
+  done
+  shift
+  set +e
+  "$@" >"$work/out.log" 2>&1
+  local code=$?
+  set -e
+  [[ $code -eq $want ]] || { cat "$work/out.log" >&2; fail "exit status $code, expected $want: $*"; }
+  for t in "${texts[@]}"; do
+    grep -qF -- "$t" "$work/out.log" || { cat "$work/out.log" >&2; fail "no '$t' in: $*"; }
+  done
+}
+# Every file under $1 with its checksum (a folder's state, to compare before and after).
+state() { (cd "$1" && find . -type f -print0 | sort -z | xargs -0 -r md5sum); }
+# results.csv without the column wall_seconds, the one field that differs between two runs.
+table() {
+  python3 - "$1" <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+i = rows[0].index("wall_seconds")
+for r in rows:
+    print(",".join(r[:i] + r[i + 1:]))
+PY
+}
+
+# --list: the grid in the file's order (keys sorted, the last fastest), then [[runs]].
+"$vdwsph" sweep s.toml --list >list.txt
+printf '0\tT0_0.5-mass_0.5\n1\tT0_0.5-mass_0.8\n2\tT0_0.7-mass_0.5\n3\tT0_0.7-mass_0.8\n4\tT0_0.5-mass_0.8-K_1\n' |
+  diff - list.txt || fail "--list"
+"$vdwsph" sweep s.toml --list --json >list.json
+python3 - list.json <<'PY' || fail "--list --json"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert [p["index"] for p in j["points"]] == list(range(5)), j
+assert j["points"][4]["parameters"] == {"korteweg.K": "1", "fluid.T0": "0.5", "fluid.mass": "0.8"}
+PY
+[[ ! -e runs ]] || fail "--list wrote runs/"
+
+# 1. One local sweep.
+expect 0 "5 ran" -- "$vdwsph" sweep s.toml -o A -j 2
+
+# 2. Point by point, by index and by name, in another order: no sweep-level file.
+expect 0 "1 of 5 points selected" "1 ran" -- "$vdwsph" sweep s.toml -o B --point 3
+expect 0 "1 ran" -- "$vdwsph" sweep s.toml -o B --point T0_0.5-mass_0.5
+expect 0 "1 ran" -- "$vdwsph" sweep s.toml -o B --point 4
+for f in results.csv results.json report.md report.json; do
+  [[ ! -e B/$f ]] || fail "--point wrote B/$f"
+done
+# A point with its result is skipped, its folder untouched.
+before=$(state B)
+expect 0 "skip (result exists (ok))" "0 ran, 1 skipped" -- "$vdwsph" sweep s.toml -o B --point 0
+[[ $(state B) == "$before" ]] || fail "a skipped --point changed B"
+# The gather of 3 of 5 points: every point a row, the two absent ones listed as missing.
+expect 0 "2 of 5 points missing (no folder): T0_0.5-mass_0.8 T0_0.7-mass_0.5" -- \
+  "$vdwsph" sweep s.toml -o B --report-only
+python3 - B <<'PY' || fail "the partial gather"
+import csv, json, sys
+rows = {r["name"]: r["status"] for r in csv.DictReader(open(sys.argv[1] + "/results.csv"))}
+assert rows == {"T0_0.5-mass_0.5": "ok", "T0_0.5-mass_0.8": "missing", "T0_0.7-mass_0.5": "missing",
+                "T0_0.7-mass_0.8": "ok", "T0_0.5-mass_0.8-K_1": "ok"}, rows
+rep = json.load(open(sys.argv[1] + "/report.json"))
+assert rep["missing"] == ["T0_0.5-mass_0.8", "T0_0.7-mass_0.5"], rep["missing"]
+PY
+grep -qF "Points without a result (2 of 5)" B/report.md || fail "report.md lacks the missing points"
+expect 0 "1 ran" -- "$vdwsph" sweep s.toml -o B --point 1
+expect 0 "1 ran" -- "$vdwsph" sweep s.toml -o B --point 2
+expect 0 "" -- "$vdwsph" sweep s.toml -o B --report-only
+
+# 3. Two shards: 0/2 takes the points 0, 2, 4 and 1/2 the points 1, 3.
+expect 0 "3 of 5 points selected" "3 ran" -- "$vdwsph" sweep s.toml -o C --shard 0/2
+[[ -d C/T0_0.5-mass_0.5 && -d C/T0_0.7-mass_0.5 && -d C/T0_0.5-mass_0.8-K_1 &&
+  ! -e C/T0_0.5-mass_0.8 && ! -e C/T0_0.7-mass_0.8 && ! -e C/results.csv ]] ||
+  fail "shard 0/2 wrote $(ls C)"
+expect 0 "2 of 5 points selected" "2 ran" -- "$vdwsph" sweep s.toml -o C --shard 1/2
+[[ ! -e C/results.csv ]] || fail "a shard wrote results.csv"
+expect 0 "" -- "$vdwsph" sweep s.toml -o C --report-only
+
+# The three tables: every point ran (so the comparison is of values), and they are the same.
+python3 - A/results.csv <<'PY' || fail "the local sweep's table"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 5 and all(r["status"] == "ok" and r["T_liquid"] and r["R"] for r in rows), rows
+PY
+table A/results.csv >A.txt
+table B/results.csv >B.txt
+table C/results.csv >C.txt
+diff A.txt B.txt || fail "point-by-point results.csv differs from the local sweep's"
+diff A.txt C.txt || fail "sharded results.csv differs from the local sweep's"
+# --list does not depend on what has run.
+"$vdwsph" sweep s.toml --list | diff - list.txt || fail "--list changed after the runs"
+
+# 4. A point whose folder holds another case is refused, as by the sweep; nothing changes.
+sed -i 's/^t_end = .*/t_end = 2.0/' B/T0_0.7-mass_0.8/case.toml
+grep -q '^t_end = 2.0' B/T0_0.7-mass_0.8/case.toml || fail "the case.toml edit did not apply"
+before=$(state B)
+expect 2 "sweep point 'T0_0.7-mass_0.8'" "differs" "--force" -- \
+  "$vdwsph" sweep s.toml -o B --point 3
+[[ $(state B) == "$before" ]] || fail "a refused --point changed B"
+
+# 5. Bad values: exit 2, the option, the value and what is allowed; nothing written.
+mkdir empty
+cd empty
+expect 2 "--point 99" "5 points" "0 to 4" -- "$vdwsph" sweep ../s.toml --point 99
+expect 2 "--point 'T0_9'" "index or name" -- "$vdwsph" sweep ../s.toml --point T0_9
+expect 2 "--shard 3/2" "0 <= I < N" -- "$vdwsph" sweep ../s.toml --shard 3/2
+expect 2 "--shard 'x'" "I/N" -- "$vdwsph" sweep ../s.toml --shard x
+expect 2 "--shard 0/6" "1 <= N <= 5" -- "$vdwsph" sweep ../s.toml --shard 0/6
+expect 2 "--point 1 and --shard 0/2" -- "$vdwsph" sweep ../s.toml --point 1 --shard 0/2
+expect 2 "--report-only" -- "$vdwsph" sweep ../s.toml --shard 0/2 --report-only
+expect 2 "--list" -- "$vdwsph" sweep ../s.toml --list --point 1
+expect 2 "--report-only" "does not exist" -- "$vdwsph" sweep ../s.toml --report-only -o nowhere
+expect 2 "SLURM_CPUS_PER_TASK" "'four'" "[1, 4096]" -- \
+  env -u OMP_NUM_THREADS SLURM_CPUS_PER_TASK=four "$vdwsph" sweep ../s.toml --point 0
+[[ -z $(ls -A .) ]] || fail "a refused command wrote $(ls -A .)"
+cd ..
+
+# 6. Threads from SLURM_CPUS_PER_TASK (the caller's OMP_NUM_THREADS first), jobs from the
+# affinity mask divided by the threads.
+expect 0 "2 thread(s) each (SLURM_CPUS_PER_TASK)" -- \
+  env -u OMP_NUM_THREADS SLURM_CPUS_PER_TASK=2 "$vdwsph" sweep s.toml -o D --dry-run
+expect 0 "1 thread(s) each (OMP_NUM_THREADS)" -- \
+  env SLURM_CPUS_PER_TASK=2 "$vdwsph" sweep s.toml -o D --dry-run
+if command -v taskset >/dev/null && taskset -c 0 true 2>/dev/null; then
+  expect 0 "1 at a time (CPU affinity: 1)" -- taskset -c 0 "$vdwsph" sweep s.toml -o D --dry-run
+fi
+echo "sweep_cli: ok"
