@@ -3,7 +3,7 @@
 # `--report-only` gather. A tiny sweep (5 points of 100 particles to t = 1) run three ways -- one
 # local sweep, point by point, and in two shards -- gives the same results.csv once gathered:
 # identical text except the column wall_seconds (each run's own wall time). Then the rules a
-# point shares with the sweep (skip, refuse another case), the gather of a partial sweep (its
+# point shares with the sweep (skip, continue after SIGTERM, refuse another case), the gather of a partial sweep (its
 # missing points listed), bad --point/--shard values and SLURM_CPUS_PER_TASK (exit 2, nothing
 # written), and the job count from the CPU affinity (`taskset -c 0`: one run at a time).
 # Usage: sweep_cli.sh VDWSPH_BINARY SOURCE_DIR
@@ -145,7 +145,34 @@ expect 2 "sweep point 'T0_0.7-mass_0.8'" "differs" "--force" -- \
   "$vdwsph" sweep s.toml -o B --point 3
 [[ $(state B) == "$before" ]] || fail "a refused --point changed B"
 
-# 5. Bad values: exit 2, the option, the value and what is allowed; nothing written.
+# 5. A point interrupted (SIGTERM, as SLURM sends before the time limit) is continued from its
+# checkpoint by the next --point and ends as the uninterrupted run: the same final snapshot
+# (h5diff: every dataset and attribute) and diagnostics.csv.
+sed 's/"time.t_end" = 1.0/"time.t_end" = 40.0/; s/^"fluid.mass" = \[.*/"fluid.mass" = [0.8]/' s.toml |
+  sed '/^\[\[runs\]\]/,$d' >long.toml
+expect 0 "1 ran" -- "$vdwsph" sweep long.toml -o ref --point 1
+pt=T0_0.7-mass_0.8
+"$vdwsph" sweep long.toml -o int --point $pt >int.log 2>&1 &
+sweep_pid=$!
+for _ in $(seq 1 600); do
+  [[ -e int/$pt/snap_000000.h5part ]] && break
+  sleep 0.05
+done
+sleep 0.2
+kill -TERM $sweep_pid
+set +e
+wait $sweep_pid
+code=$?
+set -e
+[[ $code -eq 143 ]] || { cat int.log >&2; fail "the interrupted --point exited $code, not 143"; }
+grep -q '"status": "interrupted"' int/$pt/sweep_result.json || fail "no interrupted record"
+expect 0 "restart (continued from its checkpoint)" "1 ran" -- \
+  "$vdwsph" sweep long.toml -o int --point 1
+last=$(cd ref/$pt && ls snap_*.h5part | tail -1)
+h5diff ref/$pt/$last int/$pt/$last || fail "the continued point's $last differs"
+cmp ref/$pt/diagnostics.csv int/$pt/diagnostics.csv || fail "the continued diagnostics.csv differs"
+
+# 6. Bad values: exit 2, the option, the value and what is allowed; nothing written.
 mkdir empty
 cd empty
 expect 2 "--point 99" "5 points" "0 to 4" -- "$vdwsph" sweep ../s.toml --point 99
@@ -162,7 +189,7 @@ expect 2 "SLURM_CPUS_PER_TASK" "'four'" "[1, 4096]" -- \
 [[ -z $(ls -A .) ]] || fail "a refused command wrote $(ls -A .)"
 cd ..
 
-# 6. Threads from SLURM_CPUS_PER_TASK (the caller's OMP_NUM_THREADS first), jobs from the
+# 7. Threads from SLURM_CPUS_PER_TASK (the caller's OMP_NUM_THREADS first), jobs from the
 # affinity mask divided by the threads.
 expect 0 "2 thread(s) each (SLURM_CPUS_PER_TASK)" -- \
   env -u OMP_NUM_THREADS SLURM_CPUS_PER_TASK=2 "$vdwsph" sweep s.toml -o D --dry-run

@@ -126,7 +126,8 @@ Sweep load_sweep(const fs::path &file) {
     } else if (key == "jobs") {
       auto i = v.as_integer();
       if (!i || i->get() < 0 || i->get() > 1024)
-        fail(file, &v, "sweep.jobs must be an integer in [0, 1024] (0: one per core)");
+        fail(file, &v,
+             "sweep.jobs must be an integer in [0, 1024] (0: the CPUs this process may use)");
       sw.jobs = static_cast<int>(i->get());
     } else {
       fail(file, &v, "unknown key sweep." + key + " (allowed: name, template, jobs)");

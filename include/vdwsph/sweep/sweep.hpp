@@ -1,11 +1,12 @@
 // Sweeps: a case template plus a parameter grid (a TOML sweep file) -> many runs, run
-// concurrently as child `vdwsph run` processes (one per core by default), each in its own folder,
-// each skipped when its result already exists, and one results table at the end.
+// concurrently as child `vdwsph run` processes (one per CPU of the affinity mask by default),
+// each in its own folder, each skipped when its result already exists, and one results table at
+// the end. On a cluster the scheduler runs the points one by one (--point) or in shards.
 //
 //   [sweep]
 //   name = "fig1a"
 //   template = "../default_drop.toml"   # relative to the sweep file
-//   jobs = 0                            # concurrent runs; 0: one per core
+//   jobs = 0                            # concurrent runs; 0: from the CPU affinity
 //   [set]                               # overrides of every run
 //   "equilibrium.enabled" = true
 //   [grid]                              # the cartesian product of these lists
