@@ -58,6 +58,14 @@ expect() {
     grep -qF -- "$t" "$work/out.log" || { cat "$work/out.log" >&2; fail "no '$t' in: $*"; }
   done
 }
+# The last command's figures all rendered (no drop here checks equilibrium: the figures of
+# drops in equilibrium have no points, and gnuplot refuses an empty plot clause).
+figures_rendered() {
+  if grep -qF "gnuplot failed" "$work/out.log"; then
+    cat "$work/out.log" >&2
+    fail "a figure did not render"
+  fi
+}
 # Every file under $1 with its checksum (a folder's state, to compare before and after).
 state() { (cd "$1" && find . -type f -print0 | sort -z | xargs -0 -r md5sum); }
 # results.csv without the column wall_seconds, the one field that differs between two runs.
@@ -109,6 +117,7 @@ assert rows == {"T0_0.5-mass_0.5": "ok", "T0_0.5-mass_0.8": "missing", "T0_0.7-m
 rep = json.load(open(sys.argv[1] + "/report.json"))
 assert rep["missing"] == ["T0_0.5-mass_0.8", "T0_0.7-mass_0.5"], rep["missing"]
 PY
+figures_rendered
 grep -qF "Points without a result (2 of 5)" B/report.md || fail "report.md lacks the missing points"
 expect 0 "1 ran" -- "$vdwsph" sweep s.toml -o B --point 1
 expect 0 "1 ran" -- "$vdwsph" sweep s.toml -o B --point 2
@@ -121,7 +130,8 @@ expect 0 "3 of 5 points selected" "3 ran" -- "$vdwsph" sweep s.toml -o C --shard
   fail "shard 0/2 wrote $(ls C)"
 expect 0 "2 of 5 points selected" "2 ran" -- "$vdwsph" sweep s.toml -o C --shard 1/2
 [[ ! -e C/results.csv ]] || fail "a shard wrote results.csv"
-expect 0 "" -- "$vdwsph" sweep s.toml -o C --report-only
+expect 0 "fig6 left out: no drop reached equilibrium" -- "$vdwsph" sweep s.toml -o C --report-only
+figures_rendered
 
 # The three tables: every point ran (so the comparison is of values), and they are the same.
 python3 - A/results.csv <<'PY' || fail "the local sweep's table"

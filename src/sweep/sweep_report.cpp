@@ -270,8 +270,8 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
        << "set xlabel 'density'\nset ylabel 'temperature'\nset key outside right\n"
        << "set title 'Fig. 1b: liquid and vapor states of the drops (open: K = 1)'\n"
        << "set xrange [0:2]\nset yrange [0.2:" << g(std::max(1.25, Tc * 1.05)) << "]\n"
-       << "plot " << phase_curve_plot("fig1b.dat") << ", \\\n     " << liq << ", \\\n     " << vap
-       << "\n";
+       << "plot " << phase_curve_plot("fig1b.dat")
+       << (liq.empty() ? "" : ", \\\n     " + liq + ", \\\n     " + vap) << "\n";
     fig.render("fig1b", d.str(), gp.str());
   }
   // Fig. 2: four equilibrated drops spread in temperature: (rho_i, T_i) over the phase diagram
@@ -400,14 +400,16 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
     gp << plot_preamble("fig5", 1000, 700)
        << "set xlabel 'T'\nset ylabel 'sigma = R (p_l - p_v)'\nset key outside right\n"
        << "set title 'Fig. 5: surface tension (2D Young-Laplace) and square-gradient theory'\n"
-       << "plot " << pts << ", \\\n     'fig5.dat' index " << theory
+       << "plot " << (pts.empty() ? "" : pts + ", \\\n     ") << "'fig5.dat' index " << theory
        << " using 1:2 with lines lw 2 lc rgb 'black' title 'square gradient, K = " << g(K0, 3)
        << "', \\\n     'fig5.dat' index " << theory
        << " using 1:3 with lines lw 2 dt 2 lc rgb 'black' title 'K + K_{coh}(H = " << g(H_med, 3)
        << ")', \\\n     'fig5.dat' index " << theory
-       << " using 1:4 with lines lw 1 dt 3 lc rgb 'black' title 'K = 1 + K_{coh}', \\\n     'fig5.dat' index "
-       << theory << " using 1:5 with lines lw 2 lc rgb '#cc4400' title 'non-local cohesion, K = "
-       << g(K0, 3) << "'\n";
+       << " using 1:4 with lines lw 1 dt 3 lc rgb 'black' title 'K = 1 + K_{coh}', \\\n     "
+          "'fig5.dat' index "
+       << theory
+       << " using 1:5 with lines lw 2 lc rgb '#cc4400' title 'non-local cohesion, K = " << g(K0, 3)
+       << "'\n";
     fig.render("fig5", d.str(), gp.str());
     summary["sigma_theory"] = {{"K", K0}, {"H_median_interface", H_med}, {"K_coh", Kc}};
   }
@@ -422,7 +424,13 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
     gp << plot_preamble("fig6", 1000, 700)
        << "set xlabel 'T'\nset ylabel 'equimolar radius R (Eq. 27)'\nset key outside right\n"
        << "set title 'Fig. 6: equimolar radius against temperature'\nplot " << pts << "\n";
-    fig.render("fig6", d.str(), gp.str());
+    // No drop in equilibrium (none checked it, or a gather of a few points): nothing to draw.
+    if (pts.empty()) {
+      if (log)
+        *log << "sweep report: fig6 left out: no drop reached equilibrium\n";
+    } else {
+      fig.render("fig6", d.str(), gp.str());
+    }
   }
   // Figs. 7 and 8: Clausius-Clapeyron, all points with vapor and the filtered ones (drops in
   // equilibrium with a vapor atmosphere), and the exact binodal.
