@@ -11,6 +11,7 @@
 #include <functional>
 #include <sched.h>
 #include <string>
+#include <unistd.h>
 
 using namespace vdw;
 namespace fs = std::filesystem;
@@ -21,7 +22,8 @@ const fs::path kCases = fs::path(VDWSPH_SOURCE_DIR) / "cases";
 
 // A sweep file in a fresh scratch folder whose template is the default drop.
 fs::path write_sweep(const std::string &name, const std::string &body) {
-  const fs::path dir = fs::temp_directory_path() / ("vdwsph_test_sweep_" + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("vdwsph_test_sweep_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "s.toml") << "[sweep]\nname = \"" << name << "\"\ntemplate = \""

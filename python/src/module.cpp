@@ -456,7 +456,9 @@ PYBIND11_MODULE(_vdwsph, m) {
       .def_property_readonly("alpha", [](const vdw::Case &c) { return c.model.eos.alpha; })
       .def_property_readonly("beta", [](const vdw::Case &c) { return c.model.eos.beta; })
       .def_readonly("echo", &vdw::Case::echo, "every key with its effective value (TOML text)")
-      .def("to_toml", &vdw::to_toml, "the effective case as TOML text (all keys)")
+      .def(
+          "to_toml", [](const vdw::Case &c) { return vdw::to_toml(c); },
+          "the effective case as TOML text (all keys)")
       .def("__repr__", [](const vdw::Case &c) {
         return "<vdwsph.Case '" + c.name + "' from '" + c.file.string() + "', " +
                std::to_string(c.lattice.nx * c.lattice.ny) + " particles>";
