@@ -1,9 +1,20 @@
-// Heat conduction (paper Eq. 5 and Eq. 12 third term):
+// Heat conduction (paper Eq. 5 and Eq. 12 third term), constant kappa, in two forms.
 //
-//   q_i      = -kappa (grad T)_i,  (grad T)_i = sum_j m_j/rho_ij (T_j - T_i) grad_i W_ij   (Eq. 14 form)
+// Flux form, Eq. 12 as printed:
+//   q_i      = -kappa (grad T)_i,  (grad T)_i = sum_j m_j/rho_ij (T_j - T_i) grad_i W_ij  (Eq. 14)
 //   dU_i/dt += -sum_j m_j (q_i/rho_i^2 + q_j/rho_j^2) . grad_i W_ij
 //
-// Pairwise antisymmetric: the heat leaving i arrives at j, so the internal energy is conserved.
+// Pairwise form (Brookshaw 1985; Cleary & Monaghan 1999), with w_ij = W'(r_ij)/r_ij < 0:
+//   dU_i/dt += sum_j 2 kappa m_j (T_i - T_j) w_ij / (rho_i rho_j)
+// i.e. (kappa/rho_i) times the Laplacian of laplacian.hpp with V_j = m_j/rho_j. Both tend to
+// -div(q)/rho and both are pairwise antisymmetric in m_i dU_i, so the internal energy is conserved.
+// They differ in the sign of what each pair exchanges. In the pairwise form each pair moves heat
+// from the hotter particle to the colder one, whatever the densities: no particle colder than all
+// its neighbours is cooled, and sum_i m_i (dU_i/dt)/T_i >= 0 (the second law). The flux form gives
+// no such guarantee: q_i/rho_i^2 is divided by the square of a sparse vapor's density, and at a
+// vapor particle next to a liquid its own term -(q_i/rho_i^2) . sum_j m_j grad_i W_ij, which
+// couples the vapor's temperature gradient to the liquid's density gradient, can cool the coldest
+// particle (docs/deviations.md; tests/test_conduction.cpp).
 #pragma once
 
 #include "vdwsph/pair_loop.hpp"
@@ -14,9 +25,14 @@ namespace vdw {
 template <class T> struct HeatConductionOf {
   T du{};
 
-  // qi, qj are q/rho^2 of the two particles.
+  // Flux form: qi, qj are q/rho^2 of the two particles.
   void add(const PairGradient<T> &g, T m_j, T qix, T qiy, T qjx, T qjy) {
     du -= m_j * ((qix + qjx) * g.x + (qiy + qjy) * g.y);
+  }
+
+  // Pairwise form: w_r = W'(r)/r of the pair, inv_rho = 1/rho of each particle.
+  void add_pairwise(T w_r, T m_j, T T_i, T T_j, T inv_rho_i, T inv_rho_j, double two_kappa) {
+    du += two_kappa * (m_j * inv_rho_i * inv_rho_j * (T_i - T_j) * w_r);
   }
 };
 
