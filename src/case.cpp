@@ -273,6 +273,14 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("transport", "eta", m.eta, non_negative, "must be >= 0", e);
   r.get("transport", "zeta", m.zeta, non_negative, "must be >= 0", e);
   r.get("transport", "kappa", m.kappa, non_negative, "must be >= 0", e);
+  std::string conduction_form = m.conduction_form == ConductionForm::flux ? "flux" : "pairwise";
+  r.get(
+      "transport", "conduction_form", conduction_form,
+      [](const std::string &s) { return s == "flux" || s == "pairwise"; },
+      "allowed: flux (Eq. 12 as printed), pairwise (heat from hot to cold at any density, "
+      "docs/deviations.md section 12)",
+      e);
+  m.conduction_form = conduction_form == "flux" ? ConductionForm::flux : ConductionForm::pairwise;
   r.get("korteweg", "K", m.K, non_negative, "must be >= 0", e);
 
   std::string kernel_type{kernel_name(m.kernel)};

@@ -662,6 +662,7 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
                            model_.viscosity ? model_.zeta : 0.0};
   const KortewegTensor kort{model_.K};
   const double kappa = model_.kappa;
+  const bool pairwise = model_.conduction_form == ConductionForm::pairwise;
   double *rec = force_record_.data();
   // lane_count particles at a time (ParticleBlock).
   for_rows(chunk, [&](auto b) VDWSPH_INLINE {
@@ -682,8 +683,9 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
                              st.xx / rho2,
                              st.xy / rho2,
                              st.yy / rho2,
-                             -kappa * b.at(f.dT_dx) / rho2,
-                             -kappa * b.at(f.dT_dy) / rho2,
+                             // pairwise: T and 1/rho (heat_conduction.hpp add_pairwise)
+                             pairwise ? b.at(f.T) : -kappa * b.at(f.dT_dx) / rho2,
+                             pairwise ? T(1.0) / rho : -kappa * b.at(f.dT_dy) / rho2,
                              T(0.0),
                              T(0.0),
                              T(0.0)};
@@ -717,6 +719,8 @@ VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, Row
     const bool cohesion = all || model_.cohesion;
     const bool korteweg = all || model_.korteweg;
     const double alpha = model_.eos.alpha;
+    const bool pairwise = model_.conduction_form == ConductionForm::pairwise;
+    const double two_kappa = 2.0 * model_.kappa;
     // The partner's fields, one record per particle (rhs.hpp), filled by the gradient stage.
     const double *rec = force_record_.data();
     constexpr std::size_t stride = force_stride;
@@ -756,8 +760,12 @@ VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, Row
                              const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
         const auto g = gradient_from(w, dx, dy);
         acc.stress.add(g, m_j, {i.b.a, i.b.b, i.b.c}, {b.a, b.b, b.c}, dvx, dvy, energy);
-        if (conduction)
-          acc.heat.add(g, m_j, i.b.d, i.c.a, b.d, c.a);
+        if (conduction) {
+          if (pairwise)
+            acc.heat.add_pairwise(w, m_j, i.b.d, b.d, i.c.a, c.a, two_kappa);
+          else
+            acc.heat.add(g, m_j, i.b.d, i.c.a, b.d, c.a);
+        }
       };
       auto long_terms = [&](LongAcc &acc, const QuadLanes &own_c, const QuadLanes &c,
                             const Lanes &m_j, const Lanes &dvx, const Lanes &dvy, const Lanes &dx,

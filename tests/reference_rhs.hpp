@@ -332,6 +332,8 @@ Result evaluate_with(const Model &model, std::span<const double> mass, std::span
   //           + alpha sum_j m_j dv . grad_i W^H_ij                                  cohesive
   //           heating
   //           - sum_j m_j (q_i/rho_i^2 + q_j/rho_j^2) . grad_i W_ij,  q = -kappa grad T
+  //             (or, with conduction_form = pairwise, + 2 kappa sum_j m_j (T_i - T_j) w_ij /
+  //             (rho_i rho_j), w_ij = (dW_ij/dr)/r)
   // Eq. 12 has no Korteweg work (deviations.md section 4). Each component is one sum over all its
   // contributions, whatever their term: its bound holds for any grouping of them.
   const double alpha = eos.alpha;
@@ -360,7 +362,11 @@ Result evaluate_with(const Model &model, std::span<const double> mass, std::span
         ay.add(m(j) * f.y);
         if (model.energy)
           du.add(0.5 * m(j) * (dvx * f.x + dvy * f.y));
-        if (conduction) {
+        if (conduction && model.conduction_form == ConductionForm::pairwise) {
+          // dU_i/dt += 2 kappa m_j (T_i - T_j) (dW/dr)/r / (rho_i rho_j) (deviations.md 12)
+          du.add(2.0 * model.kappa *
+                 (m(j) * (out.T[i] - out.T[j]) * w / (out.rho[i] * out.rho[j])));
+        } else if (conduction) {
           const Vec qi = heat_flux_over_rho2(i), qj = heat_flux_over_rho2(j);
           du.add(-(m(j) * ((qi.x + qj.x) * g.x + (qi.y + qj.y) * g.y)));
         }

@@ -65,6 +65,13 @@ BOOST_AUTO_TEST_CASE(overrides_apply_and_are_checked) {
   BOOST_TEST((c.model.kernel == vdw::KernelType::lucy)); // the paper's, by default
   BOOST_TEST((load_case(kDefault, {"kernel.type=wendland-c2"}).model.kernel ==
               vdw::KernelType::wendland_c2));
+  BOOST_TEST((c.model.conduction_form == vdw::ConductionForm::flux)); // Eq. 12 as printed
+  BOOST_TEST((load_case(kDefault, {"transport.conduction_form=pairwise"}).model.conduction_form ==
+              vdw::ConductionForm::pairwise));
+  const std::string form = error_of("", {"transport.conduction_form=upwind"});
+  BOOST_TEST(contains(form, "transport.conduction_form"));
+  BOOST_TEST(contains(form, "upwind"));
+  BOOST_TEST(contains(form, "pairwise"));
   const std::string e = error_of("", {"fluid.mass=-1"});
   BOOST_TEST(contains(e, "--set"));
   BOOST_TEST(contains(e, "fluid.mass"));

@@ -178,15 +178,19 @@ struct Outcome {
 
 BOOST_DATA_TEST_CASE(fast_rhs_matches_the_reference_for_every_combination_of_terms,
                      bdata::make({"lucy", "wendland-c2"}) * bdata::make({"off", "paper", "fixed"}) *
-                         bdata::make({"equal masses", "varied masses"}),
-                     kernel, adke, masses) {
+                         bdata::make({"equal masses", "varied masses"}) *
+                         bdata::make({"flux", "pairwise"}),
+                     kernel, adke, masses, conduction_form) {
   const auto start = std::chrono::steady_clock::now();
   const Scene scene = make_scene(std::string(masses) == "equal masses", 2026);
   const std::size_t n = scene.mass.size();
   std::array<Outcome, 32> runs;
   for (unsigned mask = 0; mask < 32; ++mask) {
-    BOOST_TEST_CONTEXT(kernel << ", ADKE " << adke << ", " << masses << ": " << describe(mask)) {
+    BOOST_TEST_CONTEXT(kernel << ", ADKE " << adke << ", " << masses << ", " << conduction_form
+                              << " conduction: " << describe(mask)) {
       Model model = base_model(kernel, adke);
+      model.conduction_form = std::string(conduction_form) == "pairwise" ? ConductionForm::pairwise
+                                                                         : ConductionForm::flux;
       set_terms(model, mask);
       SphRhs rhs(model, scene.mass);
       const auto size = static_cast<std::size_t>(rhs.layout().size());

@@ -27,6 +27,10 @@ struct AdkeParameters {
   bool scale_long_range = true;
 };
 
+// The discretization of Eq. 12's heat flux term (terms/heat_conduction.hpp, docs/deviations.md
+// section 12): flux is Eq. 12 as printed, pairwise moves heat from hot to cold at any density.
+enum class ConductionForm { flux, pairwise };
+
 struct Model {
   PeriodicBox box{};
   VanDerWaals eos{};
@@ -39,6 +43,7 @@ struct Model {
   double zeta = 0.1;  // bulk viscosity, Eq. 4
   double kappa = 5.0; // heat conductivity, Eq. 5
   double K = 0.1;     // gradient energy coefficient, Eq. 6
+  ConductionForm conduction_form = ConductionForm::flux; // the paper's
 
   bool viscosity = true;
   bool conduction = true;

@@ -145,6 +145,7 @@ private:
   //   particle record  x, y, R, h                   (load_state, pilot_density_and_radii)
   //   gradient record  x, y, m/rho^H, rho^H | vx, vy, rho, T
   //   force record     x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
+  //                    (q_x, q_y hold T and 1/rho with the pairwise conduction)
   // The later sweeps take the positions from their own records, so each step reads one record per
   // partner fewer. The mass is in none of them: it is a constant when all masses are equal (the
   // usual case, uniform_mass_), else gathered from m_; H is gathered from the fields only where
