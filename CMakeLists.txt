@@ -24,48 +24,7 @@ if(VDWSPH_SANITIZE)
   # (src/io/h5part.cpp); silenced here only, so VDWSPH_WERROR still works with the sanitizers.
   add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 endif()
-# Instruction set: the pair loops run one SIMD lane per particle row (include/vdwsph/simd.hpp),
-# 8 lanes with AVX-512, 4 with AVX2 and 2 with the SSE2 baseline. "auto" builds for the widest of
-# x86-64-v4 (AVX-512) and x86-64-v3 (AVX2 + FMA) that the compiler targets and this machine runs,
-# else for the compiler's default; "none" keeps the default; any other value is passed to -march.
-# The results are bitwise the same for every choice: -ffp-contract=off keeps a * b + c as two
-# rounded operations in scalar and vector code. Applied directory-wide, so that the library and
-# the tests inline the same lane width. (valgrind stops on AVX-512: profile with x86-64-v3.)
-set(VDWSPH_ARCH "auto" CACHE STRING "-march for every target: auto, none, or a -march value")
-if(VDWSPH_ARCH STREQUAL "auto")
-  include(CheckCXXSourceRuns)
-  set(VDWSPH_MARCH "")
-  # A fused multiply-add in the level's widest vectors: compiles and runs only where it is supported.
-  foreach(level_bits IN ITEMS "v4;512;_mm512_reduce_add_pd(v) == 32.0"
-                              "v3;256;_mm256_cvtsd_f64(v) == 4.0")
-    list(GET level_bits 0 level)
-    list(GET level_bits 1 bits)
-    list(GET level_bits 2 check)
-    set(CMAKE_REQUIRED_FLAGS "-march=x86-64-${level}")
-    check_cxx_source_runs("
-      #include <immintrin.h>
-      int main() {
-        volatile double a = 1.5;
-        __m${bits}d v = _mm${bits}_fmadd_pd(_mm${bits}_set1_pd(a), _mm${bits}_set1_pd(2.0),
-                                           _mm${bits}_set1_pd(1.0));
-        return ${check} ? 0 : 1;
-      }" VDWSPH_RUNS_X86_64_${level})
-    unset(CMAKE_REQUIRED_FLAGS)
-    if(VDWSPH_RUNS_X86_64_${level})
-      set(VDWSPH_MARCH "x86-64-${level}")
-      break()
-    endif()
-  endforeach()
-elseif(VDWSPH_ARCH STREQUAL "none")
-  set(VDWSPH_MARCH "")
-else()
-  set(VDWSPH_MARCH "${VDWSPH_ARCH}")
-endif()
-if(VDWSPH_MARCH)
-  add_compile_options(-march=${VDWSPH_MARCH})
-endif()
-add_compile_options(-ffp-contract=off)
-message(STATUS "vdwsph: -march=${VDWSPH_MARCH} (VDWSPH_ARCH=${VDWSPH_ARCH}), -ffp-contract=off")
+include(cmake/arch.cmake) # VDWSPH_ARCH: the -march of the RHS engine only
 
 if(VDWSPH_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "VDWSPH_FUZZ needs clang++ (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
@@ -81,6 +40,7 @@ find_package(OpenMP COMPONENTS CXX)
 
 # Library sources are every .cpp under src/ (one file, one job); apps/ holds the driver.
 file(GLOB_RECURSE VDWSPH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
+list(FILTER VDWSPH_SOURCES EXCLUDE REGEX "/src/engine/") # cmake/engine.cmake
 add_library(vdwsph_lib ${VDWSPH_SOURCES})
 add_library(vdwsph::vdwsph ALIAS vdwsph_lib)
 set_target_properties(vdwsph_lib PROPERTIES OUTPUT_NAME vdwsph EXPORT_NAME vdwsph)
@@ -103,14 +63,7 @@ if(VDWSPH_WERROR)
   list(APPEND VDWSPH_WARNINGS -Werror)
 endif()
 target_compile_options(vdwsph_lib PRIVATE ${VDWSPH_WARNINGS})
-# GCC 12 reports _mm256_undefined_pd inside Eigen's AVX-512 matrix-product packing (the dense
-# solves of the planar interface and finite-drop theories) as maybe-uninitialized: a false positive in
-# system headers.
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND VDWSPH_MARCH MATCHES "v4|avx512|native")
-  set_source_files_properties(src/analysis/interface_theory.cpp
-    src/analysis/finite_drop_theory.cpp PROPERTIES
-    COMPILE_OPTIONS -Wno-maybe-uninitialized)
-endif()
+include(cmake/engine.cmake)
 target_compile_definitions(vdwsph_lib PUBLIC
   VDWSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -11,6 +11,7 @@
 // for the steps also rhs_per_step and steps_per_s. Output: --benchmark_out=F
 // --benchmark_format=json.
 #include "bench_scene.hpp"
+#include "engine/rhs_engine.hpp"
 
 #include "vdwsph/integrators/sundials_integrators.hpp"
 #include "vdwsph/integrators/verlet_pc.hpp"
@@ -75,12 +76,12 @@ void bm_rhs(benchmark::State &st, int scale, bool fresh, const std::string &kern
 }
 
 // One phase alone, on the outputs of a full evaluation of the same state.
-void bm_phase(benchmark::State &st, int scale, SphRhs::Phase phase) {
+void bm_phase(benchmark::State &st, int scale, RhsEngine::Phase phase) {
   auto &s = scene(scale);
   std::vector<double> ydot(s.init.y.size());
   s.rhs->evaluate(0.0, s.init.y.data(), ydot.data());
   for (auto _ : st) {
-    s.rhs->run_phase(phase, s.init.y.data(), ydot.data());
+    engine_of(*s.rhs).run_phase(phase, s.init.y.data(), ydot.data());
     benchmark::DoNotOptimize(ydot.data());
     benchmark::ClobberMemory();
   }
@@ -130,11 +131,11 @@ int main(int argc, char **argv) {
   benchmark::AddCustomContext("omp_threads", std::to_string(threads));
   const char *wait = std::getenv("OMP_WAIT_POLICY");
   benchmark::AddCustomContext("omp_wait_policy", wait ? wait : "(default)");
-  const std::vector<std::pair<const char *, SphRhs::Phase>> phases{
-      {"neighbors", SphRhs::Phase::neighbors},
-      {"density", SphRhs::Phase::density},
-      {"gradients", SphRhs::Phase::gradients},
-      {"forces", SphRhs::Phase::forces}};
+  const std::vector<std::pair<const char *, RhsEngine::Phase>> phases{
+      {"neighbors", RhsEngine::Phase::neighbors},
+      {"density", RhsEngine::Phase::density},
+      {"gradients", RhsEngine::Phase::gradients},
+      {"forces", RhsEngine::Phase::forces}};
   for (int scale : {1, 2, 4, 8}) {
     const std::string n = "/N:" + std::to_string(900 * scale * scale);
     for (const auto &[name, phase] : phases)

@@ -1,5 +1,5 @@
 // What memory costs a sweep at large N: the same K consecutive chunks of the wavefront
-// (SphRhs::chunk_plan(), chunks in the middle of the internal order, in the drop's bulk) timed
+// (RhsEngine::chunk_plan(), chunks in the middle of the internal order, in the drop's bulk) timed
 //   cold  inside a whole sweep of the phase (the sweep runs up to them, times them, and goes on),
 //         where their slots come from memory and their partners' records from wherever the sweep
 //         left them, as in every evaluation;
@@ -14,6 +14,7 @@
 //
 // One thread is the setting of the measurement: run it with OMP_NUM_THREADS=1.
 #include "bench_scene.hpp"
+#include "engine/rhs_engine.hpp"
 #include "paired_stats.hpp"
 
 #include <algorithm>
@@ -27,7 +28,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using vdw::bench::quantile;
-using Phase = vdw::SphRhs::Phase;
+using Phase = vdw::RhsEngine::Phase;
 
 int positive(const char *arg, const char *what) {
   return vdw::bench::positive_argument("cache_penalty", arg, what);
@@ -53,8 +54,8 @@ int main(int argc, char **argv) try {
   std::vector<double> ydot(scene.init.y.size());
   rhs.evaluate(0.0, y, ydot.data());
   for (const Phase p : {Phase::density, Phase::gradients, Phase::forces})
-    rhs.run_phase(p, y, ydot.data());
-  const std::size_t n = rhs.chunk_plan().chunks();
+    engine_of(rhs).run_phase(p, y, ydot.data());
+  const std::size_t n = engine_of(rhs).chunk_plan().chunks();
   const char *names[] = {"density", "gradients", "forces"};
   for (const std::size_t k : windows) {
     if (k > n)
@@ -67,15 +68,15 @@ int main(int argc, char **argv) try {
     for (const Phase p : {Phase::density, Phase::gradients, Phase::forces}) {
       std::vector<double> cold, warm, ratio;
       for (int r = 0; r < rounds; ++r) {
-        rhs.run_phase_on_chunks(p, 0, c0, ydot.data());
+        engine_of(rhs).run_phase_on_chunks(p, 0, c0, ydot.data());
         const auto t0 = Clock::now();
-        rhs.run_phase_on_chunks(p, c0, c1, ydot.data());
+        engine_of(rhs).run_phase_on_chunks(p, c0, c1, ydot.data());
         const auto t1 = Clock::now();
-        rhs.run_phase_on_chunks(p, c1, n, ydot.data());
-        rhs.run_phase_on_chunks(p, c0, c1, ydot.data()); // brings them into cache
+        engine_of(rhs).run_phase_on_chunks(p, c1, n, ydot.data());
+        engine_of(rhs).run_phase_on_chunks(p, c0, c1, ydot.data()); // brings them into cache
         const auto t2 = Clock::now();
         for (int q = 0; q < reps; ++q)
-          rhs.run_phase_on_chunks(p, c0, c1, ydot.data());
+          engine_of(rhs).run_phase_on_chunks(p, c0, c1, ydot.data());
         const auto t3 = Clock::now();
         cold.push_back(seconds(t0, t1));
         warm.push_back(seconds(t2, t3) / reps);

@@ -4,13 +4,14 @@
 //   profile_rhs SCALE COUNT MODE [--fill-box]   (N = 900 SCALE^2, COUNT repetitions of MODE)
 //     rhs        evaluate() on the scene's state (the candidate list is reused: it still holds)
 //     rhs_fresh  the same with the list rebuilt at every call (SphRhs::set_rebuild_every_call)
-//     neighbors | density | gradients | forces   SphRhs::run_phase after one evaluate()
+//     neighbors | density | gradients | forces   RhsEngine::run_phase after one evaluate()
 //     verlet     COUNT Verlet-PC steps from the scene's state (one RHS each; the state moves)
 //   --fill-box   the scene without an edge (bench_scene.hpp, Fill::box) instead of the drop
 //
 // Only the repeated part is instrumented (valgrind --tool=callgrind --instr-atstart=no), so the
 // scene setup is not counted; scripts/bench.sh --callgrind runs it.
 #include "bench_scene.hpp"
+#include "engine/rhs_engine.hpp"
 
 #include "vdwsph/integrators/verlet_pc.hpp"
 
@@ -37,11 +38,11 @@ int main(int argc, char **argv) {
   const int scale = std::stoi(argv[1]);
   const int count = std::stoi(argv[2]);
   const std::string mode = argv[3];
-  const std::map<std::string, vdw::SphRhs::Phase> phases{
-      {"neighbors", vdw::SphRhs::Phase::neighbors},
-      {"density", vdw::SphRhs::Phase::density},
-      {"gradients", vdw::SphRhs::Phase::gradients},
-      {"forces", vdw::SphRhs::Phase::forces}};
+  const std::map<std::string, vdw::RhsEngine::Phase> phases{
+      {"neighbors", vdw::RhsEngine::Phase::neighbors},
+      {"density", vdw::RhsEngine::Phase::density},
+      {"gradients", vdw::RhsEngine::Phase::gradients},
+      {"forces", vdw::RhsEngine::Phase::forces}};
   if (mode != "rhs" && mode != "rhs_fresh" && mode != "verlet" && !phases.count(mode))
     throw std::invalid_argument(
         "profile_rhs: unknown mode '" + mode +
@@ -63,7 +64,7 @@ int main(int argc, char **argv) {
       if (mode == "rhs" || mode == "rhs_fresh")
         rhs.evaluate(0.0, s.init.y.data(), ydot.data());
       else
-        rhs.run_phase(phases.at(mode), s.init.y.data(), ydot.data());
+        engine_of(rhs).run_phase(phases.at(mode), s.init.y.data(), ydot.data());
     }
     CALLGRIND_STOP_INSTRUMENTATION;
   }

@@ -11,10 +11,11 @@
 // quartiles, beside the medians of the two times, the interacting pairs per particle of each scene
 // and the median ratio per pair; one JSON object on stdout. --fill-box runs the scene without an
 // edge (bench_scene.hpp, Fill::box), whose pairs per particle do not grow with N. With --phases,
-// the same for each phase of the RHS (SphRhs::run_phase: density, gradients, forces), run one after
-// another on each scene in each block, and for evaluate() after them. One thread is the target's
-// setting: run it with OMP_NUM_THREADS=1.
+// the same for each phase of the RHS (RhsEngine::run_phase: density, gradients, forces), run one
+// after another on each scene in each block, and for evaluate() after them. One thread is the
+// target's setting: run it with OMP_NUM_THREADS=1.
 #include "bench_scene.hpp"
+#include "engine/rhs_engine.hpp"
 #include "paired_stats.hpp"
 
 #include <algorithm>
@@ -34,7 +35,7 @@ int positive(const char *arg, const char *what) {
 }
 
 using Scene = vdw::bench::Scene;
-using Phase = vdw::SphRhs::Phase;
+using Phase = vdw::RhsEngine::Phase;
 
 // Per block and phase (density, gradients, forces, then a whole evaluate()): the per-particle
 // ratio.
@@ -46,7 +47,7 @@ void phase_ratios(Scene &small, Scene &large, int scale, int blocks) {
     int k = 0;
     for (const Phase p : {Phase::density, Phase::gradients, Phase::forces}) {
       const auto t0 = Clock::now();
-      s.rhs->run_phase(p, y, d.data());
+      engine_of(*s.rhs).run_phase(p, y, d.data());
       t[k++] += std::chrono::duration<double>(Clock::now() - t0).count();
     }
     const auto t0 = Clock::now();

@@ -12,6 +12,13 @@ foreach(src ${VDWSPH_UNIT_TESTS})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 600)
 endforeach()
+# Tests of the RHS engine's internals (src/engine/): its headers and its -march.
+foreach(name test_lane_pairs test_rhs_allocation test_wavefront)
+  target_link_libraries(${name} PRIVATE vdwsph_engine_internal)
+endforeach()
+# Every installed header compiles on its own as a consumer would include it (no -march, no engine
+# include path) and reaches no engine header.
+include(${CMAKE_CURRENT_SOURCE_DIR}/installed_headers.cmake)
 
 # The command-line restart: SIGINT -> exit 130 + checkpoint, --restart, bitwise final snapshot.
 add_test(NAME restart_cli

@@ -7,8 +7,8 @@
 
 #include <algorithm>
 
+#include "engine/lane_pairs.hpp"
 #include "vdwsph/kernel.hpp"
-#include "vdwsph/lane_pairs.hpp"
 
 #include <cmath>
 #include <cstring>

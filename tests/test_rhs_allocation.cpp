@@ -6,6 +6,8 @@
 
 #include "scene_fixture.hpp"
 
+#include "engine/aligned.hpp"
+
 #include <atomic>
 #include <cstdint>
 #include <cstdlib>

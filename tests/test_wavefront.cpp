@@ -8,7 +8,8 @@
 
 #include "scene_fixture.hpp"
 
-#include "vdwsph/wavefront.hpp"
+#include "engine/rhs_engine.hpp"
+#include "engine/wavefront.hpp"
 
 #include <atomic>
 #include <cstring>
@@ -37,8 +38,8 @@ CandidateList ring_list(std::size_t n, int reach, std::uint64_t seed) {
   for (std::size_t k = 0; k < n; ++k) {
     std::set<std::int32_t> row{static_cast<std::int32_t>(k)};
     for (int e = 0; e < 20; ++e) {
-      const auto j = (static_cast<long>(k) + offset(rng) + static_cast<long>(n)) %
-                     static_cast<long>(n);
+      const auto j =
+          (static_cast<long>(k) + offset(rng) + static_cast<long>(n)) % static_cast<long>(n);
       row.insert(static_cast<std::int32_t>(j));
     }
     list.j.insert(list.j.end(), row.begin(), row.end());
@@ -130,26 +131,26 @@ BOOST_AUTO_TEST_CASE(stages_run_once_after_their_partners) {
       partners[c] = partner_chunks(list, plan, c);
     for (const int threads : {1, 2, 3}) {
 #ifdef _OPENMP
-    omp_set_num_threads(threads);
+      omp_set_num_threads(threads);
 #endif
-    for (const auto &[first, last] : {std::pair{0UL, 2UL}, {1UL, 2UL}, {0UL, 1UL}, {2UL, 2UL}}) {
-      BOOST_TEST_CONTEXT("bytes " << bytes << ", threads " << threads << ", stages " << first << "-"
-                                  << last) {
-        auto runs = std::make_unique<std::atomic<int>[]>(3 * chunks);
-        std::atomic<int> early{0};
-        plan.run(first, last, [&](std::size_t s, std::size_t c) {
-          if (s > first)
-            for (const std::size_t p : partners[c])
-              if (runs[(s - 1) * chunks + p].load() == 0)
-                ++early;
-          ++runs[s * chunks + c];
-        });
-        BOOST_TEST(early.load() == 0);
-        for (std::size_t s = 0; s < 3; ++s)
-          for (std::size_t c = 0; c < chunks; ++c)
-            BOOST_TEST(runs[s * chunks + c].load() == (s >= first && s <= last ? 1 : 0));
+      for (const auto &[first, last] : {std::pair{0UL, 2UL}, {1UL, 2UL}, {0UL, 1UL}, {2UL, 2UL}}) {
+        BOOST_TEST_CONTEXT("bytes " << bytes << ", threads " << threads << ", stages " << first
+                                    << "-" << last) {
+          auto runs = std::make_unique<std::atomic<int>[]>(3 * chunks);
+          std::atomic<int> early{0};
+          plan.run(first, last, [&](std::size_t s, std::size_t c) {
+            if (s > first)
+              for (const std::size_t p : partners[c])
+                if (runs[(s - 1) * chunks + p].load() == 0)
+                  ++early;
+            ++runs[s * chunks + c];
+          });
+          BOOST_TEST(early.load() == 0);
+          for (std::size_t s = 0; s < 3; ++s)
+            for (std::size_t c = 0; c < chunks; ++c)
+              BOOST_TEST(runs[s * chunks + c].load() == (s >= first && s <= last ? 1 : 0));
+        }
       }
-    }
     }
   }
 #ifdef _OPENMP
@@ -158,10 +159,10 @@ BOOST_AUTO_TEST_CASE(stages_run_once_after_their_partners) {
 }
 
 // The wavefront's f is bitwise the f of the three whole sweeps run one after another
-// (SphRhs::run_phase), on 1 and 3 threads. The call before moves every particle and changes every
-// velocity, so a chunk that read a partner's field before the wavefront had written it would read
-// the previous call's value and change f. 3,600 particles in 29 chunks: each chunk's partners span
-// a few of them, so most chunks run ahead of the others' sweeps. The paper's setting at 57,600
+// (RhsEngine::run_phase), on 1 and 3 threads. The call before moves every particle and changes
+// every velocity, so a chunk that read a partner's field before the wavefront had written it would
+// read the previous call's value and change f. 3,600 particles in 29 chunks: each chunk's partners
+// span a few of them, so most chunks run ahead of the others' sweeps. The paper's setting at 57,600
 // particles has a window beyond ChunkPlan::cache_bytes (15 MB), and runs stage by stage.
 BOOST_AUTO_TEST_CASE(wavefront_gives_the_f_of_whole_sweeps) {
   for (const int side : {60, 240}) {
@@ -174,32 +175,32 @@ BOOST_AUTO_TEST_CASE(wavefront_gives_the_f_of_whole_sweeps) {
         o.insert(o.end(), {"kernel.h0=3.12", "kernel.H0=3.12", "adke.enabled=false"});
       auto s = test::perturbed_scene(o);
       s.rhs.evaluate(0.0, s.init.y.data(), std::vector<double>(s.init.y.size()).data());
-      BOOST_TEST(s.rhs.chunk_plan().interleaves() == (side == 60));
+      BOOST_TEST(engine_of(s.rhs).chunk_plan().interleaves() == (side == 60));
       // The call before: every field a sweep reads differs (moved_state).
       const auto before = moved_state(s.init.y, s.rhs.layout());
 #ifdef _OPENMP
-    const int saved = omp_get_max_threads();
+      const int saved = omp_get_max_threads();
 #endif
-    for (const int threads : {1, 3}) {
+      for (const int threads : {1, 3}) {
 #ifdef _OPENMP
-      omp_set_num_threads(threads);
+        omp_set_num_threads(threads);
 #endif
-      BOOST_TEST_CONTEXT((paper ? "paper" : "one range")
-                         << ", N = " << side * side << ", threads " << threads) {
-        std::vector<double> wave(s.init.y.size()), whole(s.init.y.size());
-        s.rhs.evaluate(0.0, before.data(), whole.data());
-        s.rhs.evaluate(0.0, s.init.y.data(), wave.data());
-        const auto builds = s.rhs.neighbor_builds();
-        s.rhs.evaluate(0.0, before.data(), whole.data());
-        for (const auto phase :
-             {SphRhs::Phase::density, SphRhs::Phase::gradients, SphRhs::Phase::forces})
-          s.rhs.run_phase(phase, s.init.y.data(), whole.data());
-        BOOST_TEST(s.rhs.neighbor_builds() == builds); // both on one list, the fields were stale
-        BOOST_TEST(std::memcmp(wave.data(), whole.data(), wave.size() * sizeof(double)) == 0);
+        BOOST_TEST_CONTEXT((paper ? "paper" : "one range")
+                           << ", N = " << side * side << ", threads " << threads) {
+          std::vector<double> wave(s.init.y.size()), whole(s.init.y.size());
+          s.rhs.evaluate(0.0, before.data(), whole.data());
+          s.rhs.evaluate(0.0, s.init.y.data(), wave.data());
+          const auto builds = s.rhs.neighbor_builds();
+          s.rhs.evaluate(0.0, before.data(), whole.data());
+          for (const auto phase :
+               {RhsEngine::Phase::density, RhsEngine::Phase::gradients, RhsEngine::Phase::forces})
+            engine_of(s.rhs).run_phase(phase, s.init.y.data(), whole.data());
+          BOOST_TEST(s.rhs.neighbor_builds() == builds); // both on one list, the fields were stale
+          BOOST_TEST(std::memcmp(wave.data(), whole.data(), wave.size() * sizeof(double)) == 0);
+        }
       }
-    }
 #ifdef _OPENMP
-    omp_set_num_threads(saved);
+      omp_set_num_threads(saved);
 #endif
     }
   }
@@ -222,9 +223,10 @@ BOOST_AUTO_TEST_CASE(sweeps_on_chunks_give_the_f_of_whole_sweeps) {
   const auto before = moved_state(s.init.y, s.rhs.layout());
   std::vector<double> whole(s.init.y.size());
   s.rhs.evaluate(0.0, y, whole.data());
-  for (const auto phase : {SphRhs::Phase::density, SphRhs::Phase::gradients, SphRhs::Phase::forces})
-    s.rhs.run_phase(phase, y, whole.data());
-  const std::size_t n = s.rhs.chunk_plan().chunks(), half = n / 2;
+  for (const auto phase :
+       {RhsEngine::Phase::density, RhsEngine::Phase::gradients, RhsEngine::Phase::forces})
+    engine_of(s.rhs).run_phase(phase, y, whole.data());
+  const std::size_t n = engine_of(s.rhs).chunk_plan().chunks(), half = n / 2;
   BOOST_TEST_REQUIRE(n > 2);
   auto pieces = whole;
   StateView d(pieces.data(), s.rhs.layout());
@@ -233,19 +235,22 @@ BOOST_AUTO_TEST_CASE(sweeps_on_chunks_give_the_f_of_whole_sweeps) {
   d.u.setConstant(std::numeric_limits<double>::quiet_NaN());
   const auto builds = s.rhs.neighbor_builds();
   s.rhs.evaluate(0.0, before.data(), std::vector<double>(s.init.y.size()).data());
-  s.rhs.run_phase(SphRhs::Phase::density, y, pieces.data());
+  engine_of(s.rhs).run_phase(RhsEngine::Phase::density, y, pieces.data());
   for (const auto phase :
-       {SphRhs::Phase::density, SphRhs::Phase::gradients, SphRhs::Phase::forces}) {
-    s.rhs.run_phase_on_chunks(phase, half, n, pieces.data());
-    s.rhs.run_phase_on_chunks(phase, 0, half, pieces.data());
+       {RhsEngine::Phase::density, RhsEngine::Phase::gradients, RhsEngine::Phase::forces}) {
+    engine_of(s.rhs).run_phase_on_chunks(phase, half, n, pieces.data());
+    engine_of(s.rhs).run_phase_on_chunks(phase, 0, half, pieces.data());
   }
   BOOST_TEST(s.rhs.neighbor_builds() == builds); // one list throughout
   BOOST_TEST(std::memcmp(pieces.data(), whole.data(), whole.size() * sizeof(double)) == 0);
-  BOOST_CHECK_THROW(s.rhs.run_phase_on_chunks(SphRhs::Phase::neighbors, 0, 1, pieces.data()),
-                    std::logic_error);
-  BOOST_CHECK_THROW(s.rhs.run_phase_on_chunks(SphRhs::Phase::forces, 0, n + 1, pieces.data()),
-                    std::logic_error);
+  BOOST_CHECK_THROW(
+      engine_of(s.rhs).run_phase_on_chunks(RhsEngine::Phase::neighbors, 0, 1, pieces.data()),
+      std::logic_error);
+  BOOST_CHECK_THROW(
+      engine_of(s.rhs).run_phase_on_chunks(RhsEngine::Phase::forces, 0, n + 1, pieces.data()),
+      std::logic_error);
   auto fresh = test::perturbed_scene(o);
-  BOOST_CHECK_THROW(fresh.rhs.run_phase_on_chunks(SphRhs::Phase::density, 0, 1, pieces.data()),
-                    std::logic_error);
+  BOOST_CHECK_THROW(
+      engine_of(fresh.rhs).run_phase_on_chunks(RhsEngine::Phase::density, 0, 1, pieces.data()),
+      std::logic_error);
 }

@@ -15,7 +15,7 @@
 // smoothing length h and the long range H.
 #pragma once
 
-#include "vdwsph/simd.hpp"
+#include "vdwsph/lanewise.hpp"
 
 #include <numbers>
 #include <string_view>
@@ -53,7 +53,7 @@ struct LucyKernel {
   // The same from the inverse smoothing length, for the pair loops: one division per pair and
   // smoothing length (1/h_ij) instead of two to four. Equal to w and dw_dr_over_r up to rounding
   // (a few ulp); grad_i W_ij = dw_dr_over_r * x_ij needs no division by r.
-  // T is double or Lanes (simd.hpp): the same operations lane by lane.
+  // T is double or the engine's lane vector: the same operations lane by lane.
   template <class T> static T w_inv(T r, T inv_h) {
     const T q = r * inv_h;
     const T s = 1.0 - q;
@@ -120,7 +120,7 @@ constexpr std::string_view kernel_name(KernelType t) {
 // compiled once per kernel and the choice is made once per sweep (once per chunk of the RHS's
 // wavefront), not per pair. Always inlined: the RHS's sweeps must stay in the wavefront's OpenMP
 // region, not in a call that GCC may outline.
-template <class F> VDWSPH_INLINE inline decltype(auto) with_kernel(KernelType t, F &&f) {
+template <class F> [[gnu::always_inline]] inline decltype(auto) with_kernel(KernelType t, F &&f) {
   if (t == KernelType::wendland_c2)
     return f(WendlandC2Kernel{});
   return f(LucyKernel{});

@@ -1,6 +1,6 @@
 // The scalar pair loop over a NeighborList (geometry included), for tests and analysis, and the
-// pair gradient the terms share. The RHS's own loops are the lane loops of lane_pairs.hpp, which
-// sum each row in the same way.
+// pair gradient the terms share. The RHS's own loops are the lane loops of its engine
+// (src/engine/lane_pairs.hpp), which sum each row in the same way.
 //
 // Gather form: each particle i sums its own row into a private accumulator, then `store(i, acc)`
 // writes particle i's results. Rows are independent, so the OpenMP loop has no write conflicts and
@@ -10,13 +10,12 @@
 #include "vdwsph/kernel.hpp"
 #include "vdwsph/neighbors.hpp"
 #include "vdwsph/parallel.hpp"
-#include "vdwsph/simd.hpp"
 
 #include <cstddef>
 
 namespace vdw {
 
-// grad_i W_ij of one pair; T is double or Lanes (simd.hpp).
+// grad_i W_ij of one pair; T is double or the RHS engine's lane vector.
 template <class T> struct PairGradient { T x, y; };
 // The same from w_r = (dW/dr)/r (Kernel::dw_dr_over_r_inv) and x_ij = (dx, dy): no division.
 template <class T> PairGradient<T> gradient_from(const T &w_r, const T &dx, const T &dy) {
@@ -36,14 +35,15 @@ struct Pair {
 };
 
 template <class Acc, class PairFn, class StoreFn>
-void gather_pairs(const NeighborList& list, PairFn&& pair, StoreFn&& store) {
+void gather_pairs(const NeighborList &list, PairFn &&pair, StoreFn &&store) {
   const auto n = static_cast<std::ptrdiff_t>(list.rows());
   parallel_for(n, [&](std::ptrdiff_t si) {
     const auto i = static_cast<std::size_t>(si);
     Acc acc{};
     for (auto k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
       const auto uk = static_cast<std::size_t>(k);
-      pair(acc, Pair{i, static_cast<std::size_t>(list.j[uk]), list.dx[uk], list.dy[uk], list.r[uk]});
+      pair(acc,
+           Pair{i, static_cast<std::size_t>(list.j[uk]), list.dx[uk], list.dy[uk], list.r[uk]});
     }
     store(i, acc);
   });

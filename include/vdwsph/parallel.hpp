@@ -7,7 +7,7 @@
 // futex system call that wakes the team. On the development box, a virtual machine, a region
 // around a trivial loop costs about 1.4 us with one thread (docs/performance.md, "Parallel
 // regions"), and one RHS opened 10 to 15 of them. The pair sweeps run inside their wavefront's
-// region (wavefront.hpp; one per evaluation, two with ADKE's pilot sum), where each thread needs
+// region (src/engine/wavefront.hpp; one per evaluation, two with ADKE's pilot sum), where each thread needs
 // one anyway.
 //
 // The direct loop visits the indices in the order the one-thread static schedule does, so the

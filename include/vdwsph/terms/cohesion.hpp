@@ -12,7 +12,7 @@
 
 namespace vdw {
 
-// T is double or Lanes (simd.hpp), the same algebra per lane.
+// T is double or Lanes (src/engine/simd.hpp), the same algebra per lane.
 template <class T> struct CohesiveForceOf {
   T ax{}, ay{}, du{};
 

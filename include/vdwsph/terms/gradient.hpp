@@ -15,7 +15,7 @@
 
 namespace vdw {
 
-// T is double or Lanes (simd.hpp), the same algebra per lane.
+// T is double or Lanes (src/engine/simd.hpp), the same algebra per lane.
 template <class T> struct ScalarGradientOf {
   T x{}, y{};
   void add(const PairGradient<T> &g, T volume, T df) {

@@ -1,4 +1,4 @@
-#include "vdwsph/lane_pairs.hpp"
+#include "engine/lane_pairs.hpp"
 
 #include "vdwsph/parallel.hpp"
 

@@ -1,4 +1,4 @@
-#include "vdwsph/wavefront.hpp"
+#include "engine/wavefront.hpp"
 
 #include "vdwsph/parallel.hpp"
 
@@ -31,7 +31,7 @@ void ChunkPlan::assign(const CandidateList &list, std::size_t rows_per_chunk,
                      c;
       // The shorter way round the cycle, so that the last chunks are c's neighbours across the
       // periodic boundary rather than the whole box; any offset gives a superset of the partners.
-      const std::int64_t d = k > half ? k - static_cast<std::int64_t>(n)
+      const std::int64_t d = k > half    ? k - static_cast<std::int64_t>(n)
                              : k < -half ? k + static_cast<std::int64_t>(n)
                                          : k;
       lo = std::min(lo, d);

@@ -1,6 +1,7 @@
-#include "vdwsph/rhs.hpp"
+#include "engine/rhs_engine.hpp"
 
-#include "vdwsph/lane_pairs.hpp"
+#include "engine/lane_pairs.hpp"
+#include "engine/wavefront.hpp"
 #include "vdwsph/parallel.hpp"
 #include "vdwsph/terms/cohesion.hpp"
 #include "vdwsph/terms/density.hpp"
@@ -10,7 +11,6 @@
 #include "vdwsph/terms/laplacian.hpp"
 #include "vdwsph/terms/stress_force.hpp"
 #include "vdwsph/terms/viscous_stress.hpp"
-#include "vdwsph/wavefront.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -111,7 +111,7 @@ VDWSPH_INLINE inline Lanes mass_of(Uniform, const double *m, const LaneIndex &j)
 
 } // namespace
 
-SphRhs::SphRhs(Model model, std::vector<double> mass)
+RhsEngine::RhsEngine(Model model, std::vector<double> mass)
     : model_(std::move(model)), layout_{static_cast<std::ptrdiff_t>(mass.size()), model_.energy},
       mass_(std::move(mass)) {
   const std::size_t n = mass_.size();
@@ -150,7 +150,7 @@ SphRhs::SphRhs(Model model, std::vector<double> mass)
   h_state_.assign(n, model_.h0);
 }
 
-void SphRhs::set_neighbor_skin(double skin) {
+void RhsEngine::set_neighbor_skin(double skin) {
   if (!(skin >= 0.0) || !std::isfinite(skin))
     throw std::invalid_argument("SphRhs: neighbor skin must be finite and >= 0, got " +
                                 std::to_string(skin));
@@ -160,7 +160,7 @@ void SphRhs::set_neighbor_skin(double skin) {
 
 // The state keeps continuous (unwrapped) trajectories; the pair loops work on positions wrapped
 // into the box, gathered into internal order with the velocities and energies.
-void SphRhs::load_state(const ConstStateView &s) {
+void RhsEngine::load_state(const ConstStateView &s) {
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   const bool energy = model_.energy;
   const PeriodicBox &box = model_.box;
@@ -216,7 +216,7 @@ void SphRhs::load_state(const ConstStateView &s) {
 
 // A new internal order: the cells' order at the current positions (CellGrid::members). The
 // internal arrays are gathered again from the state; the list is invalid until build_list().
-void SphRhs::sort_into_cells(const ConstStateView &s) {
+void RhsEngine::sort_into_cells(const ConstStateView &s) {
   const std::size_t n = mass_.size();
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = static_cast<Eigen::Index>(i);
@@ -240,7 +240,7 @@ void SphRhs::sort_into_cells(const ConstStateView &s) {
 // and h the last known supports and smoothing lengths; capped at L/2, where the minimum image stops
 // being unique (R itself never exceeds it: AdaptiveKernel::lambda_cap), so each list always holds
 // every pair of its own build.
-void SphRhs::build_list() {
+void RhsEngine::build_list() {
   const std::size_t n = mass_.size();
   list_valid_ = false;
   const double cap = model_.box.max_cutoff();
@@ -279,8 +279,10 @@ void SphRhs::build_list() {
 // when empty): the condition R_k + 2 d_k <= R^l_k of rhs.hpp, with a margin for rounding. With
 // radius2, in the same pass (one displacement per particle), also the list of radii radius2 for
 // the supports support2.
-bool SphRhs::list_holds(const std::vector<double> &support, const std::vector<double> &list_radius,
-                        const std::vector<double> *support2, const std::vector<double> *radius2) {
+bool RhsEngine::list_holds(const std::vector<double> &support,
+                           const std::vector<double> &list_radius,
+                           const std::vector<double> *support2,
+                           const std::vector<double> *radius2) {
   const double L = model_.box.L;
   // 1 where every particle of a block keeps its room, 0 where one does not (ParticleBlock).
   return min_over_blocks(mass_.size(), 1, [&](auto b) VDWSPH_INLINE {
@@ -302,7 +304,7 @@ bool SphRhs::list_holds(const std::vector<double> &support, const std::vector<do
          }) == 1;
 }
 
-void SphRhs::neighbors_and_radii(const ConstStateView &s) {
+void RhsEngine::neighbors_and_radii(const ConstStateView &s) {
   bool held = false; // the list held every pair within h_p at the current positions
   if (!list_valid_ || rebuild_every_call_) {
     sort_into_cells(s);
@@ -335,14 +337,14 @@ void SphRhs::neighbors_and_radii(const ConstStateView &s) {
 // a skin of about 0 leaves the short check a window (of width (1 - 1/c) margin L in h) where it
 // alone fails. It stays for that case and for a fixed long range (R = max(h, H0): the argument
 // needs R = c h); it costs no pass.
-bool SphRhs::lists_hold_supports() {
+bool RhsEngine::lists_hold_supports() {
   return split_ranges_ ? list_holds(support_, list_radius_, &work_.h, &short_radius_)
                        : list_holds(support_, list_radius_);
 }
 
 // Pilot density with h_p (pilot_h_, Eq. 10), then the bandwidth factors (Eqs. 23-24). Without ADKE
 // the pilot density is the density itself (h = h0): density_sums copies it instead of a second sum.
-template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
+template <class Kernel> void RhsEngine::pilot_density_with(Kernel) {
   // Without ADKE every h_k is h0 and every H_k H0 at every call, whatever the order of the
   // particles: the radii and the records' R, h written once stay right.
   if (!model_.adke.enabled && fixed_radii_written_)
@@ -405,7 +407,7 @@ template <class Kernel> void SphRhs::pilot_density_with(Kernel) {
 // long-range ones over list_, else both sums over list_ with the one weight of H_ij = h_ij (or of
 // h_ij alone without the long range).
 template <class Kernel>
-VDWSPH_INLINE inline void SphRhs::density_sums_with(Kernel, RowRange chunk) {
+VDWSPH_INLINE inline void RhsEngine::density_sums_with(Kernel, RowRange chunk) {
   auto &f = work_;
   const double scale = long_over_short_; // 1/H_ij = scale / h_ij where exact, else 0
   const double *m = m_.data(), *rec = particle_record_.data(), *H = f.H.data();
@@ -500,7 +502,7 @@ VDWSPH_INLINE inline void SphRhs::density_sums_with(Kernel, RowRange chunk) {
 // index among them that it cannot take (n if none). The fault is reported for the smallest over
 // all chunks, whatever the thread count: the sweeps only find that index, eos_fault makes the
 // message after them.
-VDWSPH_INLINE inline std::ptrdiff_t SphRhs::eos_rows(RowRange rows) {
+VDWSPH_INLINE inline std::ptrdiff_t RhsEngine::eos_rows(RowRange rows) {
   const auto &eos = model_.eos;
   auto &f = work_;
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
@@ -529,7 +531,7 @@ VDWSPH_INLINE inline std::ptrdiff_t SphRhs::eos_rows(RowRange rows) {
   return bad;
 }
 
-void SphRhs::eos_fault(std::ptrdiff_t bad) const {
+void RhsEngine::eos_fault(std::ptrdiff_t bad) const {
   const auto &f = work_;
   const auto k = static_cast<std::size_t>(rank_[static_cast<std::size_t>(bad)]);
   const auto i = static_cast<std::size_t>(bad);
@@ -539,7 +541,7 @@ void SphRhs::eos_fault(std::ptrdiff_t bad) const {
 }
 
 // What the gradient sweep reads of a partner (rhs.hpp), for a chunk's particles.
-VDWSPH_INLINE inline void SphRhs::gradient_records(RowRange rows) {
+VDWSPH_INLINE inline void RhsEngine::gradient_records(RowRange rows) {
   const auto &f = work_;
   for (std::size_t k = rows.begin; k < rows.end; ++k) {
     double *r = &gradient_record_[k * gradient_stride];
@@ -549,7 +551,7 @@ VDWSPH_INLINE inline void SphRhs::gradient_records(RowRange rows) {
 }
 
 template <class Kernel>
-VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk) {
+VDWSPH_INLINE inline void RhsEngine::evaluate_gradients_with(Kernel, RowRange chunk) {
   auto &f = work_;
   with_constant(all_terms_on(model_), [&](auto all) {
     const bool need_grad_v = all || model_.viscosity;
@@ -710,7 +712,7 @@ VDWSPH_INLINE inline void SphRhs::evaluate_gradients_with(Kernel, RowRange chunk
 }
 
 template <class Kernel>
-VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, RowRange chunk) {
+VDWSPH_INLINE inline void RhsEngine::evaluate_forces_with(StateView &d, Kernel, RowRange chunk) {
   with_constant(all_terms_on(model_), [&](auto all) {
     const bool energy = all || model_.energy;
     const bool conduction = all || (model_.conduction && energy);
@@ -837,7 +839,7 @@ VDWSPH_INLINE inline void SphRhs::evaluate_forces_with(StateView &d, Kernel, Row
   });
 }
 
-void SphRhs::pilot_density_and_radii() {
+void RhsEngine::pilot_density_and_radii() {
   with_kernel(model_.kernel, [&](auto k) { pilot_density_with(k); });
 }
 
@@ -848,8 +850,8 @@ void SphRhs::pilot_density_and_radii() {
 // The kernel is chosen per chunk (with_kernel), so that each pair loop is compiled for each
 // kernel with the formulas inlined. A state the EOS cannot take is reported after the region
 // (nothing may throw inside it), for its smallest state index, unless check_eos is false.
-VDWSPH_INLINE inline void SphRhs::run_stage(Sweep stage, RowRange rows, StateView *d,
-                                            std::atomic<std::ptrdiff_t> &least) {
+VDWSPH_INLINE inline void RhsEngine::run_stage(Sweep stage, RowRange rows, StateView *d,
+                                               std::atomic<std::ptrdiff_t> &least) {
   with_kernel(model_.kernel, [&](auto kernel) VDWSPH_INLINE {
     switch (stage) {
     case Sweep::density: {
@@ -872,7 +874,7 @@ VDWSPH_INLINE inline void SphRhs::run_stage(Sweep stage, RowRange rows, StateVie
   });
 }
 
-void SphRhs::run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos) {
+void RhsEngine::run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos) {
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   std::atomic<std::ptrdiff_t> bad{n};
   chunks_.run(static_cast<std::size_t>(first), static_cast<std::size_t>(last),
@@ -883,7 +885,7 @@ void SphRhs::run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos) {
     eos_fault(bad.load());
 }
 
-void SphRhs::update_fields(const double *y) {
+void RhsEngine::update_fields(const double *y) {
   const ConstStateView s(y, layout_);
   fields_stale_ = pairs_stale_ = true;
   neighbors_and_radii(s);
@@ -891,7 +893,7 @@ void SphRhs::update_fields(const double *y) {
   stage_ = Stage::gradients;
 }
 
-void SphRhs::evaluate(double /*t*/, const double *y, double *ydot) {
+void RhsEngine::evaluate(double /*t*/, const double *y, double *ydot) {
   ++evaluations_;
   const ConstStateView s(y, layout_);
   StateView d(ydot, layout_);
@@ -903,7 +905,7 @@ void SphRhs::evaluate(double /*t*/, const double *y, double *ydot) {
   stage_ = Stage::gradients;
 }
 
-void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
+void RhsEngine::run_phase(Phase phase, const double *y, double *ydot) {
   const ConstStateView s(y, layout_);
   switch (phase) {
   case Phase::neighbors:
@@ -912,10 +914,10 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
     break;
   case Phase::density: {
     if (!list_valid_)
-      throw std::logic_error("SphRhs::run_phase(density): call evaluate() first");
+      throw std::logic_error("RhsEngine::run_phase(density): call evaluate() first");
     load_state(s);
     if (!list_holds({}, pilot_radius_))
-      throw std::logic_error("SphRhs::run_phase(density): the list does not hold this state");
+      throw std::logic_error("RhsEngine::run_phase(density): the list does not hold this state");
     pilot_density_and_radii();
     if (!lists_hold_supports())
       build_list();
@@ -925,13 +927,13 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
   }
   case Phase::gradients:
     if (stage_ < Stage::density)
-      throw std::logic_error("SphRhs::run_phase(gradients): run the density phase first");
+      throw std::logic_error("RhsEngine::run_phase(gradients): run the density phase first");
     run_sweeps(Sweep::gradients, Sweep::gradients, nullptr);
     stage_ = Stage::gradients;
     break;
   case Phase::forces: {
     if (stage_ < Stage::gradients)
-      throw std::logic_error("SphRhs::run_phase(forces): run the gradients phase first");
+      throw std::logic_error("RhsEngine::run_phase(forces): run the gradients phase first");
     StateView d(ydot, layout_);
     d.x = s.vx;
     d.y = s.vy;
@@ -942,14 +944,16 @@ void SphRhs::run_phase(Phase phase, const double *y, double *ydot) {
   fields_stale_ = pairs_stale_ = true;
 }
 
-void SphRhs::run_phase_on_chunks(Phase phase, std::size_t first, std::size_t last, double *ydot) {
+void RhsEngine::run_phase_on_chunks(Phase phase, std::size_t first, std::size_t last,
+                                    double *ydot) {
   // What the phase reads must be there: the loaded state and supports (run_phase(density)) for the
   // density and gradient sweeps, the gradients for the force sweep.
   const Stage needed = phase == Phase::forces ? Stage::gradients : Stage::density;
   if (phase == Phase::neighbors || stage_ < needed || last > chunks_.chunks() || first > last)
-    throw std::logic_error("SphRhs::run_phase_on_chunks: a density, gradients or forces phase on "
-                           "chunks [first, last) of chunk_plan(), after run_phase(density) (and, "
-                           "for forces, a gradients phase)");
+    throw std::logic_error(
+        "RhsEngine::run_phase_on_chunks: a density, gradients or forces phase on "
+        "chunks [first, last) of chunk_plan(), after run_phase(density) (and, "
+        "for forces, a gradients phase)");
   const Sweep sweep = phase == Phase::density     ? Sweep::density
                       : phase == Phase::gradients ? Sweep::gradients
                                                   : Sweep::forces;
@@ -962,7 +966,7 @@ void SphRhs::run_phase_on_chunks(Phase phase, std::size_t first, std::size_t las
   fields_stale_ = pairs_stale_ = true;
 }
 
-void SphRhs::set_uniform_temperature(double *y, double T0) {
+void RhsEngine::set_uniform_temperature(double *y, double T0) {
   if (!model_.energy)
     return;
   fields_stale_ = pairs_stale_ = true;
@@ -976,7 +980,7 @@ void SphRhs::set_uniform_temperature(double *y, double T0) {
   }
 }
 
-const DerivedFields &SphRhs::fields() const {
+const DerivedFields &RhsEngine::fields() const {
   if (fields_stale_ && stage_ >= Stage::density) {
     auto scatter = [&](const std::vector<double> &from, std::vector<double> &to) {
       for (std::size_t k = 0; k < from.size(); ++k)
@@ -1014,7 +1018,7 @@ const DerivedFields &SphRhs::fields() const {
   return fields_;
 }
 
-const NeighborList &SphRhs::neighbors() const {
+const NeighborList &RhsEngine::neighbors() const {
   if (pairs_stale_) {
     const std::size_t n = mass_.size();
     auto &out = pairs_;
@@ -1044,7 +1048,7 @@ const NeighborList &SphRhs::neighbors() const {
   return pairs_;
 }
 
-std::int64_t SphRhs::interacting_pairs() const {
+std::int64_t RhsEngine::interacting_pairs() const {
   if (!list_valid_)
     return 0;
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());

@@ -19,10 +19,10 @@
 // more machinery than the lines it saves. (A reading of the code, not a measurement.)
 #pragma once
 
-#include "vdwsph/aligned.hpp"
+#include "engine/aligned.hpp"
+#include "engine/simd.hpp"
 #include "vdwsph/box.hpp"
 #include "vdwsph/neighbors.hpp"
-#include "vdwsph/simd.hpp"
 
 #include <algorithm>
 #include <cstddef>

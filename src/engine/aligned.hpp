@@ -19,9 +19,11 @@ template <class T> struct CacheAligned {
   CacheAligned() = default;
   template <class U> constexpr CacheAligned(const CacheAligned<U> &) noexcept {}
   T *allocate(std::size_t n) {
-    return static_cast<T *>(::operator new(n * sizeof(T), std::align_val_t{alignment}));
+    return static_cast<T *>(::operator new (n * sizeof(T), std::align_val_t{alignment}));
   }
-  void deallocate(T *p, std::size_t) noexcept { ::operator delete(p, std::align_val_t{alignment}); }
+  void deallocate(T *p, std::size_t) noexcept {
+    ::operator delete (p, std::align_val_t{alignment});
+  }
   template <class U> bool operator==(const CacheAligned<U> &) const noexcept { return true; }
 };
 

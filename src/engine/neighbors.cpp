@@ -1,6 +1,6 @@
 #include "vdwsph/neighbors.hpp"
 
-#include "vdwsph/simd.hpp"
+#include "engine/simd.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -9,12 +9,15 @@
 // for any lane width. The build must not contract a * b + c into fused multiply-adds differently
 // in scalar and vector code: CMakeLists.txt sets -ffp-contract=off.
 //
-// A term masked off in a lane adds +0 (zero_where): an accumulator that starts at +0 never
-// becomes -0 under round-to-nearest, so adding +0 or -0 leaves it bitwise unchanged, as skipping
-// the term does.
+// A term masked off in a lane adds +0 (zero_where, lanewise.hpp), which leaves a sum bitwise as
+// skipping the term does.
+//
+// Engine only (src/engine/): lane_count depends on the -march of the engine's objects, so no
+// installed header may include this one (tests/installed_headers.cmake checks it).
 #pragma once
 
 #include "vdwsph/box.hpp"
+#include "vdwsph/lanewise.hpp"
 
 #include <array>
 #include <cmath>
@@ -29,6 +32,8 @@
 // The pair functions and these helpers must be inlined into the lane loops, where their lanes stay
 // in registers (GCC otherwise calls some of them out of line): `[&](...) VDWSPH_INLINE { ... }`.
 #define VDWSPH_INLINE __attribute__((always_inline))
+// Seen by an installed header, it fails tests/installed_headers.cmake.
+#define VDWSPH_ENGINE_HEADER 1
 
 namespace vdw {
 
@@ -111,13 +116,6 @@ VDWSPH_INLINE inline QuadLanes gather_quad(const double *base, std::size_t strid
   };
   return {field(0), field(1), field(2), field(3)};
 #endif
-}
-
-// v where c is false, +0 where it is true: the scalar code's `c ? 0.0 : v`, lane by lane.
-inline double zero_where(bool c, double v) { return c ? 0.0 : v; }
-VDWSPH_INLINE inline Lanes zero_where(const LaneMask &c, Lanes v) {
-  where(c, v) = 0.0;
-  return v;
 }
 
 // The minimum image of PeriodicBox::min_image_near, lane by lane (and of one value, for the code

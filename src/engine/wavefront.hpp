@@ -23,9 +23,9 @@
 // waits for ever.
 #pragma once
 
-#include "vdwsph/lane_pairs.hpp"
+#include "engine/lane_pairs.hpp"
+#include "engine/simd.hpp"
 #include "vdwsph/neighbors.hpp"
-#include "vdwsph/simd.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -159,9 +159,8 @@ template <class Stage> void ChunkPlan::run(std::size_t first, std::size_t last, 
     }
     // What other threads still owe this one's chunks: spin briefly, then yield the core (more
     // threads than cores would otherwise spin against the thread they wait for).
-    for (std::size_t idle = 0; std::any_of(count, count + max_stages, [](std::size_t k) {
-           return k > 0;
-         });) {
+    for (std::size_t idle = 0;
+         std::any_of(count, count + max_stages, [](std::size_t k) { return k > 0; });) {
       if (run_ready()) {
         idle = 0;
       } else if (++idle < 256) {
