@@ -12,8 +12,8 @@ target_link_libraries(vdwsph_engine PRIVATE vdwsph_engine_internal Eigen3::Eigen
 if(OpenMP_CXX_FOUND)
   target_link_libraries(vdwsph_engine PRIVATE OpenMP::OpenMP_CXX)
 endif()
-if(BUILD_SHARED_LIBS)
-  set_target_properties(vdwsph_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
-endif()
-target_compile_options(vdwsph_engine PRIVATE ${VDWSPH_WARNINGS})
+# The objects are compiled as vdwsph_lib's own are (its options and position independence, which a
+# later directory may set: python/ does), plus the engine's -march.
+target_compile_options(vdwsph_engine PRIVATE $<TARGET_PROPERTY:vdwsph_lib,COMPILE_OPTIONS>
+  $<$<BOOL:$<TARGET_PROPERTY:vdwsph_lib,POSITION_INDEPENDENT_CODE>>:${CMAKE_CXX_COMPILE_OPTIONS_PIC}>)
 target_sources(vdwsph_lib PRIVATE $<TARGET_OBJECTS:vdwsph_engine>)
