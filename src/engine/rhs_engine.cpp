@@ -143,9 +143,9 @@ RhsEngine::RhsEngine(Model model, std::vector<double> mass)
     v->assign(split_ranges_ ? n : 0, 0.0);
   u_.assign(model_.energy ? n : 0, 0.0);
   vol_long_.assign(n, 0.0);
-  particle_record_.assign(n * particle_stride, 0.0);
-  gradient_record_.assign(n * gradient_stride, 0.0);
-  force_record_.assign(n * force_stride, 0.0);
+  particle_record_.assign(n * ParticleRecord::stride, 0.0);
+  gradient_record_.assign(n * GradientRecord::stride, 0.0);
+  force_record_.assign(n * ForceRecord::stride, 0.0);
   support_state_.assign(n, model_.h0);
   h_state_.assign(n, model_.h0);
 }
@@ -195,8 +195,8 @@ void RhsEngine::load_state(const ConstStateView &s) {
     if (energy)
       b.put(u_, from(s.u));
     for (std::size_t l = 0; l < w; ++l) {
-      double *r = &particle_record_[(b.i + l) * particle_stride];
-      r[0] = x_[b.i + l], r[1] = y_[b.i + l];
+      double *r = &particle_record_[(b.i + l) * ParticleRecord::stride];
+      r[ParticleRecord::x] = x_[b.i + l], r[ParticleRecord::y] = y_[b.i + l];
     }
     std::ptrdiff_t least = n;
     if (!finite)
@@ -231,7 +231,7 @@ void RhsEngine::sort_into_cells(const ConstStateView &s) {
     m_[k] = mass_[static_cast<std::size_t>(order_[k])];
   }
   list_valid_ = false;
-  stage_ = Stage::none; // the internal fields are in the old order until recomputed
+  computed_ = Phase::neighbors; // the internal fields are in the old order until recomputed
   load_state(s);
 }
 
@@ -304,25 +304,31 @@ bool RhsEngine::list_holds(const std::vector<double> &support,
          }) == 1;
 }
 
-void RhsEngine::neighbors_and_radii(const ConstStateView &s) {
-  bool held = false; // the list held every pair within h_p at the current positions
+// Phase 1, neighbors: the state loaded in internal order and the lists checked against the
+// pilot radii h_p + s (a particle that moved more than s/2 since the build fails it), rebuilt
+// (re-sorted into cells) where they fail.
+bool RhsEngine::update_lists(const ConstStateView &s) {
   if (!list_valid_ || rebuild_every_call_) {
     sort_into_cells(s);
     build_list();
     ++builds_.moved;
-  } else {
-    load_state(s);
-    held = list_holds({}, pilot_radius_); // and so the short list, whose radii are no smaller
-    if (!held) {                          // a particle moved more than s/2 since the build
-      sort_into_cells(s);
-      build_list();
-      ++builds_.moved;
-    }
+    return false;
   }
-  pilot_density_and_radii();
-  // The pilot sum was exact (checked with h_p); the adaptive supports may have grown past the list.
-  // With supports fixed at h0 this check is the one above, bit for bit (same radii, same margin):
-  // it is skipped when that one held.
+  load_state(s);
+  if (list_holds({}, pilot_radius_)) // and so the short list, whose radii are no smaller
+    return true;
+  sort_into_cells(s);
+  build_list();
+  ++builds_.moved;
+  return false;
+}
+
+// Phase 2a, density and ADKE: the pilot density and the smoothing lengths (Eqs. 10, 23, 24). The
+// pilot sum was exact (the lists were checked with h_p); the adaptive supports may have grown past
+// the lists. With supports fixed at h0 that check is update_lists's, bit for bit (same radii, same
+// margin): it is skipped when that one held.
+void RhsEngine::smoothing_lengths(bool held) {
+  with_kernel(model_.kernel, [&](auto k) { pilot_density(k); });
   if (!(held && supports_are_h0_) && !lists_hold_supports()) {
     build_list();
     ++builds_.grown;
@@ -342,9 +348,10 @@ bool RhsEngine::lists_hold_supports() {
                        : list_holds(support_, list_radius_);
 }
 
-// Pilot density with h_p (pilot_h_, Eq. 10), then the bandwidth factors (Eqs. 23-24). Without ADKE
-// the pilot density is the density itself (h = h0): density_sums copies it instead of a second sum.
-template <class Kernel> void RhsEngine::pilot_density_with(Kernel) {
+// Pilot density with h_p (pilot_h_, Eq. 10), then the bandwidth factors (Eqs. 23-24) and h, H, the
+// supports. Without ADKE the pilot density is the density itself (h = h0): density_sums copies it
+// instead of a second sum.
+template <class Kernel> void RhsEngine::pilot_density(Kernel) {
   // Without ADKE every h_k is h0 and every H_k H0 at every call, whatever the order of the
   // particles: the radii and the records' R, h written once stay right.
   if (!model_.adke.enabled && fixed_radii_written_)
@@ -359,8 +366,9 @@ template <class Kernel> void RhsEngine::pilot_density_with(Kernel) {
       chunks_.run(0, 0, [&](std::size_t, std::size_t c) VDWSPH_INLINE {
         const RowRange chunk = chunks_.rows_of(c);
         sweep_candidates<Lanes>(
-            short_lanes_, model_.box, particle_record_.data(), RecordStride<particle_stride>{},
-            groups_of_rows(chunk.begin, chunk.end), [](const LaneIndex &) { return 0; },
+            short_lanes_, model_.box, particle_record_.data(),
+            RecordStride<ParticleRecord::stride>{}, groups_of_rows(chunk.begin, chunk.end),
+            [](const LaneIndex &) { return 0; },
             [&](Lanes &acc, int, const LaneIndex &j, const QuadLanes &, const Lanes &,
                 const Lanes &, const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
               acc += zero_where(
@@ -393,8 +401,8 @@ template <class Kernel> void RhsEngine::pilot_density_with(Kernel) {
     f.h[k] = f.lambda[k] * model_.h0;
     f.H[k] = model_.long_range_adapts() ? f.lambda[k] * model_.H0 : model_.H0;
     support_[k] = long_range ? std::max(f.h[k], f.H[k]) : f.h[k];
-    double *r = &particle_record_[k * particle_stride];
-    r[2] = support_[k], r[3] = f.h[k];
+    double *r = &particle_record_[k * ParticleRecord::stride];
+    r[ParticleRecord::R] = support_[k], r[ParticleRecord::h] = f.h[k];
     support_state_[static_cast<std::size_t>(order_[k])] = support_[k];
     if (split_ranges_) // the short list's radii
       h_state_[static_cast<std::size_t>(order_[k])] = f.h[k];
@@ -402,16 +410,15 @@ template <class Kernel> void RhsEngine::pilot_density_with(Kernel) {
   fixed_radii_written_ = !model_.adke.enabled;
 }
 
-// rho (h_ij) and rho^H (H_ij), Eq. 10; stores each pair's (dW/dr)/r for the sweeps that follow
-// (lane_pairs.hpp): with split_ranges_ the short-range sum and weight over short_list_ and the
-// long-range ones over list_, else both sums over list_ with the one weight of H_ij = h_ij (or of
-// h_ij alone without the long range).
-template <class Kernel>
-VDWSPH_INLINE inline void RhsEngine::density_sums_with(Kernel, RowRange chunk) {
+// Phase 2b, density: rho (h_ij) and rho^H (H_ij), Eq. 10; stores each pair's (dW/dr)/r for the
+// sweeps that follow (lane_pairs.hpp): with split_ranges_ the short-range sum and weight over
+// short_list_ and the long-range ones over list_, else both sums over list_ with the one weight of
+// H_ij = h_ij (or of h_ij alone without the long range).
+template <class Kernel> VDWSPH_INLINE inline void RhsEngine::density_sums(Kernel, RowRange chunk) {
   auto &f = work_;
   const double scale = long_over_short_; // 1/H_ij = scale / h_ij where exact, else 0
   const double *m = m_.data(), *rec = particle_record_.data(), *H = f.H.data();
-  constexpr std::size_t stride = particle_stride;
+  constexpr std::size_t stride = ParticleRecord::stride;
   const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
   // Without ADKE every h_i is h0 and every R_i and H_i the same: the pair means are constants,
   // 2/(h0 + h0) and 0.5 (R + R), which are bitwise what the per-pair expressions give, without a
@@ -419,19 +426,21 @@ VDWSPH_INLINE inline void RhsEngine::density_sums_with(Kernel, RowRange chunk) {
   const double h0 = model_.h0, R0 = support_.empty() ? h0 : support_[0];
   const Lanes fixed_inv_h(2.0 / (h0 + h0)), fixed_inv_H(2.0 / (model_.H0 + model_.H0));
   const Lanes fixed_cut2(0.5 * (R0 + R0) * (0.5 * (R0 + R0)) * prefilter);
-  // A pair's distance, 1/h_ij and whether it is within the supports' cut (own, p: x, y, R, h of
-  // the rows and of their partners); the sums then test their own range exactly.
+  // A pair's distance, 1/h_ij and whether it is within the supports' cut (own, first: the rows'
+  // and the partners' ParticleRecord); the sums then test their own range exactly.
   struct Reach {
     Lanes r, inv_h;
     LaneMask in;
   };
-  auto reach_of = [&](auto fixed, const QuadLanes &own, const QuadLanes &p, const Lanes &r2,
+  auto reach_of = [&](auto fixed, const QuadLanes &own, const QuadLanes &partner, const Lanes &r2,
                       const LaneMask &valid) VDWSPH_INLINE {
     Lanes cut2 = fixed_cut2, inv_h = fixed_inv_h;
     if constexpr (!decltype(fixed)::value) {
-      const Lanes cut = 0.5 * (own.c + p.c);
+      const auto &[x_i, y_i, R_i, h_i] = own; // ParticleRecord
+      const auto &[x_j, y_j, R_j, h_j] = partner;
+      const Lanes cut = 0.5 * (R_i + R_j);
       cut2 = cut * cut * prefilter;
-      inv_h = 2.0 / (own.d + p.d);
+      inv_h = 2.0 / (h_i + h_j);
     }
     return Reach{lane_sqrt(r2), inv_h, valid && r2 < cut2};
   };
@@ -498,11 +507,11 @@ VDWSPH_INLINE inline void RhsEngine::density_sums_with(Kernel, RowRange chunk) {
   });
 }
 
-// The EOS of a chunk's particles, lane_count at a time (ParticleBlock), and the smallest state
-// index among them that it cannot take (n if none). The fault is reported for the smallest over
-// all chunks, whatever the thread count: the sweeps only find that index, eos_fault makes the
-// message after them.
-VDWSPH_INLINE inline std::ptrdiff_t RhsEngine::eos_rows(RowRange rows) {
+// Phase 3, EOS (Eqs. 7, 8): T from (rho^H, U) and p_rep from (rho, T), for a chunk's particles,
+// lane_count at a time (ParticleBlock), and the smallest state index among them that it cannot take
+// (n if none). The fault is reported for the smallest over all chunks, whatever the thread count:
+// the sweeps only find that index, eos_fault makes the message after them.
+VDWSPH_INLINE inline std::ptrdiff_t RhsEngine::equation_of_state(RowRange rows) {
   const auto &eos = model_.eos;
   auto &f = work_;
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
@@ -544,14 +553,16 @@ void RhsEngine::eos_fault(std::ptrdiff_t bad) const {
 VDWSPH_INLINE inline void RhsEngine::gradient_records(RowRange rows) {
   const auto &f = work_;
   for (std::size_t k = rows.begin; k < rows.end; ++k) {
-    double *r = &gradient_record_[k * gradient_stride];
-    r[0] = x_[k], r[1] = y_[k], r[2] = vol_long_[k], r[3] = f.rho_long[k];
-    r[4] = vx_[k], r[5] = vy_[k], r[6] = f.rho[k], r[7] = f.T[k];
+    using G = GradientRecord;
+    double *r = &gradient_record_[k * G::stride];
+    r[G::x] = x_[k], r[G::y] = y_[k], r[G::vol_long] = vol_long_[k], r[G::rho_long] = f.rho_long[k];
+    r[G::vx] = vx_[k], r[G::vy] = vy_[k], r[G::rho] = f.rho[k], r[G::T] = f.T[k];
   }
 }
 
-template <class Kernel>
-VDWSPH_INLINE inline void RhsEngine::evaluate_gradients_with(Kernel, RowRange chunk) {
+// Phase 4, gradients: grad v and grad T (h_ij, Eq. 14 with V_ij = m_j / rho_ij), grad rho^H and
+// lap rho^H (H_ij, Eq. 14 and the corrected Eq. 18 with V_j = m_j / rho^H_j: docs/deviations.md).
+template <class Kernel> VDWSPH_INLINE inline void RhsEngine::gradient_sums(Kernel, RowRange chunk) {
   auto &f = work_;
   with_constant(all_terms_on(model_), [&](auto all) {
     const bool need_grad_v = all || model_.viscosity;
@@ -570,18 +581,14 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_gradients_with(Kernel, RowRange ch
       ScalarGradientOf<Lanes> grho;
       LaplacianSumOf<Lanes> lap;
     };
-    struct ShortOwn {
-      Lanes vx, vy, rho, T;
-    };
-    // The partner's fields, one record per particle (rhs.hpp), filled by the density stage:
-    // a = x, y, m/rho^H, rho^H (all that the long range reads: one gather), b = vx, vy, rho, T.
+    // The partner's fields, one record per particle (GradientRecord), filled by the density
+    // stage: x, y, m/rho^H, rho^H (all that the long range reads: one gather) | vx, vy, rho, T.
     const double *rec = gradient_record_.data();
-    constexpr std::size_t stride = gradient_stride;
+    constexpr std::size_t stride = GradientRecord::stride;
     const double *m = m_.data();
     const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
     auto short_own = [&](const LaneIndex &i) {
-      const QuadLanes b = gather_quad(rec + 4, stride, i);
-      return ShortOwn{b.a, b.b, b.c, b.d};
+      return gather_quad(rec + GradientRecord::vx, stride, i);
     };
     auto put_short = [&](const GroupRows &rows, const ShortAcc &acc) {
       rows.put(f.dvx_dx.data(), acc.gv.xx);
@@ -597,21 +604,25 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_gradients_with(Kernel, RowRange ch
       rows.put(f.lap_rho.data(), acc.lap.lap);
     };
     with_constant(uniform_mass_, [&](auto uniform) {
-      auto short_terms = [&](ShortAcc &acc, const ShortOwn &i, const LaneIndex &j,
-                             const QuadLanes &b, const Lanes &dx, const Lanes &dy,
+      // own, partner: the quads vx, vy, rho, T of GradientRecord.
+      auto short_terms = [&](ShortAcc &acc, const QuadLanes &own, const LaneIndex &j,
+                             const QuadLanes &partner, const Lanes &dx, const Lanes &dy,
                              const Lanes &w) VDWSPH_INLINE {
+        const auto &[vx_i, vy_i, rho_i, T_i] = own;
+        const auto &[vx_j, vy_j, rho_j, T_j] = partner;
         const auto g = gradient_from(w, dx, dy);
-        const Lanes vol = mass_of(uniform, m, j) / (0.5 * (i.rho + b.c)); // Eq. 14
+        const Lanes vol = mass_of(uniform, m, j) / (0.5 * (rho_i + rho_j)); // Eq. 14
         if (need_grad_v)
-          acc.gv.add(g, vol, b.a - i.vx, b.b - i.vy);
+          acc.gv.add(g, vol, vx_j - vx_i, vy_j - vy_i);
         if (need_grad_T)
-          acc.gT.add(g, vol, b.d - i.T);
+          acc.gT.add(g, vol, T_j - T_i);
       };
-      auto long_terms = [&](LongAcc &acc, const Lanes &rhoH, const QuadLanes &a, const Lanes &dx,
-                            const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-        const Lanes drho = a.d - rhoH;
-        acc.grho.add(gradient_from(w, dx, dy), a.c, drho); // V_j = m_j / rho^H_j
-        acc.lap.add(w, a.c, drho);
+      auto long_terms = [&](LongAcc &acc, const Lanes &rhoH, const QuadLanes &first,
+                            const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
+        const auto &[x_j, y_j, vol_long_j, rho_long_j] = first; // GradientRecord
+        const Lanes drho = rho_long_j - rhoH;
+        acc.grho.add(gradient_from(w, dx, dy), vol_long_j, drho); // V_j = m_j / rho^H_j
+        acc.lap.add(w, vol_long_j, drho);
       };
       if (!split_ranges_) {
         struct Acc {
@@ -619,18 +630,19 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_gradients_with(Kernel, RowRange ch
           LongAcc l;
         };
         struct Own {
-          ShortOwn s;
+          QuadLanes s;
           Lanes rhoH;
         };
         sweep_stored<Acc>(
             list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
             [&](const LaneIndex &i) {
-              return Own{short_own(i), gather_quad(rec, stride, i).d};
+              return Own{short_own(i), gather_quad(rec, stride, i).d}; // rho^H
             },
             [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
                 const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
               if (short_sums)
-                short_terms(acc.s, i.s, j, gather_quad(rec + 4, stride, j), dx, dy, w);
+                short_terms(acc.s, i.s, j, gather_quad(rec + GradientRecord::vx, stride, j), dx, dy,
+                            w);
               if (korteweg)
                 long_terms(acc.l, i.rhoH, a, dx, dy, w);
             },
@@ -645,21 +657,30 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_gradients_with(Kernel, RowRange ch
       if (short_sums)
         sweep_stored<ShortAcc>(
             short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, short_own,
-            [&](ShortAcc &acc, const ShortOwn &i, const LaneIndex &j, const QuadLanes &,
+            [&](ShortAcc &acc, const QuadLanes &i, const LaneIndex &j, const QuadLanes &,
                 const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-              short_terms(acc, i, j, gather_quad(rec + 4, stride, j), dx, dy, w);
+              short_terms(acc, i, j, gather_quad(rec + GradientRecord::vx, stride, j), dx, dy, w);
             },
             put_short);
       if (korteweg)
         sweep_stored<LongAcc>(
             list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
-            [&](const LaneIndex &i) { return gather_quad(rec, stride, i).d; },
+            [&](const LaneIndex &i) {
+              return gather_quad(rec, stride, i).d; // rho^H
+            },
             [&](LongAcc &acc, const Lanes &rhoH, const LaneIndex &, const QuadLanes &a,
                 const Lanes &dx, const Lanes &dy, const Lanes &w)
                 VDWSPH_INLINE { long_terms(acc, rhoH, a, dx, dy, w); },
             put_long);
     });
   });
+}
+
+// Phase 4, tensors, per particle: the reduced stress T' = -p_rep I + viscous (Eq. 4 with the
+// cohesive pressure moved to the long range, Eq. 11) and the Korteweg tensor K from rho^H (Eqs. 6,
+// 16; docs/deviations.md), and the force sweep's records.
+VDWSPH_INLINE inline void RhsEngine::stress_and_korteweg_tensors(RowRange chunk) {
+  auto &f = work_;
   const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
                            model_.viscosity ? model_.zeta : 0.0};
   const KortewegTensor kort{model_.K};
@@ -677,18 +698,17 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_gradients_with(Kernel, RowRange ch
     b.put(f.syy, st.yy);
     // The force sweep's per-particle operands: S/rho^2, K/(rho^H)^2, q/rho^2.
     const T rho = b.at(f.rho), rho2 = rho * rho;
-    T field[force_stride] = {b.at(x_),
-                             b.at(y_),
-                             b.at(vx_),
-                             b.at(vy_),
-                             st.xx / rho2,
-                             st.xy / rho2,
-                             st.yy / rho2,
-                             -kappa * b.at(f.dT_dx) / rho2,
-                             -kappa * b.at(f.dT_dy) / rho2,
-                             T(0.0),
-                             T(0.0),
-                             T(0.0)};
+    using F = ForceRecord;
+    T field[F::stride] = {}; // K stays 0 without the Korteweg term
+    field[F::x] = b.at(x_);
+    field[F::y] = b.at(y_);
+    field[F::vx] = b.at(vx_);
+    field[F::vy] = b.at(vy_);
+    field[F::sxx] = st.xx / rho2;
+    field[F::sxy] = st.xy / rho2;
+    field[F::syy] = st.yy / rho2;
+    field[F::qx] = -kappa * b.at(f.dT_dx) / rho2; // q = -kappa grad T (Eq. 5)
+    field[F::qy] = -kappa * b.at(f.dT_dy) / rho2;
     if (model_.korteweg) {
       const T rhoH = b.at(f.rho_long);
       const auto k = kort(rhoH, b.at(f.drho_dx), b.at(f.drho_dy), b.at(f.lap_rho));
@@ -696,23 +716,25 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_gradients_with(Kernel, RowRange ch
       b.put(f.kxy, k.xy);
       b.put(f.kyy, k.yy);
       const T rhoH2 = rhoH * rhoH;
-      field[9] = k.xx / rhoH2;
-      field[10] = k.xy / rhoH2;
-      field[11] = k.yy / rhoH2;
+      field[F::kxx] = k.xx / rhoH2;
+      field[F::kxy] = k.xy / rhoH2;
+      field[F::kyy] = k.yy / rhoH2;
     }
-    for (std::size_t q = 0; q < force_stride; ++q) {
+    for (std::size_t q = 0; q < F::stride; ++q) {
       if constexpr (w == 1) {
-        rec[i * force_stride + q] = field[q];
+        rec[i * F::stride + q] = field[q];
       } else {
         for (std::size_t l = 0; l < w; ++l)
-          rec[(i + l) * force_stride + q] = field[q][l];
+          rec[(i + l) * F::stride + q] = field[q][l];
       }
     }
   });
 }
 
+// Phase 5, forces and heating (Eqs. 11, 12): the stress divergence and its work, conduction (h_ij);
+// cohesion and its heating, the Korteweg stress without work (H_ij; docs/deviations.md).
 template <class Kernel>
-VDWSPH_INLINE inline void RhsEngine::evaluate_forces_with(StateView &d, Kernel, RowRange chunk) {
+VDWSPH_INLINE inline void RhsEngine::forces_and_heating(StateView &d, Kernel, RowRange chunk) {
   with_constant(all_terms_on(model_), [&](auto all) {
     const bool energy = all || model_.energy;
     const bool conduction = all || (model_.conduction && energy);
@@ -721,7 +743,7 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_forces_with(StateView &d, Kernel, 
     const double alpha = model_.eos.alpha;
     // The partner's fields, one record per particle (rhs.hpp), filled by the gradient stage.
     const double *rec = force_record_.data();
-    constexpr std::size_t stride = force_stride;
+    constexpr std::size_t stride = ForceRecord::stride;
     // The short-range sums (h_ij) and the long-range ones (H_ij), each in its own accumulator.
     struct ShortAcc {
       StressDivergenceOf<Lanes> stress;
@@ -731,14 +753,16 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_forces_with(StateView &d, Kernel, 
       CohesiveForceOf<Lanes> cohesive;
       StressDivergenceOf<Lanes> capillary;
     };
+    // The rows' own record, all three quads of ForceRecord: x, y, vx, vy | S_xx, S_xy, S_yy, q_x |
+    // q_y, K_xx, K_xy, K_yy (/rho^2, q and K /(rho^H)^2).
     struct Own {
-      QuadLanes a, b, c; // x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
+      QuadLanes motion, stress_q, q_korteweg;
     };
     const double *m = m_.data();
     const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
     auto own = [&](const LaneIndex &i) {
-      return Own{gather_quad(rec, stride, i), gather_quad(rec + 4, stride, i),
-                 gather_quad(rec + 8, stride, i)};
+      return Own{gather_quad(rec, stride, i), gather_quad(rec + ForceRecord::sxx, stride, i),
+                 gather_quad(rec + ForceRecord::qy, stride, i)};
     };
     // The accelerations and heating, summed over the accumulators in one fixed order:
     // a = stress + cohesion + capillary, du = stress + cohesion + conduction.
@@ -752,23 +776,32 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_forces_with(StateView &d, Kernel, 
       });
     };
     with_constant(uniform_mass_, [&](auto uniform) {
-      // b, c: the partner's second and third record quads (c only where a term reads it).
-      auto short_terms = [&](ShortAcc &acc, const Own &i, const QuadLanes &b, const QuadLanes &c,
-                             const Lanes &m_j, const Lanes &dvx, const Lanes &dvy, const Lanes &dx,
-                             const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
+      // sq, qk: the partner's S/rho^2, q/rho^2 and K/(rho^H)^2 (qk only where a term reads it).
+      // stress_q, q_korteweg: the partner's second and third ForceRecord quads (q_korteweg only
+      // where a term reads it).
+      auto short_terms = [&](ShortAcc &acc, const Own &i, const QuadLanes &stress_q,
+                             const QuadLanes &q_korteweg, const Lanes &m_j, const Lanes &dvx,
+                             const Lanes &dvy, const Lanes &dx, const Lanes &dy,
+                             const Lanes &w) VDWSPH_INLINE {
+        const auto &[sxx_i, sxy_i, syy_i, qx_i] = i.stress_q; // S/rho^2, q/rho^2
+        const auto &[sxx_j, sxy_j, syy_j, qx_j] = stress_q;
+        const Lanes &qy_i = i.q_korteweg.a, &qy_j = q_korteweg.a;
         const auto g = gradient_from(w, dx, dy);
-        acc.stress.add(g, m_j, {i.b.a, i.b.b, i.b.c}, {b.a, b.b, b.c}, dvx, dvy, energy);
+        acc.stress.add(g, m_j, {sxx_i, sxy_i, syy_i}, {sxx_j, sxy_j, syy_j}, dvx, dvy, energy);
         if (conduction)
-          acc.heat.add(g, m_j, i.b.d, i.c.a, b.d, c.a);
+          acc.heat.add(g, m_j, qx_i, qy_i, qx_j, qy_j);
       };
-      auto long_terms = [&](LongAcc &acc, const QuadLanes &own_c, const QuadLanes &c,
-                            const Lanes &m_j, const Lanes &dvx, const Lanes &dvy, const Lanes &dx,
-                            const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
+      auto long_terms = [&](LongAcc &acc, const QuadLanes &own_q_korteweg,
+                            const QuadLanes &q_korteweg, const Lanes &m_j, const Lanes &dvx,
+                            const Lanes &dvy, const Lanes &dx, const Lanes &dy,
+                            const Lanes &w) VDWSPH_INLINE {
+        const auto &[qy_i, kxx_i, kxy_i, kyy_i] = own_q_korteweg; // K/(rho^H)^2
+        const auto &[qy_j, kxx_j, kxy_j, kyy_j] = q_korteweg;
         const auto g = gradient_from(w, dx, dy);
         if (cohesion)
           acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
         if (korteweg)
-          acc.capillary.add(g, m_j, {own_c.b, own_c.c, own_c.d}, {c.b, c.c, c.d}, dvx, dvy,
+          acc.capillary.add(g, m_j, {kxx_i, kxy_i, kyy_i}, {kxx_j, kxy_j, kyy_j}, dvx, dvy,
                             false); // Eq. 12 has no Korteweg work term
       };
       if (!split_ranges_) {
@@ -778,17 +811,17 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_forces_with(StateView &d, Kernel, 
         };
         sweep_stored<Acc>(
             list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own,
-            [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
+            [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &first, const Lanes &dx,
                 const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-              const QuadLanes b = gather_quad(rec + 4, stride, j);
-              QuadLanes c{};
+              const QuadLanes stress_q = gather_quad(rec + ForceRecord::sxx, stride, j);
+              QuadLanes q_korteweg{};
               if (conduction || korteweg)
-                c = gather_quad(rec + 8, stride, j);
-              const Lanes dvx = a.c - i.a.c, dvy = a.d - i.a.d;
+                q_korteweg = gather_quad(rec + ForceRecord::qy, stride, j);
+              const Lanes dvx = first.c - i.motion.c, dvy = first.d - i.motion.d; // vx, vy
               const Lanes m_j = mass_of(uniform, m, j);
-              short_terms(acc.s, i, b, c, m_j, dvx, dvy, dx, dy, w);
+              short_terms(acc.s, i, stress_q, q_korteweg, m_j, dvx, dvy, dx, dy, w);
               if (cohesion || korteweg)
-                long_terms(acc.l, i.c, c, m_j, dvx, dvy, dx, dy, w);
+                long_terms(acc.l, i.q_korteweg, q_korteweg, m_j, dvx, dvy, dx, dy, w);
             },
             [&](const GroupRows &rows, const Acc &acc) {
               put(rows, acc.s.stress.ax + acc.l.cohesive.ax + acc.l.capillary.ax,
@@ -800,13 +833,14 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_forces_with(StateView &d, Kernel, 
       // The short-range sums are kept per particle for the long-range sweep's store.
       sweep_stored<ShortAcc>(
           short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own,
-          [&](ShortAcc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
-              const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-            const QuadLanes b = gather_quad(rec + 4, stride, j);
-            QuadLanes c{};
+          [&](ShortAcc &acc, const Own &i, const LaneIndex &j, const QuadLanes &first,
+              const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
+            const QuadLanes stress_q = gather_quad(rec + ForceRecord::sxx, stride, j);
+            QuadLanes q_korteweg{};
             if (conduction)
-              c = gather_quad(rec + 8, stride, j);
-            short_terms(acc, i, b, c, mass_of(uniform, m, j), a.c - i.a.c, a.d - i.a.d, dx, dy, w);
+              q_korteweg = gather_quad(rec + ForceRecord::qy, stride, j);
+            short_terms(acc, i, stress_q, q_korteweg, mass_of(uniform, m, j), first.c - i.motion.c,
+                        first.d - i.motion.d, dx, dy, w); // dv
           },
           [&](const GroupRows &rows, const ShortAcc &acc) {
             rows.put(short_ax_.data(), acc.stress.ax);
@@ -815,19 +849,21 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_forces_with(StateView &d, Kernel, 
             rows.put(short_du_heat_.data(), acc.heat.du);
           });
       struct LongOwn {
-        QuadLanes a, c;
+        QuadLanes motion, q_korteweg;
       };
       sweep_stored<LongAcc>(
           list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
           [&](const LaneIndex &i) {
-            return LongOwn{gather_quad(rec, stride, i), gather_quad(rec + 8, stride, i)};
+            return LongOwn{gather_quad(rec, stride, i),
+                           gather_quad(rec + ForceRecord::qy, stride, i)};
           },
-          [&](LongAcc &acc, const LongOwn &i, const LaneIndex &j, const QuadLanes &a,
+          [&](LongAcc &acc, const LongOwn &i, const LaneIndex &j, const QuadLanes &first,
               const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-            QuadLanes c{};
+            QuadLanes q_korteweg{};
             if (korteweg)
-              c = gather_quad(rec + 8, stride, j);
-            long_terms(acc, i.c, c, mass_of(uniform, m, j), a.c - i.a.c, a.d - i.a.d, dx, dy, w);
+              q_korteweg = gather_quad(rec + ForceRecord::qy, stride, j);
+            long_terms(acc, i.q_korteweg, q_korteweg, mass_of(uniform, m, j), first.c - i.motion.c,
+                       first.d - i.motion.d, dx, dy, w); // dv
           },
           [&](const GroupRows &rows, const LongAcc &acc) {
             put(rows, rows.get(short_ax_.data()) + acc.cohesive.ax + acc.capillary.ax,
@@ -839,24 +875,19 @@ VDWSPH_INLINE inline void RhsEngine::evaluate_forces_with(StateView &d, Kernel, 
   });
 }
 
-void RhsEngine::pilot_density_and_radii() {
-  with_kernel(model_.kernel, [&](auto k) { pilot_density_with(k); });
-}
-
-// Stages first ... last of the wavefront (wavefront.hpp) over every chunk, in one OpenMP region:
-//   density    rho and rho^H sums (storing the pairs' weights), EOS, gradient records
-//   gradients  gradient sweep, viscous and Korteweg tensors, force records
-//   forces     accelerations and heating, into d
-// The kernel is chosen per chunk (with_kernel), so that each pair loop is compiled for each
-// kernel with the formulas inlined. A state the EOS cannot take is reported after the region
-// (nothing may throw inside it), for its smallest state index, unless check_eos is false.
-VDWSPH_INLINE inline void RhsEngine::run_stage(Sweep stage, RowRange rows, StateView *d,
+// Phases 2b-5 on one chunk, each after its partners' previous phase (wavefront.hpp). The kernel is
+// chosen per chunk (with_kernel), so that each pair loop is compiled for each kernel with the
+// formulas inlined. A state the EOS cannot take is only noted in least (nothing may throw inside
+// the wavefront's region).
+VDWSPH_INLINE inline void RhsEngine::run_stage(Phase phase, RowRange rows, StateView *d,
                                                std::atomic<std::ptrdiff_t> &least) {
   with_kernel(model_.kernel, [&](auto kernel) VDWSPH_INLINE {
-    switch (stage) {
-    case Sweep::density: {
-      density_sums_with(kernel, rows);
-      const std::ptrdiff_t bad = eos_rows(rows);
+    switch (phase) {
+    case Phase::neighbors:
+      break;
+    case Phase::density: {
+      density_sums(kernel, rows);
+      const std::ptrdiff_t bad = equation_of_state(rows);
       for (std::ptrdiff_t now = least.load(std::memory_order_relaxed);
            bad < now && !least.compare_exchange_weak(now, bad);) {
       }
@@ -864,23 +895,23 @@ VDWSPH_INLINE inline void RhsEngine::run_stage(Sweep stage, RowRange rows, State
         gradient_records(rows);
       break;
     }
-    case Sweep::gradients:
-      evaluate_gradients_with(kernel, rows);
+    case Phase::gradients:
+      gradient_sums(kernel, rows);
+      stress_and_korteweg_tensors(rows);
       break;
-    case Sweep::forces:
-      evaluate_forces_with(*d, kernel, rows);
+    case Phase::forces:
+      forces_and_heating(*d, kernel, rows);
       break;
     }
   });
 }
 
-void RhsEngine::run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos) {
+void RhsEngine::run_wavefront(Phase first, Phase last, StateView *d, bool check_eos) {
   const auto n = static_cast<std::ptrdiff_t>(mass_.size());
   std::atomic<std::ptrdiff_t> bad{n};
-  chunks_.run(static_cast<std::size_t>(first), static_cast<std::size_t>(last),
-              [&](std::size_t stage, std::size_t c) VDWSPH_INLINE {
-                run_stage(static_cast<Sweep>(stage), chunks_.rows_of(c), d, bad);
-              });
+  chunks_.run(stage_of(first), stage_of(last), [&](std::size_t stage, std::size_t c) VDWSPH_INLINE {
+    run_stage(static_cast<Phase>(stage + 1), chunks_.rows_of(c), d, bad);
+  });
   if (check_eos && bad.load() < n)
     eos_fault(bad.load());
 }
@@ -888,21 +919,24 @@ void RhsEngine::run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos
 void RhsEngine::update_fields(const double *y) {
   const ConstStateView s(y, layout_);
   fields_stale_ = pairs_stale_ = true;
-  neighbors_and_radii(s);
-  run_sweeps(Sweep::density, Sweep::gradients, nullptr);
-  stage_ = Stage::gradients;
+  smoothing_lengths(update_lists(s));
+  run_wavefront(Phase::density, Phase::gradients, nullptr);
+  computed_ = Phase::gradients;
 }
 
+// One evaluation: the phases in order (rhs_engine.hpp).
 void RhsEngine::evaluate(double /*t*/, const double *y, double *ydot) {
   ++evaluations_;
   const ConstStateView s(y, layout_);
   StateView d(ydot, layout_);
   fields_stale_ = pairs_stale_ = true;
-  neighbors_and_radii(s);
-  d.x = s.vx;
+  const bool held = update_lists(s); // 1. neighbors
+  smoothing_lengths(held);           // 2a. density and ADKE: pilot density, h, H
+  d.x = s.vx;                        // dx/dt = v
   d.y = s.vy;
-  run_sweeps(Sweep::density, Sweep::forces, &d);
-  stage_ = Stage::gradients;
+  // 2b. density, 3. EOS, 4. gradients and Korteweg tensor, 5. forces and heating: chunk by chunk.
+  run_wavefront(Phase::density, Phase::forces, &d);
+  computed_ = Phase::gradients;
 }
 
 void RhsEngine::run_phase(Phase phase, const double *y, double *ydot) {
@@ -918,26 +952,24 @@ void RhsEngine::run_phase(Phase phase, const double *y, double *ydot) {
     load_state(s);
     if (!list_holds({}, pilot_radius_))
       throw std::logic_error("RhsEngine::run_phase(density): the list does not hold this state");
-    pilot_density_and_radii();
-    if (!lists_hold_supports())
-      build_list();
-    run_sweeps(Sweep::density, Sweep::density, nullptr);
-    stage_ = Stage::density;
+    smoothing_lengths(false);
+    run_wavefront(Phase::density, Phase::density, nullptr);
+    computed_ = Phase::density;
     break;
   }
   case Phase::gradients:
-    if (stage_ < Stage::density)
+    if (computed_ < Phase::density)
       throw std::logic_error("RhsEngine::run_phase(gradients): run the density phase first");
-    run_sweeps(Sweep::gradients, Sweep::gradients, nullptr);
-    stage_ = Stage::gradients;
+    run_wavefront(Phase::gradients, Phase::gradients, nullptr);
+    computed_ = Phase::gradients;
     break;
   case Phase::forces: {
-    if (stage_ < Stage::gradients)
+    if (computed_ < Phase::gradients)
       throw std::logic_error("RhsEngine::run_phase(forces): run the gradients phase first");
     StateView d(ydot, layout_);
     d.x = s.vx;
     d.y = s.vy;
-    run_sweeps(Sweep::forces, Sweep::forces, &d);
+    run_wavefront(Phase::forces, Phase::forces, &d);
     break;
   }
   }
@@ -948,21 +980,18 @@ void RhsEngine::run_phase_on_chunks(Phase phase, std::size_t first, std::size_t 
                                     double *ydot) {
   // What the phase reads must be there: the loaded state and supports (run_phase(density)) for the
   // density and gradient sweeps, the gradients for the force sweep.
-  const Stage needed = phase == Phase::forces ? Stage::gradients : Stage::density;
-  if (phase == Phase::neighbors || stage_ < needed || last > chunks_.chunks() || first > last)
+  const Phase needed = phase == Phase::forces ? Phase::gradients : Phase::density;
+  if (phase == Phase::neighbors || computed_ < needed || last > chunks_.chunks() || first > last)
     throw std::logic_error(
         "RhsEngine::run_phase_on_chunks: a density, gradients or forces phase on "
         "chunks [first, last) of chunk_plan(), after run_phase(density) (and, "
         "for forces, a gradients phase)");
-  const Sweep sweep = phase == Phase::density     ? Sweep::density
-                      : phase == Phase::gradients ? Sweep::gradients
-                                                  : Sweep::forces;
   StateView d(ydot, layout_);
   std::atomic<std::ptrdiff_t> bad{static_cast<std::ptrdiff_t>(mass_.size())};
   for (std::size_t c = first; c < last; ++c)
-    run_stage(sweep, chunks_.rows_of(c), &d, bad);
+    run_stage(phase, chunks_.rows_of(c), &d, bad);
   if (phase == Phase::gradients)
-    stage_ = Stage::gradients; // the caller's to run on every chunk before the forces
+    computed_ = Phase::gradients; // the caller's to run on every chunk before the forces
   fields_stale_ = pairs_stale_ = true;
 }
 
@@ -971,8 +1000,9 @@ void RhsEngine::set_uniform_temperature(double *y, double T0) {
     return;
   fields_stale_ = pairs_stale_ = true;
   StateView s(y, layout_);
-  neighbors_and_radii(ConstStateView(y, layout_));
-  run_sweeps(Sweep::density, Sweep::density, nullptr, false); // rho^H only: this y's U is replaced
+  smoothing_lengths(update_lists(ConstStateView(y, layout_)));
+  run_wavefront(Phase::density, Phase::density, nullptr,
+                false); // rho^H only: this y's U is replaced
   for (std::size_t k = 0; k < mass_.size(); ++k) {
     const auto i = static_cast<Eigen::Index>(order_[k]);
     s.u[i] =
@@ -981,7 +1011,7 @@ void RhsEngine::set_uniform_temperature(double *y, double T0) {
 }
 
 const DerivedFields &RhsEngine::fields() const {
-  if (fields_stale_ && stage_ >= Stage::density) {
+  if (fields_stale_ && computed_ >= Phase::density) {
     auto scatter = [&](const std::vector<double> &from, std::vector<double> &to) {
       for (std::size_t k = 0; k < from.size(); ++k)
         to[static_cast<std::size_t>(order_[k])] = from[k];

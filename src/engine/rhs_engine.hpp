@@ -2,14 +2,17 @@
 // of one scene (paper Eqs. 10-15 and 23-24). Private to the library (src/engine/): it is built with
 // the engine's -march (cmake/arch.cmake), and its SIMD types must not reach an installed header.
 //
-// One evaluation, top to bottom:
-//   1. neighbors      candidate list (cell grid, particles sorted in cell order), rebuilt only
-//                     when it may miss a pair (see below)
-//   2. density        pilot sum (h_p) -> reference g -> lambda_i -> h_i, H_i
-//                     -> rho_i (h_ij) and rho^H_i (H_ij)
-//   3. per particle   EOS: T from (rho^H, U), p_rep from (rho, T)
-//   4. gradients      grad v, div v, grad T (h); grad rho^H, lap rho^H (H) -> T', Korteweg tensor
-//   5. forces/heating stress divergence and work, conduction (h); cohesion, Korteweg (H)
+// One evaluation, top to bottom (RhsEngine::evaluate; each phase a member function):
+//   1. neighbors         update_lists: candidate lists (cell grid, particles sorted in cell
+//                        order), rebuilt only when they may miss a pair (see below)
+//   2. density, ADKE     smoothing_lengths: pilot sum (h_p) -> g -> lambda_i -> h_i, H_i
+//                        (Eqs. 10, 23, 24); density_sums: rho_i (h_ij), rho^H_i (H_ij) (Eq. 10)
+//   3. EOS               equation_of_state: T from (rho^H, U), p_rep from (rho, T) (Eqs. 7, 8)
+//   4. gradients, K      gradient_sums: grad v, div v, grad T (h); grad rho^H, lap rho^H (H)
+//                        (Eqs. 14, 15, 18); stress_and_korteweg_tensors: T', K (Eqs. 4, 6, 16)
+//   5. forces, heating   forces_and_heating: stress divergence and work, conduction (h);
+//                        cohesion, Korteweg stress (H) (Eqs. 11, 12)
+// The deviations from the printed equations are in docs/deviations.md.
 // f is a pure function of (t, y): densities, h, H and every derived field are recomputed from y.
 // Terms switched off by the Model are skipped in every phase.
 //
@@ -26,7 +29,8 @@
 // particle order: f with a reused list is bitwise f with a fresh one
 // (tests/test_rhs_neighbor_reuse.cpp).
 //
-// Phases 2-5 after the supports run as a wavefront over chunks of rows (wavefront.hpp): a chunk's
+// Phases 2-5 after the supports run as a wavefront over chunks of rows (wavefront.hpp,
+// run_wavefront, run_stage): a chunk's
 // gradients follow its density as soon as its partners' densities are known, its forces as soon as
 // their gradients are, so that its slots of the list are read again from cache. Each row is still
 // summed whole, in list order, by one thread: f is bitwise that of whole sweeps one after another.
@@ -58,6 +62,19 @@
 #include <vector>
 
 namespace vdw {
+
+// The per-particle records of the sweeps (RhsEngine: particle_record_ and the others): each
+// field's offset, and the stride. The sweeps read them in quads of four consecutive fields
+// (simd.hpp: gather_quad), so a partner's fields are one to three loads.
+struct ParticleRecord {
+  enum : std::size_t { x, y, R, h, stride };
+};
+struct GradientRecord {
+  enum : std::size_t { x, y, vol_long, rho_long, vx, vy, rho, T, stride };
+};
+struct ForceRecord {
+  enum : std::size_t { x, y, vx, vy, sxx, sxy, syy, qx, qy, kxx, kxy, kyy, stride };
+};
 
 class RhsEngine {
 public:
@@ -119,14 +136,13 @@ private:
   // call so that its fields are two or three 32-byte loads (simd.hpp: gather_quad); the force
   // sweep's operands S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp,
   // heat_conduction.hpp) are computed once per particle rather than per pair:
-  //   particle record  x, y, R, h                   (load_state, pilot_density_and_radii)
-  //   gradient record  x, y, m/rho^H, rho^H | vx, vy, rho, T
-  //   force record     x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
+  //   ParticleRecord  x, y, R, h                   (load_state, pilot_density)
+  //   GradientRecord  x, y, m/rho^H, rho^H | vx, vy, rho, T
+  //   ForceRecord     x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
   // The later sweeps take the positions from their own records, so each step reads one record per
   // partner fewer. The mass is in none of them: it is a constant when all masses are equal (the
   // usual case, uniform_mass_), else gathered from m_; H is gathered from the fields only where
   // 1/H_ij is not a multiple of 1/h_ij (long_over_short_ = 0).
-  static constexpr std::size_t particle_stride = 4, gradient_stride = 8, force_stride = 12;
   AlignedVector<double> particle_record_, gradient_record_, force_record_; // aligned.hpp
   bool uniform_mass_ = true;         // every mass equal to mass_[0], bitwise
   double long_over_short_ = 0.0;     // 1/H_ij = this / h_ij exactly: 0.5 (H0 = 2 h0), 1, else 0
@@ -154,8 +170,9 @@ private:
   std::vector<double> short_ax_, short_ay_, short_du_stress_, short_du_heat_;
   std::vector<double> x_build_, y_build_; // the positions of the build
   bool list_valid_ = false, rebuild_every_call_ = false;
-  // How far the internal fields are computed for the current order (run_phase checks it).
-  enum class Stage { none, density, gradients } stage_ = Stage::none;
+  // The last phase whose internal fields are computed for the current order (run_phase checks
+  // it): neighbors when none is.
+  Phase computed_ = Phase::neighbors;
   double skin_ = 0.0;
   ListBuilds builds_;
   std::int64_t evaluations_ = 0;
@@ -176,21 +193,33 @@ private:
                   const std::vector<double> *radius2 = nullptr);
   // Both lists hold every pair within the current supports (after the pilot sum).
   bool lists_hold_supports();
-  // Phases 1-2 up to the supports: positions, list check (and rebuild), pilot density and radii.
-  void neighbors_and_radii(const ConstStateView &s);
-  void pilot_density_and_radii();
-  template <class Kernel> void pilot_density_with(Kernel);
-  // The rest of phases 2-5, as the stages of a wavefront over chunks of rows (wavefront.hpp).
-  enum class Sweep : std::size_t { density, gradients, forces };
-  void run_sweeps(Sweep first, Sweep last, StateView *d, bool check_eos = true);
-  // One stage on one chunk (least: the first state index whose equation of state failed).
-  void run_stage(Sweep stage, RowRange rows, StateView *d, std::atomic<std::ptrdiff_t> &least);
-  // One chunk's work in each stage (d: the forces' output).
-  template <class Kernel> void density_sums_with(Kernel, RowRange chunk);
-  std::ptrdiff_t eos_rows(RowRange chunk);
+  // The phases of one evaluation, in order (rhs_engine.cpp: evaluate).
+  //   1. neighbors: positions loaded, the lists checked, rebuilt where they may miss a pair.
+  //      Returns whether the lists held at the current positions without a rebuild.
+  bool update_lists(const ConstStateView &s);
+  //   2a. density and ADKE: pilot density, lambda, h, H and the supports (Eqs. 10, 23, 24), and
+  //       the lists rebuilt if the supports grew past them (held: update_lists's answer).
+  void smoothing_lengths(bool held);
+  template <class Kernel> void pilot_density(Kernel);
+  //   2b-5, per chunk of rows in a wavefront (run_wavefront, run_stage):
+  //   2b. density: rho (h_ij) and rho^H (H_ij), each pair's kernel weight stored (Eq. 10)
+  template <class Kernel> void density_sums(Kernel, RowRange chunk);
+  //   3.  EOS: T and p_rep (Eqs. 7, 8); returns the smallest state index it cannot take (or N)
+  std::ptrdiff_t equation_of_state(RowRange chunk);
   void gradient_records(RowRange chunk);
-  template <class Kernel> void evaluate_gradients_with(Kernel, RowRange chunk);
-  template <class Kernel> void evaluate_forces_with(StateView &d, Kernel, RowRange chunk);
+  //   4.  gradients and Korteweg tensor: grad v, grad T (Eq. 14), grad rho^H, lap rho^H (Eqs. 14,
+  //       18), then the stress T' (Eq. 4) and the Korteweg tensor K (Eqs. 6, 16)
+  template <class Kernel> void gradient_sums(Kernel, RowRange chunk);
+  void stress_and_korteweg_tensors(RowRange chunk);
+  //   5.  forces and heating: dv/dt, dU/dt (Eqs. 11, 12), into d
+  template <class Kernel> void forces_and_heating(StateView &d, Kernel, RowRange chunk);
+  // Phases first ... last of 2b-5 over every chunk (density, gradients or forces), in one OpenMP
+  // region; a state the EOS cannot take is reported after it unless check_eos is false.
+  void run_wavefront(Phase first, Phase last, StateView *d, bool check_eos = true);
+  // One phase on one chunk (least: the first state index whose equation of state failed).
+  void run_stage(Phase phase, RowRange rows, StateView *d, std::atomic<std::ptrdiff_t> &least);
+  // The wavefront's stage index of a phase: density 0, gradients 1, forces 2.
+  static constexpr std::size_t stage_of(Phase p) { return static_cast<std::size_t>(p) - 1; }
   [[noreturn]] void eos_fault(std::ptrdiff_t state_index) const;
 };
 
