@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -25,7 +26,7 @@ const std::string kHeader =
     "part,method,mode,parameter,rhs_evals,steps,rejected,d_rho_l,d_rho_v,d_T_l,d_R,d_sigma,d_max,"
     "wall_s,cpu_s,failure\n";
 
-// Rows: reference; Verlet-PC dt = 0.005 and one perturbed twin (the layout before 2026-12-17);
+// Rows: reference; Verlet-PC dt = 0.005 and one perturbed twin (the layout with one twin);
 // a fast run within 1 % on rho_l, T_l, R (A), an accurate one (B), and a faster one 2 % off in
 // rho_l (C), which a rule that ignored rho_l would pick.
 const std::string kOlderRows =
@@ -38,7 +39,8 @@ const std::string kOlderRows =
     "b,DORMAND_PRINCE_7_4_5,adaptive,0.001,4384,687,40,2e-2,8e-3,9e-3,3e-3,0.1,0.1,1,1,\"\"\n";
 
 nlohmann::json winners(const std::string &name, const std::string &rows) {
-  const fs::path dir = fs::temp_directory_path() / ("vdwsph_test_wp_" + name);
+  const fs::path dir =
+      fs::temp_directory_path() / ("vdwsph_test_wp_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "work_precision_b.csv") << kHeader << rows;
@@ -51,8 +53,8 @@ nlohmann::json winners(const std::string &name, const std::string &rows) {
 
 BOOST_AUTO_TEST_CASE(an_older_table_with_one_twin_is_still_ranked) {
   const auto w = winners("older", kOlderRows);
-  BOOST_TEST(w["floor"]["rho_l"].get<double>() == 4e-4);  // the unperturbed run's
-  BOOST_TEST(w["floor"]["R"].get<double>() == 1.7e-3);    // the twin's
+  BOOST_TEST(w["floor"]["rho_l"].get<double>() == 4e-4); // the unperturbed run's
+  BOOST_TEST(w["floor"]["R"].get<double>() == 1.7e-3);   // the twin's
   BOOST_TEST(w["floor"]["rho_v"].get<double>() == 3.0e-2);
   BOOST_TEST(w["floor_runs"].get<int>() == 2);
 
