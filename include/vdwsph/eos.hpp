@@ -19,7 +19,7 @@ struct VanDerWaals {
   double alpha = 2.0;
   double beta = 0.5;
 
-  // V: double, or Lanes (src/engine/simd.hpp) for lane_count particles at once, the same operations per lane.
+  // V: double, or the engine's Lanes (src/engine/simd.hpp), the same operations in each lane.
   template <class V> V p_repulsive(V rho, V T) const { return rho * kB * T / (1.0 - beta * rho); }
   double p_cohesive(double rho) const { return -alpha * rho * rho; }
   double pressure(double rho, double T) const { return p_repulsive(rho, T) + p_cohesive(rho); }
