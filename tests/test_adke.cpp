@@ -79,11 +79,11 @@ BOOST_AUTO_TEST_CASE(pilot_density_without_adke_is_the_pilot_sum) {
 }
 
 // Without ADKE the density sweep takes 1/h_ij, 1/H_ij and the cutoff as constants instead of
-// per-pair means (src/rhs.cpp, density_sums_with). Those constants must be bitwise the per-pair
-// expressions, so rho and rho^H must be bitwise the scalar sums with h_ij = (h_i + h_j)/2 and
-// H_ij = (H_i + H_j)/2, each row in the list's order (SphRhs::neighbors: partners in state order),
-// here with H0 = 1.5 h0, where 1/H_ij is not a multiple of 1/h_ij and is computed on its own. Any
-// other constant (1.0/h0 rounded otherwise, a cutoff that drops a pair) changes some bits.
+// per-pair means (src/engine/rhs_engine.cpp, density_sums). Those constants must be bitwise the
+// per-pair expressions, so rho and rho^H must be bitwise the scalar sums with h_ij = (h_i + h_j)/2
+// and H_ij = (H_i + H_j)/2, each row in the list's order (SphRhs::neighbors: partners in state
+// order), here with H0 = 1.5 h0, where 1/H_ij is not a multiple of 1/h_ij and is computed on its
+// own. Any other constant (1.0/h0 rounded otherwise, a cutoff that drops a pair) changes some bits.
 BOOST_AUTO_TEST_CASE(constant_smoothing_lengths_give_the_per_pair_sums_bitwise) {
   auto s = test::perturbed_scene({"adke.enabled=false", "kernel.H0=4.68"});
   std::vector<double> ydot(s.init.y.size());

@@ -1,4 +1,4 @@
-// The lane loops (include/vdwsph/lane_pairs.hpp) against plain scalar loops over the same rows:
+// The lane loops (src/engine/lane_pairs.hpp) against plain scalar loops over the same rows:
 // the layout keeps every row's entries in order, and a sweep in lanes gives bitwise the sums of a
 // scalar loop, with rows of unequal length, a last group shorter than the lane count, masked
 // terms, and the weights that the density sweep stores for the later sweeps.

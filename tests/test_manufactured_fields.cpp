@@ -1,6 +1,6 @@
 // Manufactured fields on a lattice that fills the periodic box (no edge): each pair term of the
-// equations of motion (paper Eqs. 11-12, src/rhs.cpp) in sign and size against an analytic
-// prediction.
+// equations of motion (paper Eqs. 11-12, src/engine/rhs_engine.cpp) in sign and size against an
+// analytic prediction.
 //
 // Each term's contribution to ydot is the difference of two evaluations of the same state with
 // the term on and off; that difference is then compared with a prediction made here, not with the
