@@ -10,7 +10,7 @@
 // sph/taitwater uses a half list (P(c) calls, newton on) and sph/rhosum a full one (2 P(c)). Both
 // are credited P(c) per pass: the count is of pairs, not of kernel calls.
 //
-// The passes of SphRhs::evaluate (src/rhs.cpp as of this tool's writing; override with
+// The passes of SphRhs::evaluate (src/engine/rhs_engine.cpp; override with
 // --passes-pilot / --passes-final if the RHS is restructured):
 //   pilot list (radius h0):        pilot density (Eq. 10), with ADKE only        1 pass
 //                                  (without ADKE the pilot density is rho itself)
@@ -19,7 +19,7 @@
 //                                  sweep (if viscosity, conduction or korteweg)  1 pass
 //                                  forces and heating                            1 pass
 // The candidate lists carry a skin and are reused while no particle has moved more than half of
-// it (src/rhs.cpp), so at rest, as here and as in LAMMPS's sph/stationary runs, the timed
+// it (src/engine/rhs_engine.cpp), so at rest, as here and as in LAMMPS's sph/stationary runs, the timed
 // evaluations build no list. The cost of the builds (LAMMPS: its Neigh section) is timed
 // separately with the same grid and list code and reported as neighbor_build_s.
 //
