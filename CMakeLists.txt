@@ -79,7 +79,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP COMPONENTS CXX)
 
-# Library sources are every .cpp under src/ (one file, one job); apps/ holds the driver.
+# Library sources are every .cpp under src/ (one file, one job): the model, the integrators, I/O
+# and analysis. tools/ (studies, sweeps, report and figures) builds on it; apps/ holds the driver.
 file(GLOB_RECURSE VDWSPH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 add_library(vdwsph_lib ${VDWSPH_SOURCES})
 add_library(vdwsph::vdwsph ALIAS vdwsph_lib)
@@ -114,8 +115,10 @@ endif()
 target_compile_definitions(vdwsph_lib PUBLIC
   VDWSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+add_subdirectory(tools)
+
 add_executable(vdwsph apps/main.cpp apps/theory_command.cpp)
-target_link_libraries(vdwsph PRIVATE vdwsph_lib CLI11::CLI11)
+target_link_libraries(vdwsph PRIVATE vdwsph_tools CLI11::CLI11)
 target_compile_options(vdwsph PRIVATE ${VDWSPH_WARNINGS})
 
 include(GNUInstallDirs)

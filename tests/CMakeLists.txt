@@ -2,10 +2,17 @@ find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
 
 # Every tests/test_*.cpp is one Boost.Test executable and one ctest entry (label "unit").
 # Files named tests/verify_*.cpp are slow verification (label "verification", not run by default).
+# The tests of the tools layer (studies, sweeps, report, figures) link vdwsph_tools; the others
+# see the model library only.
+set(VDWSPH_TOOLS_TESTS test_analysis test_backend_agreement test_integrator_order test_sweep
+  test_sweep_report test_work_precision_winners)
 file(GLOB VDWSPH_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${VDWSPH_UNIT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  if(name IN_LIST VDWSPH_TOOLS_TESTS)
+    target_link_libraries(${name} PRIVATE vdwsph_tools)
+  endif()
   target_link_libraries(${name} PRIVATE vdwsph_lib Boost::unit_test_framework ${HDF5_C_LIBRARIES})
   target_include_directories(${name} SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
   target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK)
@@ -32,7 +39,7 @@ file(GLOB VDWSPH_VERIFICATION CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/veri
 foreach(src ${VDWSPH_VERIFICATION})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE vdwsph_lib Boost::unit_test_framework)
+  target_link_libraries(${name} PRIVATE vdwsph_tools Boost::unit_test_framework)
   # Verification that drives the command-line program (sweeps) runs this build's binary.
   target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK
     VDWSPH_EXECUTABLE="$<TARGET_FILE:vdwsph>")

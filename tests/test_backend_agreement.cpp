@@ -19,7 +19,7 @@
 #define BOOST_TEST_MODULE backend_agreement
 #include <boost/test/unit_test.hpp>
 
-#include "../src/studies/study_common.hpp"
+#include "../tools/src/studies/study_common.hpp"
 
 #include <cmath>
 #include <string>

@@ -22,7 +22,7 @@
 #define BOOST_TEST_MODULE integrator_order
 #include <boost/test/unit_test.hpp>
 
-#include "../src/studies/study_common.hpp"
+#include "../tools/src/studies/study_common.hpp"
 #include "vdwsph/integrators/butcher_tables.hpp"
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Shared machinery of the integrator studies (private to src/studies/ and the tests):
+// Shared machinery of the integrator studies (private to tools/src/studies/ and the tests):
 //   - the short-horizon trajectory problem: the drop's state at t_a (Verlet-PC from the square),
 //     integrated to t_a + T_h by any integrator;
 //   - the error norm per state block, e_B = max_i |y_i - y_ref,i|, with |.| the Euclidean length

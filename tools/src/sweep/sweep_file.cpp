@@ -1,4 +1,4 @@
-// Parsing and validation of sweep files (format in include/vdwsph/sweep/sweep.hpp).
+// Parsing and validation of sweep files (format in tools/include/vdwsph/sweep/sweep.hpp).
 #include "vdwsph/case.hpp"
 #include "vdwsph/sweep/sweep.hpp"
 
