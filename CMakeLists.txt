@@ -88,11 +88,14 @@ set_target_properties(vdwsph_lib PROPERTIES OUTPUT_NAME vdwsph EXPORT_NAME vdwsp
 target_include_directories(vdwsph_lib PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_include_directories(vdwsph_lib SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+# HDF5 and toml++ stay out of the headers; as private dependencies of a static library they are
+# still linked by its users, so cmake/vdwsphConfig.cmake.in finds them again (as targets, never
+# as absolute library paths).
 target_link_libraries(vdwsph_lib
   PUBLIC Eigen3::Eigen SUNDIALS::arkode SUNDIALS::cvode SUNDIALS::nvecserial
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus)
+  PRIVATE hdf5::hdf5 tomlplusplus::tomlplusplus)
+set(VDWSPH_WITH_OPENMP ${OpenMP_CXX_FOUND})
 if(OpenMP_CXX_FOUND)
   target_link_libraries(vdwsph_lib PUBLIC OpenMP::OpenMP_CXX)
 endif()
@@ -112,21 +115,29 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND VDWSPH_MARCH MATCHES "v4|avx512|nati
     src/analysis/finite_drop_theory.cpp PROPERTIES
     COMPILE_OPTIONS -Wno-maybe-uninitialized)
 endif()
-target_compile_definitions(vdwsph_lib PUBLIC
-  VDWSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_subdirectory(tools)
 
-add_executable(vdwsph apps/main.cpp apps/theory_command.cpp)
+# The driver reads its data (the default case of `vdwsph study`) relative to its own location:
+# <bindir>/../<datadir>/vdwsph once installed, <its folder>/<datadir>/vdwsph in the build tree.
+include(GNUInstallDirs)
+file(RELATIVE_PATH VDWSPH_DATA_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+  ${CMAKE_INSTALL_FULL_DATADIR}/vdwsph)
+configure_file(cases/default_drop.toml
+  ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_DATADIR}/vdwsph/default_drop.toml COPYONLY)
+add_executable(vdwsph apps/main.cpp apps/data_files.cpp apps/theory_command.cpp)
 target_link_libraries(vdwsph PRIVATE vdwsph_tools CLI11::CLI11)
 target_compile_options(vdwsph PRIVATE ${VDWSPH_WARNINGS})
+target_compile_definitions(vdwsph PRIVATE VDWSPH_INSTALLED_DATA="${VDWSPH_DATA_FROM_BIN}"
+  VDWSPH_BUILD_DATA="${CMAKE_INSTALL_DATADIR}/vdwsph")
 
-include(GNUInstallDirs)
+# The package exports the library alone, as vdwsph::vdwsph; the driver is installed beside it.
 include(CMakePackageConfigHelpers)
-install(TARGETS vdwsph_lib vdwsph EXPORT vdwsphTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS vdwsph_lib EXPORT vdwsphTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS vdwsph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/vdwsph DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES cases/default_drop.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/vdwsph)
 install(EXPORT vdwsphTargets NAMESPACE vdwsph:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vdwsph)
 configure_package_config_file(cmake/vdwsphConfig.cmake.in
   ${PROJECT_BINARY_DIR}/vdwsphConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vdwsph)

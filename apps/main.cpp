@@ -11,6 +11,7 @@
 // Exit status: 0 success, 2 bad input (nothing written), 1 a run or analysis that failed,
 // 128 + signal for a run stopped by SIGINT (130) or SIGTERM (143) after writing its checkpoint,
 // the shell's convention for a process ended by that signal.
+#include "data_files.hpp"
 #include "theory_command.hpp"
 #include "vdwsph/analysis/report.hpp"
 #include "vdwsph/case.hpp"
@@ -118,14 +119,14 @@ int main(int argc, char** argv) {
   run->add_flag("--json", run_json, "print run statistics and analysis as JSON on stdout");
 
   auto* study = app.add_subcommand("study", "integrator studies: convergence, work-precision, stability");
-  std::string study_name, study_case = std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml";
+  std::string study_name, study_case = default_case_file().string();
   std::string study_out;
   std::vector<std::string> study_sets;
   bool study_quick = false;
   study->add_option("name", study_name, "convergence | work-precision | stability")
       ->required()
       ->check(CLI::IsMember({"convergence", "work-precision", "stability"}));
-  study->add_option("--case", study_case, "case file of the drop");
+  study->add_option("--case", study_case, "case file of the drop")->capture_default_str();
   study->add_option("-o,--output", study_out, "output folder (default studies/<name>)");
   study->add_option("--set", study_sets, "case key overrides");
   study->add_flag("--quick", study_quick, "reduced study (small drop, short horizon)");

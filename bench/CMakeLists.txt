@@ -1,4 +1,6 @@
 # Google Benchmark target (docs/performance.md): not part of ctest; run it with scripts/bench.sh.
+# The benchmarks read the default case of this source tree.
+add_compile_definitions(VDWSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(bench_rhs bench_rhs.cpp)
 target_link_libraries(bench_rhs PRIVATE vdwsph_lib benchmark::benchmark)
 target_compile_options(bench_rhs PRIVATE ${VDWSPH_WARNINGS})

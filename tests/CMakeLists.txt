@@ -1,4 +1,6 @@
 find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
+# The tests read the cases and fixtures of this source tree (the library itself knows no path).
+add_compile_definitions(VDWSPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every tests/test_*.cpp is one Boost.Test executable and one ctest entry (label "unit").
 # Files named tests/verify_*.cpp are slow verification (label "verification", not run by default).
@@ -13,8 +15,7 @@ foreach(src ${VDWSPH_UNIT_TESTS})
   if(name IN_LIST VDWSPH_TOOLS_TESTS)
     target_link_libraries(${name} PRIVATE vdwsph_tools)
   endif()
-  target_link_libraries(${name} PRIVATE vdwsph_lib Boost::unit_test_framework ${HDF5_C_LIBRARIES})
-  target_include_directories(${name} SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(${name} PRIVATE vdwsph_lib Boost::unit_test_framework hdf5::hdf5)
   target_compile_definitions(${name} PRIVATE BOOST_TEST_DYN_LINK)
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 600)
@@ -34,6 +35,19 @@ set_tests_properties(run_cli PROPERTIES LABELS unit TIMEOUT 600)
 add_test(NAME input_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(input_cli PROPERTIES LABELS unit TIMEOUT 300)
+
+# The installed package: install into a temporary prefix, then build and run a consumer project
+# that finds it with find_package(vdwsph) and evaluates the right-hand side once.
+set(VDWSPH_CONSUMER_FLAGS "")
+if(VDWSPH_SANITIZE)
+  set(VDWSPH_CONSUMER_FLAGS "-fsanitize=address,undefined")
+endif()
+add_test(NAME package_consumer COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+  -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
+  -DCXX_COMPILER=${CMAKE_CXX_COMPILER} -DCXX_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+  -DCXX_FLAGS=${VDWSPH_CONSUMER_FLAGS} -DGENERATOR=${CMAKE_GENERATOR}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/package_test.cmake)
+set_tests_properties(package_consumer PROPERTIES LABELS unit TIMEOUT 600)
 
 file(GLOB VDWSPH_VERIFICATION CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/verify_*.cpp)
 foreach(src ${VDWSPH_VERIFICATION})

@@ -33,7 +33,8 @@ struct Fixture {
   StartState start;
   Reference ref;
   Fixture() {
-    auto q = quick_problem(0.01);
+    auto q = quick_problem(std::filesystem::path(VDWSPH_SOURCE_DIR) / "cases" / "default_drop.toml",
+                           0.01);
     start = std::move(q.start);
     ref = std::move(q.ref);
   }

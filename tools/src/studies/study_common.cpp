@@ -31,10 +31,9 @@ Case load_study_case(const StudyOptions &options) {
   if (options.quick)
     sets = quick_case_overrides();
   sets.insert(sets.end(), options.sets.begin(), options.sets.end());
-  return load_case(options.case_file.empty()
-                       ? fs::path(std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml")
-                       : options.case_file,
-                   sets);
+  if (options.case_file.empty())
+    throw std::invalid_argument("load_study_case: StudyOptions::case_file is empty");
+  return load_case(options.case_file, sets);
 }
 
 StartState prepare_start(const Case &c, double t_a, double dt_prepare) {
@@ -232,8 +231,9 @@ std::string short_table(const std::string &table) {
   return table.rfind(p, 0) == 0 ? table.substr(p.size()) : table;
 }
 
-QuickProblem quick_problem(double ref_dt) {
+QuickProblem quick_problem(const fs::path &case_file, double ref_dt) {
   StudyOptions o;
+  o.case_file = case_file;
   o.quick = true;
   QuickProblem q;
   q.start = prepare_start(load_study_case(o), 2.0, 0.005);

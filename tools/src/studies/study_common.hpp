@@ -87,13 +87,13 @@ struct Reference {
 Reference make_reference(const StartState &start, double horizon, const std::string &table,
                          double dt);
 
-// The short-horizon problem of the tests and of `--quick`: the 100-particle drop at t_a = 2
-// (Verlet-PC, dt = 0.005) and its FEHLBERG_13_7_8 reference over T_h = 1 at step ref_dt.
+// The short-horizon problem of the tests and of `--quick`: the 100-particle drop of case_file at
+// t_a = 2 (Verlet-PC, dt = 0.005) and its FEHLBERG_13_7_8 reference over T_h = 1 at step ref_dt.
 struct QuickProblem {
   StartState start;
   Reference ref;
 };
-QuickProblem quick_problem(double ref_dt);
+QuickProblem quick_problem(const std::filesystem::path &case_file, double ref_dt);
 
 // Least-squares slope of log(err) on log(dt) over the points with finite err > floor.
 // Returns NaN with fewer than two such points.

@@ -14,7 +14,7 @@
 namespace vdw {
 
 struct StudyOptions {
-  std::filesystem::path case_file;   // the drop the study runs (default cases/default_drop.toml)
+  std::filesystem::path case_file;   // the drop the study runs (required)
   std::vector<std::string> sets;     // --set overrides applied to it
   std::filesystem::path out_dir;     // created; refused when it exists and is not empty
   bool quick = false;                // a reduced version for tests and CI
