@@ -16,6 +16,7 @@
 #include "vdwsph/analysis/report.hpp"
 #include "vdwsph/case.hpp"
 #include "vdwsph/integrators/butcher_tables.hpp"
+#include "vdwsph/integrators/integrator_names.hpp"
 #include "vdwsph/interrupt.hpp"
 #include "vdwsph/phase_diagram.hpp"
 #include "vdwsph/rhs.hpp"
@@ -246,19 +247,31 @@ int main(int argc, char** argv) {
       return sum.failed > 0 ? 1 : 0;
     }
     if (*integrators) {
-      std::cout << "time.integrator = \"verlet-pc\"    velocity Verlet predictor-corrector, order 2, "
-                   "fixed step (the paper's)\n"
-                   "time.integrator = \"erk\"          ARKODE ERKStep; time.erk_table one of:\n";
-      for (const auto& t : vdw::erk_tables())
-        std::printf("    %-32s stages %2d  order %d  embedding %s\n", t.name.c_str(), t.stages,
-                    t.order, t.embedding_order ? std::to_string(t.embedding_order).c_str()
-                                               : "none (fixed step only)");
-      std::cout << "  fixed step dt (time.adaptive = false) or adaptive (time.adaptive = true, "
-                   "time.rtol, time.atol_*)\n"
-                   "time.integrator = \"cvode-adams\"  CVODE Adams-Moulton, fixed-point iteration, "
-                   "adaptive\n"
-                   "time.integrator = \"cvode-bdf\"    CVODE BDF, Newton + matrix-free GMRES, "
-                   "adaptive\n";
+      for (const auto &i : vdw::kIntegrators) {
+        const std::string quoted = "\"" + std::string(i.name) + "\"";
+        std::printf("time.integrator = %-14s %.*s\n", quoted.c_str(),
+                    static_cast<int>(i.description.size()), i.description.data());
+        switch (i.steps) {
+        case vdw::StepControl::Fixed:
+          std::cout << "  fixed step time.dt\n";
+          break;
+        case vdw::StepControl::FixedOrAdaptive:
+          std::cout << "  fixed step time.dt (time.adaptive = false) or adaptive "
+                       "(time.adaptive = true, time.rtol, time.atol_*)\n";
+          break;
+        case vdw::StepControl::Adaptive:
+          std::cout << "  adaptive (time.rtol, time.atol_*; time.dt is the first step)\n";
+          break;
+        }
+        if (i.id == vdw::Integrator::Erk) {
+          std::cout << "  time.erk_table one of:\n";
+          for (const auto &t : vdw::erk_tables())
+            std::printf("    %-32s stages %2d  order %d  embedding %s\n", t.name.c_str(), t.stages,
+                        t.order,
+                        t.embedding_order ? std::to_string(t.embedding_order).c_str()
+                                          : "none (fixed step only)");
+        }
+      }
       return 0;
     }
     if (*analyze) {

@@ -97,7 +97,7 @@ void bm_step(benchmark::State &st, int scale, const std::string &integrator) {
   if (integrator == "verlet-pc") {
     ti = std::make_unique<VerletPC>(*s.rhs, s.init.y, 0.0, spec.dt);
   } else {
-    spec.integrator = integrator;
+    spec.integrator = find_integrator(integrator).value();
     ti = make_integrator(spec, *s.rhs, s.init.y, 0.0);
   }
   ti->advance(spec.dt); // warm-up step (SUNDIALS allocates its workspace on the first)

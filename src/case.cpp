@@ -302,11 +302,13 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("terms", "cohesion", m.cohesion, any_bool, "", e);
   r.get("terms", "energy", m.energy, any_bool, "", e);
 
-  r.get("time", "integrator", c.time.integrator,
-        [](const std::string& s) {
-          return s == "verlet-pc" || s == "erk" || s == "cvode-adams" || s == "cvode-bdf";
-        },
-        "allowed: verlet-pc, erk, cvode-adams, cvode-bdf", e);
+  std::string integrator(integrator_name(c.time.integrator));
+  const std::string integrators_allowed = "allowed: " + integrator_names();
+  r.get(
+      "time", "integrator", integrator,
+      [](const std::string &s) { return find_integrator(s).has_value(); },
+      integrators_allowed.c_str(), e);
+  c.time.integrator = *find_integrator(integrator);
   r.get("time", "erk_table", c.time.erk_table,
         [](const std::string& s) {
           for (const auto& t : erk_tables())
@@ -450,12 +452,13 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
              " exceeds 1e9: positions in a box that large cannot resolve the spacing " +
              num6(c.lattice.spacing) + " (round-off L * 2.2e-16 = " + num6(m.box.L * 0x1p-52) +
              ")");
-  if (c.time.anderson_depth != 0 && c.time.integrator != "cvode-adams")
+  if (c.time.anderson_depth != 0 && c.time.integrator != Integrator::CvodeAdams)
     fail("time.anderson_depth", e["time.anderson_depth"],
-         "must be 0 unless time.integrator = 'cvode-adams' (the only fixed-point iteration; "
-         "time.integrator is " +
-             e["time.integrator"] + ")");
-  if (c.time.integrator == "erk" && c.time.adaptive && erk_table(c.time.erk_table).embedding_order == 0)
+         "must be 0 unless time.integrator = '" +
+             std::string(integrator_name(Integrator::CvodeAdams)) +
+             "' (the only fixed-point iteration; time.integrator is " + e["time.integrator"] + ")");
+  if (c.time.integrator == Integrator::Erk && c.time.adaptive &&
+      erk_table(c.time.erk_table).embedding_order == 0)
     fail("time.erk_table", e["time.erk_table"],
          "has no embedded error estimate: use it with time.adaptive = false");
   // Another key in a message: its value and where it came from (line, --set or default).

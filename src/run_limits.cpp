@@ -73,7 +73,7 @@ void check_run_limits(const Case &c) {
   check_step_count(c);
   // Fixed-step ERK's steps per output interval are known now: a time.max_steps below them would
   // stop the run at its first interval, after those steps were computed.
-  if (c.time.integrator == "erk" && !c.time.adaptive) {
+  if (c.time.integrator == Integrator::Erk && !c.time.adaptive) {
     const double run = std::max(1.0, std::round(c.time.t_end / c.time.dt));
     const double per_interval =
         std::max(1.0, std::round(std::min(c.output.diagnostics_every / c.time.dt, run)));

@@ -167,9 +167,7 @@ std::vector<std::string> questionable_inputs(const Case &c, const Snapshot &init
       << "separate into a drop in its vapor";
     w.push_back(m.str());
   }
-  const bool fixed_step = c.time.integrator == "verlet-pc" ||
-                          (c.time.integrator == "erk" && !c.time.adaptive);
-  if (fixed_step) {
+  if (fixed_step(c.time.integrator, c.time.adaptive)) {
     const Estimates e = explicit_estimates(initial, c.model);
     if (c.time.dt > e.dt_estimate()) {
       std::ostringstream m;

@@ -5,6 +5,7 @@
 // the value given and what is allowed. `--set section.key=value` overrides use the same checks.
 #pragma once
 
+#include "vdwsph/integrators/integrator_names.hpp"
 #include "vdwsph/model.hpp"
 
 #include <filesystem>
@@ -28,8 +29,8 @@ struct LatticeSpec {
 };
 
 struct TimeSpec {
-  std::string integrator = "verlet-pc"; // verlet-pc | erk | cvode-adams | cvode-bdf
-  double dt = 0.005;                    // fixed step (verlet-pc, erk); initial step when adaptive
+  Integrator integrator = Integrator::VerletPC; // time.integrator, a name of kIntegrators
+  double dt = 0.005; // fixed step (verlet-pc, erk); initial step when adaptive
   double t_end = 300.0;
   std::string erk_table = "ARKODE_DORMAND_PRINCE_7_4_5";
   bool adaptive = false; // erk: error-controlled steps (cvode is always adaptive)

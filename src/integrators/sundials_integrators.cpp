@@ -311,8 +311,6 @@ IntegratorStats CvodeIntegrator::stats() const {
 
 std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec &spec, SphRhs &rhs,
                                                 std::span<const double> y0, double t0) {
-  if (spec.integrator == "verlet-pc")
-    return std::make_unique<VerletPC>(rhs, y0, t0, spec.dt);
   SundialsOptions o;
   o.dt = spec.dt;
   o.rtol = spec.rtol;
@@ -321,17 +319,20 @@ std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec &spec, SphRhs &rh
   o.atol_energy = spec.atol_energy;
   o.max_steps = spec.max_steps;
   o.anderson_depth = spec.anderson_depth;
-  if (spec.integrator == "erk") {
+  switch (spec.integrator) {
+  case Integrator::VerletPC:
+    return std::make_unique<VerletPC>(rhs, y0, t0, spec.dt);
+  case Integrator::Erk:
     o.method = spec.erk_table;
     o.adaptive = spec.adaptive;
     return std::make_unique<ErkIntegrator>(rhs, y0, t0, o);
-  }
-  if (spec.integrator == "cvode-adams" || spec.integrator == "cvode-bdf") {
-    o.method = spec.integrator.substr(6);
+  case Integrator::CvodeAdams:
+  case Integrator::CvodeBdf:
+    o.method = spec.integrator == Integrator::CvodeAdams ? "adams" : "bdf";
     return std::make_unique<CvodeIntegrator>(rhs, y0, t0, o);
   }
-  throw std::invalid_argument("unknown integrator '" + spec.integrator +
-                              "'; allowed: verlet-pc, erk, cvode-adams, cvode-bdf");
+  throw std::invalid_argument("make_integrator: no back end for time.integrator = '" +
+                              std::string(integrator_name(spec.integrator)) + "'");
 }
 
 } // namespace vdw

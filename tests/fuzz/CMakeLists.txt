@@ -6,7 +6,8 @@ set(VDWSPH_FUZZ_SECONDS 60 CACHE STRING "Seconds the ctest entry fuzz_case runs 
 
 add_executable(fuzz_case fuzz_case.cpp
   ${PROJECT_SOURCE_DIR}/src/case.cpp
-  ${PROJECT_SOURCE_DIR}/src/integrators/butcher_tables.cpp)
+  ${PROJECT_SOURCE_DIR}/src/integrators/butcher_tables.cpp
+  ${PROJECT_SOURCE_DIR}/src/integrators/integrator_names.cpp)
 target_include_directories(fuzz_case PRIVATE ${PROJECT_SOURCE_DIR}/include
   ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(fuzz_case SYSTEM PRIVATE

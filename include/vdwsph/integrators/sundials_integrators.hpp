@@ -93,7 +93,10 @@ class CvodeIntegrator final : public SundialsBackend {
 public:
   CvodeIntegrator(SphRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
   ~CvodeIntegrator() override;
-  std::string name() const override { return "cvode-" + opt_.method; }
+  std::string name() const override {
+    return std::string(
+        integrator_name(opt_.method == "bdf" ? Integrator::CvodeBdf : Integrator::CvodeAdams));
+  }
   void advance(double t_out) override;
   IntegratorStats stats() const override;
 

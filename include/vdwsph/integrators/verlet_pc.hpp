@@ -12,6 +12,7 @@
 #pragma once
 
 #include "vdwsph/integrators/integrator.hpp"
+#include "vdwsph/integrators/integrator_names.hpp"
 #include "vdwsph/integrators/sundials_support.hpp"
 
 #include <vector>
@@ -22,7 +23,7 @@ class VerletPC final : public TimeIntegrator {
 public:
   VerletPC(SphRhs& rhs, std::span<const double> y0, double t0, double dt);
 
-  std::string name() const override { return "verlet-pc"; }
+  std::string name() const override { return std::string(integrator_name(Integrator::VerletPC)); }
   void advance(double t_out) override;
   double time() const override { return t0_ + static_cast<double>(step_count_) * dt_; }
   std::span<const double> state() const override {

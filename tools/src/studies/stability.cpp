@@ -16,10 +16,11 @@
 // with h the short smoothing length (Lucy support radius). The binding one is the smallest of
 // 0.3 tau_CFL, 0.125 tau_visc, 0.125 tau_cond (the customary SPH coefficients; docs/stability.md).
 #include "vdwsph/health.hpp"
-#include "vdwsph/step_estimate.hpp"
+#include "vdwsph/integrators/integrator_names.hpp"
 #include "vdwsph/io/atomic_file.hpp"
 #include "vdwsph/io/h5part.hpp"
 #include "vdwsph/simulation.hpp"
+#include "vdwsph/step_estimate.hpp"
 #include "vdwsph/studies/studies.hpp"
 
 #include <nlohmann/json.hpp>
@@ -290,19 +291,20 @@ void Study::run() {
 
   std::vector<StudyCase> cases;
   std::vector<StudyIntegrator> integs;
-  const auto erk = [](const std::string &table, double guess) {
-    return StudyIntegrator{
-        table,
-        {"time.integrator=erk", "time.adaptive=false", "time.erk_table=ARKODE_" + table},
-        guess};
+  const std::string set_integrator = "time.integrator=";
+  const std::string verlet_pc(integrator_name(Integrator::VerletPC));
+  const auto erk = [&](const std::string &table, double guess) {
+    return StudyIntegrator{table,
+                           {set_integrator + std::string(integrator_name(Integrator::Erk)),
+                            "time.adaptive=false", "time.erk_table=ARKODE_" + table},
+                           guess};
   };
   if (opt_.quick) {
     horizon_ = 10.0;
     ratio_ = std::pow(2.0, 0.5);
     base_sets_ = {"lattice.nx=10", "lattice.ny=10", "box.L=24"};
     cases = {{"default", {}}, {"stiff_conduction", {"fluid.mass=0.4", "transport.kappa=50"}}};
-    integs = {{"verlet-pc", {"time.integrator=verlet-pc"}, 0.2},
-              erk("BOGACKI_SHAMPINE_4_2_3", 0.35)};
+    integs = {{verlet_pc, {set_integrator + verlet_pc}, 0.2}, erk("BOGACKI_SHAMPINE_4_2_3", 0.35)};
   } else {
     cases = {{"default", {}},
              {"near_critical", {"fluid.mass=0.4", "fluid.T0=1.1"}},
@@ -312,7 +314,7 @@ void Study::run() {
              {"eps0.2", {"adke.epsilon=0.2"}},
              {"eps0.95", {"adke.epsilon=0.95"}},
              {"stiff_conduction", {"fluid.mass=0.4", "transport.kappa=50"}}};
-    integs = {{"verlet-pc", {"time.integrator=verlet-pc"}, 0.2},
+    integs = {{verlet_pc, {set_integrator + verlet_pc}, 0.2},
               erk("HEUN_EULER_2_1_2", 0.15),
               erk("BOGACKI_SHAMPINE_4_2_3", 0.35),
               erk("ZONNEVELD_5_3_4", 0.35),

@@ -54,15 +54,15 @@ StartState prepare_start(const Case &c, double t_a, double dt_prepare) {
 }
 
 Method verlet_method(double dt) {
-  Method m{"verlet-pc", {}, 2};
-  m.spec.integrator = "verlet-pc";
+  Method m{std::string(integrator_name(Integrator::VerletPC)), {}, 2};
+  m.spec.integrator = Integrator::VerletPC;
   m.spec.dt = dt;
   return m;
 }
 
 Method erk_fixed_method(const std::string &table, double dt) {
   Method m{short_table(table), {}, erk_table(table).order};
-  m.spec.integrator = "erk";
+  m.spec.integrator = Integrator::Erk;
   m.spec.erk_table = table;
   m.spec.adaptive = false;
   m.spec.dt = dt;
@@ -80,7 +80,7 @@ void set_tolerances(TimeSpec &s, double rtol, double atol_scale) {
 
 Method erk_adaptive_method(const std::string &table, double rtol, double atol_scale) {
   Method m{short_table(table), {}, erk_table(table).order};
-  m.spec.integrator = "erk";
+  m.spec.integrator = Integrator::Erk;
   m.spec.erk_table = table;
   m.spec.adaptive = true;
   set_tolerances(m.spec, rtol, atol_scale);
@@ -92,9 +92,10 @@ Method cvode_method(const std::string &which, double rtol, double atol_scale, lo
     throw std::invalid_argument("cvode_method: '" + which + "' is not adams or bdf");
   if (anderson_depth != 0 && which != "adams")
     throw std::invalid_argument("cvode_method: Anderson acceleration needs adams, not " + which);
+  const Integrator id = which == "adams" ? Integrator::CvodeAdams : Integrator::CvodeBdf;
   const std::string suffix = anderson_depth > 0 ? "-aa" + std::to_string(anderson_depth) : "";
-  Method m{"cvode-" + which + suffix, {}, 0};
-  m.spec.integrator = "cvode-" + which;
+  Method m{std::string(integrator_name(id)) + suffix, {}, 0};
+  m.spec.integrator = id;
   m.spec.anderson_depth = anderson_depth;
   set_tolerances(m.spec, rtol, atol_scale);
   return m;
