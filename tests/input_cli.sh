@@ -117,6 +117,12 @@ expect 2 "--set: key 'fluid.T0' = 1e-300" "thermal energy" -- run --set fluid.T0
 expect 2 "--set: key 'fluid.alpha'" "thermal energy" -- run --set fluid.alpha=1e300
 # Fewer particles than the analysis's liquid circle needs: refused before the run, not after it.
 expect 2 "lattice.nx" "at least 10" -- run --set lattice.nx=3 --set lattice.ny=3
+# Studies: a case that does not load is refused before the -o folder exists; without --case the
+# study reads the build tree's copy of the default case (share/vdwsph beside the program).
+for s in convergence work-precision stability; do
+  expect 2 "missing.toml" "cannot open" -- "$vdwsph" study $s --case "$fix/missing.toml" -o out
+  expect 2 "--set: key .fluid.mass. = 5" -- "$vdwsph" study $s --quick --set fluid.mass=5 -o out
+done
 
 
 # diagnostics_every = 0.3 is fine while equilibrium is off (check_every is then unused).

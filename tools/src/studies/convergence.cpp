@@ -60,8 +60,8 @@ std::vector<double> dt_range(int order, bool quick) {
 
 void convergence_study(const StudyOptions &options) {
   std::ostream *log = options.log;
-  prepare_output_folder(options.out_dir, false);
   const Case c = load_study_case(options);
+  prepare_output_folder(options.out_dir, false); // after the case: bad input writes nothing
   const double t_a = 2.0, T_h = 1.0, dt_prepare = 0.005;
   const double dt_ref = options.quick ? 0.01 : 0.005;
   const std::string ref_table = "ARKODE_FEHLBERG_13_7_8";

@@ -378,8 +378,8 @@ nlohmann::json work_precision_reanalyze(const std::filesystem::path &dir, std::o
 
 void work_precision_study(const StudyOptions &options) {
   std::ostream *log = options.log;
-  prepare_output_folder(options.out_dir, false);
   const Case c = load_study_case(options);
+  prepare_output_folder(options.out_dir, false); // after the case: bad input writes nothing
   const double t_a = 2.0, T_h = 1.0;
   const double dt_ref = options.quick ? 0.01 : 0.005;
   const auto n = static_cast<std::ptrdiff_t>(c.lattice.nx) * c.lattice.ny;
