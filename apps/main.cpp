@@ -13,10 +13,12 @@
 // Exit status: 0 success, 2 bad input (nothing written), 1 a run or analysis that failed,
 // 128 + signal for a run stopped by SIGINT (130) or SIGTERM (143) after writing its checkpoint,
 // the shell's convention for a process ended by that signal.
+#include "data_files.hpp"
 #include "theory_command.hpp"
 #include "vdwsph/analysis/report.hpp"
 #include "vdwsph/case.hpp"
 #include "vdwsph/integrators/butcher_tables.hpp"
+#include "vdwsph/integrators/integrator_names.hpp"
 #include "vdwsph/interrupt.hpp"
 #include "vdwsph/phase_diagram.hpp"
 #include "vdwsph/rhs.hpp"
@@ -126,14 +128,14 @@ int main(int argc, char** argv) {
   run->add_flag("--json", run_json, "print run statistics and analysis as JSON on stdout");
 
   auto* study = app.add_subcommand("study", "integrator studies: convergence, work-precision, stability");
-  std::string study_name, study_case = std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml";
+  std::string study_name, study_case = default_case_file().string();
   std::string study_out;
   std::vector<std::string> study_sets;
   bool study_quick = false;
   study->add_option("name", study_name, "convergence | work-precision | stability")
       ->required()
       ->check(CLI::IsMember({"convergence", "work-precision", "stability"}));
-  study->add_option("--case", study_case, "case file of the drop");
+  study->add_option("--case", study_case, "case file of the drop")->capture_default_str();
   study->add_option("-o,--output", study_out, "output folder (default studies/<name>)");
   study->add_option("--set", study_sets, "case key overrides");
   study->add_flag("--quick", study_quick, "reduced study (small drop, short horizon)");
@@ -287,19 +289,31 @@ int main(int argc, char** argv) {
       return sweep_exit_status(sum);
     }
     if (*integrators) {
-      std::cout << "time.integrator = \"verlet-pc\"    velocity Verlet predictor-corrector, order 2, "
-                   "fixed step (the paper's)\n"
-                   "time.integrator = \"erk\"          ARKODE ERKStep; time.erk_table one of:\n";
-      for (const auto& t : vdw::erk_tables())
-        std::printf("    %-32s stages %2d  order %d  embedding %s\n", t.name.c_str(), t.stages,
-                    t.order, t.embedding_order ? std::to_string(t.embedding_order).c_str()
-                                               : "none (fixed step only)");
-      std::cout << "  fixed step dt (time.adaptive = false) or adaptive (time.adaptive = true, "
-                   "time.rtol, time.atol_*)\n"
-                   "time.integrator = \"cvode-adams\"  CVODE Adams-Moulton, fixed-point iteration, "
-                   "adaptive\n"
-                   "time.integrator = \"cvode-bdf\"    CVODE BDF, Newton + matrix-free GMRES, "
-                   "adaptive\n";
+      for (const auto &i : vdw::kIntegrators) {
+        const std::string quoted = "\"" + std::string(i.name) + "\"";
+        std::printf("time.integrator = %-14s %.*s\n", quoted.c_str(),
+                    static_cast<int>(i.description.size()), i.description.data());
+        switch (i.steps) {
+        case vdw::StepControl::Fixed:
+          std::cout << "  fixed step time.dt\n";
+          break;
+        case vdw::StepControl::FixedOrAdaptive:
+          std::cout << "  fixed step time.dt (time.adaptive = false) or adaptive "
+                       "(time.adaptive = true, time.rtol, time.atol_*)\n";
+          break;
+        case vdw::StepControl::Adaptive:
+          std::cout << "  adaptive (time.rtol, time.atol_*; time.dt is the first step)\n";
+          break;
+        }
+        if (i.id == vdw::Integrator::Erk) {
+          std::cout << "  time.erk_table one of:\n";
+          for (const auto &t : vdw::erk_tables())
+            std::printf("    %-32s stages %2d  order %d  embedding %s\n", t.name.c_str(), t.stages,
+                        t.order,
+                        t.embedding_order ? std::to_string(t.embedding_order).c_str()
+                                          : "none (fixed step only)");
+        }
+      }
       return 0;
     }
     if (*analyze) {

@@ -19,7 +19,7 @@
 #define BOOST_TEST_MODULE backend_agreement
 #include <boost/test/unit_test.hpp>
 
-#include "../src/studies/study_common.hpp"
+#include "../tools/src/studies/study_common.hpp"
 
 #include <cmath>
 #include <string>
@@ -33,7 +33,8 @@ struct Fixture {
   StartState start;
   Reference ref;
   Fixture() {
-    auto q = quick_problem(0.01);
+    auto q = quick_problem(std::filesystem::path(VDWSPH_SOURCE_DIR) / "cases" / "default_drop.toml",
+                           0.01);
     start = std::move(q.start);
     ref = std::move(q.ref);
   }

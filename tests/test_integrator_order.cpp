@@ -22,7 +22,7 @@
 #define BOOST_TEST_MODULE integrator_order
 #include <boost/test/unit_test.hpp>
 
-#include "../src/studies/study_common.hpp"
+#include "../tools/src/studies/study_common.hpp"
 #include "vdwsph/integrators/butcher_tables.hpp"
 
 #include <cmath>
@@ -38,7 +38,8 @@ struct Fixture {
   StartState start;
   Reference ref;
   Fixture() {
-    auto q = quick_problem(0.005);
+    auto q = quick_problem(std::filesystem::path(VDWSPH_SOURCE_DIR) / "cases" / "default_drop.toml",
+                           0.005);
     start = std::move(q.start);
     ref = std::move(q.ref);
   }

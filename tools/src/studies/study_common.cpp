@@ -31,10 +31,9 @@ Case load_study_case(const StudyOptions &options) {
   if (options.quick)
     sets = quick_case_overrides();
   sets.insert(sets.end(), options.sets.begin(), options.sets.end());
-  return load_case(options.case_file.empty()
-                       ? fs::path(std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml")
-                       : options.case_file,
-                   sets);
+  if (options.case_file.empty())
+    throw std::invalid_argument("load_study_case: StudyOptions::case_file is empty");
+  return load_case(options.case_file, sets);
 }
 
 StartState prepare_start(const Case &c, double t_a, double dt_prepare) {
@@ -55,15 +54,15 @@ StartState prepare_start(const Case &c, double t_a, double dt_prepare) {
 }
 
 Method verlet_method(double dt) {
-  Method m{"verlet-pc", {}, 2};
-  m.spec.integrator = "verlet-pc";
+  Method m{std::string(integrator_name(Integrator::VerletPC)), {}, 2};
+  m.spec.integrator = Integrator::VerletPC;
   m.spec.dt = dt;
   return m;
 }
 
 Method erk_fixed_method(const std::string &table, double dt) {
   Method m{short_table(table), {}, erk_table(table).order};
-  m.spec.integrator = "erk";
+  m.spec.integrator = Integrator::Erk;
   m.spec.erk_table = table;
   m.spec.adaptive = false;
   m.spec.dt = dt;
@@ -81,7 +80,7 @@ void set_tolerances(TimeSpec &s, double rtol, double atol_scale) {
 
 Method erk_adaptive_method(const std::string &table, double rtol, double atol_scale) {
   Method m{short_table(table), {}, erk_table(table).order};
-  m.spec.integrator = "erk";
+  m.spec.integrator = Integrator::Erk;
   m.spec.erk_table = table;
   m.spec.adaptive = true;
   set_tolerances(m.spec, rtol, atol_scale);
@@ -93,9 +92,10 @@ Method cvode_method(const std::string &which, double rtol, double atol_scale, lo
     throw std::invalid_argument("cvode_method: '" + which + "' is not adams or bdf");
   if (anderson_depth != 0 && which != "adams")
     throw std::invalid_argument("cvode_method: Anderson acceleration needs adams, not " + which);
+  const Integrator id = which == "adams" ? Integrator::CvodeAdams : Integrator::CvodeBdf;
   const std::string suffix = anderson_depth > 0 ? "-aa" + std::to_string(anderson_depth) : "";
-  Method m{"cvode-" + which + suffix, {}, 0};
-  m.spec.integrator = "cvode-" + which;
+  Method m{std::string(integrator_name(id)) + suffix, {}, 0};
+  m.spec.integrator = id;
   m.spec.anderson_depth = anderson_depth;
   set_tolerances(m.spec, rtol, atol_scale);
   return m;
@@ -232,8 +232,9 @@ std::string short_table(const std::string &table) {
   return table.rfind(p, 0) == 0 ? table.substr(p.size()) : table;
 }
 
-QuickProblem quick_problem(double ref_dt) {
+QuickProblem quick_problem(const fs::path &case_file, double ref_dt) {
   StudyOptions o;
+  o.case_file = case_file;
   o.quick = true;
   QuickProblem q;
   q.start = prepare_start(load_study_case(o), 2.0, 0.005);
