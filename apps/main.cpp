@@ -6,6 +6,8 @@
 //   vdwsph sweep SWEEP.toml --list [--json]
 //   vdwsph sweep SWEEP.toml --point K|NAME|--shard I/N [-o DIR] [-j JOBS] [--force] [--dry-run]
 //   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
+//   vdwsph study resolution [CASE] [-o DIR] [--levels 30,40,60] [--mode converging|paper]
+//                           [--set k=v ...] [--report-only]
 //   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots] [--theory]
 //   vdwsph phase-diagram [--csv] [--T-min T] [-n N] [--set fluid.alpha=...]
 //   vdwsph theory finite-drop [--N N] [--L L] [--masses m ...] [--T T ...] [--kernel K ...]
@@ -132,10 +134,26 @@ int main(int argc, char** argv) {
   std::string study_out;
   std::vector<std::string> study_sets;
   bool study_quick = false;
-  study->add_option("name", study_name, "convergence | work-precision | stability")
+  study->add_option("name", study_name, "convergence | work-precision | stability | resolution")
       ->required()
-      ->check(CLI::IsMember({"convergence", "work-precision", "stability"}));
-  study->add_option("--case", study_case, "case file of the drop")->capture_default_str();
+      ->check(CLI::IsMember({"convergence", "work-precision", "stability", "resolution"}));
+  std::string study_case_positional;
+  auto *study_case_pos =
+      study->add_option("case", study_case_positional, "case file of the drop (as --case)");
+  auto *study_case_opt =
+      study->add_option("--case", study_case, "case file of the drop")->capture_default_str();
+  study_case_pos->excludes(study_case_opt);
+  std::vector<int> study_levels{30, 40, 60};
+  std::string study_mode = "converging";
+  bool study_report_only = false;
+  study->add_option("--levels", study_levels, "resolution: lattice sizes nx (nx^2 particles)")
+      ->delimiter(',')
+      ->capture_default_str();
+  study->add_option("--mode", study_mode, "resolution: converging | paper")
+      ->check(CLI::IsMember({"converging", "paper"}))
+      ->capture_default_str();
+  study->add_flag("--report-only", study_report_only,
+                  "resolution: tabulate the levels that exist, run nothing");
   study->add_option("-o,--output", study_out, "output folder (default studies/<name>)");
   study->add_option("--set", study_sets, "case key overrides");
   study->add_flag("--quick", study_quick, "reduced study (small drop, short horizon)");
@@ -212,6 +230,26 @@ int main(int argc, char** argv) {
       return run_command(case_file, out_dir, sets, force, quiet, run_json);
     }
     if (*study) {
+      if (!study_case_positional.empty())
+        study_case = study_case_positional;
+      if (study_name == "resolution") {
+        if (study_quick || study_reanalyze)
+          throw vdw::CaseError("--quick and --reanalyze do not apply to the resolution study");
+        vdw::ResolutionStudyOptions ro;
+        ro.case_file = study_case;
+        ro.sets = study_sets;
+        ro.out_dir = study_out.empty() ? "studies/resolution" : study_out;
+        ro.executable = std::filesystem::read_symlink("/proc/self/exe");
+        ro.levels = study_levels;
+        ro.mode = study_mode == "paper" ? vdw::ResolutionMode::paper
+                                        : vdw::ResolutionMode::converging;
+        ro.report_only = study_report_only;
+        ro.log = &std::cerr;
+        vdw::resolution_study(ro);
+        return 0;
+      }
+      if (study->count("--levels") || study->count("--mode") || study_report_only)
+        throw vdw::CaseError("--levels, --mode and --report-only apply to the resolution study");
       vdw::StudyOptions so;
       so.case_file = study_case;
       so.sets = study_sets;

@@ -123,6 +123,12 @@ for s in convergence work-precision stability; do
   expect 2 "missing.toml" "cannot open" -- "$vdwsph" study $s --case "$fix/missing.toml" -o out
   expect 2 "--set: key .fluid.mass. = 5" -- "$vdwsph" study $s --quick --set fluid.mass=5 -o out
 done
+expect 2 "missing.toml" "cannot open" -- "$vdwsph" study resolution "$fix/missing.toml" -o out
+expect 2 "lattice must be square" "lattice.ny = 20" -- "$vdwsph" study resolution "$case" \
+  --set lattice.ny=20 -o out
+expect 2 "at least two different lattice sizes" -- "$vdwsph" study resolution "$case" \
+  --levels 30,30 -o out
+expect 2 "apply to the resolution study" -- "$vdwsph" study convergence --levels 30,40 -o out
 
 
 # diagnostics_every = 0.3 is fine while equilibrium is off (check_every is then unused).

@@ -13,14 +13,14 @@ set -euo pipefail
 vdwsph=$1 src=$2 out=$3
 rm -rf "$out"
 export OMP_NUM_THREADS=1
-python3 "$src/scripts/resolution_study.py" "$src/cases/default_drop.toml" -o "$out" --levels 50,60 \
-  --vdwsph "$vdwsph" --set fluid.mass=0.5 --set fluid.T0=0.9 --set kernel.type=wendland-c2 \
+"$vdwsph" study resolution "$src/cases/default_drop.toml" -o "$out" --levels 50,60 \
+  --set fluid.mass=0.5 --set fluid.T0=0.9 --set kernel.type=wendland-c2 \
   --set time.integrator=cvode-adams --set time.rtol=1e-5 --set time.atol_position=1e-5 \
   --set time.atol_velocity=1e-5 --set time.atol_energy=1e-5 --set time.t_end=800 \
   --set output.snapshot_every=25
 python3 - "$out/resolution.json" <<'PY'
 import json, sys
-rows = json.load(open(sys.argv[1]))
+rows = json.load(open(sys.argv[1]))["levels"]
 assert len(rows) == 2, f"{len(rows)} levels analyzed, expected 2"
 coarse, fine = rows
 bad = []

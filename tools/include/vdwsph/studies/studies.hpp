@@ -3,6 +3,7 @@
 //   convergence     observed order of Verlet-PC and each ERK table in fixed-step mode
 //   work-precision  error against RHS evaluations and wall time for every integrator
 //   stability       largest stable fixed step of each integrator on the hard cases
+//   resolution      one drop at several lattice spacings against its finite-drop theory
 #pragma once
 
 #include <filesystem>
@@ -27,5 +28,25 @@ void work_precision_study(const StudyOptions& options);
 // DIR/winners_b.json and returns it.
 nlohmann::json work_precision_reanalyze(const std::filesystem::path& dir, std::ostream* log);
 void stability_study(const StudyOptions& options);
+
+// The resolution study of one drop (docs/resolution_study.md): the same physical drop (box,
+// total mass, initial square, H0, K, ADKE's k and epsilon) at lattices nx = levels, each run to
+// equilibrium through the sweep runner (resumable: finished levels are skipped), analyzed with the
+// finite-drop theory of that drop, tabulated with the observed order and limit of each deviation.
+// converging: fixed cohesive range, ADKE reference m0/dx0^2, h <= H0 (adke.lambda_max = H0/h0);
+// paper: the paper's ADKE. Writes resolution.{toml,md,json,dat,gp,png} and runs/ into out_dir.
+enum class ResolutionMode { converging, paper };
+struct ResolutionStudyOptions {
+  std::filesystem::path case_file, out_dir;
+  std::filesystem::path executable; // the vdwsph binary that runs each level
+  std::vector<std::string> sets;
+  std::vector<int> levels{30, 40, 60};
+  ResolutionMode mode = ResolutionMode::converging;
+  bool report_only = false; // tabulate the levels that exist, run nothing
+  std::ostream* log = nullptr;
+};
+// Throws CaseError (before anything is written) for a case that does not load, a non-square
+// lattice or fewer than two levels.
+nlohmann::json resolution_study(const ResolutionStudyOptions& options);
 
 } // namespace vdw

@@ -1,0 +1,371 @@
+// vdwsph study resolution: one physical drop at several lattice spacings, each run to equilibrium
+// through the sweep runner and set beside the finite-drop theory of that drop
+// (docs/resolution_study.md).
+#include "vdwsph/studies/studies.hpp"
+
+#include "vdwsph/analysis/report.hpp"
+#include "vdwsph/case.hpp"
+#include "vdwsph/io/atomic_file.hpp"
+#include "vdwsph/sweep/sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <ostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace vdw {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Ten significant digits: the level's values as the sweep file and the folder names carry them.
+std::string g10(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  std::string s = buf;
+  // A TOML float needs a '.' or an exponent.
+  if (s.find_first_of(".eEn") == std::string::npos)
+    s += ".0";
+  return s;
+}
+
+std::string toml_string(const std::string &v) {
+  std::string quoted = "\"";
+  for (char ch : v)
+    quoted += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+  return quoted + "\"";
+}
+
+// A --set value as TOML: numbers, booleans, strings and arrays as given; a bare word as a string
+// (the rule of --set on the command line).
+std::string toml_value(const std::string &v) {
+  if (v == "true" || v == "false" || v.empty() || v.front() == '"' || v.front() == '\'' ||
+      v.front() == '[')
+    return v.empty() ? "\"\"" : v;
+  char *end = nullptr;
+  std::strtod(v.c_str(), &end);
+  return *end == '\0' ? v : toml_string(v);
+}
+
+struct Level {
+  int nx = 0;
+  double dx = 0.0;
+  std::map<std::string, std::string> keys; // the level's overrides, TOML text
+};
+
+std::vector<Level> make_levels(const Case &base, const ResolutionStudyOptions &o) {
+  if (base.lattice.nx != base.lattice.ny)
+    throw CaseError("study resolution: the case's lattice must be square (lattice.nx = " +
+                    std::to_string(base.lattice.nx) +
+                    ", lattice.ny = " + std::to_string(base.lattice.ny) + ")");
+  std::vector<int> nxs = o.levels;
+  std::sort(nxs.begin(), nxs.end());
+  nxs.erase(std::unique(nxs.begin(), nxs.end()), nxs.end());
+  if (nxs.size() < 2 || nxs.front() < 2)
+    throw CaseError("study resolution: --levels needs at least two different lattice sizes >= 2");
+  const double nx0 = base.lattice.nx, dx0 = base.lattice.spacing, m0 = base.mass,
+               h00 = base.model.h0, H0 = base.model.H0;
+  std::vector<Level> out;
+  for (int nx : nxs) {
+    const double s = nx0 / nx;
+    Level l;
+    l.nx = nx;
+    l.dx = std::stod(g10(dx0 * s));
+    l.keys["lattice.nx"] = std::to_string(nx);
+    l.keys["lattice.ny"] = std::to_string(nx);
+    l.keys["lattice.spacing"] = g10(dx0 * s);
+    l.keys["fluid.mass"] = g10(m0 * s * s);
+    l.keys["kernel.h0"] = g10(h00 * s);
+    if (o.mode == ResolutionMode::converging)
+      l.keys["adke.lambda_max"] = g10(H0 / std::stod(g10(h00 * s)));
+    out.push_back(l);
+  }
+  return out;
+}
+
+void write_sweep_file(const fs::path &file, const fs::path &case_file, const Case &base,
+                      const std::vector<Level> &levels, const ResolutionStudyOptions &o) {
+  std::map<std::string, std::string> common = {
+      {"equilibrium.enabled", "true"}, {"output.splash", "false"}, {"output.plots", "false"}};
+  for (const auto &s : o.sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw CaseError("study resolution: --set '" + s + "': expected section.key=value");
+    common[s.substr(0, eq)] = toml_value(s.substr(eq + 1));
+  }
+  if (o.mode == ResolutionMode::converging) {
+    common["adke.scale_long_range"] = "false";
+    common["adke.reference_density"] =
+        g10(base.mass / (base.lattice.spacing * base.lattice.spacing));
+  }
+  std::ostringstream s;
+  s << "[sweep]\nname = \"resolution\"\ntemplate = "
+    << toml_string(fs::absolute(case_file).string()) << "\njobs = 1\n\n[set]\n";
+  for (const auto &[k, v] : common)
+    s << '"' << k << "\" = " << v << "\n";
+  for (const auto &l : levels) {
+    s << "\n[[runs]]\n";
+    for (const auto &[k, v] : l.keys)
+      s << '"' << k << "\" = " << v << "\n";
+  }
+  io::write_text_atomically(file, s.str());
+}
+
+double number(const nlohmann::json &j, const char *key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : kNaN;
+}
+
+// e = e_inf + C dx^p through the three finest levels: {p, e_inf}, NaN where no p in [1/2, 8]
+// fits (a deviation that is not monotone in dx has no asymptotic order yet).
+std::pair<double, double> observed_order(const std::vector<double> &dx,
+                                         const std::vector<double> &e) {
+  const std::pair<double, double> none{kNaN, kNaN};
+  const std::size_t n = dx.size();
+  if (n < 3)
+    return none;
+  const double d1 = dx[n - 3], d2 = dx[n - 2], d3 = dx[n - 1];
+  const double e1 = e[n - 3], e2 = e[n - 2], e3 = e[n - 1];
+  if (!std::isfinite(e1) || !std::isfinite(e2) || !std::isfinite(e3) || e2 == e3 ||
+      (e1 - e2) * (e2 - e3) <= 0.0)
+    return none;
+  const double target = (e1 - e2) / (e2 - e3);
+  auto gap = [&](double q) {
+    return (std::pow(d1, q) - std::pow(d2, q)) / (std::pow(d2, q) - std::pow(d3, q)) - target;
+  };
+  double lo = 0.5, hi = 8.0;
+  if (gap(lo) * gap(hi) > 0.0)
+    return none;
+  for (int it = 0; it < 100; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (gap(lo) * gap(mid) <= 0.0 ? hi : lo) = mid;
+  }
+  const double q = 0.5 * (lo + hi);
+  const double C = (e2 - e3) / (std::pow(d2, q) - std::pow(d3, q));
+  return {q, e3 - C * std::pow(d3, q)};
+}
+
+std::string fmt(double v, const char *f) {
+  if (!std::isfinite(v))
+    return "—";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+
+struct Observable {
+  const char *key, *label, *target_note;
+  double target;
+};
+// The deviations from the finite-drop theory, with the targets of issue 26 (0: no target).
+const Observable kDeviations[] = {
+    {"dev_rho_l", "ρ_l", "0.3 %", 0.003},
+    {"dev_rho_v", "ρ_v (ring mean)", "5 %", 0.05},
+    {"dev_rho_v_count", "ρ_v (mass count)", "5 %", 0.05},
+    {"dev_R", "R", "", 0.0},
+    {"dev_sigma", "σ (Young–Laplace, dynamic p)", "10 %", 0.10},
+    {"dev_sigma_virial", "σ (virial)", "10 %", 0.10},
+};
+
+} // namespace
+
+nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
+  std::ostream *log = o.log;
+  const Case base = load_case(o.case_file, o.sets);
+  const std::vector<Level> levels = make_levels(base, o);
+  fs::create_directories(o.out_dir);
+  const fs::path sweep_file = o.out_dir / "resolution.toml";
+  write_sweep_file(sweep_file, o.case_file, base, levels, o);
+  const Sweep sweep = load_sweep(sweep_file);
+  const fs::path runs = o.out_dir / "runs";
+  if (!o.report_only) {
+    SweepOptions so;
+    so.out_dir = runs;
+    so.executable = o.executable;
+    so.jobs = 1;
+    so.log = log;
+    const SweepSummary s = run_sweep(sweep, so);
+    if (s.failed && log)
+      *log << "study resolution: " << s.failed << " level(s) failed; the table has the others\n";
+  }
+
+  nlohmann::json rows = nlohmann::json::array();
+  for (std::size_t k = 0; k < levels.size() && k < sweep.points.size(); ++k) {
+    const fs::path d = runs / sweep.points[k].name;
+    if (!fs::exists(d / kSweepResultName))
+      continue;
+    nlohmann::json res, eq;
+    std::ifstream(d / kSweepResultName) >> res;
+    if (fs::exists(d / "equilibrium.json"))
+      std::ifstream(d / "equilibrium.json") >> eq;
+    ReportOptions ro;
+    ro.theory = true;
+    ro.plots = false;
+    nlohmann::json a;
+    try {
+      a = analyze_path(d, ro, nullptr);
+    } catch (const std::exception &e) {
+      if (log)
+        *log << "level nx = " << levels[k].nx << ": not analyzed: " << e.what() << "\n";
+      continue;
+    }
+    const nlohmann::json th = a.value("finite_drop_theory", nlohmann::json::object());
+    nlohmann::json r = {{"nx", levels[k].nx},
+                        {"N", levels[k].nx * levels[k].nx},
+                        {"dx", levels[k].dx},
+                        {"status", res.value("status", "")},
+                        {"equilibrium", eq.value("reached", false)},
+                        {"t", number(a, "time")},
+                        {"wall_s", number(res, "wall_seconds")},
+                        {"T_l", number(a, "T_liquid")},
+                        {"rho_l", number(a, "rho_liquid")},
+                        {"rho_v", number(a, "rho_vapor")},
+                        {"rho_v_count", number(a, "rho_vapor_count")},
+                        {"R", number(a, "R_equimolar")},
+                        {"sigma_dynamic", number(a, "sigma_dynamic")},
+                        {"sigma_virial", number(a, "sigma_virial")},
+                        {"theory_drop", th.value("drop_exists", false)},
+                        {"theory_note", th.value("note", nlohmann::json("")).is_string()
+                                            ? th.value("note", std::string())
+                                            : std::string()},
+                        {"theory_rho_l", number(th, "rho_liquid")},
+                        {"theory_rho_v", number(th, "rho_vapor")},
+                        {"theory_R", number(th, "R_equimolar")},
+                        {"theory_sigma_laplace", number(th, "sigma_laplace")},
+                        {"theory_sigma_virial", number(th, "sigma_virial")},
+                        {"dev_rho_l", number(th, "rel_dev_rho_liquid")},
+                        {"dev_rho_v", number(th, "rel_dev_rho_vapor")},
+                        {"dev_rho_v_count", number(th, "rel_dev_rho_vapor_count")},
+                        {"dev_R", number(th, "rel_dev_R")},
+                        {"dev_sigma", number(th, "rel_dev_sigma_dynamic")},
+                        {"dev_sigma_virial", number(th, "rel_dev_sigma_virial")}};
+    rows.push_back(r);
+  }
+  auto col = [&](const char *key) {
+    std::vector<double> v;
+    for (const auto &r : rows)
+      v.push_back(r[key].is_number() ? r[key].get<double>() : kNaN);
+    return v;
+  };
+
+  std::ostringstream md;
+  md << "# Resolution study\n\ncase `" << o.case_file.string() << "`, mode `"
+     << (o.mode == ResolutionMode::converging ? "converging" : "paper") << "`, overrides";
+  for (const auto &s : o.sets)
+    md << " `" << s << "`";
+  md << "\n\n| N | Δx | eq. | t | wall s | T_l | ρ_l (theory) | ρ_v ring (theory) | ρ_v count | "
+        "R (theory) | σ_dyn (theory σ_L) | σ_virial (theory) | dev ρ_l | dev ρ_v | "
+        "dev ρ_v count | dev R | dev σ_dyn | dev σ_virial |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto num = [](const nlohmann::json &r, const char *k) {
+    return r[k].is_number() ? r[k].get<double>() : kNaN;
+  };
+  for (const auto &r : rows) {
+    md << "| " << r["N"].get<int>() << " | " << fmt(num(r, "dx"), "%.4g") << " | "
+       << (r["equilibrium"].get<bool>() ? "yes" : "no") << " | " << fmt(num(r, "t"), "%g") << " | "
+       << fmt(num(r, "wall_s"), "%.0f") << " | " << fmt(num(r, "T_l"), "%.4f") << " | "
+       << fmt(num(r, "rho_l"), "%.4f") << " (" << fmt(num(r, "theory_rho_l"), "%.4f") << ") | "
+       << fmt(num(r, "rho_v"), "%.4f") << " (" << fmt(num(r, "theory_rho_v"), "%.4f") << ") | "
+       << fmt(num(r, "rho_v_count"), "%.4f") << " | " << fmt(num(r, "R"), "%.2f") << " ("
+       << fmt(num(r, "theory_R"), "%.2f") << ") | " << fmt(num(r, "sigma_dynamic"), "%.3f") << " ("
+       << fmt(num(r, "theory_sigma_laplace"), "%.3f") << ") | "
+       << fmt(num(r, "sigma_virial"), "%.3f") << " (" << fmt(num(r, "theory_sigma_virial"), "%.3f")
+       << ")";
+    for (const auto &d : kDeviations)
+      md << " | " << fmt(100.0 * num(r, d.key), "%+.2f %%");
+    md << " |\n";
+    if (!r["theory_drop"].get<bool>()) {
+      md << "|  | theory: no drop (" << r["theory_note"].get<std::string>() << ") |";
+      for (int c = 0; c < 16; ++c)
+        md << " |";
+      md << "\n";
+    }
+  }
+  nlohmann::json fits = nlohmann::json::object();
+  if (rows.size() >= 3) {
+    md << "\nEach deviation fitted as e_inf + C Δx^p through the three finest levels: the "
+          "observed order p and the limit e_inf (— where the deviation is not monotone in Δx, "
+          "so that no order can be read off yet):\n\n| deviation | order p | limit e_inf |\n"
+          "|---|---|---|\n";
+    for (const auto &d : kDeviations) {
+      const auto [p, lim] = observed_order(col("dx"), col(d.key));
+      md << "| " << d.key << " | " << fmt(p, "%.2f") << " | " << fmt(100.0 * lim, "%+.2f %%")
+         << " |\n";
+      fits[d.key] = {{"order", std::isfinite(p) ? nlohmann::json(p) : nlohmann::json()},
+                     {"limit", std::isfinite(lim) ? nlohmann::json(lim) : nlohmann::json()}};
+    }
+  }
+  if (!rows.empty()) {
+    md << "\nAt the finest level (N = " << rows.back()["N"].get<int>()
+       << "), against the targets:\n\n";
+    for (const auto &d : kDeviations) {
+      if (d.target == 0.0)
+        continue;
+      const double e = num(rows.back(), d.key);
+      md << "- " << d.label << ": " << fmt(100.0 * e, "%+.2f %%") << " — "
+         << (std::abs(e) < d.target ? "met" : "not met") << " (target " << d.target_note << ")\n";
+    }
+  }
+  io::write_text_atomically(o.out_dir / "resolution.md", md.str());
+  const nlohmann::json summary = {{"levels", rows}, {"fits", fits}};
+  io::write_text_atomically(o.out_dir / "resolution.json", summary.dump(1) + "\n");
+
+  std::ostringstream dat;
+  dat << "# dx";
+  for (const auto &d : kDeviations)
+    dat << " |" << d.key << "|";
+  dat << "\n";
+  for (const auto &r : rows) {
+    dat << fmt(num(r, "dx"), "%.8g");
+    for (const auto &d : kDeviations)
+      dat << " " << (std::isfinite(num(r, d.key)) ? fmt(std::abs(num(r, d.key)), "%.8g") : "nan");
+    dat << "\n";
+  }
+  io::write_text_atomically(o.out_dir / "resolution.dat", dat.str());
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1100,600 font ',12'\nset output '"
+     << (o.out_dir / "resolution.png").string() << "'\nset logscale xy\n"
+     << "set xlabel 'lattice spacing Δx'\nset ylabel '|measured / finite-drop theory − 1|'\n"
+     << "set title 'Resolution study: deviation from the finite-drop theory'\n"
+     << "set key outside right\nset grid\n";
+  // Within one decade a log axis has no labelled tics: label the levels' spacings instead.
+  if (!rows.empty()) {
+    gp << "set xrange [" << 0.8 * num(rows.back(), "dx") << ":" << 1.25 * num(rows.front(), "dx")
+       << "]\nset xtics (";
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      gp << (k ? ", " : "") << fmt(num(rows[k], "dx"), "%.3g");
+    gp << ")\n";
+  }
+  gp << "plot ";
+  int column = 2;
+  for (const auto &d : kDeviations) {
+    const std::string source =
+        column == 2 ? "'" + (o.out_dir / "resolution.dat").string() + "'" : std::string("''");
+    gp << source << " u 1:" << column << " w lp pt " << 2 * column + 1 << " t '" << d.label
+       << "', ";
+    ++column;
+  }
+  // Each target in the colour of its first observable (gnuplot's line types 1, 2 and 5).
+  gp << "0.003 w l dt 2 lt 1 t 'target ρ_l (0.3 %)', 0.05 w l dt 2 lt 2 t 'target ρ_v (5 %)', "
+        "0.1 w l dt 2 lt 5 t 'target σ (10 %)'\n";
+  io::write_text_atomically(o.out_dir / "resolution.gp", gp.str());
+  if (rows.size() >= 2) {
+    const std::string cmd = "gnuplot '" + (o.out_dir / "resolution.gp").string() + "' 2>/dev/null";
+    if (std::system(cmd.c_str()) != 0 && log)
+      *log << "study resolution: gnuplot failed; resolution.gp kept\n";
+  }
+  if (log)
+    *log << md.str();
+  return summary;
+}
+
+} // namespace vdw
