@@ -12,6 +12,8 @@
 #include "vdwsph/rhs.hpp"
 
 #include <cstdio>
+#include <cstdlib>
+#include <iostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -85,7 +87,19 @@ void run(const Scene &sc, int scale) {
 } // namespace
 
 int main(int argc, char **argv) {
-  const int scale = argc > 1 ? std::stoi(argv[1]) : 1;
+  int scale = 1;
+  if (argc > 1) {
+    char *end = nullptr;
+    const long v = std::strtol(argv[1], &end, 10);
+    if (argc > 2 || *end != '\0' || v < 1 || v > 64) {
+      std::cerr
+          << "usage: ydot_digest [SCALE]   SCALE: an integer in [1, 64] (lattice side x SCALE), "
+             "got '"
+          << argv[1] << "'\n";
+      return 2;
+    }
+    scale = static_cast<int>(v);
+  }
   const std::vector<Scene> scenes{
       {"default_drop", {}, false},
       {"all_terms_adke", {}},
