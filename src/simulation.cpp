@@ -460,13 +460,20 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
                                {"limit", health.limits().momentum_drift}};
   if (equilibrium.enabled()) {
     stats["equilibrium"] = equilibrium.json();
-    if (opt.log)
-      *opt.log << (equilibrated ? "equilibrium reached at t = " + std::to_string(integ.time())
-                                : "equilibrium not reached by t = " + std::to_string(integ.time()) +
-                                      " (unmet: " +
-                                      stats["equilibrium"]["unmet_at_last_sample"].get<std::string>() +
-                                      ")")
-               << std::endl;
+    // With equilibrium.stop = false the run goes on after the criterion was met: what the log
+    // says comes from the record, not from whether this run stopped there.
+    const nlohmann::json &eq = stats["equilibrium"];
+    if (opt.log) {
+      if (eq["reached"].get<bool>())
+        *opt.log << "equilibrium reached at t = " << eq["t_reached"].get<double>()
+                 << (equilibrated ? std::string()
+                                  : "; the run went on to t = " + std::to_string(integ.time()))
+                 << std::endl;
+      else
+        *opt.log << "equilibrium not reached by t = " << integ.time()
+                 << " (unmet: " << eq["unmet_at_last_sample"].get<std::string>() << ")"
+                 << std::endl;
+    }
   }
   write_run_stats(stats);
   return sum;

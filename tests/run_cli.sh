@@ -187,4 +187,13 @@ else:
 assert abs(t["sigma_laplace"] - t["R_equimolar"] * (t["p_liquid"] - t["p_vapor"])) < 1e-3 * t["sigma_laplace"]  # Richardson per scalar
 assert t["rho_vapor"] < t["rho_liquid"] and t["sigma_laplace"] > 0.0
 PY
+# equilibrium.stop = false: the run goes on past the criterion, and its log says when the criterion
+# was met (from the record), not that it never was.
+"$vdwsph" run "$case_file" -o "$work/eq_go_on" --set equilibrium.enabled=true \
+  --set equilibrium.stop=false --set time.integrator=cvode-adams --set time.anderson_depth=1 \
+  --set time.t_end=240 >"$work/eq.log" 2>&1 || fail "equilibrium.stop=false run: $(tail -3 "$work/eq.log")"
+grep -Eq "equilibrium reached at t = [0-9.]+; the run went on to t = 240" "$work/eq.log" ||
+  fail "equilibrium.stop=false: log says $(grep -i equilibrium "$work/eq.log" | tail -1)"
+python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['equilibrium']; assert e['reached'] and e['t_reached'] < 240, e" \
+  "$work/eq_go_on/run_stats.json" || fail "equilibrium.stop=false: run_stats"
 echo "run_cli: ok"
