@@ -3,6 +3,7 @@
 //   vdwsph run CASE [-o DIR] [--force] [--set section.key=value ...] [-q] [--json]
 //   vdwsph run --restart DIR/checkpoint.h5 [--set time.t_end=... | output.*=...] [-q] [--json]
 //   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run] [--report-only [--results CSV]]
+//                      [--theory]
 //   vdwsph sweep SWEEP.toml --list [--json]
 //   vdwsph sweep SWEEP.toml --point K|NAME|--shard I/N [-o DIR] [-j JOBS] [--force] [--dry-run]
 //   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
@@ -177,6 +178,9 @@ int main(int argc, char** argv) {
   std::string sweep_results;
   sweep->add_option("--results", sweep_results,
                     "with --report-only: the report from this results.csv, not from the folders");
+  bool sweep_theory = false;
+  sweep->add_flag("--theory", sweep_theory,
+                  "also each drop against its finite-drop theory: coexistence.md, .json, .png");
   bool sweep_list = false, sweep_list_json = false;
   std::string sweep_point, sweep_shard;
   sweep->add_flag("--list", sweep_list, "print the points (INDEX<TAB>NAME), run nothing");
@@ -282,7 +286,11 @@ int main(int argc, char** argv) {
                              " runs points and --report-only runs none: give one of them");
       if (sweep_list_json && !sweep_list)
         throw vdw::CaseError("--json applies with --list only");
+      if (sweep_theory && (point || shard || sweep_dry))
+        throw vdw::CaseError("--theory analyzes the gathered points: it does not apply with "
+                             "--point, --shard or --dry-run");
       if (sweep_list && (point || shard || sweep_report_only || sweep_dry || sweep_force ||
+                         sweep_theory ||
                          sweep_jobs >= 0 || !sweep_out.empty()))
         throw vdw::CaseError("--list prints the points and runs nothing: it takes the sweep "
                              "file and --json only");
@@ -324,6 +332,8 @@ int main(int argc, char** argv) {
       else
         std::filesystem::create_directories(so.out_dir);
       vdw::write_sweep_report(sw, so.out_dir, results, &std::cerr);
+      if (sweep_theory)
+        vdw::write_coexistence_report(sw, so.out_dir, &std::cerr);
       return sweep_exit_status(sum);
     }
     if (*integrators) {

@@ -122,6 +122,18 @@ grep -qF "Points without a result (2 of 5)" B/report.md || fail "report.md lacks
 expect 0 "1 ran" -- "$vdwsph" sweep s.toml -o B --point 1
 expect 0 "1 ran" -- "$vdwsph" sweep s.toml -o B --point 2
 expect 0 "" -- "$vdwsph" sweep s.toml -o B --report-only
+# Every drop beside its finite-drop theory: one row per point, none counted towards the targets
+# (no drop of t = 1 is in equilibrium), so no temperature sequence is fitted.
+expect 0 "5 of 5 points analyzed" "Per-drop targets met: 0 of 0" -- \
+  "$vdwsph" sweep s.toml -o B --report-only --theory
+python3 - B/coexistence.json <<'PY' || fail "coexistence.json"
+import json, sys
+c = json.load(open(sys.argv[1]))
+assert sorted(d["point"] for d in c["drops"]) == sorted(
+    ["T0_0.5-mass_0.5", "T0_0.7-mass_0.5", "T0_0.5-mass_0.8", "T0_0.7-mass_0.8",
+     "T0_0.5-mass_0.8-K_1"]), c["drops"]
+assert all(not d["equilibrium"] for d in c["drops"]) and c["sequences"] == [], c
+PY
 
 # 3. Two shards: 0/2 takes the points 0, 2, 4 and 1/2 the points 1, 3.
 expect 0 "3 of 5 points selected" "3 ran" -- "$vdwsph" sweep s.toml -o C --shard 0/2
@@ -193,6 +205,7 @@ expect 2 "--shard 0/6" "1 <= N <= 5" -- "$vdwsph" sweep ../s.toml --shard 0/6
 expect 2 "--point 1 and --shard 0/2" -- "$vdwsph" sweep ../s.toml --point 1 --shard 0/2
 expect 2 "--report-only" -- "$vdwsph" sweep ../s.toml --shard 0/2 --report-only
 expect 2 "--list" -- "$vdwsph" sweep ../s.toml --list --point 1
+expect 2 "--theory" "--point" -- "$vdwsph" sweep ../s.toml --point 1 --theory
 expect 2 "--report-only" "does not exist" -- "$vdwsph" sweep ../s.toml --report-only -o nowhere
 expect 2 "SLURM_CPUS_PER_TASK" "'four'" "[1, 4096]" -- \
   env -u OMP_NUM_THREADS SLURM_CPUS_PER_TASK=four "$vdwsph" sweep ../s.toml --point 0

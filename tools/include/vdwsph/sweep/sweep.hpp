@@ -124,6 +124,13 @@ nlohmann::json read_sweep_results_csv(const Sweep &sweep, const std::filesystem:
 nlohmann::json write_sweep_report(const Sweep &sweep, const std::filesystem::path &out_dir,
                                   const nlohmann::json &results, std::ostream *log);
 
+// `vdwsph sweep FILE --theory`: each point's drop analyzed with its finite-drop theory, the
+// deviations against the coexistence targets, and per temperature sequence (the points that
+// differ only in fluid.T0) the Clausius-Clapeyron slope and dsigma/dT beside the same fits to the
+// theory: <out>/coexistence.md, coexistence.json and coexistence.png. Returns the JSON.
+nlohmann::json write_coexistence_report(const Sweep &sweep, const std::filesystem::path &out_dir,
+                                        std::ostream *log);
+
 // File name of the sweep's own record in each point folder.
 inline constexpr const char *kSweepResultName = "sweep_result.json";
 
