@@ -33,7 +33,10 @@ out="${out:-$build/bench-results/time_to_equilibrium_runs.jsonl}"
 exe="$build/vdwsph"
 [[ -x "$exe" ]] || { echo "time_to_equilibrium.sh: $exe not built" >&2; exit 1; }
 
-base=(run "$root/cases/default_drop.toml" --set equilibrium.enabled=true --json)
+# t_end = 800: plain Adams and Verlet-PC dt = 0.1 reach equilibrium at t = 355 and 320, after
+# the case's t_end = 300 (docs/equilibrium.md); each run still stops at its equilibrium.
+base=(run "$root/cases/default_drop.toml" --set equilibrium.enabled=true --set time.t_end=800
+      --json)
 cvode=(--set time.integrator=cvode-adams --set time.rtol=1e-5 --set time.atol_position=1e-5
        --set time.atol_velocity=1e-5 --set time.atol_energy=1e-5)
 args_of() {
