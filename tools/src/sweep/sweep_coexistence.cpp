@@ -278,8 +278,8 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
   io::write_text_atomically(out / "coexistence.json", summary.dump(1) + "\n");
   if (!sequences.empty()) {
     std::ostringstream gp;
-    gp << plot_preamble("coexistence", 1300, 550)
-       << "set multiplot layout 1,2\nset key bottom left\n"
+    gp << plot_preamble("coexistence", 1450, 700)
+       << "set multiplot layout 1,2\nset key outside below left Left reverse noenhanced\n"
        << "set xlabel '1/T_l'\nset ylabel 'ln p_v'\n"
        << "set title 'Clausius–Clapeyron: drops (points), finite-drop theory (lines)'\nplot ";
     int block = 0;
