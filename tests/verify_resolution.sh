@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # Reduced resolution study (docs/resolution_study.md): the hot drop (m = 0.5 at N = 900, T0 = 0.9,
-# converging settings) at N = 2,500 and 3,600, each beside its finite-drop theory. Asserts that
-# the deviations of rho_v (ring and mass count), R and sigma fall from the coarser level to the
-# finer one by more than the realization scatter, and reports the targets (rho_v within 5 %,
-# sigma within 10 %, rho_l within 0.3 %) without failing on them: they are not met at these
-# sizes (measured: rho_v +21.8 -> +11.8 %, sigma -6.9 -> -4.8 %, R -5.5 -> -3.3 %,
-# rho_l -0.58 -> -0.55 %). The scatter: three realizations at N = 2,500 (lattice.jitter 0.01,
-# seeds 2-4, and the study's own run) spread by 0.24 points in rho_v, 0.78 in sigma and 0.27 in R;
-# a fall must exceed 1 point.
-# About 10 minutes on 2 cores. Usage: verify_resolution.sh VDWSPH SOURCE_DIR OUT_DIR
+# converging settings, pairwise conduction) at N = 2,500 and 3,600, each beside its finite-drop
+# theory. Asserts that the deviations of rho_v (ring and mass count), R and sigma fall from the
+# coarser level to the finer one by more than the realization scatter, and reports the targets
+# (rho_v within 5 %, sigma within 10 %, rho_l within 0.3 %) without failing on them: they are not
+# met at these sizes (measured: rho_v +21.8 -> +12.6 %, count +20.8 -> +12.0 %, sigma -7.7 ->
+# -4.6 %, R -5.6 -> -3.1 %, rho_l -0.59 -> -0.56 %). The scatter, measured with the flux
+# conduction (which lands within 0.8 points of these): three realizations at N = 2,500
+# (lattice.jitter 0.01, seeds 2-4, and the study's own run) spread by 0.24 points in rho_v, 0.78
+# in sigma and 0.27 in R; a fall must exceed 1 point.
+# About 20 minutes on 2 cores. Usage: verify_resolution.sh VDWSPH SOURCE_DIR OUT_DIR
 set -euo pipefail
 vdwsph=$1 src=$2 out=$3
 rm -rf "$out"

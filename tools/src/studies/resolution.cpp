@@ -103,10 +103,12 @@ void write_sweep_file(const fs::path &file, const fs::path &case_file, const Cas
       throw CaseError("study resolution: --set '" + s + "': expected section.key=value");
     common[s.substr(0, eq)] = toml_value(s.substr(eq + 1));
   }
+  // The mode's keys, where --set did not choose otherwise.
   if (o.mode == ResolutionMode::converging) {
-    common["adke.scale_long_range"] = "false";
-    common["adke.reference_density"] =
-        g10(base.mass / (base.lattice.spacing * base.lattice.spacing));
+    common.try_emplace("adke.scale_long_range", "false");
+    common.try_emplace("adke.reference_density",
+                       g10(base.mass / (base.lattice.spacing * base.lattice.spacing)));
+    common.try_emplace("transport.conduction_form", "\"pairwise\"");
   }
   std::ostringstream s;
   s << "[sweep]\nname = \"resolution\"\ntemplate = "
@@ -348,8 +350,9 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   gp << "plot ";
   int column = 2;
   for (const auto &d : kDeviations) {
-    const std::string source =
-        column == 2 ? "'" + (o.out_dir / "resolution.dat").string() + "'" : std::string("''");
+    std::string source("''");
+    if (column == 2)
+      source.assign("'").append((o.out_dir / "resolution.dat").string()).append("'");
     gp << source << " u 1:" << column << " w lp pt " << 2 * column + 1 << " t '" << d.label
        << "', ";
     ++column;

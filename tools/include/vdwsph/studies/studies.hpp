@@ -33,8 +33,9 @@ void stability_study(const StudyOptions& options);
 // total mass, initial square, H0, K, ADKE's k and epsilon) at lattices nx = levels, each run to
 // equilibrium through the sweep runner (resumable: finished levels are skipped), analyzed with the
 // finite-drop theory of that drop, tabulated with the observed order and limit of each deviation.
-// converging: fixed cohesive range, ADKE reference m0/dx0^2, h <= H0 (adke.lambda_max = H0/h0);
-// paper: the paper's ADKE. Writes resolution.{toml,md,json,dat,gp,png} and runs/ into out_dir.
+// converging: fixed cohesive range, ADKE reference m0/dx0^2, h <= H0 (adke.lambda_max = H0/h0),
+// the pairwise heat conduction (each of these unless --set gives the key); paper: the paper's
+// ADKE and conduction. Writes resolution.{toml,md,json,dat,gp,png} and runs/ into out_dir.
 enum class ResolutionMode { converging, paper };
 struct ResolutionStudyOptions {
   std::filesystem::path case_file, out_dir;
