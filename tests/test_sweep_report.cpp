@@ -235,19 +235,37 @@ BOOST_AUTO_TEST_CASE(every_plotted_series_reads_the_block_of_its_legend) {
   fs::remove_all(dir);
 }
 
-// The report of a committed results table (--report-only --results) reads it back exactly:
-// written again by write_sweep_results, every column of the committed table is the same text,
-// row by row (columns the table predates are written empty).
+// The report from a results table alone (--report-only --results) reads the table back exactly:
+// written again by write_sweep_results, every column of the table is the same text, row by row
+// (columns the table predates are written empty). The table is written here in the format of
+// docs/sweeps.md, as a table of an earlier version (without rho_vapor_count and sigma_dynamic):
+// a drop in equilibrium, one with K = 1 that did not reach it, and a failed run without values.
 BOOST_AUTO_TEST_CASE(a_results_table_reads_back_as_written) {
   const fs::path root(VDWSPH_SOURCE_DIR);
   const Sweep sw = load_sweep(root / "cases" / "sweeps" / "fig1a.toml");
-  const fs::path csv = root / "verification" / "fig1a_results.csv";
   const fs::path out =
       fs::temp_directory_path() / ("vdwsph_test_results_csv_" + std::to_string(::getpid()));
   fs::remove_all(out);
   fs::create_directories(out);
+  // Values as write_sweep_results prints them (%.10g), so that the text can read back unchanged.
+  const fs::path csv = out / "earlier_results.csv";
+  std::ofstream(csv)
+      << "name,fluid.T0,fluid.mass,korteweg.K,status,equilibrium,unmet,source,T_liquid,"
+         "T_liquid_sd,T_vapor,rho_liquid,rho_liquid_sd,rho_vapor,p_liquid,p_vapor,R,R_sd,sigma,"
+         "sigma_sd,rho_liquid_binodal,rho_vapor_binodal,p_coex,dev_rho_liquid,dev_rho_vapor,"
+         "t_equilibrium,t_end,wall_seconds,mass,rho0,T0,K,H_interface,sigma_sg_K,"
+         "sigma_sg_K_total,sigma_nonlocal\n"
+      << "T0_0.3-mass_0.4,0.3,0.4,,ok,reached,,equilibrium window,0.7396933991,0.0012,"
+         "0.7398593804,1.532195563,1.5e-05,0.039,0.1505458375,0.0264,7.034148227,0.0177,"
+         "0.8732554965,0.0141,1.515224827,0.0487,0.0322,0.0112,-0.1992972377,285,285,34.5,0.4,"
+         "0.6574621959,0.3,0.1,4.04,0.229,1.11,1.06\n"
+      << "T0_0.3-mass_0.8-K_1,0.3,0.8,1,ok,not reached,E_kin,last window,0.5761,2e-05,0.5759,"
+         "1.66,3.1e-05,0.02,0.01,0.0041,11.5,0.03,1.25,0.002,1.65,0.0185,0.0049,0.006,0.08,,600,"
+         "61.25,0.8,1.314924392,0.3,1,5.1,1.01,2.7,2.6\n"
+      << "T0_1.1-mass_0.4,1.1,0.4,,failed,not checked,,none,,,,,,,,,,,,,,,,,,,12.5,3.5,0.4,"
+         "0.6574621959,1.1,0.1,,,,\n";
   const auto results = read_sweep_results_csv(sw, csv, out);
-  BOOST_TEST(results["rows"].size() == sw.points.size());
+  BOOST_TEST(results["rows"].size() == 3u);
   write_sweep_results(sw, out, results);
   auto table = [](const std::string &text) {
     std::vector<std::map<std::string, std::string>> rows;
@@ -272,14 +290,18 @@ BOOST_AUTO_TEST_CASE(a_results_table_reads_back_as_written) {
     }
     return rows;
   };
-  const auto written = table(read_all(out / "results.csv")), committed = table(read_all(csv));
-  BOOST_TEST_REQUIRE(written.size() == committed.size());
+  const auto written = table(read_all(out / "results.csv")), given = table(read_all(csv));
+  BOOST_TEST_REQUIRE(written.size() == given.size());
   std::size_t differing = 0;
-  for (std::size_t i = 0; i < committed.size(); ++i)
-    for (const auto &[key, value] : committed[i])
+  for (std::size_t i = 0; i < given.size(); ++i)
+    for (const auto &[key, value] : given[i])
       differing += !written[i].contains(key) || written[i].at(key) != value;
   BOOST_TEST(differing == 0u);
   BOOST_TEST(written.front().at("rho_vapor_count").empty());
+  BOOST_TEST(written.front().at("sigma_dynamic").empty());
+  // The parameters come from the table's own columns, the folders from -o.
+  BOOST_TEST(results["rows"][1]["parameters"]["korteweg.K"] == "1");
+  BOOST_TEST(results["rows"][2]["folder"] == (out / "T0_1.1-mass_0.4").string());
   std::ofstream(out / "bad.csv") << "name,status\nx,ok\n";
   BOOST_CHECK_THROW(read_sweep_results_csv(sw, out / "bad.csv", out), CaseError);
   fs::remove_all(out);
