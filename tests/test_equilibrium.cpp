@@ -168,7 +168,7 @@ BOOST_AUTO_TEST_CASE(case_keys_are_checked) {
 // equilibrium_sample's "drop": a liquid denser than the critical density (rho_c = 1/(3 beta) =
 // 2/3 here) inside the box (R < L/2), in a vapor less dense than rho_c. An evaporated box, whose
 // "liquid" core is at vapor density and whose equimolar R exceeds L/2 (R = 121 in a box of 60,
-// measured: verification/sweep_report.md), is not a drop.
+// measured: docs/paper_sweep.md), is not a drop.
 BOOST_AUTO_TEST_CASE(a_drop_is_a_liquid_inside_the_box_in_its_vapor) {
   const VanDerWaals eos{1.0, 2.0, 0.5};
   DropAnalysis a;

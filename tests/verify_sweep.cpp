@@ -99,7 +99,7 @@ BOOST_AUTO_TEST_CASE(reduced_sweep_reproduces_the_papers_trends) {
   // asserted; square-gradient theory with K + K_coh falls by ~48 % over it (2.80 to 1.46), and
   // the 3,600-particle drops measured 1.74, 1.60, 1.42. This holds for the m = 0.7-0.8 sequences;
   // at m = 0.4-0.5 the hot drops are over-compressed and sigma rises with T
-  // (verification/sweep_report.md, item 3): the test checks the trend where the model shows it.
+  // (docs/paper_sweep.md, item 3): the test checks the trend where the model shows it.
   std::vector<double> T, s, R, pv;
   for (const auto &p : pts) {
     T.push_back(p.T);
