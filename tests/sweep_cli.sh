@@ -194,6 +194,30 @@ last=$(cd ref/$pt && ls snap_*.h5part | tail -1)
 h5diff ref/$pt/$last int/$pt/$last || fail "the continued point's $last differs"
 cmp ref/$pt/diagnostics.csv int/$pt/diagnostics.csv || fail "the continued diagnostics.csv differs"
 
+# An interrupted sweep of several points stops once its running point has checkpointed: it
+# starts none of the others and exits 143.
+"$vdwsph" sweep long.toml -o multi -j 1 >multi.log 2>&1 &
+sweep_pid=$!
+for _ in $(seq 1 600); do
+  compgen -G "multi/*/snap_000000.h5part" >/dev/null && break
+  sleep 0.05
+done
+sleep 0.2
+kill -TERM $sweep_pid
+for _ in $(seq 1 600); do
+  kill -0 $sweep_pid 2>/dev/null || break
+  sleep 0.1
+done
+kill -0 $sweep_pid 2>/dev/null && { kill -KILL $sweep_pid; fail "the interrupted sweep still runs 60 s after SIGTERM"; }
+set +e
+wait $sweep_pid
+code=$?
+set -e
+[[ $code -eq 143 ]] || { cat multi.log >&2; fail "the interrupted sweep exited $code, not 143"; }
+grep -q "point(s) not started" multi.log || { cat multi.log >&2; fail "no 'not started' line"; }
+[[ $(compgen -G "multi/*/sweep_result.json" | wc -l) -eq 1 ]] ||
+  fail "an interrupted sweep started more points: $(ls multi)"
+
 # 6. Bad values: exit 2, the option, the value and what is allowed; nothing written.
 mkdir empty
 cd empty

@@ -278,7 +278,8 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
   int finished = 0;
   double finished_wall = 0.0;
   bool forwarded = false;
-  while (next < todo.size() || !running.empty()) {
+  // After an interrupt no point starts: the loop ends when the running ones have checkpointed.
+  while (!running.empty() || (next < todo.size() && !interrupt_requested())) {
     while (!interrupt_requested() && next < todo.size() &&
            static_cast<int>(running.size()) < jobs) {
       const Plan *pl = todo[next++];
@@ -335,6 +336,9 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
                << (interrupt_requested() ? std::string("-") : fmt_seconds(eta)) << std::endl;
     }
   }
+  if (next < todo.size() && opt.log)
+    *opt.log << "sweep interrupted: " << todo.size() - next << " point(s) not started"
+             << std::endl;
   sum.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   if (!opt.only)
     write_sweep_results(sw, out, collect_sweep_results(sw, out));
