@@ -11,6 +11,7 @@
 #include "vdwsph/derived_fields.hpp"
 #include "vdwsph/model.hpp"
 #include "vdwsph/neighbors.hpp"
+#include "vdwsph/ode_rhs.hpp"
 #include "vdwsph/state.hpp"
 
 #include <cstdint>
@@ -32,20 +33,20 @@ class SphRhs;
 RhsEngine &engine_of(SphRhs &rhs);
 const RhsEngine &engine_of(const SphRhs &rhs);
 
-class SphRhs {
+class SphRhs final : public OdeRhs {
 public:
   SphRhs(Model model, std::vector<double> mass);
   SphRhs(SphRhs &&) noexcept;
   SphRhs &operator=(SphRhs &&) noexcept;
-  ~SphRhs();
+  ~SphRhs() override;
 
   const Model &model() const;
-  const StateLayout &layout() const;
+  const StateLayout &layout() const override;
   std::span<const double> mass() const;
 
   // ydot = f(t, y). Both buffers have layout().size() entries. Throws PhysicsFault (naming the
   // smallest state index) for a state the physics cannot evaluate; ydot is then undefined.
-  void evaluate(double t, const double *y, double *ydot);
+  void evaluate(double t, const double *y, double *ydot) override;
 
   // Up to the gradients and the Korteweg tensor only: fills fields() for output and analysis.
   void update_fields(const double *y);

@@ -25,10 +25,10 @@ const char *erk_flag_name(long f) { return ERKStepGetReturnFlagName(f); }
 const char *cvode_flag_name(long f) { return CVodeGetReturnFlagName(f); }
 } // namespace
 
-SundialsBackend::SundialsBackend(SphRhs &rhs, std::span<const double> y0, double t0,
+SundialsBackend::SundialsBackend(OdeRhs &rhs, std::span<const double> y0, double t0,
                                  SundialsOptions options)
-    : rhs_(rhs), y_(static_cast<long>(y0.size()), ctx_),
-      abstol_(static_cast<long>(y0.size()), ctx_), opt_(std::move(options)), t_(t0) {
+    : rhs_(rhs), y_(static_cast<long>(y0.size()), ctx_, options.wrap),
+      abstol_(static_cast<long>(y0.size()), ctx_, options.wrap), opt_(std::move(options)), t_(t0) {
   if (static_cast<std::ptrdiff_t>(y0.size()) != rhs.layout().size())
     throw std::invalid_argument("integrator: state size does not match the scene");
   std::copy(y0.begin(), y0.end(), y_.data());
@@ -135,7 +135,7 @@ IntegratorStats SundialsBackend::stats() const {
 
 // ---------------------------------------------------------------------------- ERKStep
 
-ErkIntegrator::ErkIntegrator(SphRhs &rhs, std::span<const double> y0, double t0,
+ErkIntegrator::ErkIntegrator(OdeRhs &rhs, std::span<const double> y0, double t0,
                              SundialsOptions options)
     : SundialsBackend(rhs, y0, t0, std::move(options)) {
   const auto &table = erk_table(opt_.method);
@@ -220,7 +220,7 @@ IntegratorStats ErkIntegrator::stats() const {
 
 // ---------------------------------------------------------------------------- CVODE
 
-CvodeIntegrator::CvodeIntegrator(SphRhs &rhs, std::span<const double> y0, double t0,
+CvodeIntegrator::CvodeIntegrator(OdeRhs &rhs, std::span<const double> y0, double t0,
                                  SundialsOptions options)
     : SundialsBackend(rhs, y0, t0, std::move(options)) {
   const bool bdf = opt_.method == "bdf";
@@ -309,8 +309,9 @@ IntegratorStats CvodeIntegrator::stats() const {
 
 // ---------------------------------------------------------------------------- factory
 
-std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec &spec, SphRhs &rhs,
-                                                std::span<const double> y0, double t0) {
+std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec &spec, OdeRhs &rhs,
+                                                std::span<const double> y0, double t0,
+                                                const VectorWrap &wrap) {
   SundialsOptions o;
   o.dt = spec.dt;
   o.rtol = spec.rtol;
@@ -319,6 +320,7 @@ std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec &spec, SphRhs &rh
   o.atol_energy = spec.atol_energy;
   o.max_steps = spec.max_steps;
   o.anderson_depth = spec.anderson_depth;
+  o.wrap = wrap;
   switch (spec.integrator) {
   case Integrator::VerletPC:
     return std::make_unique<VerletPC>(rhs, y0, t0, spec.dt);

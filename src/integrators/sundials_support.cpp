@@ -16,12 +16,22 @@ void check_sundials(int flag, const char* call, const char* (*flag_name)(long)) 
 SundialsContext::SundialsContext() { check_sundials(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create"); }
 SundialsContext::~SundialsContext() { SUNContext_Free(&ctx_); }
 
-SerialVector::SerialVector(long length, const SundialsContext& ctx)
-    : v_(N_VNew_Serial(length, ctx.get())) {
-  if (!v_)
+SerialVector::SerialVector(long length, const SundialsContext& ctx, const VectorWrap& wrap)
+    : local_(N_VNew_Serial(length, ctx.get())) {
+  if (!local_)
     throw SundialsError("N_VNew_Serial(" + std::to_string(length) + ") failed");
-  use_compiled_serial_ops(v_);
+  use_compiled_serial_ops(local_);
+  v_ = wrap ? wrap(local_, ctx.get()) : local_;
+  if (!v_) {
+    N_VDestroy(local_);
+    throw SundialsError("wrapping the state vector of " + std::to_string(length) +
+                        " entries failed");
+  }
 }
-SerialVector::~SerialVector() { N_VDestroy(v_); }
+SerialVector::~SerialVector() {
+  if (v_ != local_)
+    N_VDestroy(v_);
+  N_VDestroy(local_);
+}
 
 } // namespace vdw

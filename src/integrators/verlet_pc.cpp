@@ -15,7 +15,7 @@ double seconds_since(Clock::time_point t) {
 }
 } // namespace
 
-VerletPC::VerletPC(SphRhs& rhs, std::span<const double> y0, double t0, double dt)
+VerletPC::VerletPC(OdeRhs& rhs, std::span<const double> y0, double t0, double dt)
     : rhs_(rhs), y_(static_cast<long>(y0.size()), ctx_), rate_(y0.size()), next_rate_(y0.size()),
       trial_(y0.size()), t0_(t0), dt_(dt) {
   if (!(dt > 0.0))

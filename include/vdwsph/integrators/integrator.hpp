@@ -1,6 +1,7 @@
 // One interface for every time integrator: the state lives in a SUNDIALS serial N_Vector owned by
-// the integrator; `advance` moves it to a target time; statistics are what a numerical analyst
-// expects. Back ends differ only in how they step.
+// the integrator (over MPI ranks: each rank's share, wrapped so that norms span the ranks,
+// src/mpi/); `advance` moves it to a target time; statistics are what a numerical analyst
+// expects. Back ends differ only in how they step. They advance any OdeRhs (ode_rhs.hpp).
 #pragma once
 
 #include "vdwsph/rhs.hpp"

@@ -33,13 +33,14 @@ struct SundialsOptions {
   double atol_position = 1e-6, atol_velocity = 1e-6, atol_energy = 1e-6;
   long max_steps = 1000000;
   long anderson_depth = 0; // cvode adams: Anderson acceleration of the fixed-point iteration
+  VectorWrap wrap; // empty: serial vectors; src/mpi/: vectors over every rank
 };
 
 // Shared plumbing: the N_Vector state, the per-block absolute tolerances, the RHS callback that
 // keeps exceptions (PhysicsFault becomes a recoverable failure, so adaptive methods retry).
 class SundialsBackend : public TimeIntegrator {
 public:
-  SundialsBackend(SphRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
+  SundialsBackend(OdeRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
   ~SundialsBackend() override;
   double time() const override { return t_; }
   std::span<const double> state() const override {
@@ -52,7 +53,7 @@ public:
   static int rhs_callback(double t, N_Vector y, N_Vector ydot, void* self);
 
 protected:
-  SphRhs& rhs_;
+  OdeRhs& rhs_;
   SundialsContext ctx_;
   SerialVector y_;
   SerialVector abstol_;
@@ -75,7 +76,7 @@ protected:
 
 class ErkIntegrator final : public SundialsBackend {
 public:
-  ErkIntegrator(SphRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
+  ErkIntegrator(OdeRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
   ~ErkIntegrator() override;
   std::string name() const override;
   void advance(double t_out) override;
@@ -91,7 +92,7 @@ private:
 
 class CvodeIntegrator final : public SundialsBackend {
 public:
-  CvodeIntegrator(SphRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
+  CvodeIntegrator(OdeRhs& rhs, std::span<const double> y0, double t0, SundialsOptions options);
   ~CvodeIntegrator() override;
   std::string name() const override {
     return std::string(
@@ -110,7 +111,10 @@ private:
 };
 
 // The integrator a case asks for (time.integrator and its keys), starting from y0 at t0.
-std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec& spec, SphRhs& rhs,
-                                                std::span<const double> y0, double t0 = 0.0);
+// `wrap` makes the SUNDIALS back ends' vectors span several ranks (src/mpi/); Verlet-PC, whose
+// operations are all entrywise, needs none.
+std::unique_ptr<TimeIntegrator> make_integrator(const TimeSpec& spec, OdeRhs& rhs,
+                                                std::span<const double> y0, double t0 = 0.0,
+                                                const VectorWrap& wrap = {});
 
 } // namespace vdw

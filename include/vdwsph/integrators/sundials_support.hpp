@@ -5,6 +5,7 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -30,19 +31,24 @@ private:
   SUNContext ctx_ = nullptr;
 };
 
-// An owned serial N_Vector of `length` entries (the ODE state).
+// Wraps a rank's serial vector into one whose norms and dot products span every rank (src/mpi/:
+// N_VMake_MPIPlusX); the wrapper does not own the serial vector.
+using VectorWrap = std::function<N_Vector(N_Vector local, SUNContext ctx)>;
+
+// An owned serial N_Vector of `length` entries (the ODE state), or with `wrap` that vector wrapped:
+// get() is then the wrapper, data() and size() stay the local entries.
 class SerialVector {
 public:
-  SerialVector(long length, const SundialsContext& ctx);
+  SerialVector(long length, const SundialsContext& ctx, const VectorWrap& wrap = {});
   ~SerialVector();
   SerialVector(const SerialVector&) = delete;
   SerialVector& operator=(const SerialVector&) = delete;
   N_Vector get() const { return v_; }
-  double* data() const { return N_VGetArrayPointer(v_); }
-  long size() const { return static_cast<long>(N_VGetLength(v_)); }
+  double* data() const { return N_VGetArrayPointer(local_); }
+  long size() const { return static_cast<long>(N_VGetLength(local_)); }
 
 private:
-  N_Vector v_ = nullptr;
+  N_Vector local_ = nullptr, v_ = nullptr;
 };
 
 } // namespace vdw

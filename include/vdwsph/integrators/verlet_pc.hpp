@@ -21,7 +21,7 @@ namespace vdw {
 
 class VerletPC final : public TimeIntegrator {
 public:
-  VerletPC(SphRhs& rhs, std::span<const double> y0, double t0, double dt);
+  VerletPC(OdeRhs& rhs, std::span<const double> y0, double t0, double dt);
 
   std::string name() const override { return std::string(integrator_name(Integrator::VerletPC)); }
   void advance(double t_out) override;
@@ -39,7 +39,7 @@ public:
   std::int64_t step_count() const { return step_count_; }
 
 private:
-  SphRhs& rhs_;
+  OdeRhs& rhs_;
   SundialsContext ctx_;
   SerialVector y_;
   std::vector<double> rate_, next_rate_, trial_; // f at t^n, f at t^n+1, predicted state
