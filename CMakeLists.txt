@@ -14,6 +14,7 @@ option(VDWSPH_SANITIZE "Build library, driver and tests with ASan + UBSan (scrip
 option(VDWSPH_FUZZ "Build the libFuzzer target for the case parser (needs clang++; docs/robustness.md)" OFF)
 option(VDWSPH_BUILD_BENCH "Build the Google Benchmark target bench_rhs if benchmark is found (docs/performance.md)" ON)
 option(VDWSPH_PYTHON "Build the Python module (python/) if pybind11 and NumPy are found" ON)
+option(VDWSPH_MPI "Build vdwsph run's MPI domain decomposition and its tests (docs/mpi.md)" OFF)
 
 # Applied directory-wide before any target exists, so the library, the driver and every test
 # get the same instrumentation (mixing instrumented and plain objects hides container overflows).
@@ -43,6 +44,7 @@ find_package(OpenMP COMPONENTS CXX)
 # and analysis. tools/ (studies, sweeps, report and figures) builds on it; apps/ holds the driver.
 file(GLOB_RECURSE VDWSPH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cpp)
 list(FILTER VDWSPH_SOURCES EXCLUDE REGEX "/src/engine/") # cmake/engine.cmake
+list(FILTER VDWSPH_SOURCES EXCLUDE REGEX "/src/mpi/")    # cmake/mpi.cmake
 add_library(vdwsph_lib ${VDWSPH_SOURCES})
 add_library(vdwsph::vdwsph ALIAS vdwsph_lib)
 set_target_properties(vdwsph_lib PROPERTIES OUTPUT_NAME vdwsph EXPORT_NAME vdwsph)
@@ -84,6 +86,9 @@ target_link_libraries(vdwsph PRIVATE vdwsph_tools CLI11::CLI11)
 target_compile_options(vdwsph PRIVATE ${VDWSPH_WARNINGS})
 target_compile_definitions(vdwsph PRIVATE VDWSPH_INSTALLED_DATA="${VDWSPH_DATA_FROM_BIN}"
   VDWSPH_BUILD_DATA="${CMAKE_INSTALL_DATADIR}/vdwsph")
+if(VDWSPH_MPI)
+  include(cmake/mpi.cmake)
+endif()
 
 # The package exports the library alone, as vdwsph::vdwsph; the driver is installed beside it.
 include(CMakePackageConfigHelpers)

@@ -28,6 +28,9 @@
 #include "vdwsph/studies/studies.hpp"
 #include "vdwsph/sweep/sweep.hpp"
 #include "vdwsph/thermo.hpp"
+#ifdef VDWSPH_MPI
+#include "mpi/mpi_run.hpp" // -DVDWSPH_MPI=ON: run and --restart over MPI ranks (docs/mpi.md)
+#endif
 
 #include <CLI/CLI.hpp>
 
@@ -66,6 +69,16 @@ int report(const vdw::Case& c, const vdw::RunSummary& summary, const std::string
   return 0;
 }
 
+// A stop request cannot end several ranks at the same step (each polls its own flag): over MPI
+// ranks a signal ends the job, and the run continues from its last checkpoint.
+void install_signal_handlers() {
+#ifdef VDWSPH_MPI
+  if (vdw::mpi::world_size() > 1)
+    return;
+#endif
+  vdw::install_signal_handlers();
+}
+
 int run_command(const std::string& case_file, std::string out_dir,
                 const std::vector<std::string>& sets, bool force, bool quiet, bool json) {
   const vdw::Case c = vdw::load_case(case_file, sets);
@@ -84,9 +97,16 @@ int run_command(const std::string& case_file, std::string out_dir,
   opt.out_dir = out_dir;
   opt.force = force;
   opt.log = quiet ? nullptr : &std::cerr;
-  std::cerr << "vdwsph run: case '" << c.name << "' (" << case_file << ") -> " << out_dir << "\n";
-  vdw::install_signal_handlers();
-  return report(c, vdw::run_case(c, opt), out_dir, json);
+  const auto body = [&] {
+    std::cerr << "vdwsph run: case '" << c.name << "' (" << case_file << ") -> " << out_dir << "\n";
+    install_signal_handlers();
+    return report(c, vdw::run_case(c, opt), out_dir, json);
+  };
+#ifdef VDWSPH_MPI
+  return vdw::mpi::run_distributed(c, body);
+#else
+  return body();
+#endif
 }
 
 int restart_command(const std::string& checkpoint, const std::vector<std::string>& sets,
@@ -95,10 +115,17 @@ int restart_command(const std::string& checkpoint, const std::vector<std::string
   vdw::RunOptions opt;
   opt.log = quiet ? nullptr : &std::cerr;
   const std::string dir = r.file.has_parent_path() ? r.file.parent_path().string() : ".";
-  std::cerr << "vdwsph run: case '" << r.c.name << "' continued from " << r.file.string()
-            << " -> " << dir << "\n";
-  vdw::install_signal_handlers();
-  return report(r.c, vdw::resume_case(r, opt), dir, json);
+  const auto body = [&] {
+    std::cerr << "vdwsph run: case '" << r.c.name << "' continued from " << r.file.string()
+              << " -> " << dir << "\n";
+    install_signal_handlers();
+    return report(r.c, vdw::resume_case(r, opt), dir, json);
+  };
+#ifdef VDWSPH_MPI
+  return vdw::mpi::run_distributed(r.c, body);
+#else
+  return body();
+#endif
 }
 
 int sweep_exit_status(const vdw::SweepSummary &sum) {
@@ -110,6 +137,9 @@ int sweep_exit_status(const vdw::SweepSummary &sum) {
 } // namespace
 
 int main(int argc, char** argv) {
+#ifdef VDWSPH_MPI
+  vdw::mpi::Environment mpi(&argc, &argv);
+#endif
   CLI::App app{"vdwsph: SPH of van der Waals liquid drops with a Korteweg capillary stress"};
   app.require_subcommand(1);
 
@@ -218,6 +248,11 @@ int main(int argc, char** argv) {
   }
 
   try {
+#ifdef VDWSPH_MPI
+    if (!*run && vdw::mpi::world_size() > 1)
+      throw vdw::CaseError("under mpirun only `vdwsph run` (a case or --restart) runs; run the "
+                           "other commands without mpirun (docs/mpi.md)");
+#endif
     if (*run) {
       if (!restart.empty()) {
         if (!out_dir.empty() || force)

@@ -9,6 +9,7 @@ packages=(
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   gnuplot-nox python3
   pybind11-dev python3-dev python3-numpy python3-h5py python3-scipy python3-matplotlib
+  libopenmpi-dev openmpi-bin # the MPI build (-DVDWSPH_MPI=ON, docs/mpi.md); libsundials-dev pulls them in
 )
 
 missing=()

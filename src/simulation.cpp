@@ -97,12 +97,25 @@ double gradient_energy(const SphRhs &rhs, const Model &m) {
   return E;
 }
 
+namespace {
+IntegratorFactory &integrator_factory() {
+  static IntegratorFactory f;
+  return f;
+}
+} // namespace
+
+void set_integrator_factory(IntegratorFactory factory) {
+  integrator_factory() = std::move(factory);
+}
+
 Scene build_scene(const Case &c) {
   auto init = square_lattice(c);
   Scene s;
   s.rhs = std::make_unique<SphRhs>(c.model, init.mass);
   s.rhs->set_uniform_temperature(init.y.data(), c.T0);
-  s.integrator = make_integrator(c.time, *s.rhs, init.y, 0.0);
+  const auto &factory = integrator_factory();
+  s.integrator =
+      factory ? factory(c, *s.rhs, init.y) : make_integrator(c.time, *s.rhs, init.y, 0.0);
   return s;
 }
 

@@ -85,3 +85,7 @@ set_tests_properties(verify_resolution PROPERTIES LABELS verification TIMEOUT 36
 if(VDWSPH_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+if(VDWSPH_MPI)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_tests.cmake)
+endif()

@@ -16,6 +16,7 @@
 #include "vdwsph/snapshot.hpp"
 
 #include <filesystem>
+#include <functional>
 #include <iosfwd>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -81,6 +82,12 @@ struct Scene {
   std::unique_ptr<TimeIntegrator> integrator;
 };
 Scene build_scene(const Case &c);
+// What build_scene makes the integrator with, from the whole scene's right-hand side and initial
+// state; unset (the default): make_integrator. The MPI driver (src/mpi/) sets one whose integrator
+// steps the ranks' shares together, so that run_case and resume_case run unchanged on rank 0.
+using IntegratorFactory = std::function<std::unique_ptr<TimeIntegrator>(
+    const Case &, SphRhs &, std::span<const double> y0)>;
+void set_integrator_factory(IntegratorFactory factory);
 
 // Checks the output folder before anything runs (exists and non-empty without force: error;
 // unwritable: error). Throws CaseError. run_case also takes the folder's lock (a second writer is

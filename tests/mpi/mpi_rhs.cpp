@@ -1,0 +1,153 @@
+// The decomposed right-hand side (src/mpi/distributed_rhs.hpp) on 1-4 ranks (ctest label mpi):
+// each rank's owned rows of f, gathered in global id order, are bitwise the serial SphRhs's on
+// the whole scene, whatever the rank count, at the first call (halo from the box's lambda bound)
+// and at later calls (measured bound, reused or rebuilt local scenes).
+#define BOOST_TEST_MODULE mpi_rhs
+#include <boost/test/unit_test.hpp>
+
+#include "../scene_fixture.hpp"
+#include "mpi/distributed_rhs.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <random>
+
+using namespace vdw;
+
+struct MpiFixture {
+  MpiFixture() { MPI_Init(nullptr, nullptr); }
+  ~MpiFixture() { MPI_Finalize(); }
+};
+BOOST_TEST_GLOBAL_FIXTURE(MpiFixture);
+
+namespace {
+
+int world_size() {
+  int s = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &s);
+  return s;
+}
+
+// Every rank's rows of a state-shaped vector, gathered on every rank in global id order.
+std::vector<double> all_rows(const mpi::DistributedRhs &d, const std::vector<double> &local) {
+  const auto &p = d.partition();
+  const std::size_t n = p.owner.size(), nb = static_cast<std::size_t>(d.layout().blocks());
+  std::vector<int> counts(static_cast<std::size_t>(p.ranks)), disp(counts.size());
+  for (std::size_t r = 0; r < counts.size(); ++r)
+    counts[r] = static_cast<int>(p.owned[r].size() * nb);
+  std::exclusive_scan(counts.begin(), counts.end(), disp.begin(), 0);
+  std::vector<double> buf(n * nb), whole(n * nb);
+  MPI_Allgatherv(local.data(), static_cast<int>(local.size()), MPI_DOUBLE, buf.data(),
+                 counts.data(), disp.data(), MPI_DOUBLE, MPI_COMM_WORLD);
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    const auto &ids = p.owned[r];
+    for (std::size_t b = 0; b < nb; ++b)
+      for (std::size_t k = 0; k < ids.size(); ++k)
+        whole[b * n + static_cast<std::size_t>(ids[k])] =
+            buf[static_cast<std::size_t>(disp[r]) + b * ids.size() + k];
+  }
+  return whole;
+}
+
+std::vector<double> owned_rows(const mpi::DistributedRhs &d, const std::vector<double> &whole) {
+  const auto &ids = d.owned();
+  const std::size_t n = d.partition().owner.size(),
+                    nb = static_cast<std::size_t>(d.layout().blocks());
+  std::vector<double> local(ids.size() * nb);
+  for (std::size_t b = 0; b < nb; ++b)
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      local[b * ids.size() + k] = whole[b * n + static_cast<std::size_t>(ids[k])];
+  return local;
+}
+
+// f of the serial SphRhs and of the decomposed one, three calls: the initial state, then the
+// particles sheared (x moved by up to h0/2 with y) and jittered, so that the halo sets change.
+void check_bitwise(test::PerturbedScene s) {
+  const std::size_t n = s.init.mass.size();
+  const auto size = static_cast<std::size_t>(s.rhs.layout().size());
+  const std::span<const double> x(s.init.y.data(), n), y(s.init.y.data() + n, n);
+  const std::vector<double> weight(n, 1.0);
+  mpi::DistributedRhs d(MPI_COMM_WORLD, s.c.model, s.init.mass,
+                        mpi::bisect(s.c.model.box, x, y, weight, world_size()));
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double L = s.c.model.box.L, pi = std::acos(-1.0);
+  for (int call = 0; call < 3; ++call) {
+    if (call > 0)
+      for (std::size_t i = 0; i < n; ++i) {
+        s.init.y[i] += 0.5 * s.c.model.h0 * std::sin(2.0 * pi * s.init.y[n + i] / L);
+        s.init.y[i] += 0.03 * s.c.lattice.spacing * u(rng);
+        s.init.y[n + i] += 0.03 * s.c.lattice.spacing * u(rng);
+      }
+    std::vector<double> serial(size);
+    s.rhs.evaluate(0.0, s.init.y.data(), serial.data());
+    const auto mine = owned_rows(d, s.init.y);
+    std::vector<double> f(mine.size());
+    d.evaluate(0.0, mine.data(), f.data());
+    const auto whole = all_rows(d, f);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < size; ++i)
+      differ += std::memcmp(&whole[i], &serial[i], sizeof(double)) != 0;
+    BOOST_TEST(differ == 0u, "call " << call << ": " << differ << " of " << size
+                                     << " entries differ on " << world_size() << " ranks");
+  }
+  // The redundant work is real: with more than one rank some rank holds halo particles.
+  long long halo = d.traffic().halo, most = 0;
+  MPI_Allreduce(&halo, &most, 1, MPI_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+  if (world_size() > 1)
+    BOOST_TEST(most > 0);
+}
+
+} // namespace
+
+// The slabs are long in x so that the bisection cuts them across into pieces a few supports
+// wide: the halo (3 supports and a pilot radius) then holds only part of the scene, and a halo
+// shallower than that dependency depth changes bits (checked with 1.5 and 2 supports).
+BOOST_AUTO_TEST_CASE(every_term_adke_fixed_reference) {
+  check_bitwise(test::perturbed_scene(
+      {"lattice.nx=96", "lattice.ny=8", "box.L=80", "adke.reference_density=1.2"}));
+}
+
+BOOST_AUTO_TEST_CASE(without_adke) {
+  check_bitwise(
+      test::perturbed_scene({"lattice.nx=96", "lattice.ny=8", "box.L=80", "adke.enabled=false"}));
+}
+
+BOOST_AUTO_TEST_CASE(isothermal_fixed_long_range) {
+  check_bitwise(
+      test::perturbed_scene({"lattice.nx=90", "lattice.ny=8", "box.L=80", "terms.energy=false",
+                             "adke.reference_density=1.0", "adke.scale_long_range=false"}));
+}
+
+// A drop with vapor: one particle in eight scattered over the whole box, where its pilot density
+// is little more than its own term and lambda (so H) is several times that of the liquid.
+BOOST_AUTO_TEST_CASE(drop_with_vapor) {
+  auto s = test::perturbed_scene(
+      {"lattice.nx=24", "lattice.ny=24", "box.L=60", "adke.reference_density=1.0"});
+  const std::size_t n = s.init.mass.size();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, s.c.model.box.L);
+  for (std::size_t i = 0; i < n; i += 8)
+    s.init.y[i] = u(rng), s.init.y[n + i] = u(rng);
+  s.rhs.set_uniform_temperature(s.init.y.data(), s.c.T0);
+  std::vector<double> f(s.init.y.size());
+  s.rhs.evaluate(0.0, s.init.y.data(), f.data());
+  const auto &lambda = s.rhs.fields().lambda;
+  const double lmin = *std::min_element(lambda.begin(), lambda.end());
+  const double lmax = *std::max_element(lambda.begin(), lambda.end());
+  BOOST_TEST_REQUIRE(lmax > 2.0 * lmin); // the scene has the vapor it is meant to have
+  check_bitwise(std::move(s));
+}
+
+// The mode the decomposition cannot reproduce is named, on more than one rank only.
+BOOST_AUTO_TEST_CASE(geometric_mean_refused_on_several_ranks) {
+  Model m;
+  m.adke.enabled = true;
+  m.adke.reference_density = 0.0;
+  BOOST_TEST(mpi::unsupported_reason(m, 1).empty());
+  const auto why = mpi::unsupported_reason(m, 2);
+  BOOST_TEST(why.find("adke.reference_density") != std::string::npos);
+  m.adke.reference_density = 1.0;
+  BOOST_TEST(mpi::unsupported_reason(m, 4).empty());
+}
