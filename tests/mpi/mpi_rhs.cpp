@@ -103,7 +103,8 @@ void check_bitwise(test::PerturbedScene s) {
 
 // The slabs are long in x so that the bisection cuts them across into pieces a few supports
 // wide: the halo (3 supports and a pilot radius) then holds only part of the scene, and a halo
-// shallower than that dependency depth changes bits (checked with 1.5 and 2 supports).
+// shallower than that dependency depth changes bits (checked with 1.5 and 2 supports). Their
+// ends are 5 apart across the periodic boundary: the first and last ranks interact through it.
 BOOST_AUTO_TEST_CASE(every_term_adke_fixed_reference) {
   check_bitwise(test::perturbed_scene(
       {"lattice.nx=96", "lattice.ny=8", "box.L=80", "adke.reference_density=1.2"}));
