@@ -56,9 +56,6 @@ int main(int argc, char **argv) {
     if (file.empty())
       throw CaseError("usage: bench_mpi_rhs CASE [--set k=v ...] [--evals K] [--serial]");
     const Case c = load_case(file, sets);
-    const std::string why = mpi::unsupported_reason(c.model, size);
-    if (!why.empty())
-      throw CaseError(why);
     InitialState init = square_lattice(c);
     const std::size_t n = init.mass.size();
     // The energy block from T0 at the lattice's density: the initial state of a run without its
@@ -82,7 +79,7 @@ int main(int argc, char **argv) {
     for (std::size_t b = 0; b < nb; ++b)
       for (std::size_t k = 0; k < ids.size(); ++k)
         y[b * ids.size() + k] = init.y[b * n + static_cast<std::size_t>(ids[k])];
-    // The first call halos with the box's lambda bound; the timed ones with the measured one.
+    // The first call may redo itself with a higher lambda cap; the timed ones use the measured one.
     d.evaluate(0.0, y.data(), f.data());
     d.evaluate(0.0, y.data(), f.data());
     const auto before = d.traffic();
@@ -96,11 +93,16 @@ int main(int argc, char **argv) {
       times.push_back(slowest);
     }
     const auto &tr = d.traffic();
-    double mine[3] = {static_cast<double>(tr.halo), (tr.bytes_sent - before.bytes_sent) / evals,
-                      static_cast<double>(tr.local_builds - before.local_builds)};
-    double sum[3] = {}, most[3] = {};
-    MPI_Reduce(mine, sum, 3, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
-    MPI_Reduce(mine, most, 3, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+    const double per = 1.0 / evals;
+    double mine[6] = {static_cast<double>(tr.halo),
+                      (tr.bytes_sent - before.bytes_sent) * per,
+                      static_cast<double>(tr.local_builds - before.local_builds),
+                      (tr.exchange_seconds - before.exchange_seconds) * per,
+                      (tr.local_seconds - before.local_seconds) * per,
+                      (tr.reduce_seconds - before.reduce_seconds) * per};
+    double sum[6] = {}, most[6] = {};
+    MPI_Reduce(mine, sum, 6, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+    MPI_Reduce(mine, most, 6, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
     double serial_median = 0.0;
     if (serial && rank == 0) {
       SphRhs whole(c.model, init.mass);
@@ -119,10 +121,12 @@ int main(int argc, char **argv) {
                   "\"rhs_median_s\": %.6g, \"rhs_min_s\": %.6g, \"serial_median_s\": %.6g, "
                   "\"halo_total\": %.0f, \"halo_max\": %.0f, \"redundant_fraction\": %.4f, "
                   "\"bytes_per_rhs_total\": %.0f, \"bytes_per_rhs_max\": %.0f, "
-                  "\"local_rebuilds\": %.0f, \"lambda_cap\": %.4g}\n",
+                  "\"local_rebuilds\": %.0f, \"lambda_cap\": %.4g, \"exchange_s_max\": %.3g, "
+                  "\"local_s_max\": %.3g, \"reduce_s_max\": %.3g}\n",
                   c.name.c_str(), n, size, evals, median(times),
                   *std::min_element(times.begin(), times.end()), serial_median, sum[0], most[0],
-                  sum[0] / static_cast<double>(n), sum[1], most[1], most[2], d.lambda_cap());
+                  sum[0] / static_cast<double>(n), sum[1], most[1], most[2], d.lambda_cap(),
+                  most[3], most[4], most[5]);
   } catch (const std::exception &e) {
     if (rank == 0)
       std::cerr << "bench_mpi_rhs: " << e.what() << "\n";

@@ -4,23 +4,13 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <regex>
 #include <stdexcept>
 
 namespace vdw::mpi {
-
-std::string unsupported_reason(const Model &model, int ranks) {
-  if (ranks > 1 && model.adke.enabled && !(model.adke.reference_density > 0.0))
-    return "adke.reference_density = 0 (ADKE's reference density the geometric mean of every "
-           "particle's pilot density, Eq. 24) needs a global reduction the MPI build does not "
-           "make; on " +
-           std::to_string(ranks) +
-           " ranks set adke.reference_density > 0 (a fixed reference) or adke.enabled = false, or "
-           "run on one rank";
-  return {};
-}
 
 namespace {
 
@@ -58,8 +48,12 @@ DistributedRhs::DistributedRhs(MPI_Comm comm, Model model, std::vector<double> m
                                 std::to_string(mass_.size()) + " particles");
   layout_ = StateLayout{static_cast<std::ptrdiff_t>(owned().size()), model_.energy};
   cap_real_ = AdaptiveKernel::lambda_cap(model_);
-  cap_ =
-      cap_real_; // the first call halos with the box's bound, the next ones with the measured one
+  if (model_.adke.enabled && !(model_.adke.reference_density > 0.0))
+    mean_ = [this](std::span<const double> log_pilot) { return global_log_mean(log_pilot); };
+  // The first call's cap: twice the liquid's lambda (k), raised by the redo check where the scene
+  // needs more (starting from the box's cap would make the first halo the whole box); the next
+  // calls' from the measured maximum.
+  cap_ = std::min(cap_real_, std::max(2.0 * model_.adke.k, 1.25 * model_.adke.lambda_min));
 }
 
 // W = 3 R_max + h_p (docs/mpi.md), R_max the largest support the local scenes can give any
@@ -214,11 +208,31 @@ void DistributedRhs::evaluate(double t, const double *y, double *ydot) {
   const std::size_t n = owned().size();
   const auto blocks = static_cast<std::size_t>(layout_.blocks());
   for (;;) {
+    using Clock = std::chrono::steady_clock;
+    const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+      return std::chrono::duration<double>(b - a).count();
+    };
+    const auto t0 = Clock::now();
     gather_local_state(y, halo_width());
+    const auto t1 = Clock::now();
+    traffic_.exchange_seconds += seconds(t0, t1);
     std::string failure;
     double lambda_max = 0.0;
+    // With Eq. 24's global mean every rank must reach the pilot sum's reduction: a position the
+    // engine would refuse before it is refused here, on every rank.
+    if (mean_) {
+      const auto bad = first_nonfinite_position(y);
+      if (bad < static_cast<std::int64_t>(mass_.size()))
+        throw PhysicsFault("particle " + std::to_string(bad) +
+                           ": position is not finite (must be finite)");
+    }
     try {
-      local_->evaluate(t, y_local_.data(), ydot_local_.data());
+      if (mean_) {
+        const AdaptiveKernel::ScopedGeometricMean scope(mean_);
+        local_->evaluate(t, y_local_.data(), ydot_local_.data());
+      } else {
+        local_->evaluate(t, y_local_.data(), ydot_local_.data());
+      }
       if (model_.adke.enabled) {
         const auto &lambda = local_->fields().lambda;
         for (auto q : owned_at_)
@@ -234,8 +248,11 @@ void DistributedRhs::evaluate(double t, const double *y, double *ydot) {
           failure = "particle " + std::to_string(local_ids_[q]) + ": " + mt.suffix().str();
       }
     }
+    const auto t2 = Clock::now();
+    traffic_.local_seconds += seconds(t1, t2);
     std::array<double, 2> local{lambda_max, failure.empty() ? 0.0 : 1.0}, global{};
     MPI_Allreduce(local.data(), global.data(), 2, MPI_DOUBLE, MPI_MAX, comm_);
+    traffic_.reduce_seconds += seconds(t2, Clock::now());
     if (global[1] > 0.0) {
       int first = failure.empty() ? size_ : rank_, which = 0;
       MPI_Allreduce(&first, &which, 1, MPI_INT, MPI_MIN, comm_);
@@ -263,6 +280,50 @@ void DistributedRhs::evaluate(double t, const double *y, double *ydot) {
     }
     return;
   }
+}
+
+// Eq. 24 as the serial engine sums it: every particle's log pilot density in global id order, one
+// after another, over N (src/terms/density.cpp). The owned rows' pilot densities are exact (the
+// halo holds their pilot partners), the halo's are not and are left out.
+double DistributedRhs::global_log_mean(std::span<const double> log_pilot) const {
+  const auto &mine = owned();
+  std::vector<double> own(mine.size());
+  for (std::size_t k = 0; k < mine.size(); ++k)
+    own[k] = log_pilot[owned_at_[k]];
+  std::vector<int> counts(static_cast<std::size_t>(size_)), disp(counts.size());
+  for (std::size_t r = 0; r < counts.size(); ++r)
+    counts[r] = static_cast<int>(part_.owned[r].size());
+  std::exclusive_scan(counts.begin(), counts.end(), disp.begin(), 0);
+  const std::size_t n = mass_.size();
+  std::vector<double> buf(rank_ == 0 ? n : 0);
+  MPI_Gatherv(own.data(), static_cast<int>(own.size()), MPI_DOUBLE, buf.data(), counts.data(),
+              disp.data(), MPI_DOUBLE, 0, comm_);
+  double log_g = 0.0;
+  if (rank_ == 0 && n) {
+    std::vector<double> by_id(n);
+    for (std::size_t r = 0; r < counts.size(); ++r)
+      for (std::size_t k = 0; k < part_.owned[r].size(); ++k)
+        by_id[static_cast<std::size_t>(part_.owned[r][k])] =
+            buf[static_cast<std::size_t>(disp[r]) + k];
+    double sum_log = 0.0;
+    for (double l : by_id)
+      sum_log += l;
+    log_g = sum_log / static_cast<double>(n);
+  }
+  MPI_Bcast(&log_g, 1, MPI_DOUBLE, 0, comm_);
+  return log_g;
+}
+
+// The smallest global id whose position is not finite (N if none), agreed by every rank.
+std::int64_t DistributedRhs::first_nonfinite_position(const double *y) const {
+  const auto &mine = owned();
+  const std::size_t n = mine.size();
+  long long bad = static_cast<long long>(mass_.size()), first = 0;
+  for (std::size_t k = 0; k < n; ++k)
+    if (!(std::isfinite(y[k]) && std::isfinite(y[n + k])))
+      bad = std::min(bad, static_cast<long long>(mine[k]));
+  MPI_Allreduce(&bad, &first, 1, MPI_LONG_LONG, MPI_MIN, comm_);
+  return static_cast<std::int64_t>(first);
 }
 
 } // namespace vdw::mpi

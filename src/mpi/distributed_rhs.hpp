@@ -12,26 +12,27 @@
 // of the true global maximum (checked after each call, and the call redone with a higher cap when
 // an owned lambda reaches it).
 //
-// ADKE's global geometric mean (adke.reference_density = 0) is not available to a rank's local
-// evaluation: that mode is refused on more than one rank (check_supported).
+// ADKE's global geometric mean (adke.reference_density = 0, Eq. 24) is not the local scene's:
+// during the local evaluation the pilot sum's reduction (AdaptiveKernel::ScopedGeometricMean)
+// gathers every rank's owned log pilot densities to rank 0, sums them in global id order as the
+// serial engine does, and broadcasts log g.
 #pragma once
 
 #include "mpi/partition.hpp"
 #include "vdwsph/model.hpp"
 #include "vdwsph/ode_rhs.hpp"
 #include "vdwsph/rhs.hpp"
+#include "vdwsph/terms/density.hpp"
 
 #include <mpi.h>
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 namespace vdw::mpi {
-
-// Empty when `model` can run over `ranks` ranks, else why not (naming the case key).
-std::string unsupported_reason(const Model &model, int ranks);
 
 class DistributedRhs final : public OdeRhs {
 public:
@@ -56,6 +57,9 @@ public:
     std::int64_t halo = 0;         // halo particles of the last call
     double bytes_sent = 0.0;       // halo payload sent, all calls
     double halo_sum = 0.0, owned_sum = 0.0; // sums over calls, for the mean redundant fraction
+    double exchange_seconds = 0.0;          // in the halo exchange and the local scene's assembly
+    double local_seconds = 0.0;             // in the local scene's evaluation
+    double reduce_seconds = 0.0; // in the closing reduction (waiting for the slowest rank)
   };
   const Traffic &traffic() const { return traffic_; }
   double lambda_cap() const { return cap_; }
@@ -79,7 +83,11 @@ private:
   double sent_width_ = -1.0;
   static constexpr double halo_skin = 0.25;
 
+  AdaptiveKernel::GeometricMean mean_; // set with Eq. 24's global mean
+
   double halo_width() const;
+  double global_log_mean(std::span<const double> log_pilot) const;
+  std::int64_t first_nonfinite_position(const double *y) const;
   void gather_local_state(const double *y, double width);
 };
 

@@ -54,9 +54,6 @@ int world_size() {
 }
 
 int run_distributed(const Case &c, const std::function<int()> &body) {
-  const std::string why = unsupported_reason(c.model, world_size());
-  if (!why.empty())
-    throw CaseError("case '" + c.name + "': " + why);
   Session session(MPI_COMM_WORLD, c);
   if (world_rank() != 0) {
     session.serve();

@@ -28,8 +28,7 @@ int world_size();
 
 // Runs `body` (which runs c through run_case or resume_case) on rank 0 with every rank stepping
 // the scene; on the other ranks serves until rank 0 is done. Returns body's result on rank 0, 0
-// elsewhere. Throws CaseError on every rank, before anything is written, for a case the
-// decomposition does not support on this rank count.
+// elsewhere.
 int run_distributed(const Case &c, const std::function<int()> &body);
 
 } // namespace vdw::mpi

@@ -7,6 +7,16 @@
 
 namespace vdw {
 
+namespace {
+thread_local const AdaptiveKernel::GeometricMean *geometric_mean = nullptr;
+} // namespace
+
+AdaptiveKernel::ScopedGeometricMean::ScopedGeometricMean(const GeometricMean &mean)
+    : previous_(geometric_mean) {
+  geometric_mean = &mean;
+}
+AdaptiveKernel::ScopedGeometricMean::~ScopedGeometricMean() { geometric_mean = previous_; }
+
 double AdaptiveKernel::lambda_cap(const Model &model) {
   // lambda scales h0 always, and H0 only when the long range adapts (a fixed H0 <= L/2 is checked
   // by the case).
@@ -29,6 +39,8 @@ double AdaptiveKernel::bandwidth_factors(const Model &model, std::span<const dou
   double log_g = 0.0;
   if (model.adke.reference_density > 0.0) {
     log_g = std::log(model.adke.reference_density);
+  } else if (geometric_mean) {
+    log_g = (*geometric_mean)(std::span<const double>(lambda.data(), lambda.size()));
   } else if (n) {
     double sum_log = 0.0;
     for (std::ptrdiff_t i = 0; i < n; ++i)

@@ -4,7 +4,8 @@
 #      diagnostics.csv (cmp) and the checkpoint's integrator state (h5diff /integrator) the same;
 #   2. a run of 2 ranks stopped at half the horizon, continued from its checkpoint on 3 ranks:
 #      its final snapshot and diagnostics.csv are those of the uninterrupted run;
-#   3. ADKE's geometric-mean mode on 2 ranks: exit status 2, the key named, no folder written.
+#   3. a command other than run under mpirun on 2 ranks: exit status 2, nothing written.
+# The case is the default drop's physics (ADKE with Eq. 24's geometric mean) on a smaller lattice.
 # Usage: mpi_cli.sh VDWSPH_BINARY SOURCE_DIR MPIEXEC [MPIEXEC FLAGS...]
 set -euo pipefail
 vdwsph=$1
@@ -20,7 +21,7 @@ fail() {
 export OMP_NUM_THREADS=1
 
 sets=(--set lattice.nx=16 --set lattice.ny=16 --set box.L=36 --set lattice.jitter=0.2
-  --set adke.reference_density=1.2 --set output.splash=false --set output.analyze=false
+  --set output.splash=false --set output.analyze=false
   --set output.snapshot_every=0.1 --set output.diagnostics_every=0.05 --set time.dt=0.005)
 
 # 1. Rank counts.
@@ -52,13 +53,12 @@ h5diff "$work/np1/$last" "$work/half/$last" || fail "$last of the 2 -> 3 rank re
 cmp "$work/np1/diagnostics.csv" "$work/half/diagnostics.csv" ||
   fail "diagnostics.csv of the 2 -> 3 rank restart differs"
 
-# 3. The refused mode.
+# 3. The refused command.
 set +e
-"${mpiexec[@]}" -np 2 "$vdwsph" run "$src/cases/default_drop.toml" -o "$work/refused" \
-  --set time.t_end=0.1 -q >/dev/null 2>"$work/refused.log"
+"${mpiexec[@]}" -np 2 "$vdwsph" study convergence -o "$work/refused" >/dev/null 2>"$work/refused.log"
 code=$?
 set -e
 [[ $code -eq 2 ]] || { cat "$work/refused.log" >&2; fail "exit status $code, expected 2"; }
-grep -q "adke.reference_density" "$work/refused.log" || fail "the message does not name the key"
-[[ ! -e $work/refused ]] || fail "the refused run created its folder"
+grep -q "only \`vdwsph run\`" "$work/refused.log" || fail "the message does not say what runs"
+[[ ! -e $work/refused ]] || fail "the refused command created its folder"
 echo "mpi_cli: ok"

@@ -1,7 +1,8 @@
 // The decomposed right-hand side (src/mpi/distributed_rhs.hpp) on 1-4 ranks (ctest label mpi):
 // each rank's owned rows of f, gathered in global id order, are bitwise the serial SphRhs's on
-// the whole scene, whatever the rank count, at the first call (halo from the box's lambda bound)
-// and at later calls (measured bound, reused or rebuilt local scenes).
+// the whole scene, whatever the rank count, at the first call (halo from a guessed lambda cap,
+// redone where the scene's lambda reaches it) and at later calls (measured bound, reused or
+// rebuilt local scenes). The drop with vapor needs the redo: the test asserts it happened.
 #define BOOST_TEST_MODULE mpi_rhs
 #include <boost/test/unit_test.hpp>
 
@@ -63,7 +64,7 @@ std::vector<double> owned_rows(const mpi::DistributedRhs &d, const std::vector<d
 
 // f of the serial SphRhs and of the decomposed one, three calls: the initial state, then the
 // particles sheared (x moved by up to h0/2 with y) and jittered, so that the halo sets change.
-void check_bitwise(test::PerturbedScene s) {
+mpi::DistributedRhs::Traffic check_bitwise(test::PerturbedScene s) {
   const std::size_t n = s.init.mass.size();
   const auto size = static_cast<std::size_t>(s.rhs.layout().size());
   const std::span<const double> x(s.init.y.data(), n), y(s.init.y.data() + n, n);
@@ -97,6 +98,7 @@ void check_bitwise(test::PerturbedScene s) {
   MPI_Allreduce(&halo, &most, 1, MPI_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
   if (world_size() > 1)
     BOOST_TEST(most > 0);
+  return d.traffic();
 }
 
 } // namespace
@@ -108,6 +110,13 @@ void check_bitwise(test::PerturbedScene s) {
 BOOST_AUTO_TEST_CASE(every_term_adke_fixed_reference) {
   check_bitwise(test::perturbed_scene(
       {"lattice.nx=96", "lattice.ny=8", "box.L=80", "adke.reference_density=1.2"}));
+}
+
+// The paper's ADKE: g the geometric mean of every particle's pilot density (Eq. 24), summed over
+// the ranks' owned particles in global id order. The slab is long enough (150) that no rank's
+// local scene holds all of it on 2-4 ranks: the local scene's own mean would change bits.
+BOOST_AUTO_TEST_CASE(every_term_adke_geometric_mean) {
+  check_bitwise(test::perturbed_scene({"lattice.nx=192", "lattice.ny=6", "box.L=160"}));
 }
 
 BOOST_AUTO_TEST_CASE(without_adke) {
@@ -122,10 +131,10 @@ BOOST_AUTO_TEST_CASE(isothermal_fixed_long_range) {
 }
 
 // A drop with vapor: one particle in eight scattered over the whole box, where its pilot density
-// is little more than its own term and lambda (so H) is several times that of the liquid.
+// is little more than its own term and lambda (so H) is several times that of the liquid; g is
+// the paper's geometric mean, which the vapor lowers.
 BOOST_AUTO_TEST_CASE(drop_with_vapor) {
-  auto s = test::perturbed_scene(
-      {"lattice.nx=24", "lattice.ny=24", "box.L=60", "adke.reference_density=1.0"});
+  auto s = test::perturbed_scene({"lattice.nx=24", "lattice.ny=24", "box.L=60"});
   const std::size_t n = s.init.mass.size();
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.0, s.c.model.box.L);
@@ -138,17 +147,8 @@ BOOST_AUTO_TEST_CASE(drop_with_vapor) {
   const double lmin = *std::min_element(lambda.begin(), lambda.end());
   const double lmax = *std::max_element(lambda.begin(), lambda.end());
   BOOST_TEST_REQUIRE(lmax > 2.0 * lmin); // the scene has the vapor it is meant to have
-  check_bitwise(std::move(s));
-}
-
-// The mode the decomposition cannot reproduce is named, on more than one rank only.
-BOOST_AUTO_TEST_CASE(geometric_mean_refused_on_several_ranks) {
-  Model m;
-  m.adke.enabled = true;
-  m.adke.reference_density = 0.0;
-  BOOST_TEST(mpi::unsupported_reason(m, 1).empty());
-  const auto why = mpi::unsupported_reason(m, 2);
-  BOOST_TEST(why.find("adke.reference_density") != std::string::npos);
-  m.adke.reference_density = 1.0;
-  BOOST_TEST(mpi::unsupported_reason(m, 4).empty());
+  // The vapor's lambda exceeds the first call's cap (2 k): that call is redone with a higher one.
+  BOOST_TEST_REQUIRE(lmax > 2.0 * s.c.model.adke.k);
+  const auto traffic = check_bitwise(std::move(s));
+  BOOST_TEST(traffic.redone > 0);
 }

@@ -15,6 +15,7 @@
 #include "vdwsph/kernel.hpp"
 #include "vdwsph/model.hpp"
 
+#include <functional>
 #include <span>
 
 namespace vdw {
@@ -33,6 +34,22 @@ struct AdaptiveKernel {
   // lambda_i from the pilot densities; returns log of the geometric mean g.
   static double bandwidth_factors(const Model &model, std::span<const double> rho_pilot,
                                   std::span<double> lambda);
+
+  // Eq. 24 for a scene spread over MPI ranks (src/mpi/distributed_rhs.cpp): log g from the
+  // logarithms of the pilot densities of the particles being evaluated (in their order), in place
+  // of their mean, on the calling thread while a ScopedGeometricMean lives. The decomposed RHS
+  // sums there every rank's owned particles in global id order, as the serial sum does.
+  using GeometricMean = std::function<double(std::span<const double> log_pilot)>;
+  class ScopedGeometricMean {
+  public:
+    explicit ScopedGeometricMean(const GeometricMean &mean);
+    ~ScopedGeometricMean();
+    ScopedGeometricMean(const ScopedGeometricMean &) = delete;
+    ScopedGeometricMean &operator=(const ScopedGeometricMean &) = delete;
+
+  private:
+    const GeometricMean *previous_;
+  };
 };
 
 } // namespace vdw
