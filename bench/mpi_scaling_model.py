@@ -8,7 +8,7 @@ RHS) and the halo of cases/drop_1e6.toml (W = 3 H0 + h0 plus the skin h0/4, over
 """
 import math
 
-T_PARTICLE = 0.1923 / 57600  # s per particle and RHS, one rank (bench_mpi_rhs, N = 57,600)
+T_PARTICLE = 0.0515 / 57600  # s per particle and RHS: serial SphRhs, N = 57,600 (bench_mpi_rhs)
 DX, H0_SHORT, H0_LONG = 0.78, 3.12, 6.24
 SKIN = 0.25 * H0_SHORT
 BANDWIDTH, LATENCY, PER_RANK = 5e9, 2e-6, 0.25e-6  # network: B/s, s per message, s per rank
