@@ -80,22 +80,27 @@ void DistributedRhs::gather_local_state(const double *y, double width) {
   if (n) {
     const auto c = part_.center[static_cast<std::size_t>(rank_)];
     double lox = 0.0, hix = 0.0, loy = 0.0, hiy = 0.0;
+    bool first = true;
     for (std::size_t k = 0; k < n; ++k) {
       const auto i = static_cast<Eigen::Index>(k);
       const double dx = box.min_image(box.wrap(s.x[i]) - c[0]);
       const double dy = box.min_image(box.wrap(s.y[i]) - c[1]);
-      if (k == 0 || dx < lox)
+      if (!(std::isfinite(dx) && std::isfinite(dy)))
+        continue; // the local evaluation refuses it; it must not spoil the extent
+      if (first || dx < lox)
         lox = dx;
-      if (k == 0 || dx > hix)
+      if (first || dx > hix)
         hix = dx;
-      if (k == 0 || dy < loy)
+      if (first || dy < loy)
         loy = dy;
-      if (k == 0 || dy > hiy)
+      if (first || dy > hiy)
         hiy = dy;
+      first = false;
     }
-    e = Extent{c[0] + 0.5 * (lox + hix), c[1] + 0.5 * (loy + hiy),
-               std::min(0.5 * (hix - lox), 0.5 * box.L), std::min(0.5 * (hiy - loy), 0.5 * box.L),
-               1.0};
+    if (!first)
+      e = Extent{c[0] + 0.5 * (lox + hix), c[1] + 0.5 * (loy + hiy),
+                 std::min(0.5 * (hix - lox), 0.5 * box.L), std::min(0.5 * (hiy - loy), 0.5 * box.L),
+                 1.0};
   }
   std::vector<Extent> all(static_cast<std::size_t>(size_));
   MPI_Allgather(&e, 5, MPI_DOUBLE, all.data(), 5, MPI_DOUBLE, comm_);

@@ -9,8 +9,10 @@
 #include "../scene_fixture.hpp"
 #include "mpi/distributed_rhs.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -151,4 +153,58 @@ BOOST_AUTO_TEST_CASE(drop_with_vapor) {
   BOOST_TEST_REQUIRE(lmax > 2.0 * s.c.model.adke.k);
   const auto traffic = check_bitwise(std::move(s));
   BOOST_TEST(traffic.redone > 0);
+}
+
+// The bisection: every particle owned once, each rank's ids ascending, counts within one of N/P
+// (unit weights, distinct coordinates), the same partition from the same positions.
+BOOST_AUTO_TEST_CASE(bisection_balances_counts) {
+  auto s = test::perturbed_scene({"lattice.nx=23", "lattice.ny=17", "box.L=40"});
+  const std::size_t n = s.init.mass.size();
+  const std::span<const double> x(s.init.y.data(), n), y(s.init.y.data() + n, n);
+  const std::vector<double> weight(n, 1.0);
+  for (int ranks = 1; ranks <= 7; ++ranks) {
+    const auto p = mpi::bisect(s.c.model.box, x, y, weight, ranks);
+    std::vector<int> seen(n, 0);
+    std::size_t least = n, most = 0;
+    for (int r = 0; r < ranks; ++r) {
+      const auto &ids = p.owned[static_cast<std::size_t>(r)];
+      BOOST_TEST(std::is_sorted(ids.begin(), ids.end()));
+      for (auto i : ids) {
+        ++seen[static_cast<std::size_t>(i)];
+        BOOST_TEST(p.owner[static_cast<std::size_t>(i)] == r);
+      }
+      least = std::min(least, ids.size()), most = std::max(most, ids.size());
+    }
+    BOOST_TEST(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+    // Each cut splits its cell's count in the ratio of its ranks, rounded up on the left: the
+    // shares of P ranks differ by at most one particle per level, ceil(log2 P) levels.
+    BOOST_TEST(most - least <= static_cast<std::size_t>(std::ceil(std::log2(ranks))));
+    const auto again = mpi::bisect(s.c.model.box, x, y, weight, ranks);
+    BOOST_TEST(again.owner == p.owner);
+  }
+}
+
+// A state the physics refuses fails on every rank with the same message, naming the particle by
+// its global id: through the engine's own check (fixed reference density) and through the check
+// made before the geometric mean's reduction (the paper's mode).
+BOOST_AUTO_TEST_CASE(a_fault_is_thrown_on_every_rank) {
+  for (const char *mode : {"adke.reference_density=1.2", "adke.reference_density=0"}) {
+    auto s = test::perturbed_scene({"lattice.nx=96", "lattice.ny=8", "box.L=80", mode});
+    const std::size_t n = s.init.mass.size(), bad = 437;
+    const std::span<const double> x(s.init.y.data(), n), y(s.init.y.data() + n, n);
+    const std::vector<double> weight(n, 1.0);
+    mpi::DistributedRhs d(MPI_COMM_WORLD, s.c.model, s.init.mass,
+                          mpi::bisect(s.c.model.box, x, y, weight, world_size()));
+    s.init.y[n + bad] = std::numeric_limits<double>::quiet_NaN();
+    const auto mine = owned_rows(d, s.init.y);
+    std::vector<double> f(mine.size());
+    std::string message;
+    try {
+      d.evaluate(0.0, mine.data(), f.data());
+    } catch (const PhysicsFault &e) {
+      message = e.what();
+    }
+    BOOST_TEST(message.find("particle " + std::to_string(bad) + ": position") == 0u,
+               mode << ": '" << message << "'");
+  }
 }
