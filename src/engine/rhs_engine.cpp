@@ -1,6 +1,7 @@
 #include "engine/rhs_engine.hpp"
 
 #include "engine/lane_pairs.hpp"
+#include "engine/term_list.hpp"
 #include "engine/wavefront.hpp"
 #include "vdwsph/parallel.hpp"
 #include "vdwsph/terms/cohesion.hpp"
@@ -51,9 +52,20 @@ template <class F> VDWSPH_INLINE inline void with_constant(bool flag, F &&f) {
 // (with_constant): for this case with the terms' flags as constants, so that the pair loops neither
 // reload nor test them per step (they are not kept in registers: the loops use all 32), and for
 // any other set of terms, testing them. The density sweep does the same for H = h (below).
-bool all_terms_on(const Model &m) {
+bool paper_terms_on(const Model &m) {
   return m.energy && m.viscosity && m.conduction && m.cohesion && m.korteweg;
 }
+// Whether one of the force stage's optional terms is on (TermList: the list compiled with them).
+bool optional_force_terms_on(const Model &m) {
+  bool any = false;
+  ForceTerms::each([&](auto k) {
+    using Term = ForceTerms::at<k>;
+    any = any || (Term::optional && Term::on(m));
+  });
+  return any;
+}
+// The force sweep's constant case: the paper's terms on and no optional one.
+bool all_terms_on(const Model &m) { return paper_terms_on(m) && !optional_force_terms_on(m); }
 // The gradient sweep has a sum to make: grad v (viscosity), grad T (conduction), or the Korteweg
 // gradients. Without one, neither the sweep nor its partner records are made.
 bool gradient_sweep_needed(const Model &m) {
@@ -109,6 +121,18 @@ VDWSPH_INLINE inline Lanes mass_of(Uniform, const double *m, const LaneIndex &j)
     return gather(m, j);
 }
 
+// A particle block as a term's record() sees it (terms/term.hpp).
+template <class Block> struct ParticleFields {
+  using V = typename Block::V;
+  const Block &b;
+  const DerivedFields &f;
+  const Model &model;
+  VDWSPH_INLINE V field(const std::vector<double> DerivedFields::*member) const {
+    return b.at(f.*member);
+  }
+  VDWSPH_INLINE static V sqrt(const V &v) { return lane_sqrt(v); }
+};
+
 } // namespace
 
 RhsEngine::RhsEngine(Model model, std::vector<double> mass)
@@ -139,13 +163,20 @@ RhsEngine::RhsEngine(Model model, std::vector<double> mass)
   for (auto *v : {&x_, &y_, &vx_, &vy_, &m_, &support_, &list_radius_, &short_radius_,
                   &pilot_radius_, &x_build_, &y_build_, &state_a_, &state_b_})
     v->assign(n, 0.0);
-  for (auto *v : {&short_ax_, &short_ay_, &short_du_stress_, &short_du_heat_})
-    v->assign(split_ranges_ ? n : 0, 0.0);
+  // Rate r (ax, ay, du) of the short-range term k, kept where it adds to it.
+  short_rates_.resize(3 * ForceTerms::size);
+  ForceTerms::each([&](auto k) {
+    using Term = ForceTerms::at<k>;
+    const bool kept = split_ranges_ && Term::range == Range::h;
+    short_rates_[3 * k + 0].assign(kept && Term::adds.ax ? n : 0, 0.0);
+    short_rates_[3 * k + 1].assign(kept && Term::adds.ay ? n : 0, 0.0);
+    short_rates_[3 * k + 2].assign(kept && Term::adds.du ? n : 0, 0.0);
+  });
   u_.assign(model_.energy ? n : 0, 0.0);
   vol_long_.assign(n, 0.0);
   particle_record_.assign(n * ParticleRecord::stride, 0.0);
   gradient_record_.assign(n * GradientRecord::stride, 0.0);
-  force_record_.assign(n * ForceRecord::stride, 0.0);
+  force_record_.assign(n * ForceLayout<ForceTerms>::stride, 0.0);
   support_state_.assign(n, model_.h0);
   h_state_.assign(n, model_.h0);
 }
@@ -564,7 +595,7 @@ VDWSPH_INLINE inline void RhsEngine::gradient_records(RowRange rows) {
 // lap rho^H (H_ij, Eq. 14 and the corrected Eq. 18 with V_j = m_j / rho^H_j: docs/deviations.md).
 template <class Kernel> VDWSPH_INLINE inline void RhsEngine::gradient_sums(Kernel, RowRange chunk) {
   auto &f = work_;
-  with_constant(all_terms_on(model_), [&](auto all) {
+  with_constant(paper_terms_on(model_), [&](auto all) {
     const bool need_grad_v = all || model_.viscosity;
     const bool need_grad_T = all || (model_.conduction && model_.energy);
     const bool short_sums = need_grad_v || need_grad_T;
@@ -684,93 +715,163 @@ VDWSPH_INLINE inline void RhsEngine::stress_and_korteweg_tensors(RowRange chunk)
   const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
                            model_.viscosity ? model_.zeta : 0.0};
   const KortewegTensor kort{model_.K};
-  const double kappa = model_.kappa;
-  const bool pairwise = model_.conduction_form == ConductionForm::pairwise;
-  double *rec = force_record_.data();
   // lane_count particles at a time (ParticleBlock).
   for_rows(chunk, [&](auto b) VDWSPH_INLINE {
-    using T = typename decltype(b)::V;
-    constexpr std::size_t w = b.width;
-    const std::size_t i = b.i;
     const auto st =
         visc(b.at(f.p_rep), b.at(f.dvx_dx), b.at(f.dvx_dy), b.at(f.dvy_dx), b.at(f.dvy_dy));
     b.put(f.sxx, st.xx);
     b.put(f.sxy, st.xy);
     b.put(f.syy, st.yy);
-    // The force sweep's per-particle operands: S/rho^2, K/(rho^H)^2, q/rho^2.
-    const T rho = b.at(f.rho), rho2 = rho * rho;
-    using F = ForceRecord;
-    T field[F::stride] = {}; // K stays 0 without the Korteweg term
-    field[F::x] = b.at(x_);
-    field[F::y] = b.at(y_);
-    field[F::vx] = b.at(vx_);
-    field[F::vy] = b.at(vy_);
-    field[F::sxx] = st.xx / rho2;
-    field[F::sxy] = st.xy / rho2;
-    field[F::syy] = st.yy / rho2;
-    // q = -kappa grad T (Eq. 5) over rho^2; the pairwise conduction reads T and 1/rho instead
-    // (heat_conduction.hpp add_pairwise, docs/deviations.md section 12).
-    field[F::qx] = pairwise ? b.at(f.T) : -kappa * b.at(f.dT_dx) / rho2;
-    field[F::qy] = pairwise ? T(1.0) / rho : -kappa * b.at(f.dT_dy) / rho2;
     if (model_.korteweg) {
-      const T rhoH = b.at(f.rho_long);
-      const auto k = kort(rhoH, b.at(f.drho_dx), b.at(f.drho_dy), b.at(f.lap_rho));
+      const auto k = kort(b.at(f.rho_long), b.at(f.drho_dx), b.at(f.drho_dy), b.at(f.lap_rho));
       b.put(f.kxx, k.xx);
       b.put(f.kxy, k.xy);
       b.put(f.kyy, k.yy);
-      const T rhoH2 = rhoH * rhoH;
-      field[F::kxx] = k.xx / rhoH2;
-      field[F::kxy] = k.xy / rhoH2;
-      field[F::kyy] = k.yy / rhoH2;
     }
-    for (std::size_t q = 0; q < F::stride; ++q) {
+  });
+  if (optional_force_terms_on(model_))
+    force_records<ForceTerms>(chunk);
+  else
+    force_records<required_terms<ForceTerms>>(chunk);
+}
+
+// The force sweep's records (ForceLayout of the list): x, y, vx, vy and each term's fields, the
+// per-particle operands (S/rho^2, K/(rho^H)^2, q/rho^2, ...) computed once per particle rather
+// than per pair.
+template <class Terms> VDWSPH_INLINE inline void RhsEngine::force_records(RowRange chunk) {
+  using L = ForceLayout<Terms>;
+  double *rec = force_record_.data();
+  const auto on = Terms::on(model_);
+  for_rows(chunk, [&](auto b) VDWSPH_INLINE {
+    using T = typename decltype(b)::V;
+    constexpr std::size_t w = b.width;
+    const std::size_t i = b.i;
+    T field[L::stride] = {}; // the fields of a term that is off stay 0
+    field[L::x] = b.at(x_);
+    field[L::y] = b.at(y_);
+    field[L::vx] = b.at(vx_);
+    field[L::vy] = b.at(vy_);
+    const ParticleFields<decltype(b)> particle{b, work_, model_};
+    Terms::each([&](auto k) VDWSPH_INLINE {
+      using Term = typename Terms::template at<k>;
+      if (on[k]) {
+        const auto values = Term::record(particle);
+        for (std::size_t q = 0; q < Term::fields; ++q)
+          field[L::base[k] + q] = values[q];
+      }
+    });
+    for (std::size_t q = 0; q < L::stride; ++q) {
       if constexpr (w == 1) {
-        rec[i * F::stride + q] = field[q];
+        rec[i * L::stride + q] = field[q];
       } else {
         for (std::size_t l = 0; l < w; ++l)
-          rec[(i + l) * F::stride + q] = field[q][l];
+          rec[(i + l) * L::stride + q] = field[q][l];
       }
     }
   });
 }
 
-// Phase 5, forces and heating (Eqs. 11, 12): the stress divergence and its work, conduction (h_ij);
-// cohesion and its heating, the Korteweg stress without work (H_ij; docs/deviations.md).
+// Phase 5, forces and heating (Eqs. 11, 12): the terms of the force stage (term_list.hpp,
+// ForceTerms), over their ranges: the stress divergence and its work, conduction (h_ij); cohesion
+// and its heating, the Korteweg stress without work (H_ij; docs/deviations.md). The paper's model
+// (every term on, none optional) is compiled with the terms' flags as constants (all_terms_on);
+// a model without optional terms runs the list without them, so they cost it nothing.
 template <class Kernel>
 VDWSPH_INLINE inline void RhsEngine::forces_and_heating(StateView &d, Kernel, RowRange chunk) {
   with_constant(all_terms_on(model_), [&](auto all) {
-    const bool energy = all || model_.energy;
-    const bool conduction = all || (model_.conduction && energy);
-    const bool cohesion = all || model_.cohesion;
-    const bool korteweg = all || model_.korteweg;
-    const double alpha = model_.eos.alpha;
-    const bool pairwise = model_.conduction_form == ConductionForm::pairwise;
-    const double two_kappa = 2.0 * model_.kappa;
-    // The partner's fields, one record per particle (rhs.hpp), filled by the gradient stage.
-    const double *rec = force_record_.data();
-    constexpr std::size_t stride = ForceRecord::stride;
-    // The short-range sums (h_ij) and the long-range ones (H_ij), each in its own accumulator.
-    struct ShortAcc {
-      StressDivergenceOf<Lanes> stress;
-      HeatConductionOf<Lanes> heat;
+    if constexpr (decltype(all)::value)
+      force_sweeps<required_terms<ForceTerms>>(d, chunk, all);
+    else if (optional_force_terms_on(model_))
+      force_sweeps<ForceTerms>(d, chunk, all);
+    else
+      force_sweeps<required_terms<ForceTerms>>(d, chunk, all);
+  });
+}
+
+template <class Terms, class All>
+VDWSPH_INLINE inline void RhsEngine::force_sweeps(StateView &d, RowRange chunk, All all) {
+  using L = ForceLayout<Terms>;
+  constexpr std::size_t stride = L::stride, rest = L::quads - 1;
+  using Quads = RecordQuads<rest>;
+  using Acc = typename Terms::template Accumulators<Lanes>;
+  const bool energy = all || model_.energy;
+  // Whether term k is on: on[k], or a constant where All is (`All::value || on[k]` folds to true
+  // before the sweep's loop is outlined into its task, lane_pairs.hpp, so it costs no load).
+  const std::array<bool, Terms::size> on = Terms::on(model_);
+  const typename Terms::Params params = Terms::params(model_);
+  // The partner's fields, one record per particle (ForceLayout), filled by the gradient stage.
+  const double *rec = force_record_.data();
+  const double *m = m_.data();
+  const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
+  // The terms a sweep folds: those of the short range (h), the long range (H) or both.
+  using Short = std::integral_constant<Sweep, Sweep::h>;
+  using Long = std::integral_constant<Sweep, Sweep::H>;
+  using Both = std::integral_constant<Sweep, Sweep::both>;
+  // The rows' own quads 1 ... of the records: those in which a term of the sweep has a field
+  // (zeros for the others, which no term reads). A partner's are gathered where a term reads them
+  // (ForcePair::partner).
+  auto gather_rest = [&](auto sweep, const LaneIndex &i) VDWSPH_INLINE {
+    constexpr Sweep s = std::remove_cvref_t<decltype(sweep)>::value;
+    auto quad = [&](auto q) VDWSPH_INLINE {
+      constexpr bool read = [] {
+        bool any = false;
+        Terms::each([&](auto k) {
+          any = any || (sweeps(s, Terms::template at<k>::range) && L::reads(k, decltype(q)::value));
+        });
+        return any;
+      }();
+      if constexpr (read)
+        return gather_quad(rec + 4 * q, stride, i);
+      else
+        return QuadLanes{};
     };
-    struct LongAcc {
-      CohesiveForceOf<Lanes> cohesive;
-      StressDivergenceOf<Lanes> capillary;
+    return [&]<std::size_t... q>(std::index_sequence<q...>) VDWSPH_INLINE {
+      return Quads{{quad(std::integral_constant<std::size_t, q + 1>{})...}};
+    }
+    (std::make_index_sequence<rest>{});
+  };
+  struct Own {
+    QuadLanes motion; // x, y, vx, vy
+    Quads rest;
+  };
+  auto own = [&](auto sweep) {
+    return [&](const LaneIndex &i) VDWSPH_INLINE {
+      return Own{gather_quad(rec, stride, i), gather_rest(sweep, i)};
     };
-    // The rows' own record, all three quads of ForceRecord: x, y, vx, vy | S_xx, S_xy, S_yy, q_x |
-    // q_y, K_xx, K_xy, K_yy (/rho^2, q and K /(rho^H)^2).
-    struct Own {
-      QuadLanes motion, stress_q, q_korteweg;
+  };
+  with_constant(uniform_mass_, [&](auto uniform) {
+    // One pair: each term of the sweep that is on adds to its accumulator.
+    auto fold = [&](auto sweep, Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &first,
+                    const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
+      const Lanes dvx = first.c - i.motion.c, dvy = first.d - i.motion.d; // v_j - v_i
+      const Lanes m_j = mass_of(uniform, m, j);
+      const auto g = gradient_from(w, dx, dy);
+      Terms::each([&](auto k) VDWSPH_INLINE {
+        using Term = typename Terms::template at<k>;
+        if constexpr (sweeps(std::remove_cvref_t<decltype(sweep)>::value, Term::range))
+          if (All::value || on[k])
+            Term::add(std::get<k>(acc),
+                      ForcePair<L::base[k], rest, stride>{i.motion, first, i.rest, rec, j, m_j, dx,
+                                                          dy, dvx, dvy, w, g, energy, model_},
+                      std::get<k>(params));
+      });
     };
-    const double *m = m_.data();
-    const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
-    auto own = [&](const LaneIndex &i) {
-      return Own{gather_quad(rec, stride, i), gather_quad(rec + ForceRecord::sxx, stride, i),
-                 gather_quad(rec + ForceRecord::qy, stride, i)};
+    // A rate of the rows, summed over the terms in list order: rate(k) of each term k that adds
+    // to it (adds(Term)).
+    auto total = [](auto adds, auto rate) VDWSPH_INLINE {
+      Lanes sum(0.0);
+      bool first = true;
+      Terms::each([&](auto k) VDWSPH_INLINE {
+        if constexpr (adds(std::type_identity<typename Terms::template at<k>>{})) {
+          sum = first ? rate(k) : sum + rate(k);
+          first = false;
+        }
+      });
+      return sum;
     };
-    // The accelerations and heating, summed over the accumulators in one fixed order:
-    // a = stress + cohesion + capillary, du = stress + cohesion + conduction.
+    constexpr auto adds_ax = [](auto t) { return decltype(t)::type::adds.ax; };
+    constexpr auto adds_ay = [](auto t) { return decltype(t)::type::adds.ay; };
+    constexpr auto adds_du = [](auto t) { return decltype(t)::type::adds.du; };
     auto put = [&](const GroupRows &rows, const Lanes &ax, const Lanes &ay, const Lanes &du) {
       rows.each([&](std::size_t k, std::size_t l) {
         const auto i = static_cast<Eigen::Index>(order_[k]);
@@ -780,107 +881,52 @@ VDWSPH_INLINE inline void RhsEngine::forces_and_heating(StateView &d, Kernel, Ro
           d.u[i] = du[l];
       });
     };
-    with_constant(uniform_mass_, [&](auto uniform) {
-      // sq, qk: the partner's S/rho^2, q/rho^2 and K/(rho^H)^2 (qk only where a term reads it).
-      // stress_q, q_korteweg: the partner's second and third ForceRecord quads (q_korteweg only
-      // where a term reads it).
-      auto short_terms = [&](ShortAcc &acc, const Own &i, const QuadLanes &stress_q,
-                             const QuadLanes &q_korteweg, const Lanes &m_j, const Lanes &dvx,
-                             const Lanes &dvy, const Lanes &dx, const Lanes &dy,
-                             const Lanes &w) VDWSPH_INLINE {
-        const auto &[sxx_i, sxy_i, syy_i, qx_i] = i.stress_q; // S/rho^2, q/rho^2
-        const auto &[sxx_j, sxy_j, syy_j, qx_j] = stress_q;
-        const Lanes &qy_i = i.q_korteweg.a, &qy_j = q_korteweg.a;
-        const auto g = gradient_from(w, dx, dy);
-        acc.stress.add(g, m_j, {sxx_i, sxy_i, syy_i}, {sxx_j, sxy_j, syy_j}, dvx, dvy, energy);
-        if (conduction) {
-          if (pairwise) // qx: T, qy: 1/rho
-            acc.heat.add_pairwise(w, m_j, qx_i, qx_j, qy_i, qy_j, two_kappa);
-          else
-            acc.heat.add(g, m_j, qx_i, qy_i, qx_j, qy_j);
-        }
-      };
-      auto long_terms = [&](LongAcc &acc, const QuadLanes &own_q_korteweg,
-                            const QuadLanes &q_korteweg, const Lanes &m_j, const Lanes &dvx,
-                            const Lanes &dvy, const Lanes &dx, const Lanes &dy,
-                            const Lanes &w) VDWSPH_INLINE {
-        const auto &[qy_i, kxx_i, kxy_i, kyy_i] = own_q_korteweg; // K/(rho^H)^2
-        const auto &[qy_j, kxx_j, kxy_j, kyy_j] = q_korteweg;
-        const auto g = gradient_from(w, dx, dy);
-        if (cohesion)
-          acc.cohesive.add(g, alpha, m_j, dvx, dvy, energy);
-        if (korteweg)
-          acc.capillary.add(g, m_j, {kxx_i, kxy_i, kyy_i}, {kxx_j, kxy_j, kyy_j}, dvx, dvy,
-                            false); // Eq. 12 has no Korteweg work term
-      };
-      if (!split_ranges_) {
-        struct Acc {
-          ShortAcc s;
-          LongAcc l;
-        };
-        sweep_stored<Acc>(
-            list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own,
-            [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &first, const Lanes &dx,
-                const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-              const QuadLanes stress_q = gather_quad(rec + ForceRecord::sxx, stride, j);
-              QuadLanes q_korteweg{};
-              if (conduction || korteweg)
-                q_korteweg = gather_quad(rec + ForceRecord::qy, stride, j);
-              const Lanes dvx = first.c - i.motion.c, dvy = first.d - i.motion.d; // vx, vy
-              const Lanes m_j = mass_of(uniform, m, j);
-              short_terms(acc.s, i, stress_q, q_korteweg, m_j, dvx, dvy, dx, dy, w);
-              if (cohesion || korteweg)
-                long_terms(acc.l, i.q_korteweg, q_korteweg, m_j, dvx, dvy, dx, dy, w);
-            },
-            [&](const GroupRows &rows, const Acc &acc) {
-              put(rows, acc.s.stress.ax + acc.l.cohesive.ax + acc.l.capillary.ax,
-                  acc.s.stress.ay + acc.l.cohesive.ay + acc.l.capillary.ay,
-                  acc.s.stress.du + acc.l.cohesive.du + acc.s.heat.du);
-            });
-        return;
-      }
-      // The short-range sums are kept per particle for the long-range sweep's store.
-      sweep_stored<ShortAcc>(
-          short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own,
-          [&](ShortAcc &acc, const Own &i, const LaneIndex &j, const QuadLanes &first,
-              const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-            const QuadLanes stress_q = gather_quad(rec + ForceRecord::sxx, stride, j);
-            QuadLanes q_korteweg{};
-            if (conduction)
-              q_korteweg = gather_quad(rec + ForceRecord::qy, stride, j);
-            short_terms(acc, i, stress_q, q_korteweg, mass_of(uniform, m, j), first.c - i.motion.c,
-                        first.d - i.motion.d, dx, dy, w); // dv
-          },
-          [&](const GroupRows &rows, const ShortAcc &acc) {
-            rows.put(short_ax_.data(), acc.stress.ax);
-            rows.put(short_ay_.data(), acc.stress.ay);
-            rows.put(short_du_stress_.data(), acc.stress.du);
-            rows.put(short_du_heat_.data(), acc.heat.du);
+    if (!split_ranges_) {
+      sweep_stored<Acc>(
+          list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own(Both{}),
+          [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &first, const Lanes &dx,
+              const Lanes &dy, const Lanes &w)
+              VDWSPH_INLINE { fold(Both{}, acc, i, j, first, dx, dy, w); },
+          [&](const GroupRows &rows, const Acc &acc) {
+            put(rows, total(adds_ax, [&](auto k) { return std::get<k>(acc).ax; }),
+                total(adds_ay, [&](auto k) { return std::get<k>(acc).ay; }),
+                total(adds_du, [&](auto k) { return std::get<k>(acc).du; }));
           });
-      struct LongOwn {
-        QuadLanes motion, q_korteweg;
-      };
-      sweep_stored<LongAcc>(
-          list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
-          [&](const LaneIndex &i) {
-            return LongOwn{gather_quad(rec, stride, i),
-                           gather_quad(rec + ForceRecord::qy, stride, i)};
-          },
-          [&](LongAcc &acc, const LongOwn &i, const LaneIndex &j, const QuadLanes &first,
-              const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-            QuadLanes q_korteweg{};
-            if (korteweg)
-              q_korteweg = gather_quad(rec + ForceRecord::qy, stride, j);
-            long_terms(acc, i.q_korteweg, q_korteweg, mass_of(uniform, m, j), first.c - i.motion.c,
-                       first.d - i.motion.d, dx, dy, w); // dv
-          },
-          [&](const GroupRows &rows, const LongAcc &acc) {
-            put(rows, rows.get(short_ax_.data()) + acc.cohesive.ax + acc.capillary.ax,
-                rows.get(short_ay_.data()) + acc.cohesive.ay + acc.capillary.ay,
-                rows.get(short_du_stress_.data()) + acc.cohesive.du +
-                    rows.get(short_du_heat_.data()));
+      return;
+    }
+    // The short-range terms' rates are kept per particle for the long-range sweep's store.
+    auto kept = [&](std::size_t k, std::size_t rate) { return short_rates_[3 * k + rate].data(); };
+    sweep_stored<Acc>(
+        short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own(Short{}),
+        [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &first, const Lanes &dx,
+            const Lanes &dy, const Lanes &w)
+            VDWSPH_INLINE { fold(Short{}, acc, i, j, first, dx, dy, w); },
+        [&](const GroupRows &rows, const Acc &acc) {
+          Terms::each([&](auto k) {
+            using Term = typename Terms::template at<k>;
+            if constexpr (Term::range == Range::h) {
+              if constexpr (Term::adds.ax)
+                rows.put(kept(k, 0), std::get<k>(acc).ax);
+              if constexpr (Term::adds.ay)
+                rows.put(kept(k, 1), std::get<k>(acc).ay);
+              if constexpr (Term::adds.du)
+                rows.put(kept(k, 2), std::get<k>(acc).du);
+            }
           });
-    });
+        });
+    sweep_stored<Acc>(
+        list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own(Long{}),
+        [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &first, const Lanes &dx,
+            const Lanes &dy, const Lanes &w)
+            VDWSPH_INLINE { fold(Long{}, acc, i, j, first, dx, dy, w); },
+        [&](const GroupRows &rows, const Acc &acc) {
+          auto rate = [&](auto k, std::size_t r, const Lanes &value) {
+            return Terms::template at<k>::range == Range::h ? rows.get(kept(k, r)) : value;
+          };
+          put(rows, total(adds_ax, [&](auto k) { return rate(k, 0, std::get<k>(acc).ax); }),
+              total(adds_ay, [&](auto k) { return rate(k, 1, std::get<k>(acc).ay); }),
+              total(adds_du, [&](auto k) { return rate(k, 2, std::get<k>(acc).du); }));
+        });
   });
 }
 

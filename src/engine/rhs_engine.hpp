@@ -72,9 +72,7 @@ struct ParticleRecord {
 struct GradientRecord {
   enum : std::size_t { x, y, vol_long, rho_long, vx, vy, rho, T, stride };
 };
-struct ForceRecord {
-  enum : std::size_t { x, y, vx, vy, sxx, sxy, syy, qx, qy, kxx, kxy, kyy, stride };
-};
+// The force record's layout is that of its terms (term_list.hpp, ForceLayout).
 
 class RhsEngine {
 public:
@@ -138,7 +136,8 @@ private:
   // heat_conduction.hpp) are computed once per particle rather than per pair:
   //   ParticleRecord  x, y, R, h                   (load_state, pilot_density)
   //   GradientRecord  x, y, m/rho^H, rho^H | vx, vy, rho, T
-  //   ForceRecord     x, y, vx, vy | S_xx, S_xy, S_yy, q_x | q_y, K_xx, K_xy, K_yy
+  //   force record    x, y, vx, vy, then each force term's fields (ForceLayout of ForceTerms,
+  //                   term_list.hpp): S_xx, S_xy, S_yy | q_x, q_y | K_xx, K_xy, K_yy
   // The later sweeps take the positions from their own records, so each step reads one record per
   // partner fewer. The mass is in none of them: it is a constant when all masses are equal (the
   // usual case, uniform_mass_), else gathered from m_; H is gathered from the fields only where
@@ -165,9 +164,10 @@ private:
   // algebra runs only over short_list_'s slots, a quarter of list_'s in the paper's setting.
   // Otherwise one sweep per stage over list_ does both, with one weight.
   bool split_ranges_ = false;
-  // The force sweep's short-range sums, per particle, kept for the long-range sweep that adds
-  // its own to them (split_ranges_): a_x, a_y, and the stress and conduction heating apart.
-  std::vector<double> short_ax_, short_ay_, short_du_stress_, short_du_heat_;
+  // The force sweep's short-range rates, per particle, kept for the long-range sweep that adds
+  // its own to them (split_ranges_): rate r (a_x, a_y, dU/dt) of force term k at 3 k + r, each
+  // term's apart (empty where the term does not add to it).
+  std::vector<std::vector<double>> short_rates_;
   std::vector<double> x_build_, y_build_; // the positions of the build
   bool list_valid_ = false, rebuild_every_call_ = false;
   // The last phase whose internal fields are computed for the current order (run_phase checks
@@ -213,6 +213,9 @@ private:
   void stress_and_korteweg_tensors(RowRange chunk);
   //   5.  forces and heating: dv/dt, dU/dt (Eqs. 11, 12), into d
   template <class Kernel> void forces_and_heating(StateView &d, Kernel, RowRange chunk);
+  // The force stage of a term list (term_list.hpp), and its records.
+  template <class Terms, class All> void force_sweeps(StateView &d, RowRange chunk, All all);
+  template <class Terms> void force_records(RowRange chunk);
   // Phases first ... last of 2b-5 over every chunk (density, gradients or forces), in one OpenMP
   // region; a state the EOS cannot take is reported after it unless check_eos is false.
   void run_wavefront(Phase first, Phase last, StateView *d, bool check_eos = true);

@@ -8,7 +8,11 @@
 // the temperature is T = (U + alpha rho^H)/kB (see docs/deviations.md).
 #pragma once
 
+#include "vdwsph/model.hpp"
 #include "vdwsph/pair_loop.hpp"
+#include "vdwsph/terms/term.hpp"
+
+#include <array>
 
 namespace vdw {
 
@@ -25,5 +29,23 @@ template <class T> struct CohesiveForceOf {
 };
 
 using CohesiveForce = CohesiveForceOf<double>;
+
+// The force stage's cohesion term (terms/term.hpp), over the long range; it reads no field.
+struct CohesionTerm {
+  static constexpr Range range = Range::H;
+  static constexpr Rates adds{.ax = true, .ay = true, .du = true};
+  static constexpr bool optional = false;
+  enum : std::size_t { fields };
+  struct Params {
+    double alpha;
+  };
+  static bool on(const Model &m) { return m.cohesion; }
+  static Params params(const Model &m) { return {m.eos.alpha}; }
+  template <class V> using Acc = CohesiveForceOf<V>;
+  template <class P> static auto record(const P &) { return std::array<typename P::V, fields>{}; }
+  template <class A, class P> static void add(A &acc, const P &p, const Params &k) {
+    acc.add(p.g, k.alpha, p.m_j, p.dvx, p.dvy, p.energy);
+  }
+};
 
 } // namespace vdw

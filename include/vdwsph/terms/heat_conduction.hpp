@@ -17,7 +17,12 @@
 // particle (docs/deviations.md; tests/test_conduction.cpp).
 #pragma once
 
+#include "vdwsph/derived_fields.hpp"
+#include "vdwsph/model.hpp"
 #include "vdwsph/pair_loop.hpp"
+#include "vdwsph/terms/term.hpp"
+
+#include <array>
 
 namespace vdw {
 
@@ -37,5 +42,40 @@ template <class T> struct HeatConductionOf {
 };
 
 using HeatConduction = HeatConductionOf<double>;
+
+// The force stage's conduction term (terms/term.hpp), over the short range. Its two fields are
+// q/rho^2 in the flux form, T and 1/rho in the pairwise form.
+struct ConductionTerm {
+  static constexpr Range range = Range::h;
+  static constexpr Rates adds{.ax = false, .ay = false, .du = true};
+  static constexpr bool optional = false;
+  enum : std::size_t { qx, qy, fields }; // q/rho^2 = -kappa grad T / rho^2, or T, 1/rho
+  struct Params {
+    bool pairwise;
+    double two_kappa;
+  };
+  static bool on(const Model &m) { return m.conduction && m.energy; }
+  static Params params(const Model &m) {
+    return {m.conduction_form == ConductionForm::pairwise, 2.0 * m.kappa};
+  }
+  template <class V> using Acc = HeatConductionOf<V>;
+  template <class P> static auto record(const P &p) {
+    using V = typename P::V;
+    const V rho = p.field(&DerivedFields::rho), rho2 = rho * rho;
+    const double kappa = p.model.kappa;
+    if (p.model.conduction_form == ConductionForm::pairwise)
+      return std::array{p.field(&DerivedFields::T), V(1.0) / rho};
+    return std::array{-kappa * p.field(&DerivedFields::dT_dx) / rho2,
+                      -kappa * p.field(&DerivedFields::dT_dy) / rho2};
+  }
+  template <class A, class P> static void add(A &acc, const P &p, const Params &k) {
+    if (k.pairwise)
+      acc.add_pairwise(p.w, p.m_j, p.template own<qx>(), p.template partner<qx>(),
+                       p.template own<qy>(), p.template partner<qy>(), k.two_kappa);
+    else
+      acc.add(p.g, p.m_j, p.template own<qx>(), p.template own<qy>(), p.template partner<qx>(),
+              p.template partner<qy>());
+  }
+};
 
 } // namespace vdw

@@ -9,8 +9,13 @@
 // and with S = K (Korteweg) and the long kernel (whose work Eq. 12 omits: see docs).
 #pragma once
 
+#include "vdwsph/derived_fields.hpp"
+#include "vdwsph/model.hpp"
 #include "vdwsph/pair_loop.hpp"
+#include "vdwsph/terms/term.hpp"
 #include "vdwsph/terms/viscous_stress.hpp"
+
+#include <array>
 
 namespace vdw {
 
@@ -32,5 +37,28 @@ template <class T> struct StressDivergenceOf {
 };
 
 using StressDivergence = StressDivergenceOf<double>;
+
+// The force stage's stress term (terms/term.hpp): S = T', the reduced stress, over the short range,
+// with its work.
+struct StressTerm {
+  static constexpr Range range = Range::h;
+  static constexpr Rates adds{.ax = true, .ay = true, .du = true};
+  static constexpr bool optional = false;
+  enum : std::size_t { sxx, sxy, syy, fields }; // S/rho^2
+  struct Params {};
+  static bool on(const Model &) { return true; }
+  static Params params(const Model &) { return {}; }
+  template <class V> using Acc = StressDivergenceOf<V>;
+  template <class P> static auto record(const P &p) {
+    const auto rho = p.field(&DerivedFields::rho), rho2 = rho * rho;
+    return std::array{p.field(&DerivedFields::sxx) / rho2, p.field(&DerivedFields::sxy) / rho2,
+                      p.field(&DerivedFields::syy) / rho2};
+  }
+  template <class A, class P> static void add(A &acc, const P &p, const Params &) {
+    acc.add(p.g, p.m_j, {p.template own<sxx>(), p.template own<sxy>(), p.template own<syy>()},
+            {p.template partner<sxx>(), p.template partner<sxy>(), p.template partner<syy>()},
+            p.dvx, p.dvy, p.energy);
+  }
+};
 
 } // namespace vdw

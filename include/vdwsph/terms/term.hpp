@@ -1,0 +1,33 @@
+// What a term of the force stage declares, so that the RHS engine's sweeps can fold a list of them
+// (src/engine/term_list.hpp; docs/engine.md, "Adding a term"). A term is a struct of
+//
+//   range      Range::h (the short range: h_ij, the short list) or Range::H (the long range)
+//   adds       which rates it adds to: dv/dt (ax, ay) and dU/dt (du)
+//   optional   true for a term that is off by default: the engine compiles it out (and its record
+//              fields) unless it is on, so that it costs the paper's model nothing
+//   fields     how many per-particle values it reads of a partner (and of the row itself); it
+//              names them with an enum, 0 ... fields - 1
+//   on(model)  whether the model has it
+//   Acc<V>     its accumulator, V double or the engine's lane vector, zero when constructed
+//   record(p)  its per-particle values, an std::array<V, fields>, from p.field(&DerivedFields::x)
+//              (a derived field of the particle), p.model and p.sqrt
+//   add(acc, p) one pair: p.own<k>() and p.partner<k>() its field k of the row i and of the
+//              partner j; p.m_j, p.dx, p.dy (x_i - x_j), p.dvx, p.dvy (v_j - v_i), p.w ((dW/dr)/r
+//              of the term's range), p.g (grad_i W_ij), p.energy (the model has the energy
+//              equation), p.model
+//
+// The rates of the terms are summed in list order, each from its accumulator's ax, ay and du.
+#pragma once
+
+#include <cstddef>
+
+namespace vdw {
+
+enum class Range { h, H };
+
+// The rates a term adds to.
+struct Rates {
+  bool ax = false, ay = false, du = false;
+};
+
+} // namespace vdw

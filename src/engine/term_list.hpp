@@ -1,0 +1,125 @@
+// The terms of the force stage, one line each (ForceTerms), and what the engine derives from the
+// list: the force record's layout and the fold of the terms over a pair (docs/engine.md, "Adding a
+// term"). What a term declares is in include/vdwsph/terms/term.hpp.
+#pragma once
+
+#include "engine/simd.hpp"
+#include "vdwsph/terms/cohesion.hpp"
+#include "vdwsph/terms/heat_conduction.hpp"
+#include "vdwsph/terms/korteweg.hpp"
+#include "vdwsph/terms/stress_force.hpp"
+
+#include <array>
+#include <cstddef>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+
+namespace vdw {
+
+template <class... Ts> struct TermList;
+
+// The force stage's terms, in the order in which their rates are summed (a = stress + cohesion +
+// Korteweg, dU/dt = stress + cohesion + conduction) and their record fields laid out.
+using ForceTerms = TermList<StressTerm, CohesionTerm, ConductionTerm, KortewegStressTerm>;
+
+template <class... Ts> struct TermList {
+  static constexpr std::size_t size = sizeof...(Ts);
+  template <std::size_t k> using at = std::tuple_element_t<k, std::tuple<Ts...>>;
+  // Their accumulators, one per term (a term of the other range keeps its zeros).
+  template <class V> using Accumulators = std::tuple<typename Ts::template Acc<V>...>;
+  using Params = std::tuple<typename Ts::Params...>;
+  static std::array<bool, sizeof...(Ts)> on(const Model &m) { return {Ts::on(m)...}; }
+  static Params params(const Model &m) { return {Ts::params(m)...}; }
+  // f(k) for each term k = std::integral_constant<std::size_t, k>, in list order.
+  template <class F> VDWSPH_INLINE static constexpr void each(F &&f) {
+    [&]<std::size_t... k>(std::index_sequence<k...>) VDWSPH_INLINE {
+      (f(std::integral_constant<std::size_t, k>{}), ...);
+    }
+    (std::index_sequence_for<Ts...>{});
+  }
+};
+template <class... As, class... Bs>
+TermList<As..., Bs...> operator+(TermList<As...>, TermList<Bs...>);
+// The list without its optional terms: what a model that has none of them runs.
+template <class List> struct RequiredTerms;
+template <class... Ts> struct RequiredTerms<TermList<Ts...>> {
+  using type =
+      decltype((std::conditional_t<Ts::optional, TermList<>, TermList<Ts>>{} + ... + TermList<>{}));
+};
+template <class List> using required_terms = typename RequiredTerms<List>::type;
+
+// The force record of a list: x, y, vx, vy, then each term's fields in list order, padded to whole
+// quads of four (simd.hpp: gather_quad reads a quad per load).
+template <class List> struct ForceLayout;
+template <class... Ts> struct ForceLayout<TermList<Ts...>> {
+  enum : std::size_t { x, y, vx, vy, head };
+  // base[k]: the offset of term k's first field; base[size] the end of the last.
+  static constexpr std::array<std::size_t, sizeof...(Ts) + 1> base = [] {
+    std::array<std::size_t, sizeof...(Ts) + 1> b{};
+    std::size_t at = head, k = 0;
+    ((b[k++] = at, at += Ts::fields), ...);
+    b[k] = at;
+    return b;
+  }();
+  static constexpr std::size_t stride = (base[sizeof...(Ts)] + 3) / 4 * 4;
+  static constexpr std::size_t quads = stride / 4;
+  // Whether term k has a field in quad q.
+  static constexpr bool reads(std::size_t k, std::size_t q) {
+    return base[k] < base[k + 1] && base[k] < 4 * q + 4 && base[k + 1] > 4 * q;
+  }
+};
+
+// The force stage's sweeps: the short range's terms, the long range's, or both in one sweep (where
+// H_ij = h_ij).
+enum class Sweep { h, H, both };
+constexpr bool sweeps(Sweep sweep, Range range) {
+  return sweep == Sweep::both || (sweep == Sweep::h) == (range == Range::h);
+}
+
+// Field f of a quad.
+template <std::size_t f> VDWSPH_INLINE inline const Lanes &field_of(const QuadLanes &q) {
+  if constexpr (f == 0)
+    return q.a;
+  else if constexpr (f == 1)
+    return q.b;
+  else if constexpr (f == 2)
+    return q.c;
+  else
+    return q.d;
+}
+
+// Quads 1 ... n of a record (quad 0, x, y, vx, vy, is the sweep's own).
+template <std::size_t n> struct RecordQuads { QuadLanes q[n > 0 ? n : 1]; };
+
+// One pair as a force term sees it (terms/term.hpp): its fields at offset `base` of the rows' and
+// the partners' records (of `stride` fields), quad 0 of each apart. A partner's field is gathered
+// where a term reads it: the terms that read the same quad share its gather (the compiler merges
+// the identical loads of one step), and no aggregate of the partner's quads is kept.
+template <std::size_t base, std::size_t n, std::size_t stride> struct ForcePair {
+  using V = Lanes;
+  const QuadLanes &own0, &partner0;
+  const RecordQuads<n> &own_rest;
+  const double *record;
+  const LaneIndex &j;
+  const Lanes &m_j, &dx, &dy, &dvx, &dvy, &w;
+  PairGradient<Lanes> g;
+  bool energy;
+  const Model &model;
+  template <std::size_t k> VDWSPH_INLINE const Lanes &own() const {
+    constexpr std::size_t at = base + k;
+    if constexpr (at < 4)
+      return field_of<at>(own0);
+    else
+      return field_of<at % 4>(own_rest.q[at / 4 - 1]);
+  }
+  template <std::size_t k> VDWSPH_INLINE Lanes partner() const {
+    constexpr std::size_t at = base + k;
+    if constexpr (at < 4)
+      return field_of<at>(partner0);
+    else
+      return field_of<at % 4>(gather_quad(record + at / 4 * 4, stride, j));
+  }
+};
+
+} // namespace vdw
