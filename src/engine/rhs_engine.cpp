@@ -167,7 +167,8 @@ RhsEngine::RhsEngine(Model model, std::vector<double> mass)
   short_rates_.resize(3 * ForceTerms::size);
   ForceTerms::each([&](auto k) {
     using Term = ForceTerms::at<k>;
-    const bool kept = split_ranges_ && Term::range == Range::h;
+    const bool kept =
+        split_ranges_ && Term::range == Range::h && (!Term::optional || Term::on(model_));
     short_rates_[3 * k + 0].assign(kept && Term::adds.ax ? n : 0, 0.0);
     short_rates_[3 * k + 1].assign(kept && Term::adds.ay ? n : 0, 0.0);
     short_rates_[3 * k + 2].assign(kept && Term::adds.du ? n : 0, 0.0);
@@ -176,7 +177,10 @@ RhsEngine::RhsEngine(Model model, std::vector<double> mass)
   vol_long_.assign(n, 0.0);
   particle_record_.assign(n * ParticleRecord::stride, 0.0);
   gradient_record_.assign(n * GradientRecord::stride, 0.0);
-  force_record_.assign(n * ForceLayout<ForceTerms>::stride, 0.0);
+  force_record_.assign(n * (optional_force_terms_on(model_)
+                                ? ForceLayout<ForceTerms>::stride
+                                : ForceLayout<required_terms<ForceTerms>>::stride),
+                       0.0);
   support_state_.assign(n, model_.h0);
   h_state_.assign(n, model_.h0);
 }
