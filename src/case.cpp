@@ -282,6 +282,10 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
       e);
   m.conduction_form = conduction_form == "flux" ? ConductionForm::flux : ConductionForm::pairwise;
   r.get("korteweg", "K", m.K, non_negative, "must be >= 0", e);
+  r.get("artificial_viscosity", "alpha", m.artificial_viscosity.alpha, non_negative,
+        "must be >= 0", e);
+  r.get("artificial_viscosity", "beta", m.artificial_viscosity.beta, non_negative, "must be >= 0",
+        e);
 
   std::string kernel_type{kernel_name(m.kernel)};
   r.get(
@@ -309,6 +313,7 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("terms", "korteweg", m.korteweg, any_bool, "", e);
   r.get("terms", "cohesion", m.cohesion, any_bool, "", e);
   r.get("terms", "energy", m.energy, any_bool, "", e);
+  r.get("terms", "artificial_viscosity", m.artificial_viscosity.enabled, any_bool, "", e);
 
   std::string integrator(integrator_name(c.time.integrator));
   const std::string integrators_allowed = "allowed: " + integrator_names();

@@ -15,6 +15,7 @@
 //   6. tensors        T' = -p_rep I + viscous stress (Eq. 4), Korteweg K (Eq. 6)
 //   7. rates          dv/dt: stress divergence, cohesion, Korteweg stress        (Eq. 11)
 //                     dU/dt: stress work, cohesive heating, conduction           (Eq. 12)
+//                     and, where it is on, Monaghan's artificial viscosity (not in the paper)
 // with the deviations from the printed equations of docs/deviations.md.
 //
 // Every number carries a bound on its rounding error (Bounded): |v - exact| <= e to first order,
@@ -345,6 +346,30 @@ Result evaluate_with(const Model &model, std::span<const double> mass, std::span
     const Bounded rho2 = out.rho[i] * out.rho[i];
     return Vec{-model.kappa * out.dT_dx[i] / rho2, -model.kappa * out.dT_dy[i] / rho2};
   };
+  // Monaghan's artificial viscosity (terms/artificial_viscosity.hpp): with v_ij . x_ij = -dv . x_ij
+  // and the pair means of h, c = sqrt(2 kB T)/(1 - beta rho) and rho,
+  //   Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2)/rho_ij, mu_ij = h_ij v_ij.x_ij/(r^2 + 0.01 h_ij^2)
+  // where v_ij . x_ij < 0, else 0; dv_i/dt -= m_j Pi_ij grad_i W_ij, dU_i/dt += m_j Pi_ij v_ij .
+  // grad_i W_ij / 2. Pi is continuous (0) where v_ij . x_ij = 0: where the rounding of v_ij . x_ij
+  // leaves its sign open, either evaluation may take either side, and the bound takes |Pi| in.
+  const ArtificialViscosityParameters &av = model.artificial_viscosity;
+  const auto sound = [&](std::size_t i) {
+    const Bounded T = out.T[i].v < 0.0 ? exact(0.0) : out.T[i];
+    return sqrt(2.0 * eos.kB * T) / (1.0 - eos.beta * out.rho[i]);
+  };
+  const auto viscosity_pi = [&](std::size_t i, std::size_t j, const Separation &s, Bounded dvx,
+                                Bounded dvy) {
+    const Bounded h = h_ij(i, j), c = 0.5 * (sound(i) + sound(j));
+    const Bounded rho = 0.5 * (out.rho[i] + out.rho[j]);
+    const Bounded vx = -(dvx * s.dx + dvy * s.dy);
+    const Bounded mu = h * vx / (s.dx * s.dx + s.dy * s.dy + 0.01 * h * h);
+    const Bounded pi = (-av.alpha * c * mu + av.beta * mu * mu) / rho;
+    if (vx.v < -vx.e)
+      return pi;
+    if (vx.v > vx.e)
+      return exact(0.0);
+    return Bounded{vx.v < 0.0 ? pi.v : 0.0, pi.e + std::abs(pi.v)};
+  };
   out.ydot.assign(static_cast<std::size_t>(layout.size()), Bounded{});
   for (std::size_t i = 0; i < n; ++i) {
     BoundedSum ax, ay, du;
@@ -369,6 +394,13 @@ Result evaluate_with(const Model &model, std::span<const double> mass, std::span
         } else if (conduction) {
           const Vec qi = heat_flux_over_rho2(i), qj = heat_flux_over_rho2(j);
           du.add(-(m(j) * ((qi.x + qj.x) * g.x + (qi.y + qj.y) * g.y)));
+        }
+        if (av.enabled) {
+          const Bounded pi = viscosity_pi(i, j, s, dvx, dvy);
+          ax.add(-(m(j) * pi * g.x));
+          ay.add(-(m(j) * pi * g.y));
+          if (model.energy)
+            du.add(-(0.5 * m(j) * pi * (dvx * g.x + dvy * g.y)));
         }
       }
       if (long_range && near(i, j, cutoff(H_ij(i, j)))) {

@@ -67,14 +67,16 @@ Model base_model(const std::string &kernel, const std::string &adke) {
 }
 
 // Term flags of one combination, bit b of `mask` for terms[b].
-constexpr std::array<const char *, 5> term_names{"viscosity", "conduction", "korteweg", "cohesion",
-                                                 "energy"};
+constexpr std::array<const char *, 6> term_names{"viscosity", "conduction", "korteweg",
+                                                 "cohesion",  "energy",     "artificial viscosity"};
+constexpr unsigned combinations = 1u << term_names.size();
 void set_terms(Model &m, unsigned mask) {
   m.viscosity = mask & 1u;
   m.conduction = mask & 2u;
   m.korteweg = mask & 4u;
   m.cohesion = mask & 8u;
   m.energy = mask & 16u;
+  m.artificial_viscosity.enabled = mask & 32u;
 }
 std::string describe(unsigned mask) {
   std::string s;
@@ -184,8 +186,8 @@ BOOST_DATA_TEST_CASE(fast_rhs_matches_the_reference_for_every_combination_of_ter
   const auto start = std::chrono::steady_clock::now();
   const Scene scene = make_scene(std::string(masses) == "equal masses", 2026);
   const std::size_t n = scene.mass.size();
-  std::array<Outcome, 32> runs;
-  for (unsigned mask = 0; mask < 32; ++mask) {
+  std::array<Outcome, combinations> runs;
+  for (unsigned mask = 0; mask < combinations; ++mask) {
     BOOST_TEST_CONTEXT(kernel << ", ADKE " << adke << ", " << masses << ", " << conduction_form
                               << " conduction: " << describe(mask)) {
       Model model = base_model(kernel, adke);
@@ -274,8 +276,8 @@ BOOST_DATA_TEST_CASE(fast_rhs_matches_the_reference_for_every_combination_of_ter
   // more than the tolerance (1000 times 2 e at some particle), so that an error of a part in a
   // thousand of that term's contribution would fail the comparison. Conduction needs the energy
   // equation; every term feeds dv/dt (conduction through T), and dU/dt where there is one.
-  for (unsigned mask = 0; mask < 32; ++mask)
-    for (unsigned b = 0; b < 5; ++b) {
+  for (unsigned mask = 0; mask < combinations; ++mask)
+    for (unsigned b = 0; b < term_names.size(); ++b) {
       const unsigned bit = 1u << b, without = mask & ~bit;
       if (!(mask & bit) || (bit == 2u && !(mask & 16u)) || bit == 16u)
         continue;
@@ -296,7 +298,9 @@ BOOST_DATA_TEST_CASE(fast_rhs_matches_the_reference_for_every_combination_of_ter
       }
     }
   // The isothermal and the energy runs differ in T, so in dv/dt.
-  for (unsigned mask = 16; mask < 32; ++mask) {
+  for (unsigned mask = 0; mask < combinations; ++mask) {
+    if (!(mask & 16u))
+      continue;
     double most = 0.0;
     for (std::size_t i = 2 * n; i < 4 * n; ++i)
       most = std::max(most, std::abs(runs[mask].ref[i].v - runs[mask - 16].ref[i].v) /
@@ -305,7 +309,7 @@ BOOST_DATA_TEST_CASE(fast_rhs_matches_the_reference_for_every_combination_of_ter
   }
   // The Korteweg stress does no work in Eq. 12 (deviations.md section 4): with the long range on
   // either way (cohesion on), switching it changes dU/dt only to round-off.
-  for (unsigned mask = 0; mask < 32; ++mask) {
+  for (unsigned mask = 0; mask < combinations; ++mask) {
     if (!((mask & 4u) && (mask & 8u) && (mask & 16u)))
       continue;
     const auto &on = runs[mask], &off = runs[mask & ~4u];
@@ -320,7 +324,8 @@ BOOST_DATA_TEST_CASE(fast_rhs_matches_the_reference_for_every_combination_of_ter
     relative_tolerance = std::max(relative_tolerance, r.relative_tolerance);
   }
   const std::chrono::duration<double> took = std::chrono::steady_clock::now() - start;
-  BOOST_TEST_MESSAGE(kernel << ", ADKE " << adke << ", " << masses << ": 32 combinations, worst "
+  BOOST_TEST_MESSAGE(kernel << ", ADKE " << adke << ", " << masses << ": " << combinations
+                            << " combinations, worst "
                             << "|fast - ref| / (2 e) = " << worst << ", worst relative error "
                             << worst_relative << " (largest 2 e " << relative_tolerance << "), "
                             << took.count() << " s");

@@ -27,6 +27,14 @@ struct AdkeParameters {
   bool scale_long_range = true;
 };
 
+// Monaghan's artificial viscosity (terms/artificial_viscosity.hpp): not in the paper, off by
+// default.
+struct ArtificialViscosityParameters {
+  bool enabled = false;
+  double alpha = 1.0; // the linear (bulk) coefficient
+  double beta = 2.0;  // the quadratic (von Neumann-Richtmyer) coefficient
+};
+
 // The discretization of Eq. 12's heat flux term (terms/heat_conduction.hpp, docs/deviations.md
 // section 12): flux is Eq. 12 as printed, pairwise moves heat from hot to cold at any density.
 enum class ConductionForm { flux, pairwise };
@@ -39,16 +47,17 @@ struct Model {
   double H0 = 6.24; // long range for cohesion and the Korteweg tensor
   AdkeParameters adke{};
 
-  double eta = 1.0;   // shear viscosity, Eq. 4
-  double zeta = 0.1;  // bulk viscosity, Eq. 4
-  double kappa = 5.0; // heat conductivity, Eq. 5
-  double K = 0.1;     // gradient energy coefficient, Eq. 6
+  double eta = 1.0;                                      // shear viscosity, Eq. 4
+  double zeta = 0.1;                                     // bulk viscosity, Eq. 4
+  double kappa = 5.0;                                    // heat conductivity, Eq. 5
+  double K = 0.1;                                        // gradient energy coefficient, Eq. 6
   ConductionForm conduction_form = ConductionForm::flux; // the paper's
 
   bool viscosity = true;
   bool conduction = true;
   bool korteweg = true;
   bool cohesion = true;
+  ArtificialViscosityParameters artificial_viscosity{};
   bool energy = true;        // false: isothermal at T_isothermal, no energy equation in the state
   double T_isothermal = 0.5; // used only when energy == false
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "engine/simd.hpp"
+#include "vdwsph/terms/artificial_viscosity.hpp"
 #include "vdwsph/terms/cohesion.hpp"
 #include "vdwsph/terms/heat_conduction.hpp"
 #include "vdwsph/terms/korteweg.hpp"
@@ -21,7 +22,8 @@ template <class... Ts> struct TermList;
 
 // The force stage's terms, in the order in which their rates are summed (a = stress + cohesion +
 // Korteweg, dU/dt = stress + cohesion + conduction) and their record fields laid out.
-using ForceTerms = TermList<StressTerm, CohesionTerm, ConductionTerm, KortewegStressTerm>;
+using ForceTerms =
+    TermList<StressTerm, CohesionTerm, ConductionTerm, KortewegStressTerm, ArtificialViscosityTerm>;
 
 template <class... Ts> struct TermList {
   static constexpr std::size_t size = sizeof...(Ts);
