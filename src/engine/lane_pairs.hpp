@@ -20,9 +20,9 @@
 #pragma once
 
 #include "engine/aligned.hpp"
+#include "engine/candidate_lists.hpp"
 #include "engine/simd.hpp"
 #include "vdwsph/box.hpp"
-#include "vdwsph/neighbors.hpp"
 
 #include <algorithm>
 #include <cstddef>

@@ -1,5 +1,6 @@
 #include "vdwsph/neighbors.hpp"
 
+#include "engine/candidate_lists.hpp"
 #include "engine/simd.hpp"
 
 #include <algorithm>

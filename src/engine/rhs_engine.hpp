@@ -47,6 +47,7 @@
 // zero weight. The short list is checked like the full one, with h_i for R_i.
 #pragma once
 
+#include "engine/candidate_lists.hpp"
 #include "engine/lane_pairs.hpp"
 #include "engine/wavefront.hpp"
 #include "vdwsph/derived_fields.hpp"

@@ -23,9 +23,9 @@
 // waits for ever.
 #pragma once
 
+#include "engine/candidate_lists.hpp"
 #include "engine/lane_pairs.hpp"
 #include "engine/simd.hpp"
-#include "vdwsph/neighbors.hpp"
 
 #include <algorithm>
 #include <atomic>
