@@ -27,6 +27,14 @@ struct AdkeParameters {
   bool scale_long_range = true;
 };
 
+// Monaghan's artificial viscosity (terms/artificial_viscosity.hpp): not in the paper, off by
+// default.
+struct ArtificialViscosityParameters {
+  bool enabled = false;
+  double alpha = 1.0; // the linear (bulk) coefficient
+  double beta = 2.0;  // the quadratic (von Neumann-Richtmyer) coefficient
+};
+
 // The discretization of Eq. 12's heat flux term (terms/heat_conduction.hpp, docs/deviations.md
 // section 12): flux is Eq. 12 as printed, pairwise moves heat from hot to cold at any density.
 enum class ConductionForm { flux, pairwise };
@@ -49,6 +57,7 @@ struct Model {
   bool conduction = true;
   bool korteweg = true;
   bool cohesion = true;
+  ArtificialViscosityParameters artificial_viscosity{};
   bool energy = true;        // false: isothermal at T_isothermal, no energy equation in the state
   double T_isothermal = 0.5; // used only when energy == false
 
