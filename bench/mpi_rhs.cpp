@@ -69,8 +69,8 @@ int main(int argc, char **argv) {
       if (v.u.size())
         v.u[i] = c.model.eos.kB * c.T0 - c.model.eos.alpha * rho0;
     }
-    const std::vector<double> weight(n, 1.0);
     const std::span<const double> xs(init.y.data(), n), ys(init.y.data() + n, n);
+    const std::vector<double> weight = mpi::pair_weights(c.model.box, xs, ys, c.model.H0);
     mpi::DistributedRhs d(MPI_COMM_WORLD, c.model, init.mass,
                           mpi::bisect(c.model.box, xs, ys, weight, size));
     const auto &ids = d.owned();

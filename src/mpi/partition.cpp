@@ -1,5 +1,7 @@
 #include "mpi/partition.hpp"
 
+#include "vdwsph/neighbors.hpp"
+
 #include <algorithm>
 #include <numeric>
 #include <stdexcept>
@@ -77,6 +79,32 @@ Partition bisect(const PeriodicBox &box, std::span<const double> x, std::span<co
   std::iota(ids.begin(), ids.end(), std::int64_t{0});
   b.split(std::move(ids), Cell{0.0, box.L, 0.0, box.L}, 0, ranks);
   return p;
+}
+
+// The bisection's weight of each particle: 1 + its partners within H0, the range of the
+// cohesion and the Korteweg sums that dominate an RHS, so that a rank owning vapor (a few
+// partners each) gets more particles than one owning liquid. Deterministic: every rank computes
+// the same weights from the same positions.
+std::vector<double> pair_weights(const PeriodicBox &box, std::span<const double> x,
+                                 std::span<const double> y, double H0) {
+  const std::size_t n = x.size();
+  std::vector<double> xw(n), yw(n), w(n, 1.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    xw[i] = box.wrap(x[i]);
+    yw[i] = box.wrap(y[i]);
+  }
+  const double R = std::min(H0, box.max_cutoff());
+  CellGrid grid;
+  grid.build(box, xw, yw, R);
+  grid.set_radii(std::vector<double>(n, R));
+  for (std::size_t i = 0; i < n; ++i)
+    grid.for_each_candidate(xw[i], yw[i], R, [&](std::int32_t j) {
+      const double dx = box.min_image(xw[i] - xw[static_cast<std::size_t>(j)]);
+      const double dy = box.min_image(yw[i] - yw[static_cast<std::size_t>(j)]);
+      if (static_cast<std::size_t>(j) != i && dx * dx + dy * dy < R * R)
+        w[i] += 1.0;
+    });
+  return w;
 }
 
 } // namespace vdw::mpi

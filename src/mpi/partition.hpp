@@ -25,4 +25,10 @@ struct Partition {
 Partition bisect(const PeriodicBox &box, std::span<const double> x, std::span<const double> y,
                  std::span<const double> weight, int ranks);
 
+// The bisection's weights of a scene: 1 + each particle's partners within H0 (the range of the
+// cohesion and Korteweg sums that dominate an RHS), so that a rank owning vapor, with few partners
+// a particle, gets more particles than one owning liquid. The same on every rank.
+std::vector<double> pair_weights(const PeriodicBox &box, std::span<const double> x,
+                                 std::span<const double> y, double H0);
+
 } // namespace vdw::mpi

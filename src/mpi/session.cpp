@@ -5,6 +5,7 @@
 
 #include <nvector/nvector_mpiplusx.h>
 
+#include <algorithm>
 #include <array>
 #include <cstring>
 #include <iostream>
@@ -136,11 +137,12 @@ std::vector<double> Session::share(std::span<const double> whole, std::ptrdiff_t
   return local;
 }
 
-// Every rank has the whole state y: partition by bisection of its positions, weighted by count.
+// Every rank has the whole state y: partition by bisection of its positions, weighted by the
+// pairs within H0.
 void Session::setup(const std::vector<double> &y, double t0) {
   const std::size_t n = mass_.size();
   const std::span<const double> x(y.data(), n), yy(y.data() + n, n);
-  const std::vector<double> weight(n, 1.0);
+  const std::vector<double> weight = pair_weights(c_.model.box, x, yy, c_.model.H0);
   integ_.reset();
   rhs_ = std::make_unique<DistributedRhs>(comm_, c_.model, mass_,
                                           bisect(c_.model.box, x, yy, weight, size_));

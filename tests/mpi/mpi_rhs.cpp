@@ -8,6 +8,7 @@
 
 #include "../scene_fixture.hpp"
 #include "mpi/distributed_rhs.hpp"
+#include "mpi/partition.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -181,6 +182,53 @@ BOOST_AUTO_TEST_CASE(bisection_balances_counts) {
     BOOST_TEST(most - least <= static_cast<std::size_t>(std::ceil(std::log2(ranks))));
     const auto again = mpi::bisect(s.c.model.box, x, y, weight, ranks);
     BOOST_TEST(again.owner == p.owner);
+  }
+}
+
+// The pair weights balance the work where the density is not uniform: a dense lattice (spacing
+// 0.5, ~113 partners within H0 = 3) beside one four times as dilute (~28), cut into 2-4 ranks.
+// Each weight is checked against a brute-force count. Unit weights give the rank that gets the
+// dense side 1.18x its share of the pairs at 2 ranks (5,120 dense particles against 3,072 dense
+// and 2,048 dilute: 578k against 404k pairs); the pair-weighted cut is exact to about one
+// particle (~113 pairs of a share of >= 245k, 0.05 %): the bound allows ten.
+BOOST_AUTO_TEST_CASE(pair_weights_balance_the_pairs) {
+  const PeriodicBox box{64.0};
+  const double H0 = 3.0;
+  std::vector<double> x, y;
+  for (double a = 0.25; a < 32.0; a += 0.5)
+    for (double b = 0.25; b < 64.0; b += 0.5)
+      x.push_back(a), y.push_back(b);
+  for (double a = 32.5; a < 64.0; a += 1.0)
+    for (double b = 0.5; b < 64.0; b += 1.0)
+      x.push_back(a), y.push_back(b);
+  const std::size_t n = x.size();
+  const auto w = mpi::pair_weights(box, x, y, H0);
+  for (std::size_t i = 0; i < n; i += 97) {
+    double count = 1.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double dx = box.min_image(x[i] - x[j]), dy = box.min_image(y[i] - y[j]);
+      count += j != i && dx * dx + dy * dy < H0 * H0;
+    }
+    BOOST_TEST(w[i] == count);
+  }
+  const double total = std::accumulate(w.begin(), w.end(), 0.0);
+  const std::vector<double> unit(n, 1.0);
+  for (int ranks = 2; ranks <= 4; ++ranks) {
+    auto spread = [&](const std::vector<double> &weight) {
+      const auto p = mpi::bisect(box, x, y, weight, ranks);
+      double most = 0.0;
+      for (const auto &ids : p.owned) {
+        double pairs = 0.0;
+        for (auto i : ids)
+          pairs += w[static_cast<std::size_t>(i)];
+        most = std::max(most, pairs);
+      }
+      return most / (total / ranks);
+    };
+    BOOST_TEST_MESSAGE("ranks " << ranks << ": pairs of the busiest rank / share, pair weights "
+                                << spread(w) << ", unit weights " << spread(unit));
+    BOOST_TEST(spread(w) < 1.005);
+    BOOST_TEST(spread(unit) > 1.1);
   }
 }
 
