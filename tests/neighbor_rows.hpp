@@ -5,6 +5,7 @@
 #include "vdwsph/neighbors.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <tuple>
 #include <vector>
 
@@ -22,6 +23,15 @@ inline NeighborRows sorted_rows(const NeighborList &nl) {
     std::sort(out[i].begin(), out[i].end());
   }
   return out;
+}
+
+// Largest pair count in one row: a row sum of that many terms carries at most that many roundings
+// of relative size eps (the bound of the conservation tests' tolerances).
+inline double max_row(const NeighborList &nl) {
+  std::int64_t m = 0;
+  for (std::size_t i = 0; i < nl.rows(); ++i)
+    m = std::max(m, nl.offsets[i + 1] - nl.offsets[i]);
+  return static_cast<double>(m);
 }
 
 } // namespace vdw::test

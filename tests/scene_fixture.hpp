@@ -43,4 +43,11 @@ inline PerturbedScene perturbed_scene(std::vector<std::string> overrides = {}, d
   return s;
 }
 
+// ydot = f(0, y) of `rhs`, as a new vector.
+inline std::vector<double> rhs_of(SphRhs& rhs, const std::vector<double>& y) {
+  std::vector<double> ydot(y.size());
+  rhs.evaluate(0.0, y.data(), ydot.data());
+  return ydot;
+}
+
 } // namespace vdw::test

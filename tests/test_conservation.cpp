@@ -1,6 +1,7 @@
 #define BOOST_TEST_MODULE conservation
 #include <boost/test/unit_test.hpp>
 
+#include "neighbor_rows.hpp"
 #include "scene_fixture.hpp"
 
 #ifdef _OPENMP
@@ -14,25 +15,12 @@
 
 using namespace vdw;
 using vdw::test::perturbed_scene;
+using vdw::test::max_row;
+using vdw::test::rhs_of;
 
 namespace {
 
 constexpr double eps = std::numeric_limits<double>::epsilon();
-
-std::vector<double> rhs_of(SphRhs &rhs, const std::vector<double> &y) {
-  std::vector<double> ydot(y.size());
-  rhs.evaluate(0.0, y.data(), ydot.data());
-  return ydot;
-}
-
-// Largest pair count in one row: each row sum of that many terms carries at most that many
-// rounding errors of relative size eps (a bound for the tolerances below).
-double max_row(const NeighborList &nl) {
-  std::int64_t m = 0;
-  for (std::size_t i = 0; i < nl.rows(); ++i)
-    m = std::max(m, nl.offsets[i + 1] - nl.offsets[i]);
-  return static_cast<double>(m);
-}
 
 // sum m a (x and y) and sum m (|a_x| + |a_y|), the scale of its rounding.
 struct Rate {

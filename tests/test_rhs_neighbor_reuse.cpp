@@ -25,14 +25,9 @@
 
 using namespace vdw;
 using vdw::test::perturbed_scene;
+using vdw::test::rhs_of;
 
 namespace {
-
-std::vector<double> rhs_of(SphRhs &rhs, const std::vector<double> &y) {
-  std::vector<double> ydot(y.size());
-  rhs.evaluate(0.0, y.data(), ydot.data());
-  return ydot;
-}
 
 // Positions-only drift x += dt v + shift: the fixture's random velocities (|v| <= 0.3) change the
 // local densities, hence the adaptive supports; the uniform shift changes no density but adds up

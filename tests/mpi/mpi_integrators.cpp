@@ -9,6 +9,7 @@
 
 #include "../scene_fixture.hpp"
 #include "mpi/session.hpp"
+#include "mpi_fixture.hpp"
 #include "vdwsph/integrators/sundials_integrators.hpp"
 
 #include <cmath>
@@ -16,19 +17,7 @@
 
 using namespace vdw;
 
-struct MpiFixture {
-  MpiFixture() { MPI_Init(nullptr, nullptr); }
-  ~MpiFixture() { MPI_Finalize(); }
-};
-BOOST_TEST_GLOBAL_FIXTURE(MpiFixture);
-
 namespace {
-
-int rank() {
-  int r = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &r);
-  return r;
-}
 
 std::size_t differing(std::span<const double> a, std::span<const double> b) {
   if (a.size() != b.size())
@@ -55,7 +44,7 @@ void compare(std::vector<std::string> keys, bool bitwise) {
   auto s = test::perturbed_scene(keys, 0.1);
   const double t1 = 0.04, t2 = 0.08;
   mpi::Session session(MPI_COMM_WORLD, s.c);
-  if (rank() != 0) {
+  if (world_rank() != 0) {
     session.serve();
     // Served to the end: this rank's share stepped to t2 with rank 0's.
     BOOST_TEST(session.local().time() >= t2 * (1.0 - 1e-12));

@@ -9,6 +9,7 @@
 #include "../scene_fixture.hpp"
 #include "mpi/distributed_rhs.hpp"
 #include "mpi/partition.hpp"
+#include "mpi_fixture.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -19,19 +20,7 @@
 
 using namespace vdw;
 
-struct MpiFixture {
-  MpiFixture() { MPI_Init(nullptr, nullptr); }
-  ~MpiFixture() { MPI_Finalize(); }
-};
-BOOST_TEST_GLOBAL_FIXTURE(MpiFixture);
-
 namespace {
-
-int world_size() {
-  int s = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &s);
-  return s;
-}
 
 // Every rank's rows of a state-shaped vector, gathered on every rank in global id order.
 std::vector<double> all_rows(const mpi::DistributedRhs &d, const std::vector<double> &local) {
