@@ -66,10 +66,12 @@ bool optional_force_terms_on(const Model &m) {
 }
 // The force sweep's constant case: the paper's terms on and no optional one.
 bool all_terms_on(const Model &m) { return paper_terms_on(m) && !optional_force_terms_on(m); }
-// The gradient sweep has a sum to make: grad v (viscosity), grad T (conduction), or the Korteweg
-// gradients. Without one, neither the sweep nor its partner records are made.
+// The gradient sweep has a sum to make: a term of GradientTerms is on. Without one, neither the
+// sweep nor its partner records are made.
 bool gradient_sweep_needed(const Model &m) {
-  return m.viscosity || (m.conduction && m.energy) || m.korteweg;
+  bool any = false;
+  GradientTerms::each([&](auto k) { any = any || GradientTerms::at<k>::on(m); });
+  return any;
 }
 // Particles i ... i + width - 1 of the per-particle arrays, for the loops that handle lane_count
 // of them at a time (V = Lanes) and the last few one by one (width 1, V = double). Division is
@@ -176,7 +178,7 @@ RhsEngine::RhsEngine(Model model, std::vector<double> mass)
   u_.assign(model_.energy ? n : 0, 0.0);
   vol_long_.assign(n, 0.0);
   particle_record_.assign(n * ParticleRecord::stride, 0.0);
-  gradient_record_.assign(n * GradientRecord::stride, 0.0);
+  gradient_record_.assign(n * GradientLayout<GradientTerms>::stride, 0.0);
   force_record_.assign(n * (optional_force_terms_on(model_)
                                 ? ForceLayout<ForceTerms>::stride
                                 : ForceLayout<required_terms<ForceTerms>>::stride),
@@ -584,130 +586,134 @@ void RhsEngine::eos_fault(std::ptrdiff_t bad) const {
   fault(i, "temperature", f.T[k], "must be finite");
 }
 
-// What the gradient sweep reads of a partner (rhs.hpp), for a chunk's particles.
+// The gradient record (GradientLayout of GradientTerms), for a chunk's particles: x, y and the
+// fields of the shared table that its terms read.
 VDWSPH_INLINE inline void RhsEngine::gradient_records(RowRange rows) {
+  using L = GradientLayout<GradientTerms>;
+  using F = GradientField;
   const auto &f = work_;
+  // The table's fields, in its order.
+  const std::array<const double *, L::fields> source{
+      vol_long_.data(), f.rho_long.data(), vx_.data(), vy_.data(), f.rho.data(), f.T.data()};
+  static_assert(static_cast<std::size_t>(F::T) + 1 == L::fields);
   for (std::size_t k = rows.begin; k < rows.end; ++k) {
-    using G = GradientRecord;
-    double *r = &gradient_record_[k * G::stride];
-    r[G::x] = x_[k], r[G::y] = y_[k], r[G::vol_long] = vol_long_[k], r[G::rho_long] = f.rho_long[k];
-    r[G::vx] = vx_[k], r[G::vy] = vy_[k], r[G::rho] = f.rho[k], r[G::T] = f.T[k];
+    double *r = &gradient_record_[k * L::stride];
+    r[L::x] = x_[k], r[L::y] = y_[k];
+    [&]<std::size_t... q>(std::index_sequence<q...>) VDWSPH_INLINE {
+      ((L::read(static_cast<F>(q)) ? void(r[L::offset[q]] = source[q][k]) : void()), ...);
+    }
+    (std::make_index_sequence<L::fields>{});
   }
 }
 
-// Phase 4, gradients: grad v and grad T (h_ij, Eq. 14 with V_ij = m_j / rho_ij), grad rho^H and
-// lap rho^H (H_ij, Eq. 14 and the corrected Eq. 18 with V_j = m_j / rho^H_j: docs/deviations.md).
+// Phase 4, gradients: the terms of the gradient stage (term_list.hpp, GradientTerms) over their
+// ranges: grad v and grad T (h_ij, Eq. 14 with V_ij = m_j / rho_ij), grad rho^H and lap rho^H
+// (H_ij, Eq. 14 and the corrected Eq. 18 with V_j = m_j / rho^H_j: docs/deviations.md). The
+// paper's model is compiled with the terms' flags as constants (paper_terms_on).
 template <class Kernel> VDWSPH_INLINE inline void RhsEngine::gradient_sums(Kernel, RowRange chunk) {
-  auto &f = work_;
   with_constant(paper_terms_on(model_), [&](auto all) {
-    const bool need_grad_v = all || model_.viscosity;
-    const bool need_grad_T = all || (model_.conduction && model_.energy);
-    const bool short_sums = need_grad_v || need_grad_T;
-    const bool korteweg = all || model_.korteweg;
-    if (!(all || gradient_sweep_needed(model_)))
-      return;
-    // The short-range gradients (h_ij) and the Korteweg ones (H_ij). Each sum keeps its own
-    // accumulator, so whether the two share a sweep changes no result.
-    struct ShortAcc {
-      VectorGradientOf<Lanes> gv;
-      ScalarGradientOf<Lanes> gT;
-    };
-    struct LongAcc {
-      ScalarGradientOf<Lanes> grho;
-      LaplacianSumOf<Lanes> lap;
-    };
-    // The partner's fields, one record per particle (GradientRecord), filled by the density
-    // stage: x, y, m/rho^H, rho^H (all that the long range reads: one gather) | vx, vy, rho, T.
-    const double *rec = gradient_record_.data();
-    constexpr std::size_t stride = GradientRecord::stride;
-    const double *m = m_.data();
-    const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
-    auto short_own = [&](const LaneIndex &i) {
-      return gather_quad(rec + GradientRecord::vx, stride, i);
-    };
-    auto put_short = [&](const GroupRows &rows, const ShortAcc &acc) {
-      rows.put(f.dvx_dx.data(), acc.gv.xx);
-      rows.put(f.dvx_dy.data(), acc.gv.xy);
-      rows.put(f.dvy_dx.data(), acc.gv.yx);
-      rows.put(f.dvy_dy.data(), acc.gv.yy);
-      rows.put(f.dT_dx.data(), acc.gT.x);
-      rows.put(f.dT_dy.data(), acc.gT.y);
-    };
-    auto put_long = [&](const GroupRows &rows, const LongAcc &acc) {
-      rows.put(f.drho_dx.data(), acc.grho.x);
-      rows.put(f.drho_dy.data(), acc.grho.y);
-      rows.put(f.lap_rho.data(), acc.lap.lap);
-    };
-    with_constant(uniform_mass_, [&](auto uniform) {
-      // own, partner: the quads vx, vy, rho, T of GradientRecord.
-      auto short_terms = [&](ShortAcc &acc, const QuadLanes &own, const LaneIndex &j,
-                             const QuadLanes &partner, const Lanes &dx, const Lanes &dy,
-                             const Lanes &w) VDWSPH_INLINE {
-        const auto &[vx_i, vy_i, rho_i, T_i] = own;
-        const auto &[vx_j, vy_j, rho_j, T_j] = partner;
-        const auto g = gradient_from(w, dx, dy);
-        const Lanes vol = mass_of(uniform, m, j) / (0.5 * (rho_i + rho_j)); // Eq. 14
-        if (need_grad_v)
-          acc.gv.add(g, vol, vx_j - vx_i, vy_j - vy_i);
-        if (need_grad_T)
-          acc.gT.add(g, vol, T_j - T_i);
-      };
-      auto long_terms = [&](LongAcc &acc, const Lanes &rhoH, const QuadLanes &first,
-                            const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-        const auto &[x_j, y_j, vol_long_j, rho_long_j] = first; // GradientRecord
-        const Lanes drho = rho_long_j - rhoH;
-        acc.grho.add(gradient_from(w, dx, dy), vol_long_j, drho); // V_j = m_j / rho^H_j
-        acc.lap.add(w, vol_long_j, drho);
-      };
-      if (!split_ranges_) {
-        struct Acc {
-          ShortAcc s;
-          LongAcc l;
-        };
-        struct Own {
-          QuadLanes s;
-          Lanes rhoH;
-        };
-        sweep_stored<Acc>(
-            list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
-            [&](const LaneIndex &i) {
-              return Own{short_own(i), gather_quad(rec, stride, i).d}; // rho^H
-            },
-            [&](Acc &acc, const Own &i, const LaneIndex &j, const QuadLanes &a, const Lanes &dx,
-                const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-              if (short_sums)
-                short_terms(acc.s, i.s, j, gather_quad(rec + GradientRecord::vx, stride, j), dx, dy,
-                            w);
-              if (korteweg)
-                long_terms(acc.l, i.rhoH, a, dx, dy, w);
-            },
-            [&](const GroupRows &rows, const Acc &acc) {
-              put_short(rows, acc.s);
-              put_long(rows, acc.l);
-            });
-        return;
-      }
-      // A sum that is off is never written: its fields keep the zeros of their allocation (the
-      // model's terms are fixed), as the shared sweep would write them.
-      if (short_sums)
-        sweep_stored<ShortAcc>(
-            short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, short_own,
-            [&](ShortAcc &acc, const QuadLanes &i, const LaneIndex &j, const QuadLanes &,
-                const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
-              short_terms(acc, i, j, gather_quad(rec + GradientRecord::vx, stride, j), dx, dy, w);
-            },
-            put_short);
-      if (korteweg)
-        sweep_stored<LongAcc>(
-            list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
-            [&](const LaneIndex &i) {
-              return gather_quad(rec, stride, i).d; // rho^H
-            },
-            [&](LongAcc &acc, const Lanes &rhoH, const LaneIndex &, const QuadLanes &a,
-                const Lanes &dx, const Lanes &dy, const Lanes &w)
-                VDWSPH_INLINE { long_terms(acc, rhoH, a, dx, dy, w); },
-            put_long);
+    if (all || gradient_sweep_needed(model_))
+      gradient_sweeps<GradientTerms>(chunk, all);
+  });
+}
+
+template <class Terms, class All>
+VDWSPH_INLINE inline void RhsEngine::gradient_sweeps(RowRange chunk, All) {
+  using L = GradientLayout<Terms>;
+  constexpr std::size_t stride = L::stride;
+  using Quads = RecordQuads<L::quads>;
+  using Acc = typename Terms::template Accumulators<Lanes>;
+  const std::array<bool, Terms::size> on = Terms::on(model_);
+  const typename Terms::Params params = Terms::params(model_);
+  // The partner's fields, one record per particle (GradientLayout), filled by the density stage.
+  const double *rec = gradient_record_.data();
+  const double *m = m_.data();
+  const GroupRange groups = groups_of_rows(chunk.begin, chunk.end);
+  using Short = std::integral_constant<Sweep, Sweep::h>;
+  using Long = std::integral_constant<Sweep, Sweep::H>;
+  using Both = std::integral_constant<Sweep, Sweep::both>;
+  // Whether a term of the sweep is on (each sum keeps its own accumulator, so whether the ranges
+  // share a sweep changes no result).
+  auto any_on = [&](auto sweep) {
+    bool any = false;
+    Terms::each([&](auto k) {
+      any = any ||
+            (sweeps(std::remove_cvref_t<decltype(sweep)>::value, Terms::template at<k>::range) &&
+             on[k]);
     });
+    return any;
+  };
+  // The rows' own quads that a term of the sweep reads (zeros for the others).
+  auto own = [&](auto sweep) {
+    return [&](const LaneIndex &i) VDWSPH_INLINE {
+      constexpr Sweep s = std::remove_cvref_t<decltype(sweep)>::value;
+      auto quad = [&](auto q) VDWSPH_INLINE {
+        constexpr bool read = [] {
+          bool any = false;
+          Terms::each([&](auto k) {
+            using Term = typename Terms::template at<k>;
+            any = any || (sweeps(s, Term::range) && L::template reads<Term>(decltype(q)::value));
+          });
+          return any;
+        }();
+        if constexpr (read)
+          return gather_quad(rec + 4 * q, stride, i);
+        else
+          return QuadLanes{};
+      };
+      return [&]<std::size_t... q>(std::index_sequence<q...>) VDWSPH_INLINE {
+        return Quads{{quad(std::integral_constant<std::size_t, q>{})...}};
+      }
+      (std::make_index_sequence<L::quads>{});
+    };
+  };
+  // A term's sums into the derived fields, for a group's rows.
+  struct Out {
+    const GroupRows &rows;
+    DerivedFields &f;
+    VDWSPH_INLINE void put(std::vector<double> DerivedFields::*member, const Lanes &v) const {
+      rows.put((f.*member).data(), v);
+    }
+  };
+  // A sum that is off is never written: its fields keep the zeros of their allocation (the
+  // model's terms are fixed).
+  auto store = [&](auto sweep) {
+    return [&](const GroupRows &rows, const Acc &acc) {
+      const Out out{rows, work_};
+      Terms::each([&](auto k) {
+        using Term = typename Terms::template at<k>;
+        if constexpr (sweeps(std::remove_cvref_t<decltype(sweep)>::value, Term::range))
+          if (All::value || on[k])
+            Term::store(out, std::get<k>(acc));
+      });
+    };
+  };
+  with_constant(uniform_mass_, [&](auto uniform) {
+    // One pair: each term of the sweep that is on adds to its accumulator.
+    auto fold = [&](auto sweep) {
+      return [&](Acc &acc, const Quads &i, const LaneIndex &j, const QuadLanes &first,
+                 const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
+        const Lanes m_j = mass_of(uniform, m, j);
+        const GradientPair<L> p{i, first, rec, j, m_j, w, gradient_from(w, dx, dy)};
+        Terms::each([&](auto k) VDWSPH_INLINE {
+          using Term = typename Terms::template at<k>;
+          if constexpr (sweeps(std::remove_cvref_t<decltype(sweep)>::value, Term::range))
+            if (All::value || on[k])
+              Term::add(std::get<k>(acc), p, std::get<k>(params));
+        });
+      };
+    };
+    if (!split_ranges_) {
+      sweep_stored<Acc>(list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own(Both{}),
+                        fold(Both{}), store(Both{}));
+      return;
+    }
+    if (All::value || any_on(Short{}))
+      sweep_stored<Acc>(short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own(Short{}),
+                        fold(Short{}), store(Short{}));
+    if (All::value || any_on(Long{}))
+      sweep_stored<Acc>(list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own(Long{}),
+                        fold(Long{}), store(Long{}));
   });
 }
 

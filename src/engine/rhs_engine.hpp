@@ -70,10 +70,8 @@ namespace vdw {
 struct ParticleRecord {
   enum : std::size_t { x, y, R, h, stride };
 };
-struct GradientRecord {
-  enum : std::size_t { x, y, vol_long, rho_long, vx, vy, rho, T, stride };
-};
-// The force record's layout is that of its terms (term_list.hpp, ForceLayout).
+// The gradient and force records' layouts are those of their terms (term_list.hpp, GradientLayout
+// and ForceLayout).
 
 class RhsEngine {
 public:
@@ -136,7 +134,8 @@ private:
   // sweep's operands S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp,
   // heat_conduction.hpp) are computed once per particle rather than per pair:
   //   ParticleRecord  x, y, R, h                   (load_state, pilot_density)
-  //   GradientRecord  x, y, m/rho^H, rho^H | vx, vy, rho, T
+  //   gradient record x, y, then the gradient terms' fields (GradientLayout of GradientTerms,
+  //                   term_list.hpp): m/rho^H, rho^H | vx, vy, rho, T
   //   force record    x, y, vx, vy, then each force term's fields (ForceLayout of ForceTerms,
   //                   term_list.hpp): S_xx, S_xy, S_yy | q_x, q_y | K_xx, K_xy, K_yy
   // The later sweeps take the positions from their own records, so each step reads one record per
@@ -211,6 +210,7 @@ private:
   //   4.  gradients and Korteweg tensor: grad v, grad T (Eq. 14), grad rho^H, lap rho^H (Eqs. 14,
   //       18), then the stress T' (Eq. 4) and the Korteweg tensor K (Eqs. 6, 16)
   template <class Kernel> void gradient_sums(Kernel, RowRange chunk);
+  template <class Terms, class All> void gradient_sweeps(RowRange chunk, All all);
   void stress_and_korteweg_tensors(RowRange chunk);
   //   5.  forces and heating: dv/dt, dU/dt (Eqs. 11, 12), into d
   template <class Kernel> void forces_and_heating(StateView &d, Kernel, RowRange chunk);

@@ -6,10 +6,13 @@
 #include "engine/simd.hpp"
 #include "vdwsph/terms/artificial_viscosity.hpp"
 #include "vdwsph/terms/cohesion.hpp"
+#include "vdwsph/terms/gradient.hpp"
 #include "vdwsph/terms/heat_conduction.hpp"
 #include "vdwsph/terms/korteweg.hpp"
+#include "vdwsph/terms/laplacian.hpp"
 #include "vdwsph/terms/stress_force.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <tuple>
@@ -24,6 +27,10 @@ template <class... Ts> struct TermList;
 // Korteweg, dU/dt = stress + cohesion + conduction) and their record fields laid out.
 using ForceTerms =
     TermList<StressTerm, CohesionTerm, ConductionTerm, KortewegStressTerm, ArtificialViscosityTerm>;
+
+// The gradient stage's terms: grad v, grad T (h_ij), grad rho^H and lap rho^H (H_ij).
+using GradientTerms =
+    TermList<VelocityGradientTerm, TemperatureGradientTerm, DensityGradientTerm, LaplacianTerm>;
 
 template <class... Ts> struct TermList {
   static constexpr std::size_t size = sizeof...(Ts);
@@ -121,6 +128,58 @@ template <std::size_t base, std::size_t n, std::size_t stride> struct ForcePair 
       return field_of<at>(partner0);
     else
       return field_of<at % 4>(gather_quad(record + at / 4 * 4, stride, j));
+  }
+};
+
+// The gradient record of a list: x, y, then each field of the shared table (GradientField) that a
+// term reads, once however many terms read it, in the table's order, padded to whole quads.
+template <class List> struct GradientLayout;
+template <class... Ts> struct GradientLayout<TermList<Ts...>> {
+  enum : std::size_t { x, y, head };
+  static constexpr std::size_t fields = static_cast<std::size_t>(GradientField::count);
+  static constexpr bool read(GradientField f) {
+    return (... || (std::ranges::find(Ts::reads, f) != Ts::reads.end()));
+  }
+  // offset[f]: the slot of field f (of one that no term reads, none: `fields` beyond the end).
+  static constexpr std::array<std::size_t, fields + 1> offset = [] {
+    std::array<std::size_t, fields + 1> o{};
+    std::size_t at = head;
+    for (std::size_t f = 0; f < fields; ++f)
+      o[f] = read(static_cast<GradientField>(f)) ? at++ : ~std::size_t{0};
+    o[fields] = at;
+    return o;
+  }();
+  static constexpr std::size_t stride = (offset[fields] + 3) / 4 * 4;
+  static constexpr std::size_t quads = stride / 4;
+  static constexpr std::size_t at(GradientField f) { return offset[static_cast<std::size_t>(f)]; }
+  // Whether Term reads a field in quad q.
+  template <class Term> static constexpr bool reads(std::size_t q) {
+    return std::ranges::any_of(Term::reads, [&](GradientField f) { return at(f) / 4 == q; });
+  }
+};
+
+// One pair as a gradient term sees it (terms/term.hpp): field f of the row's quads (own, those the
+// sweep's terms read) and of the partner's record, whose first quad the sweep has read (partner0)
+// and whose others are gathered where a term reads them, the terms that read the same quad sharing
+// its gather.
+template <class L> struct GradientPair {
+  using V = Lanes;
+  const RecordQuads<L::quads> &own_q;
+  const QuadLanes &partner0;
+  const double *record;
+  const LaneIndex &j;
+  const Lanes &m_j, &w;
+  PairGradient<Lanes> g;
+  template <GradientField f> VDWSPH_INLINE const Lanes &own() const {
+    constexpr std::size_t at = L::at(f);
+    return field_of<at % 4>(own_q.q[at / 4]);
+  }
+  template <GradientField f> VDWSPH_INLINE Lanes partner() const {
+    constexpr std::size_t at = L::at(f);
+    if constexpr (at < 4)
+      return field_of<at>(partner0);
+    else
+      return field_of<at % 4>(gather_quad(record + at / 4 * 4, L::stride, j));
   }
 };
 

@@ -11,7 +11,12 @@
 // use V_j = m_j / rho^H_j, the volume of the field being differentiated.
 #pragma once
 
+#include "vdwsph/derived_fields.hpp"
+#include "vdwsph/model.hpp"
 #include "vdwsph/pair_loop.hpp"
+#include "vdwsph/terms/term.hpp"
+
+#include <array>
 
 namespace vdw {
 
@@ -36,5 +41,66 @@ template <class T> struct VectorGradientOf {
 
 using ScalarGradient = ScalarGradientOf<double>;
 using VectorGradient = VectorGradientOf<double>;
+
+// The gradient stage's terms (terms/term.hpp). The short-range ones use V_ij = m_j / rho_ij (Eq.
+// 14); both compute it alike, so that the compiler computes it once where both are on.
+struct VelocityGradientTerm {
+  static constexpr Range range = Range::h;
+  static constexpr std::array reads{GradientField::vx, GradientField::vy, GradientField::rho};
+  struct Params {};
+  static bool on(const Model &m) { return m.viscosity; }
+  static Params params(const Model &) { return {}; }
+  template <class V> using Acc = VectorGradientOf<V>;
+  template <class A, class P> static void add(A &acc, const P &p, const Params &) {
+    using F = GradientField;
+    const auto vol = p.m_j / (0.5 * (p.template own<F::rho>() + p.template partner<F::rho>()));
+    acc.add(p.g, vol, p.template partner<F::vx>() - p.template own<F::vx>(),
+            p.template partner<F::vy>() - p.template own<F::vy>());
+  }
+  template <class O, class A> static void store(const O &out, const A &acc) {
+    out.put(&DerivedFields::dvx_dx, acc.xx);
+    out.put(&DerivedFields::dvx_dy, acc.xy);
+    out.put(&DerivedFields::dvy_dx, acc.yx);
+    out.put(&DerivedFields::dvy_dy, acc.yy);
+  }
+};
+
+struct TemperatureGradientTerm {
+  static constexpr Range range = Range::h;
+  static constexpr std::array reads{GradientField::rho, GradientField::T};
+  struct Params {};
+  static bool on(const Model &m) { return m.conduction && m.energy; }
+  static Params params(const Model &) { return {}; }
+  template <class V> using Acc = ScalarGradientOf<V>;
+  template <class A, class P> static void add(A &acc, const P &p, const Params &) {
+    using F = GradientField;
+    const auto vol = p.m_j / (0.5 * (p.template own<F::rho>() + p.template partner<F::rho>()));
+    acc.add(p.g, vol, p.template partner<F::T>() - p.template own<F::T>());
+  }
+  template <class O, class A> static void store(const O &out, const A &acc) {
+    out.put(&DerivedFields::dT_dx, acc.x);
+    out.put(&DerivedFields::dT_dy, acc.y);
+  }
+};
+
+// grad rho^H over the long range, with the volume V_j = m_j / rho^H_j of the field it
+// differentiates.
+struct DensityGradientTerm {
+  static constexpr Range range = Range::H;
+  static constexpr std::array reads{GradientField::vol_long, GradientField::rho_long};
+  struct Params {};
+  static bool on(const Model &m) { return m.korteweg; }
+  static Params params(const Model &) { return {}; }
+  template <class V> using Acc = ScalarGradientOf<V>;
+  template <class A, class P> static void add(A &acc, const P &p, const Params &) {
+    using F = GradientField;
+    acc.add(p.g, p.template partner<F::vol_long>(),
+            p.template partner<F::rho_long>() - p.template own<F::rho_long>());
+  }
+  template <class O, class A> static void store(const O &out, const A &acc) {
+    out.put(&DerivedFields::drho_dx, acc.x);
+    out.put(&DerivedFields::drho_dy, acc.y);
+  }
+};
 
 } // namespace vdw

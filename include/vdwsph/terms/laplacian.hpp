@@ -11,12 +11,17 @@
 // (Eqs. 17-19): see docs/deviations.md and tests/test_operators.cpp.
 #pragma once
 
+#include "vdwsph/derived_fields.hpp"
+#include "vdwsph/model.hpp"
 #include "vdwsph/pair_loop.hpp"
+#include "vdwsph/terms/term.hpp"
+
+#include <array>
 
 namespace vdw {
 
 struct HessianSum {
-  double lap = 0.0;        // -2 sum V df w
+  double lap = 0.0; // -2 sum V df w
   double xx = 0.0, xy = 0.0, yy = 0.0;
 
   template <class Kernel = LucyKernel> void add(const Pair &p, double s, double volume, double df) {
@@ -38,5 +43,24 @@ template <class T> struct LaplacianSumOf {
   void add(T w_r, T volume, T df) { lap += -2.0 * (volume * df * w_r); }
 };
 using LaplacianSum = LaplacianSumOf<double>;
+
+// The gradient stage's lap rho^H (terms/term.hpp), over the long range with the fields and volume
+// of grad rho^H (DensityGradientTerm): the two share their record slots and loads.
+struct LaplacianTerm {
+  static constexpr Range range = Range::H;
+  static constexpr std::array reads{GradientField::vol_long, GradientField::rho_long};
+  struct Params {};
+  static bool on(const Model &m) { return m.korteweg; }
+  static Params params(const Model &) { return {}; }
+  template <class V> using Acc = LaplacianSumOf<V>;
+  template <class A, class P> static void add(A &acc, const P &p, const Params &) {
+    using F = GradientField;
+    acc.add(p.w, p.template partner<F::vol_long>(),
+            p.template partner<F::rho_long>() - p.template own<F::rho_long>());
+  }
+  template <class O, class A> static void store(const O &out, const A &acc) {
+    out.put(&DerivedFields::lap_rho, acc.lap);
+  }
+};
 
 } // namespace vdw

@@ -17,6 +17,15 @@
 //              equation), p.model
 //
 // The rates of the terms are summed in list order, each from its accumulator's ax, ay and du.
+//
+// A term of the gradient stage (GradientTerms) declares range, on(model), Acc<V>, Params and
+// params(model) as above, and
+//
+//   reads      the per-particle fields it reads of the row and of the partner, from the shared
+//              table GradientField: terms that read the same field share its record slot and load
+//   add(acc, p) one pair: p.own<f>() and p.partner<f>() field f of the row and of the partner,
+//              p.m_j, p.w and p.g as above
+//   store(out, acc) its sums into the derived fields: out.put(&DerivedFields::x, value)
 #pragma once
 
 #include <cstddef>
@@ -24,6 +33,11 @@
 namespace vdw {
 
 enum class Range { h, H };
+
+// The per-particle fields the gradient stage's terms read, one table for all of them. The record
+// holds x, y and then the fields some term reads, in this order: those of the long range first, so
+// that with x and y they make the first quad, the one the sweeps read for the positions.
+enum class GradientField : std::size_t { vol_long, rho_long, vx, vy, rho, T, count };
 
 // The rates a term adds to.
 struct Rates {
