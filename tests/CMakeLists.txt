@@ -75,7 +75,7 @@ foreach(src ${VDWSPH_VERIFICATION})
     ENVIRONMENT "VDWSPH_VERIFICATION_DIR=${PROJECT_BINARY_DIR}/verification")
 endforeach()
 
-# The reduced resolution study of docs/resolution_study.md (about 10 minutes on 2 cores).
+# The reduced resolution study of docs/resolution_study.md (about 20 minutes on 2 cores).
 add_test(NAME verify_resolution
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_resolution.sh $<TARGET_FILE:vdwsph>
     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/verification/resolution)
