@@ -77,7 +77,9 @@ cat /proc/loadavg >"$out/raw/load_start.txt"
 log() { echo "[lammps_compare] $*" >&2; }
 
 # 1. LAMMPS (cached), built for the instruction set of the vdwsph build it is compared with.
-march=$(sed -n 's/^CXX_FLAGS = //p' "$build/CMakeFiles/vdwsph_lib.dir/flags.make" 2>/dev/null |
+# The -march is the engine's (cmake/engine.cmake: the pair loops' objects only).
+march=$(cat "$build/CMakeFiles/vdwsph_engine.dir/flags.make" \
+  "$build/CMakeFiles/vdwsph_lib.dir/flags.make" 2>/dev/null | sed -n 's/^CXX_FLAGS = //p' |
   grep -o -- '-march=[^ ]*' | head -n 1 | cut -d= -f2 || true)
 log "LAMMPS with -march=${march:-(none)}, as $build"
 lmp=$(VDWSPH_LAMMPS_MARCH="$march" "$root/scripts/lammps_build.sh" | tail -n 1)
