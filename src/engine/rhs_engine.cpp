@@ -123,16 +123,28 @@ VDWSPH_INLINE inline Lanes mass_of(Uniform, const double *m, const LaneIndex &j)
     return gather(m, j);
 }
 
-// A particle block as a term's record() sees it (terms/term.hpp).
+// A particle block as a force term's record() and a tensor term's evaluate() see it
+// (terms/term.hpp).
 template <class Block> struct ParticleFields {
   using V = typename Block::V;
   const Block &b;
-  const DerivedFields &f;
+  DerivedFields &f;
   const Model &model;
-  VDWSPH_INLINE V field(const std::vector<double> DerivedFields::*member) const {
+  VDWSPH_INLINE V field(std::vector<double> DerivedFields::*member) const {
     return b.at(f.*member);
   }
+  VDWSPH_INLINE void put(std::vector<double> DerivedFields::*member, const V &v) const {
+    b.put(f.*member, v);
+  }
   VDWSPH_INLINE static V sqrt(const V &v) { return lane_sqrt(v); }
+};
+// A group of rows as a density or gradient term's store() sees it (terms/term.hpp).
+struct FieldOut {
+  const GroupRows &rows;
+  DerivedFields &f;
+  VDWSPH_INLINE void put(std::vector<double> DerivedFields::*member, const Lanes &v) const {
+    rows.put((f.*member).data(), v);
+  }
 };
 
 } // namespace
@@ -176,7 +188,6 @@ RhsEngine::RhsEngine(Model model, std::vector<double> mass)
     short_rates_[3 * k + 2].assign(kept && Term::adds.du ? n : 0, 0.0);
   });
   u_.assign(model_.energy ? n : 0, 0.0);
-  vol_long_.assign(n, 0.0);
   particle_record_.assign(n * ParticleRecord::stride, 0.0);
   gradient_record_.assign(n * GradientLayout<GradientTerms>::stride, 0.0);
   force_record_.assign(n * (optional_force_terms_on(model_)
@@ -447,11 +458,14 @@ template <class Kernel> void RhsEngine::pilot_density(Kernel) {
   fixed_radii_written_ = !model_.adke.enabled;
 }
 
-// Phase 2b, density: rho (h_ij) and rho^H (H_ij), Eq. 10; stores each pair's (dW/dr)/r for the
-// sweeps that follow (lane_pairs.hpp): with split_ranges_ the short-range sum and weight over
-// short_list_ and the long-range ones over list_, else both sums over list_ with the one weight of
-// H_ij = h_ij (or of h_ij alone without the long range).
+// Phase 2b, density: the terms of the density stage (term_list.hpp, DensityTerms), rho (h_ij) and
+// rho^H (H_ij) of Eq. 10; stores each pair's (dW/dr)/r for the sweeps that follow
+// (lane_pairs.hpp): with split_ranges_ the short range's sums and weight over short_list_ and the
+// long range's over list_, else all sums over list_ with the one weight of H_ij = h_ij (or of h_ij
+// alone without the long range; rho^H is then rho bitwise). Without ADKE the pilot density is rho.
 template <class Kernel> VDWSPH_INLINE inline void RhsEngine::density_sums(Kernel, RowRange chunk) {
+  using Terms = DensityTerms;
+  using Acc = Terms::Accumulators<Lanes>;
   auto &f = work_;
   const double scale = long_over_short_; // 1/H_ij = scale / h_ij where exact, else 0
   const double *m = m_.data(), *rec = particle_record_.data(), *H = f.H.data();
@@ -481,55 +495,61 @@ template <class Kernel> VDWSPH_INLINE inline void RhsEngine::density_sums(Kernel
     }
     return Reach{lane_sqrt(r2), inv_h, valid && r2 < cut2};
   };
-  // The sum of one range with 1/s_ij, and its weight; the gradients have no self term, so the
-  // weight of i itself (r = 0) is 0.
-  auto range_term = [](Lanes &sum, const Lanes &m_j, const Reach &q, const Lanes &inv_s,
-                       const Lanes &r2) VDWSPH_INLINE {
+  // One pair of a sweep, with 1/s_ij of its range: each term of the sweep adds to its sum; returns
+  // the pair's weight (the gradients have no self term, so the weight of i itself, r = 0, is 0).
+  auto fold = [](auto sweep, Acc &acc, const Lanes &m_j, const Reach &q, const Lanes &inv_s,
+                 const Lanes &r2) VDWSPH_INLINE {
     const LaneMask in = q.in && q.r * inv_s < 1.0;
-    sum += zero_where(!in, DensitySum::term<Kernel>(m_j, q.r, inv_s));
+    const DensityPair p{m_j, zero_where(!in, Kernel::w_inv(q.r, inv_s))};
+    Terms::each([&](auto k) VDWSPH_INLINE {
+      using Term = Terms::at<k>;
+      if constexpr (folds<Term, decltype(sweep)>)
+        Term::add(std::get<k>(acc), p);
+    });
     return zero_where(!(in && r2 != 0.0), Kernel::dw_dr_over_r_inv(q.r, inv_s));
   };
+  auto store = [&](auto sweep) {
+    return [&](const GroupRows &rows, const Acc &acc) {
+      const FieldOut out{rows, work_};
+      Terms::each([&](auto k) {
+        using Term = Terms::at<k>;
+        if constexpr (folds<Term, decltype(sweep)>)
+          Term::store(out, std::get<k>(acc));
+      });
+    };
+  };
   auto own_record = [&](const LaneIndex &i) { return gather_quad(rec, stride, i); };
-  auto put_short = [&](const GroupRows &rows, const Lanes &rho) {
-    rows.put(f.rho.data(), rho);
-    if (!model_.adke.enabled)
-      rows.put(f.rho_pilot.data(), rho);
-  };
-  auto put_long = [&](const GroupRows &rows, const Lanes &rho_long) {
-    rows.put(f.rho_long.data(), rho_long);
-    rows.put(vol_long_.data(), rows.get(m) / rho_long); // V_j of the Korteweg gradients
-  };
+  using Short = std::integral_constant<Sweep, Sweep::h>;
+  using Long = std::integral_constant<Sweep, Sweep::H>;
+  using Both = std::integral_constant<Sweep, Sweep::both>;
   with_constant(uniform_mass_, [&](auto uniform) {
     with_constant(!model_.adke.enabled, [&](auto fixed) {
-      if (!split_ranges_) { // one range: rho^H = rho bitwise (or no long range)
-        sweep_candidates<Lanes>(
+      if (!split_ranges_) {
+        sweep_candidates<Acc>(
             list_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own_record,
-            [&](Lanes &rho, const QuadLanes &own, const LaneIndex &j, const QuadLanes &p,
+            [&](Acc &acc, const QuadLanes &own, const LaneIndex &j, const QuadLanes &p,
                 const Lanes &, const Lanes &, const Lanes &r2, const LaneMask &valid)
                 VDWSPH_INLINE {
                   const Reach q = reach_of(fixed, own, p, r2, valid);
-                  return range_term(rho, mass_of(uniform, m, j), q, q.inv_h, r2);
+                  return fold(Both{}, acc, mass_of(uniform, m, j), q, q.inv_h, r2);
                 },
-            [&](const GroupRows &rows, const Lanes &rho) {
-              put_short(rows, rho);
-              put_long(rows, rho);
-            });
+            store(Both{}));
         return;
       }
-      sweep_candidates<Lanes>(
+      sweep_candidates<Acc>(
           short_lanes_, model_.box, rec, RecordStride<stride>{}, groups, own_record,
-          [&](Lanes &rho, const QuadLanes &own, const LaneIndex &j, const QuadLanes &p,
-              const Lanes &, const Lanes &, const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
+          [&](Acc &acc, const QuadLanes &own, const LaneIndex &j, const QuadLanes &p, const Lanes &,
+              const Lanes &, const Lanes &r2, const LaneMask &valid) VDWSPH_INLINE {
             const Reach q = reach_of(fixed, own, p, r2, valid);
-            return range_term(rho, mass_of(uniform, m, j), q, q.inv_h, r2);
+            return fold(Short{}, acc, mass_of(uniform, m, j), q, q.inv_h, r2);
           },
-          put_short);
-      sweep_candidates<Lanes>(
+          store(Short{}));
+      sweep_candidates<Acc>(
           list_lanes_, model_.box, rec, RecordStride<stride>{}, groups,
           [&](const LaneIndex &i) {
             return std::pair{own_record(i), scale != 0.0 ? Lanes(0.0) : gather(H, i)};
           },
-          [&](Lanes &rho_long, const std::pair<QuadLanes, Lanes> &own, const LaneIndex &j,
+          [&](Acc &acc, const std::pair<QuadLanes, Lanes> &own, const LaneIndex &j,
               const QuadLanes &p, const Lanes &, const Lanes &, const Lanes &r2,
               const LaneMask &valid) VDWSPH_INLINE {
             // own.second: H of the rows
@@ -537,11 +557,15 @@ template <class Kernel> VDWSPH_INLINE inline void RhsEngine::density_sums(Kernel
             const Lanes inv_H = scale != 0.0             ? scale * q.inv_h
                                 : decltype(fixed)::value ? fixed_inv_H
                                                          : 2.0 / (own.second + gather(H, j));
-            return range_term(rho_long, mass_of(uniform, m, j), q, inv_H, r2);
+            return fold(Long{}, acc, mass_of(uniform, m, j), q, inv_H, r2);
           },
-          put_long);
+          store(Long{}));
     });
   });
+  if (!model_.adke.enabled)
+    std::copy(f.rho.begin() + static_cast<std::ptrdiff_t>(chunk.begin),
+              f.rho.begin() + static_cast<std::ptrdiff_t>(chunk.end),
+              f.rho_pilot.begin() + static_cast<std::ptrdiff_t>(chunk.begin));
 }
 
 // Phase 3, EOS (Eqs. 7, 8): T from (rho^H, U) and p_rep from (rho, T), for a chunk's particles,
@@ -592,15 +616,25 @@ VDWSPH_INLINE inline void RhsEngine::gradient_records(RowRange rows) {
   using L = GradientLayout<GradientTerms>;
   using F = GradientField;
   const auto &f = work_;
-  // The table's fields, in its order.
-  const std::array<const double *, L::fields> source{
-      vol_long_.data(), f.rho_long.data(), vx_.data(), vy_.data(), f.rho.data(), f.T.data()};
+  // The table's fields, in its order: V_j = m_j / rho^H_j, the volume of the Korteweg gradients,
+  // and the others as they are.
+  const std::array<const double *, L::fields> source{nullptr,    f.rho_long.data(), vx_.data(),
+                                                     vy_.data(), f.rho.data(),      f.T.data()};
   static_assert(static_cast<std::size_t>(F::T) + 1 == L::fields);
+  auto value = [&](auto q, std::size_t k) VDWSPH_INLINE {
+    if constexpr (static_cast<F>(decltype(q)::value) == F::vol_long)
+      return m_[k] / f.rho_long[k];
+    else
+      return source[q][k];
+  };
   for (std::size_t k = rows.begin; k < rows.end; ++k) {
     double *r = &gradient_record_[k * L::stride];
     r[L::x] = x_[k], r[L::y] = y_[k];
     [&]<std::size_t... q>(std::index_sequence<q...>) VDWSPH_INLINE {
-      ((L::read(static_cast<F>(q)) ? void(r[L::offset[q]] = source[q][k]) : void()), ...);
+      ((L::read(static_cast<F>(q))
+            ? void(r[L::offset[q]] = value(std::integral_constant<std::size_t, q>{}, k))
+            : void()),
+       ...);
     }
     (std::make_index_sequence<L::fields>{});
   }
@@ -624,7 +658,7 @@ VDWSPH_INLINE inline void RhsEngine::gradient_sweeps(RowRange chunk, All) {
   using Quads = RecordQuads<L::quads>;
   using Acc = typename Terms::template Accumulators<Lanes>;
   const std::array<bool, Terms::size> on = Terms::on(model_);
-  const typename Terms::Params params = Terms::params(model_);
+  const auto params = Terms::params(model_);
   // The partner's fields, one record per particle (GradientLayout), filled by the density stage.
   const double *rec = gradient_record_.data();
   const double *m = m_.data();
@@ -667,22 +701,14 @@ VDWSPH_INLINE inline void RhsEngine::gradient_sweeps(RowRange chunk, All) {
       (std::make_index_sequence<L::quads>{});
     };
   };
-  // A term's sums into the derived fields, for a group's rows.
-  struct Out {
-    const GroupRows &rows;
-    DerivedFields &f;
-    VDWSPH_INLINE void put(std::vector<double> DerivedFields::*member, const Lanes &v) const {
-      rows.put((f.*member).data(), v);
-    }
-  };
   // A sum that is off is never written: its fields keep the zeros of their allocation (the
   // model's terms are fixed).
   auto store = [&](auto sweep) {
     return [&](const GroupRows &rows, const Acc &acc) {
-      const Out out{rows, work_};
+      const FieldOut out{rows, work_};
       Terms::each([&](auto k) {
         using Term = typename Terms::template at<k>;
-        if constexpr (sweeps(std::remove_cvref_t<decltype(sweep)>::value, Term::range))
+        if constexpr (folds<Term, decltype(sweep)>)
           if (All::value || on[k])
             Term::store(out, std::get<k>(acc));
       });
@@ -697,7 +723,7 @@ VDWSPH_INLINE inline void RhsEngine::gradient_sweeps(RowRange chunk, All) {
         const GradientPair<L> p{i, first, rec, j, m_j, w, gradient_from(w, dx, dy)};
         Terms::each([&](auto k) VDWSPH_INLINE {
           using Term = typename Terms::template at<k>;
-          if constexpr (sweeps(std::remove_cvref_t<decltype(sweep)>::value, Term::range))
+          if constexpr (folds<Term, decltype(sweep)>)
             if (All::value || on[k])
               Term::add(std::get<k>(acc), p, std::get<k>(params));
         });
@@ -717,27 +743,20 @@ VDWSPH_INLINE inline void RhsEngine::gradient_sweeps(RowRange chunk, All) {
   });
 }
 
-// Phase 4, tensors, per particle: the reduced stress T' = -p_rep I + viscous (Eq. 4 with the
-// cohesive pressure moved to the long range, Eq. 11) and the Korteweg tensor K from rho^H (Eqs. 6,
-// 16; docs/deviations.md), and the force sweep's records.
+// Phase 4, tensors: the terms of the tensor stage (term_list.hpp, TensorTerms), per particle, the
+// reduced stress T' = -p_rep I + viscous (Eq. 4 with the cohesive pressure moved to the long
+// range, Eq. 11) and the Korteweg tensor K from rho^H (Eqs. 6, 16; docs/deviations.md); then the
+// force sweep's records.
 VDWSPH_INLINE inline void RhsEngine::stress_and_korteweg_tensors(RowRange chunk) {
-  auto &f = work_;
-  const ViscousStress visc{model_.viscosity ? model_.eta : 0.0,
-                           model_.viscosity ? model_.zeta : 0.0};
-  const KortewegTensor kort{model_.K};
-  // lane_count particles at a time (ParticleBlock).
+  using Terms = TensorTerms;
+  const auto on = Terms::on(model_);
+  const auto params = Terms::params(model_);
   for_rows(chunk, [&](auto b) VDWSPH_INLINE {
-    const auto st =
-        visc(b.at(f.p_rep), b.at(f.dvx_dx), b.at(f.dvx_dy), b.at(f.dvy_dx), b.at(f.dvy_dy));
-    b.put(f.sxx, st.xx);
-    b.put(f.sxy, st.xy);
-    b.put(f.syy, st.yy);
-    if (model_.korteweg) {
-      const auto k = kort(b.at(f.rho_long), b.at(f.drho_dx), b.at(f.drho_dy), b.at(f.lap_rho));
-      b.put(f.kxx, k.xx);
-      b.put(f.kxy, k.xy);
-      b.put(f.kyy, k.yy);
-    }
+    const ParticleFields<decltype(b)> particle{b, work_, model_};
+    Terms::each([&](auto k) VDWSPH_INLINE {
+      if (on[k])
+        Terms::at<k>::evaluate(particle, std::get<k>(params));
+    });
   });
   if (optional_force_terms_on(model_))
     force_records<ForceTerms>(chunk);
@@ -808,7 +827,7 @@ VDWSPH_INLINE inline void RhsEngine::force_sweeps(StateView &d, RowRange chunk, 
   // Whether term k is on: on[k], or a constant where All is (`All::value || on[k]` folds to true
   // before the sweep's loop is outlined into its task, lane_pairs.hpp, so it costs no load).
   const std::array<bool, Terms::size> on = Terms::on(model_);
-  const typename Terms::Params params = Terms::params(model_);
+  const auto params = Terms::params(model_);
   // The partner's fields, one record per particle (ForceLayout), filled by the gradient stage.
   const double *rec = force_record_.data();
   const double *m = m_.data();
@@ -858,7 +877,7 @@ VDWSPH_INLINE inline void RhsEngine::force_sweeps(StateView &d, RowRange chunk, 
       const auto g = gradient_from(w, dx, dy);
       Terms::each([&](auto k) VDWSPH_INLINE {
         using Term = typename Terms::template at<k>;
-        if constexpr (sweeps(std::remove_cvref_t<decltype(sweep)>::value, Term::range))
+        if constexpr (folds<Term, decltype(sweep)>)
           if (All::value || on[k])
             Term::add(std::get<k>(acc),
                       ForcePair<L::base[k], rest, stride>{i.motion, first, i.rest, rec, j, m_j, dx,

@@ -2,16 +2,19 @@
 // of one scene (paper Eqs. 10-15 and 23-24). Private to the library (src/engine/): it is built with
 // the engine's -march (cmake/arch.cmake), and its SIMD types must not reach an installed header.
 //
-// One evaluation, top to bottom (RhsEngine::evaluate; each phase a member function):
+// One evaluation, top to bottom (RhsEngine::evaluate; each phase a member function, and where
+// the phase is a sum of terms, the term list it folds: term_list.hpp):
 //   1. neighbors         update_lists: candidate lists (cell grid, particles sorted in cell
 //                        order), rebuilt only when they may miss a pair (see below)
 //   2. density, ADKE     smoothing_lengths: pilot sum (h_p) -> g -> lambda_i -> h_i, H_i
-//                        (Eqs. 10, 23, 24); density_sums: rho_i (h_ij), rho^H_i (H_ij) (Eq. 10)
+//                        (Eqs. 10, 23, 24); density_sums (DensityTerms): rho_i (h_ij), rho^H_i
+//                        (H_ij) (Eq. 10)
 //   3. EOS               equation_of_state: T from (rho^H, U), p_rep from (rho, T) (Eqs. 7, 8)
-//   4. gradients, K      gradient_sums: grad v, div v, grad T (h); grad rho^H, lap rho^H (H)
-//                        (Eqs. 14, 15, 18); stress_and_korteweg_tensors: T', K (Eqs. 4, 6, 16)
-//   5. forces, heating   forces_and_heating: stress divergence and work, conduction (h);
-//                        cohesion, Korteweg stress (H) (Eqs. 11, 12)
+//   4. gradients, K      gradient_sums (GradientTerms): grad v, div v, grad T (h); grad rho^H,
+//                        lap rho^H (H) (Eqs. 14, 15, 18); stress_and_korteweg_tensors
+//                        (TensorTerms): T', K (Eqs. 4, 6, 16)
+//   5. forces, heating   forces_and_heating (ForceTerms): stress divergence and work, conduction
+//                        (h); cohesion, Korteweg stress (H) (Eqs. 11, 12)
 // The deviations from the printed equations are in docs/deviations.md.
 // f is a pure function of (t, y): densities, h, H and every derived field are recomputed from y.
 // Terms switched off by the Model are skipped in every phase.
@@ -128,7 +131,6 @@ private:
   std::vector<std::int32_t> order_, rank_;      // internal -> state, state -> internal
   std::vector<double> x_, y_, vx_, vy_, u_, m_; // u_ empty for an isothermal scene
   DerivedFields work_;
-  std::vector<double> vol_long_; // m/rho^H, the volume of the Korteweg gradients
   // What the density, gradient and force sweeps read of a partner, packed per particle once per
   // call so that its fields are two or three 32-byte loads (simd.hpp: gather_quad); the force
   // sweep's operands S/rho^2, K/(rho^H)^2 and q/rho^2 = -kappa grad T/rho^2 (stress_force.hpp,

@@ -1,16 +1,19 @@
-// The terms of the force stage, one line each (ForceTerms), and what the engine derives from the
-// list: the force record's layout and the fold of the terms over a pair (docs/engine.md, "Adding a
-// term"). What a term declares is in include/vdwsph/terms/term.hpp.
+// The terms of each stage of the RHS, one line each (DensityTerms, GradientTerms, TensorTerms,
+// ForceTerms), and what the engine derives from the lists: the records' layouts and what a term
+// sees of a pair (docs/engine.md, "Adding a term"). What a term declares is in
+// include/vdwsph/terms/term.hpp.
 #pragma once
 
 #include "engine/simd.hpp"
 #include "vdwsph/terms/artificial_viscosity.hpp"
 #include "vdwsph/terms/cohesion.hpp"
+#include "vdwsph/terms/density.hpp"
 #include "vdwsph/terms/gradient.hpp"
 #include "vdwsph/terms/heat_conduction.hpp"
 #include "vdwsph/terms/korteweg.hpp"
 #include "vdwsph/terms/laplacian.hpp"
 #include "vdwsph/terms/stress_force.hpp"
+#include "vdwsph/terms/viscous_stress.hpp"
 
 #include <algorithm>
 #include <array>
@@ -23,23 +26,38 @@ namespace vdw {
 
 template <class... Ts> struct TermList;
 
-// The force stage's terms, in the order in which their rates are summed (a = stress + cohesion +
-// Korteweg, dU/dt = stress + cohesion + conduction) and their record fields laid out.
-using ForceTerms =
-    TermList<StressTerm, CohesionTerm, ConductionTerm, KortewegStressTerm, ArtificialViscosityTerm>;
+// The density stage's terms (phase 2b): rho (h_ij) and rho^H (H_ij), Eq. 10.
+using DensityTerms = TermList<DensityTerm, LongRangeDensityTerm>;
 
-// The gradient stage's terms: grad v, grad T (h_ij), grad rho^H and lap rho^H (H_ij).
+// The gradient stage's terms (phase 4): grad v, grad T (h_ij), grad rho^H and lap rho^H (H_ij).
 using GradientTerms =
     TermList<VelocityGradientTerm, TemperatureGradientTerm, DensityGradientTerm, LaplacianTerm>;
 
+// The tensor stage's terms (phase 4, per particle): the stress T' (Eq. 4) and the Korteweg tensor
+// K (Eqs. 6, 16).
+using TensorTerms = TermList<ReducedStressTerm, KortewegTensorTerm>;
+
+// The force stage's terms (phase 5), in the order in which their rates are summed (a = stress +
+// cohesion + Korteweg, dU/dt = stress + cohesion + conduction) and their record fields laid out.
+using ForceTerms =
+    TermList<StressTerm, CohesionTerm, ConductionTerm, KortewegStressTerm, ArtificialViscosityTerm>;
+
+// Their accumulators, one per term (a term of the other range keeps its zeros).
+template <class List, class V> struct AccumulatorsOf;
+template <class... Ts, class V> struct AccumulatorsOf<TermList<Ts...>, V> {
+  using type = std::tuple<typename Ts::template Acc<V>...>;
+};
+
+// What a stage's terms have (on, params, Accumulators) is only asked of the stages that declare it
+// (terms/term.hpp: density terms have no flags, tensor terms no accumulators).
 template <class... Ts> struct TermList {
   static constexpr std::size_t size = sizeof...(Ts);
   template <std::size_t k> using at = std::tuple_element_t<k, std::tuple<Ts...>>;
-  // Their accumulators, one per term (a term of the other range keeps its zeros).
-  template <class V> using Accumulators = std::tuple<typename Ts::template Acc<V>...>;
-  using Params = std::tuple<typename Ts::Params...>;
+  template <class V> using Accumulators = typename AccumulatorsOf<TermList, V>::type;
   static std::array<bool, sizeof...(Ts)> on(const Model &m) { return {Ts::on(m)...}; }
-  static Params params(const Model &m) { return {Ts::params(m)...}; }
+  static auto params(const Model &m) {
+    return std::tuple<typename Ts::Params...>{Ts::params(m)...};
+  }
   // f(k) for each term k = std::integral_constant<std::size_t, k>, in list order.
   template <class F> VDWSPH_INLINE static constexpr void each(F &&f) {
     [&]<std::size_t... k>(std::index_sequence<k...>) VDWSPH_INLINE {
@@ -79,12 +97,21 @@ template <class... Ts> struct ForceLayout<TermList<Ts...>> {
   }
 };
 
-// The force stage's sweeps: the short range's terms, the long range's, or both in one sweep (where
+// The stages' sweeps: the short range's terms, the long range's, or both in one sweep (where
 // H_ij = h_ij).
 enum class Sweep { h, H, both };
 constexpr bool sweeps(Sweep sweep, Range range) {
   return sweep == Sweep::both || (sweep == Sweep::h) == (range == Range::h);
 }
+// Whether the sweep S (std::integral_constant<Sweep, s>, or a reference to one) folds Term.
+template <class Term, class S>
+constexpr bool folds = sweeps(std::remove_cvref_t<S>::value, Term::range);
+
+// One pair as a density term sees it (terms/term.hpp).
+struct DensityPair {
+  const Lanes &m_j;
+  Lanes w; // W(r_ij, s_ij) of the sweep's range, 0 out of it
+};
 
 // Field f of a quad.
 template <std::size_t f> VDWSPH_INLINE inline const Lanes &field_of(const QuadLanes &q) {

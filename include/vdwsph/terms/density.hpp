@@ -12,8 +12,10 @@
 // that lambda scales (H0 when the long range is on and adapts, else h0). See docs/deviations.md.
 #pragma once
 
+#include "vdwsph/derived_fields.hpp"
 #include "vdwsph/kernel.hpp"
 #include "vdwsph/model.hpp"
+#include "vdwsph/terms/term.hpp"
 
 #include <functional>
 #include <span>
@@ -26,6 +28,23 @@ struct DensitySum {
     return m_j * Kernel::w_inv(r, inv_s);
   }
 };
+
+// A kernel sum of the density stage (terms/term.hpp), V double or the engine's lane vector.
+template <class V> struct KernelSumOf { V sum{}; };
+
+// The density stage's terms (terms/term.hpp): Eq. 10 over a range, into a field,
+//   sum_j m_j W(r_ij, s_ij),  s_ij = h_ij or H_ij.
+// Both are always on: the EOS reads rho and rho^H, the later stages their weights.
+template <Range r, std::vector<double> DerivedFields::*field> struct KernelSumTerm {
+  static constexpr Range range = r;
+  template <class V> using Acc = KernelSumOf<V>;
+  template <class A, class P> static void add(A &acc, const P &p) { acc.sum += p.m_j * p.w; }
+  template <class O, class A> static void store(const O &out, const A &acc) {
+    out.put(field, acc.sum);
+  }
+};
+using DensityTerm = KernelSumTerm<Range::h, &DerivedFields::rho>;               // rho
+using LongRangeDensityTerm = KernelSumTerm<Range::H, &DerivedFields::rho_long>; // rho^H
 
 struct AdaptiveKernel {
   // Upper bound on lambda: the user's cap and the box cap.

@@ -29,6 +29,22 @@ struct KortewegTensor {
   }
 };
 
+// The tensor stage's term (terms/term.hpp): K of each particle from rho^H, grad rho^H, lap rho^H.
+struct KortewegTensorTerm {
+  struct Params {
+    KortewegTensor tensor;
+  };
+  static bool on(const Model &m) { return m.korteweg; }
+  static Params params(const Model &m) { return {{m.K}}; }
+  template <class P> static void evaluate(const P &p, const Params &q) {
+    const auto k = q.tensor(p.field(&DerivedFields::rho_long), p.field(&DerivedFields::drho_dx),
+                            p.field(&DerivedFields::drho_dy), p.field(&DerivedFields::lap_rho));
+    p.put(&DerivedFields::kxx, k.xx);
+    p.put(&DerivedFields::kxy, k.xy);
+    p.put(&DerivedFields::kyy, k.yy);
+  }
+};
+
 // The force stage's Korteweg stress term (terms/term.hpp): the divergence of K over the long range,
 // without work (Eq. 12 has none: docs/deviations.md).
 struct KortewegStressTerm {

@@ -1,5 +1,6 @@
-// What a term of the force stage declares, so that the RHS engine's sweeps can fold a list of them
-// (src/engine/term_list.hpp; docs/engine.md, "Adding a term"). A term is a struct of
+// What a term of each stage declares, so that the RHS engine's sweeps can fold a list of them
+// (src/engine/term_list.hpp; docs/engine.md, "Adding a term"). A term of the force stage
+// (ForceTerms) is a struct of
 //
 //   range      Range::h (the short range: h_ij, the short list) or Range::H (the long range)
 //   adds       which rates it adds to: dv/dt (ax, ay) and dU/dt (du)
@@ -26,6 +27,18 @@
 //   add(acc, p) one pair: p.own<f>() and p.partner<f>() field f of the row and of the partner,
 //              p.m_j, p.w and p.g as above
 //   store(out, acc) its sums into the derived fields: out.put(&DerivedFields::x, value)
+//
+// A term of the density stage (DensityTerms) is a kernel sum over its range, always on (every
+// later stage reads it). It declares range, Acc<V> and store(out, acc) as above, and
+//
+//   add(acc, p) one pair: p.m_j, and p.w = W(r_ij, s_ij) of its range (0 out of it; the self
+//              term included)
+//
+// A term of the tensor stage (TensorTerms) is per particle, after the gradients: it declares
+// on(model), Params and params(model) as above, and
+//
+//   evaluate(p, params) from p.field(&DerivedFields::x) (lane_count particles at a time, or one)
+//              into p.put(&DerivedFields::y, value)
 #pragma once
 
 #include <cstddef>

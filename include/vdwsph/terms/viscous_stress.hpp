@@ -5,6 +5,9 @@
 //   p_rep = rho kB T / (1 - beta rho)                                          (Eq. 7)
 #pragma once
 
+#include "vdwsph/derived_fields.hpp"
+#include "vdwsph/model.hpp"
+
 namespace vdw {
 
 template <class T> struct SymmetricTensorOf { T xx{}, xy{}, yy{}; };
@@ -18,6 +21,26 @@ struct ViscousStress {
     const T div = gxx + gyy;
     const T bulk = (zeta - eta) * div; // zeta - (2/d) eta with d = 2
     return {-p_rep + 2.0 * eta * gxx + bulk, eta * (gxy + gyx), -p_rep + 2.0 * eta * gyy + bulk};
+  }
+};
+
+// The tensor stage's term (terms/term.hpp): T' of each particle from p_rep and grad v. Always on
+// (the stress force reads it); without viscosity it is -p_rep I (eta = zeta = 0, grad v = 0).
+struct ReducedStressTerm {
+  struct Params {
+    ViscousStress stress;
+  };
+  static bool on(const Model &) { return true; }
+  static Params params(const Model &m) {
+    return {{m.viscosity ? m.eta : 0.0, m.viscosity ? m.zeta : 0.0}};
+  }
+  template <class P> static void evaluate(const P &p, const Params &q) {
+    const auto s = q.stress(p.field(&DerivedFields::p_rep), p.field(&DerivedFields::dvx_dx),
+                            p.field(&DerivedFields::dvx_dy), p.field(&DerivedFields::dvy_dx),
+                            p.field(&DerivedFields::dvy_dy));
+    p.put(&DerivedFields::sxx, s.xx);
+    p.put(&DerivedFields::sxy, s.xy);
+    p.put(&DerivedFields::syy, s.yy);
   }
 };
 
