@@ -79,7 +79,7 @@ BOOST_AUTO_TEST_CASE(pilot_density_without_adke_is_the_pilot_sum) {
 }
 
 // Without ADKE the density sweep takes 1/h_ij, 1/H_ij and the cutoff as constants instead of
-// per-pair means (src/engine/rhs_engine.cpp, density_sums). Those constants must be bitwise the
+// per-pair means (src/engine/density_stage.hpp, density_sums). Those constants must be bitwise the
 // per-pair expressions, so rho and rho^H must be bitwise the scalar sums with h_ij = (h_i + h_j)/2
 // and H_ij = (H_i + H_j)/2, each row in the list's order (SphRhs::neighbors: partners in state
 // order), here with H0 = 1.5 h0, where 1/H_ij is not a multiple of 1/h_ij and is computed on its

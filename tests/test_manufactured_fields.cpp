@@ -1,5 +1,5 @@
 // Manufactured fields on a lattice that fills the periodic box (no edge): each pair term of the
-// equations of motion (paper Eqs. 11-12, src/engine/rhs_engine.cpp) in sign and size against an
+// equations of motion (paper Eqs. 11-12, src/engine/force_stage.hpp) in sign and size against an
 // analytic prediction.
 //
 // Each term's contribution to ydot is the difference of two evaluations of the same state with

@@ -103,7 +103,11 @@ enum class Sweep { h, H, both };
 constexpr bool sweeps(Sweep sweep, Range range) {
   return sweep == Sweep::both || (sweep == Sweep::h) == (range == Range::h);
 }
-// Whether the sweep S (std::integral_constant<Sweep, s>, or a reference to one) folds Term.
+// A sweep as a compile-time constant, so that a stage's pair function is compiled for each.
+using ShortSweep = std::integral_constant<Sweep, Sweep::h>;
+using LongSweep = std::integral_constant<Sweep, Sweep::H>;
+using BothSweep = std::integral_constant<Sweep, Sweep::both>;
+// Whether the sweep S (one of these, or a reference to one) folds Term.
 template <class Term, class S>
 constexpr bool folds = sweeps(std::remove_cvref_t<S>::value, Term::range);
 
@@ -179,9 +183,12 @@ template <class... Ts> struct GradientLayout<TermList<Ts...>> {
   static constexpr std::size_t stride = (offset[fields] + 3) / 4 * 4;
   static constexpr std::size_t quads = stride / 4;
   static constexpr std::size_t at(GradientField f) { return offset[static_cast<std::size_t>(f)]; }
-  // Whether Term reads a field in quad q.
-  template <class Term> static constexpr bool reads(std::size_t q) {
+  // Whether Term reads a field in quad q; whether term k of the list does.
+  template <class Term> static constexpr bool term_reads(std::size_t q) {
     return std::ranges::any_of(Term::reads, [&](GradientField f) { return at(f) / 4 == q; });
+  }
+  static constexpr bool reads(std::size_t k, std::size_t q) {
+    return std::array<bool, sizeof...(Ts)>{term_reads<Ts>(q)...}[k];
   }
 };
 
