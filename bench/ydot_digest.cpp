@@ -110,6 +110,7 @@ int main(int argc, char **argv) {
       {"isothermal", {"terms.energy=false", "terms.korteweg=false"}},
       {"no_conduction", {"terms.conduction=false", "terms.viscosity=false"}},
       {"short_only", {"terms.cohesion=false", "terms.korteweg=false"}},
+      {"no_gradients", {"terms.viscosity=false", "terms.conduction=false", "terms.korteweg=false"}},
       {"varied_mass", {}, true, true},
   };
   for (const auto &sc : scenes)

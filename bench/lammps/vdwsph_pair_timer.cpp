@@ -10,7 +10,7 @@
 // sph/taitwater uses a half list (P(c) calls, newton on) and sph/rhosum a full one (2 P(c)). Both
 // are credited P(c) per pass: the count is of pairs, not of kernel calls.
 //
-// The passes of SphRhs::evaluate (src/engine/rhs_engine.cpp; override with
+// The passes of SphRhs::evaluate (src/engine/*_stage.hpp; override with
 // --passes-pilot / --passes-final if the RHS is restructured):
 //   pilot list (radius h0):        pilot density (Eq. 10), with ADKE only        1 pass
 //                                  (without ADKE the pilot density is rho itself)

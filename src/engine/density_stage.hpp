@@ -1,5 +1,6 @@
-// Phases 2a, 2b and 3 of the RHS (rhs_engine.hpp): the pilot density and ADKE, the density stage's
-// sums (DensityTerms), the equation of state.
+// The density phases of the RHS (rhs_engine.hpp): of 2a the pilot density and ADKE's bandwidths
+// (smoothing_lengths, which calls it, and the lists' checks are in rhs_engine.cpp), 2b the density
+// stage's sums (DensityTerms), 3 the equation of state.
 // Member functions of RhsEngine (rhs_engine.hpp), included by rhs_engine.cpp alone, so that
 // run_stage inlines them into the one wavefront (the stages' pair loops are compiled there).
 #pragma once
@@ -13,9 +14,11 @@
 
 namespace vdw {
 
+namespace engine_detail {
 // r2 < c^2 (1 + 1e-12) admits every pair with sqrt(r2) < c after rounding; the exact test on r
 // follows, so the prefilter only skips the square root of pairs that are out anyway.
-constexpr double prefilter = 1.0 + 1e-12;
+inline constexpr double prefilter = 1.0 + 1e-12;
+} // namespace engine_detail
 
 // Pilot density with h_p (pilot_h_, Eq. 10), then the bandwidth factors (Eqs. 23-24) and h, H, the
 // supports. Without ADKE the pilot density is the density itself (h = h0): density_sums copies it

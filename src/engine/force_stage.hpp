@@ -27,7 +27,7 @@ template <class Terms> VDWSPH_INLINE inline void RhsEngine::force_records(RowRan
     field[L::y] = b.at(y_);
     field[L::vx] = b.at(vx_);
     field[L::vy] = b.at(vy_);
-    const ParticleFields<decltype(b)> particle{b, work_, model_};
+    const ParticleFields<decltype(b), const DerivedFields> particle{b, work_, model_};
     Terms::each([&](auto k) VDWSPH_INLINE {
       using Term = typename Terms::template at<k>;
       if (on[k]) {

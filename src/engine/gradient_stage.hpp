@@ -1,5 +1,5 @@
 // Phase 4 of the RHS (rhs_engine.hpp): the gradient stage's sums (GradientTerms) and the tensor
-// stage's terms (TensorTerms).
+// stage's terms (TensorTerms); and the gradient record, which the density phase fills for it.
 // Member functions of RhsEngine (rhs_engine.hpp), included by rhs_engine.cpp alone, so that
 // run_stage inlines them into the one wavefront (the stages' pair loops are compiled there).
 #pragma once
@@ -70,9 +70,7 @@ VDWSPH_INLINE inline void RhsEngine::gradient_sweeps(RowRange chunk, All) {
   auto any_on = [&](auto sweep) {
     bool any = false;
     Terms::each([&](auto k) {
-      any = any ||
-            (sweeps(std::remove_cvref_t<decltype(sweep)>::value, Terms::template at<k>::range) &&
-             on[k]);
+      any = any || (folds<typename Terms::template at<k>, decltype(sweep)> && on[k]);
     });
     return any;
   };
@@ -132,7 +130,7 @@ VDWSPH_INLINE inline void RhsEngine::stress_and_korteweg_tensors(RowRange chunk)
   const auto on = Terms::on(model_);
   const auto params = Terms::params(model_);
   for_rows(chunk, [&](auto b) VDWSPH_INLINE {
-    const ParticleFields<decltype(b)> particle{b, work_, model_};
+    const ParticleFields<decltype(b), DerivedFields> particle{b, work_, model_};
     Terms::each([&](auto k) VDWSPH_INLINE {
       if (on[k])
         Terms::at<k>::evaluate(particle, std::get<k>(params));

@@ -1,7 +1,9 @@
 // What the stages of the RHS engine (density_stage.hpp, gradient_stage.hpp, force_stage.hpp)
 // share: the compile-time cases of a sweep, the particle blocks of the per-particle loops, and the
 // views through which a term reads and writes the derived fields (terms/term.hpp). Private to
-// the engine: included by rhs_engine.cpp alone, through the stages.
+// the engine, and included by rhs_engine.cpp alone (directly and through the stages). The names
+// live in vdw::engine_detail, so that they can never merge at link time with a namesake of the
+// library's.
 #pragma once
 
 #include "engine/lane_pairs.hpp"
@@ -19,6 +21,7 @@
 #include <vector>
 
 namespace vdw {
+namespace engine_detail {
 
 // Calls f(std::true_type) when `flag` holds, else f(std::false_type), so that a sweep is compiled
 // for each case: with a constant mass when every mass is the same (one record field fewer per
@@ -32,7 +35,8 @@ template <class F> VDWSPH_INLINE inline void with_constant(bool flag, F &&f) {
 // Every term of the model on (the paper's model). The gradient and force sweeps are compiled twice
 // (with_constant): for this case with the terms' flags as constants, so that the pair loops neither
 // reload nor test them per step (they are not kept in registers: the loops use all 32), and for
-// any other set of terms, testing them. The density sweep does the same for H = h (below).
+// any other set of terms, testing them. The density sweep is compiled for a constant mass and for
+// constant smoothing lengths (density_stage.hpp).
 inline bool paper_terms_on(const Model &m) {
   return m.energy && m.viscosity && m.conduction && m.cohesion && m.korteweg;
 }
@@ -107,17 +111,18 @@ VDWSPH_INLINE inline Lanes mass_of(Uniform, const double *m, const LaneIndex &j)
     return gather(m, j);
 }
 
-// A particle block as a force term's record() and a tensor term's evaluate() see it
-// (terms/term.hpp).
-template <class Block> struct ParticleFields {
+// A particle block as a force term's record() (Fields = const DerivedFields: it reads) and a
+// tensor term's evaluate() (DerivedFields: it also writes) see it (terms/term.hpp).
+template <class Block, class Fields> struct ParticleFields {
   using V = typename Block::V;
   const Block &b;
-  DerivedFields &f;
+  Fields &f;
   const Model &model;
   VDWSPH_INLINE V field(std::vector<double> DerivedFields::*member) const {
     return b.at(f.*member);
   }
-  VDWSPH_INLINE void put(std::vector<double> DerivedFields::*member, const V &v) const {
+  VDWSPH_INLINE void put(std::vector<double> DerivedFields::*member, const V &v) const
+      requires(!std::is_const_v<Fields>) {
     b.put(f.*member, v);
   }
   VDWSPH_INLINE static V sqrt(const V &v) { return lane_sqrt(v); }
@@ -157,4 +162,6 @@ VDWSPH_INLINE inline RecordQuads<n> own_quads(const double *rec, const LaneIndex
   (std::make_index_sequence<n>{});
 }
 
+} // namespace engine_detail
+using namespace engine_detail;
 } // namespace vdw

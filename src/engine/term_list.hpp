@@ -27,7 +27,7 @@ namespace vdw {
 template <class... Ts> struct TermList;
 
 // The density stage's terms (phase 2b): rho (h_ij) and rho^H (H_ij), Eq. 10.
-using DensityTerms = TermList<DensityTerm, LongRangeDensityTerm>;
+using DensityTerms = TermList<ShortRangeDensityTerm, LongRangeDensityTerm>;
 
 // The gradient stage's terms (phase 4): grad v, grad T (h_ij), grad rho^H and lap rho^H (H_ij).
 using GradientTerms =
@@ -42,7 +42,7 @@ using TensorTerms = TermList<ReducedStressTerm, KortewegTensorTerm>;
 using ForceTerms =
     TermList<StressTerm, CohesionTerm, ConductionTerm, KortewegStressTerm, ArtificialViscosityTerm>;
 
-// Their accumulators, one per term (a term of the other range keeps its zeros).
+// A list's accumulators, one per term (a term of the other range keeps its zeros).
 template <class List, class V> struct AccumulatorsOf;
 template <class... Ts, class V> struct AccumulatorsOf<TermList<Ts...>, V> {
   using type = std::tuple<typename Ts::template Acc<V>...>;

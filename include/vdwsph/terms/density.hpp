@@ -43,7 +43,7 @@ template <Range r, std::vector<double> DerivedFields::*field> struct KernelSumTe
     out.put(field, acc.sum);
   }
 };
-using DensityTerm = KernelSumTerm<Range::h, &DerivedFields::rho>;               // rho
+using ShortRangeDensityTerm = KernelSumTerm<Range::h, &DerivedFields::rho>;     // rho
 using LongRangeDensityTerm = KernelSumTerm<Range::H, &DerivedFields::rho_long>; // rho^H
 
 struct AdaptiveKernel {

@@ -1,11 +1,13 @@
 // Second derivatives from first derivatives of the kernel (Brookshaw 1985; Español & Revenga 2003;
-// paper Eqs. 17-19, corrected). With x_ij = x_i - x_j and w_ij = W'(r_ij)/r_ij = x_ij.grad_i W_ij / r^2:
+// paper Eqs. 17-19, corrected). With x_ij = x_i - x_j and
+// w_ij = W'(r_ij)/r_ij = x_ij.grad_i W_ij / r^2:
 //
 //   (lap f)_i          = -2 sum_j V_j (f_j - f_i) w_ij
 //   (d2f/dx^k dx^l)_i  =    sum_j V_j (f_j - f_i) w_ij (delta^kl - 4 x^k x^l / r^2)
 //
 // Derivation (continuum moments of a normalized radial W in 2D): with s = x_j - x_i,
-// ∫ s^a s^b w d^2s = -delta^ab and ∫ s^a s^b n^k n^l w d^2s = -(delta^ab delta^kl + 2 delta^a(k delta^l)b)/4,
+//   ∫ s^a s^b w d^2s = -delta^ab,
+//   ∫ s^a s^b n^k n^l w d^2s = -(delta^ab delta^kl + 2 delta^a(k delta^l)b)/4,
 // so the first sum is -lap f / 2 and the n^k n^l sum is -(lap f delta^kl + 2 f_,kl)/8. The odd
 // Taylor term vanishes by symmetry. The paper prints both with the opposite overall sign
 // (Eqs. 17-19): see docs/deviations.md and tests/test_operators.cpp.

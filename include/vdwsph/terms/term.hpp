@@ -9,10 +9,12 @@
 //   fields     how many per-particle values it reads of a partner (and of the row itself); it
 //              names them with an enum, 0 ... fields - 1
 //   on(model)  whether the model has it
+//   Params     its constants (a struct, empty if none), and params(model) that makes them once
+//              per sweep
 //   Acc<V>     its accumulator, V double or the engine's lane vector, zero when constructed
 //   record(p)  its per-particle values, an std::array<V, fields>, from p.field(&DerivedFields::x)
-//              (a derived field of the particle), p.model and p.sqrt
-//   add(acc, p) one pair: p.own<k>() and p.partner<k>() its field k of the row i and of the
+//              (a derived field of the particle, read only), p.model and p.sqrt
+//   add(acc, p, params) one pair: p.own<k>() and p.partner<k>() its field k of the row i and of the
 //              partner j; p.m_j, p.dx, p.dy (x_i - x_j), p.dvx, p.dvy (v_j - v_i), p.w ((dW/dr)/r
 //              of the term's range), p.g (grad_i W_ij), p.energy (the model has the energy
 //              equation), p.model
@@ -24,12 +26,13 @@
 //
 //   reads      the per-particle fields it reads of the row and of the partner, from the shared
 //              table GradientField: terms that read the same field share its record slot and load
-//   add(acc, p) one pair: p.own<f>() and p.partner<f>() field f of the row and of the partner,
-//              p.m_j, p.w and p.g as above
+//   add(acc, p, params) one pair: p.own<f>() and p.partner<f>() field f of the row and of the
+//              partner, p.m_j, p.w and p.g as above
 //   store(out, acc) its sums into the derived fields: out.put(&DerivedFields::x, value)
 //
 // A term of the density stage (DensityTerms) is a kernel sum over its range, always on (every
-// later stage reads it). It declares range, Acc<V> and store(out, acc) as above, and
+// later stage reads it). It declares range, Acc<V> and store(out, acc) as above (no flags, no
+// constants), and
 //
 //   add(acc, p) one pair: p.m_j, and p.w = W(r_ij, s_ij) of its range (0 out of it; the self
 //              term included)
