@@ -306,3 +306,42 @@ BOOST_AUTO_TEST_CASE(bad_input_throws) {
   o.dr = H;
   BOOST_CHECK_THROW(finite_drop(th, 0.5, K, H, 720.0, 3600.0, o), std::invalid_argument);
 }
+
+// The liquid estimator on a profile (liquid_disc_mean): on rho = a - b r it must give
+// int rho^2 r dr / int rho r dr over [0, R], to the midpoint rule's O(dr^2) where R is a cell
+// boundary, and within one cell's value error where the last cell is cut; a constant profile its
+// constant to round-off.
+BOOST_AUTO_TEST_CASE(liquid_disc_mean_is_the_particle_mean_of_the_profile) {
+  const double a = 1.6, b = 0.02;
+  auto profile = [&](double dr) {
+    FiniteDrop d;
+    d.dr = dr;
+    for (int i = 0; i < 200; ++i) {
+      d.r.push_back((i + 0.5) * dr);
+      d.rho.push_back(a - b * d.r.back());
+    }
+    return d;
+  };
+  // int_0^R (a - b r)^k r dr for k = 1, 2, and their ratio.
+  auto exact = [&](double R) {
+    const double m1 = a * R * R / 2 - b * R * R * R / 3;
+    const double m2 = a * a * R * R / 2 - 2 * a * b * R * R * R / 3 + b * b * R * R * R * R / 4;
+    return m2 / m1;
+  };
+  // R = 2.4 on a boundary of both grids: second order, halving dr divides the error by 4.
+  const double e1 = std::fabs(liquid_disc_mean(profile(0.1), 2.4) - exact(2.4));
+  const double e2 = std::fabs(liquid_disc_mean(profile(0.05), 2.4) - exact(2.4));
+  BOOST_TEST(e1 / e2 > 3.5);
+  BOOST_TEST(e1 / e2 < 4.5);
+  // R = 2.37 cuts a cell, whose value is off by up to b dr / a of the mean over the cut part, a
+  // part that holds about 2 dr / R of the disc's mass: 1.25e-3 x 0.084 = 1e-4 for dr = 0.1.
+  BOOST_TEST(std::fabs(liquid_disc_mean(profile(0.1), 2.37) - exact(2.37)) < 1e-4 * exact(2.37));
+  // The mean of a falling profile lies below its centre value.
+  BOOST_TEST(liquid_disc_mean(profile(0.05), 2.37) < a);
+  FiniteDrop flat = profile(0.1);
+  for (double &v : flat.rho)
+    v = 1.5;
+  BOOST_TEST(std::fabs(liquid_disc_mean(flat, 2.37) - 1.5) < 1e-15);
+  BOOST_TEST(std::isnan(liquid_disc_mean(flat, 0.0)));
+  BOOST_TEST(std::isnan(liquid_disc_mean(FiniteDrop{}, 2.37)));
+}

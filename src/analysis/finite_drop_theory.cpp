@@ -400,6 +400,22 @@ void check_inputs(double T, double K, double H, double mass, double box_area, do
 
 } // namespace
 
+double liquid_disc_mean(const FiniteDrop &drop, double r_liquid) {
+  if (drop.r.empty() || drop.r.size() != drop.rho.size() || !(r_liquid > 0.0) || !(drop.dr > 0.0))
+    return std::numeric_limits<double>::quiet_NaN();
+  double mass = 0.0, weighted = 0.0;
+  for (std::size_t i = 0; i < drop.r.size(); ++i) {
+    const double inner = drop.r[i] - 0.5 * drop.dr;
+    if (inner >= r_liquid)
+      break;
+    const double outer = std::min(drop.r[i] + 0.5 * drop.dr, r_liquid);
+    const double area = std::numbers::pi * (outer * outer - inner * inner);
+    mass += drop.rho[i] * area;
+    weighted += drop.rho[i] * drop.rho[i] * area;
+  }
+  return weighted / mass;
+}
+
 double vapor_density_at_mu(const Thermodynamics &th, double T, double mu) {
   const VanDerWaals &e = th.eos();
   double x_hi = 1.0 - 1e-15;

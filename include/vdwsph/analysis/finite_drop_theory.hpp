@@ -96,6 +96,13 @@ FiniteDropRichardson finite_drop_richardson(const Thermodynamics &th, double T, 
                                             double mass, double box_area,
                                             const FiniteDropOptions &opt = {});
 
+// The SPH liquid estimator (drop_analysis.hpp: the mean density of the particles within r_liquid
+// of the centre) applied to the profile: particles sample the density, so their mean weights the
+// area by rho, sum rho^2 A / sum rho A over the cells' areas A within r_liquid (the last cell
+// cut at r_liquid). At R of a few H the profile has no plateau, and this mean lies below the
+// centre value rho_l (docs/finite_drop_theory.md). NaN for an empty profile or r_liquid <= 0.
+double liquid_disc_mean(const FiniteDrop &drop, double r_liquid);
+
 // Bulk density with mu(rho, T) = mu on the vapor (liquid) branch: below the low (above the high)
 // spinodal density below T_c, anywhere above it. NaN when that branch does not reach mu.
 double vapor_density_at_mu(const Thermodynamics &th, double T, double mu);

@@ -81,8 +81,9 @@ nlohmann::json virial_comparison(const Snapshot &snap, const DropAnalysis &a) {
 }
 
 // The non-local mean-field drop of the same N, total mass, box area, K, H0 and kernel at the
-// measured T_l, beside the measured values: the same estimators (centre density, vapor bulk at
-// the drop's chemical potential, Young-Laplace with the dynamics' pressure).
+// measured T_l, beside the measured values: the same estimators (the liquid's particle mean over
+// the analysis' central circle, vapor bulk at the drop's chemical potential, Young-Laplace with
+// the dynamics' pressure).
 nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics &thermo,
                                       const DropAnalysis &a, const nlohmann::json &virial) {
   const double K = echo_number(snap, "korteweg.K", 0.1), H = echo_number(snap, "kernel.H0", 6.24);
@@ -104,7 +105,12 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
   if (!t.drop_exists)
     return j;
   const FiniteDropValues &v = t.value;
-  j["rho_liquid"] = jnum(v.rho_l);
+  // The liquid as the analysis measures it, on the theory's profile, extrapolated like the other
+  // values; the centre value beside it.
+  const double rho_l_disc =
+      (4.0 * liquid_disc_mean(t.fine, a.r_liquid) - liquid_disc_mean(t.coarse, a.r_liquid)) / 3.0;
+  j["rho_liquid"] = jnum(rho_l_disc);
+  j["rho_liquid_centre"] = jnum(v.rho_l);
   j["rho_vapor"] = jnum(v.rho_v_bulk);
   j["rho_vapor_edge"] = jnum(v.rho_v);
   j["p_liquid"] = jnum(v.p_l);
@@ -115,7 +121,8 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
   j["sigma_equimolar"] = jnum(v.sigma_equimolar);
   j["richardson_error_sigma_laplace"] = jnum(t.error.sigma_laplace);
   auto dev = [](double measured, double theory) { return jnum(measured / theory - 1.0); };
-  j["rel_dev_rho_liquid"] = dev(a.liquid.rho, v.rho_l);
+  j["rel_dev_rho_liquid"] = dev(a.liquid.rho, rho_l_disc);
+  j["rel_dev_rho_liquid_centre"] = dev(a.liquid.rho, v.rho_l);
   j["rel_dev_rho_vapor"] = dev(a.vapor.rho, v.rho_v_bulk);
   j["rel_dev_rho_vapor_count"] = dev(a.rho_vapor_count, v.rho_v_bulk);
   j["rel_dev_R"] = dev(a.R_equimolar, v.R_equimolar);
