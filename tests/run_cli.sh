@@ -166,7 +166,9 @@ expect 0 "" "$vdwsph" run "$case_file" -o "$work/wide" "${small[@]}" --set box.L
 # The finite-drop theory beside a run's analysis (analyze --theory): the theory of the same N,
 # mass, box, K, H0 and kernel at the measured T_l; each deviation is measured / theory - 1 of the
 # fields printed beside it (exact: the same doubles), and the theory's sigma_laplace is its own
-# R_e (p_l - p_v) up to the Richardson extrapolation of each scalar on its own (O(dr^2)).
+# R_e (p_l - p_v) with the analysis' estimators (particle means over the liquid circle and the
+# vapor ring), sigma_laplace_centre the same with the centre and edge values, each up to the
+# Richardson extrapolation of each scalar on its own (O(dr^2)).
 # The scene: 256 particles of mass 0.8 in a box of 24.
 expect 0 "" "$vdwsph" run "$case_file" -o "$work/th" "${small[@]}" --set lattice.nx=16 \
   --set lattice.ny=16 --set fluid.T0=0.3 --set time.t_end=1 --set output.analyze=false
@@ -184,7 +186,12 @@ if a["sigma_dynamic"] is None:  # no vapor ring yet at t = 1: no measured sigma,
     assert t["rel_dev_sigma_dynamic"] is None
 else:
     assert t["rel_dev_sigma_dynamic"] == a["sigma_dynamic"] / t["sigma_laplace"] - 1.0
-assert abs(t["sigma_laplace"] - t["R_equimolar"] * (t["p_liquid"] - t["p_vapor"])) < 1e-3 * t["sigma_laplace"]  # Richardson per scalar
+if a["sigma_transmitted"] is None:
+    assert "rel_dev_sigma_transmitted" not in t
+else:
+    assert t["rel_dev_sigma_transmitted"] == a["sigma_transmitted"] / t["sigma_laplace"] - 1.0
+assert abs(t["sigma_laplace"] - t["R_equimolar"] * (t["p_liquid_mean"] - t["p_vapor_ring"])) < 1e-3 * t["sigma_laplace"]  # Richardson per scalar
+assert abs(t["sigma_laplace_centre"] - t["R_equimolar_centre"] * (t["p_liquid"] - t["p_vapor"])) < 1e-3 * t["sigma_laplace_centre"]
 assert t["rho_vapor"] < t["rho_liquid"] and t["sigma_laplace"] > 0.0
 PY
 # equilibrium.stop = false: the run goes on past the criterion, and its log says when the criterion

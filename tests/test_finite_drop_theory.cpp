@@ -345,3 +345,54 @@ BOOST_AUTO_TEST_CASE(liquid_disc_mean_is_the_particle_mean_of_the_profile) {
   BOOST_TEST(std::isnan(liquid_disc_mean(flat, 0.0)));
   BOOST_TEST(std::isnan(liquid_disc_mean(FiniteDrop{}, 2.37)));
 }
+
+// The analysis' estimators on a profile (particle_estimates): on a step, liquid rho_l inside
+// R0 and vapor rho_v outside, with R0 and the ring's radii on cell boundaries, they must return
+// the two plateaus, R_equimolar = R0 and sigma = R0 (p_l - p_v) with p = p_rep - alpha rho rho^H,
+// to round-off; particle_mean of r over an annulus of a linear profile converges at second order.
+BOOST_AUTO_TEST_CASE(particle_estimates_recover_a_step_drop) {
+  const Thermodynamics vdw_th{VanDerWaals{1.0, 2.0, 0.5}};
+  const double rho_l = 1.5, rho_v = 0.05, rhoH_l = 1.4, rhoH_v = 0.08, R0 = 5.0, Tt = 0.7;
+  FiniteDrop d;
+  d.T = Tt;
+  d.dr = 0.05;
+  d.R_box = 30.0;
+  d.box_area = std::numbers::pi * d.R_box * d.R_box;
+  for (int i = 0; i < 600; ++i) {
+    d.r.push_back((i + 0.5) * d.dr);
+    const bool inside = d.r.back() < R0;
+    d.rho.push_back(inside ? rho_l : rho_v);
+    d.rhoH.push_back(inside ? rhoH_l : rhoH_v);
+  }
+  d.mass = rho_l * std::numbers::pi * R0 * R0 + rho_v * (d.box_area - std::numbers::pi * R0 * R0);
+  const ParticleEstimates e = particle_estimates(vdw_th, d, 2.0, 20.0, 22.0);
+  const VanDerWaals &eos = vdw_th.eos();
+  const double p_l = eos.p_repulsive(rho_l, Tt) - eos.alpha * rho_l * rhoH_l;
+  const double p_v = eos.p_repulsive(rho_v, Tt) - eos.alpha * rho_v * rhoH_v;
+  BOOST_TEST(std::fabs(e.rho_l - rho_l) < 1e-14);
+  BOOST_TEST(std::fabs(e.rho_v - rho_v) < 1e-14);
+  BOOST_TEST(std::fabs(e.p_l - p_l) < 1e-13);
+  BOOST_TEST(std::fabs(e.p_v - p_v) < 1e-13);
+  BOOST_TEST(std::fabs(e.R_equimolar - R0) < 1e-11);
+  BOOST_TEST(std::fabs(e.sigma_laplace - R0 * (p_l - p_v)) < 1e-11);
+  // A ring that holds no cell gives NaN, not a number.
+  BOOST_TEST(std::isnan(particle_estimates(vdw_th, d, 2.0, 40.0, 42.0).rho_v));
+
+  // int rho r r dr / int rho r dr over [1.2, 3.4], rho = a - b r: second order in dr.
+  const double a = 1.6, b = 0.02, r1 = 1.2, r2 = 3.4;
+  auto moment = [&](double k, double r) {
+    return a * std::pow(r, k + 2) / (k + 2) - b * std::pow(r, k + 3) / (k + 3);
+  };
+  const double exact = (moment(1, r2) - moment(1, r1)) / (moment(0, r2) - moment(0, r1));
+  auto error = [&](double dr) {
+    FiniteDrop p;
+    p.dr = dr;
+    for (int i = 0; i < static_cast<int>(5.0 / dr); ++i) {
+      p.r.push_back((i + 0.5) * dr);
+      p.rho.push_back(a - b * p.r.back());
+    }
+    return std::fabs(particle_mean(p, p.r, r1, r2) - exact);
+  };
+  BOOST_TEST(error(0.1) / error(0.05) > 3.5);
+  BOOST_TEST(error(0.1) / error(0.05) < 4.5);
+}

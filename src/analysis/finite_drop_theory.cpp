@@ -400,20 +400,46 @@ void check_inputs(double T, double K, double H, double mass, double box_area, do
 
 } // namespace
 
-double liquid_disc_mean(const FiniteDrop &drop, double r_liquid) {
-  if (drop.r.empty() || drop.r.size() != drop.rho.size() || !(r_liquid > 0.0) || !(drop.dr > 0.0))
-    return std::numeric_limits<double>::quiet_NaN();
+double particle_mean(const FiniteDrop &drop, const std::vector<double> &f, double r_lo,
+                     double r_hi) {
+  if (drop.r.empty() || drop.r.size() != drop.rho.size() || f.size() != drop.rho.size() ||
+      !(r_hi > r_lo) || !(drop.dr > 0.0))
+    return kNaN;
   double mass = 0.0, weighted = 0.0;
   for (std::size_t i = 0; i < drop.r.size(); ++i) {
-    const double inner = drop.r[i] - 0.5 * drop.dr;
-    if (inner >= r_liquid)
-      break;
-    const double outer = std::min(drop.r[i] + 0.5 * drop.dr, r_liquid);
+    const double inner = std::max(drop.r[i] - 0.5 * drop.dr, r_lo);
+    const double outer = std::min(drop.r[i] + 0.5 * drop.dr, r_hi);
+    if (outer <= inner)
+      continue;
     const double area = std::numbers::pi * (outer * outer - inner * inner);
     mass += drop.rho[i] * area;
-    weighted += drop.rho[i] * drop.rho[i] * area;
+    weighted += drop.rho[i] * f[i] * area;
   }
-  return weighted / mass;
+  return mass > 0.0 ? weighted / mass : kNaN;
+}
+
+double liquid_disc_mean(const FiniteDrop &drop, double r_liquid) {
+  if (!(r_liquid > 0.0))
+    return kNaN;
+  return particle_mean(drop, drop.rho, 0.0, r_liquid);
+}
+
+ParticleEstimates particle_estimates(const Thermodynamics &th, const FiniteDrop &drop,
+                                     double r_liquid, double ring_inner, double ring_outer) {
+  const VanDerWaals &e = th.eos();
+  std::vector<double> p_dyn(drop.rho.size(), kNaN);
+  if (drop.rhoH.size() == drop.rho.size())
+    for (std::size_t i = 0; i < drop.rho.size(); ++i)
+      p_dyn[i] = e.p_repulsive(drop.rho[i], drop.T) - e.alpha * drop.rho[i] * drop.rhoH[i];
+  ParticleEstimates est;
+  est.rho_l = liquid_disc_mean(drop, r_liquid);
+  est.rho_v = particle_mean(drop, drop.rho, ring_inner, ring_outer);
+  est.p_l = r_liquid > 0.0 ? particle_mean(drop, p_dyn, 0.0, r_liquid) : kNaN;
+  est.p_v = particle_mean(drop, p_dyn, ring_inner, ring_outer);
+  est.R_equimolar = std::sqrt((drop.mass - est.rho_v * drop.box_area) /
+                              (std::numbers::pi * (est.rho_l - est.rho_v)));
+  est.sigma_laplace = est.R_equimolar * (est.p_l - est.p_v);
+  return est;
 }
 
 double vapor_density_at_mu(const Thermodynamics &th, double T, double mu) {

@@ -103,6 +103,24 @@ FiniteDropRichardson finite_drop_richardson(const Thermodynamics &th, double T, 
 // centre value rho_l (docs/finite_drop_theory.md). NaN for an empty profile or r_liquid <= 0.
 double liquid_disc_mean(const FiniteDrop &drop, double r_liquid);
 
+// The particle mean of a cell field f over the annulus r_lo <= r < r_hi: sum rho f A / sum rho A
+// (cells cut at both radii). liquid_disc_mean is particle_mean(drop, drop.rho, 0, r_liquid).
+double particle_mean(const FiniteDrop &drop, const std::vector<double> &f, double r_lo,
+                     double r_hi);
+
+// The SPH analysis' estimators (drop_analysis.hpp) applied to the profile: the liquid's particle
+// mean over r < r_liquid, the vapor's over the ring [ring_inner, ring_outer), the equimolar radius
+// from those two (pi R^2 (rho_l - rho_v) = M - rho_v A_box), and Young-Laplace with the particle
+// means of the dynamics' pressure p_rep(rho) - alpha rho rho^H. At R of a few H the profile has no
+// plateau and p_rep - alpha rho rho^H is not uniform inside the drop, so these differ from the
+// centre and edge values of FiniteDropValues (docs/finite_drop_theory.md). NaN where a region
+// holds no cell.
+struct ParticleEstimates {
+  double rho_l = 0.0, rho_v = 0.0, p_l = 0.0, p_v = 0.0, R_equimolar = 0.0, sigma_laplace = 0.0;
+};
+ParticleEstimates particle_estimates(const Thermodynamics &th, const FiniteDrop &drop,
+                                     double r_liquid, double ring_inner, double ring_outer);
+
 // Bulk density with mu(rho, T) = mu on the vapor (liquid) branch: below the low (above the high)
 // spinodal density below T_c, anywhere above it. NaN when that branch does not reach mu.
 double vapor_density_at_mu(const Thermodynamics &th, double T, double mu);

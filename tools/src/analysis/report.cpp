@@ -3,6 +3,7 @@
 #include "vdwsph/analysis/drop_analysis.hpp"
 #include "vdwsph/analysis/finite_drop_theory.hpp"
 #include "vdwsph/analysis/plots.hpp"
+#include "vdwsph/analysis/transmitted_pressure.hpp"
 #include "vdwsph/analysis/virial_tension.hpp"
 #include "vdwsph/case.hpp"
 #include "vdwsph/io/atomic_file.hpp"
@@ -80,12 +81,42 @@ nlohmann::json virial_comparison(const Snapshot &snap, const DropAnalysis &a) {
   return j;
 }
 
+// Young-Laplace with the pressure the pair force transmits (transmitted_pressure.hpp), over the
+// analysis' liquid circle and vapor ring. A snapshot without h, rho_long or vapor, or whose h does
+// not rebuild its rho, gets null values and a note saying why.
+nlohmann::json transmitted_comparison(const Snapshot &snap, const Thermodynamics &thermo,
+                                      const DropAnalysis &a) {
+  nlohmann::json j = {{"sigma_transmitted", nullptr},
+                      {"p_liquid_transmitted", nullptr},
+                      {"p_vapor_transmitted", nullptr},
+                      {"pressure_factor_liquid", nullptr},
+                      {"pressure_factor_vapor", nullptr}};
+  if (!a.vapor_present) {
+    j["transmitted_note"] = "no vapor ring";
+    return j;
+  }
+  try {
+    const TransmittedPressure t =
+        transmitted_pressure(snap, kernel_of(snap), thermo.eos().alpha, a.center_x, a.center_y,
+                             a.r_liquid, a.vapor_r_inner, a.vapor_r_outer, a.R_equimolar);
+    j["sigma_transmitted"] = jnum(t.sigma);
+    j["p_liquid_transmitted"] = jnum(t.p_liquid);
+    j["p_vapor_transmitted"] = jnum(t.p_vapor);
+    j["pressure_factor_liquid"] = jnum(t.S_liquid);
+    j["pressure_factor_vapor"] = jnum(t.S_vapor);
+  } catch (const std::exception &e) {
+    j["transmitted_note"] = e.what();
+  }
+  return j;
+}
+
 // The non-local mean-field drop of the same N, total mass, box area, K, H0 and kernel at the
-// measured T_l, beside the measured values: the same estimators (the liquid's particle mean over
-// the analysis' central circle, vapor bulk at the drop's chemical potential, Young-Laplace with
-// the dynamics' pressure).
+// measured T_l, beside the measured values: the same estimators (the particle means over the
+// analysis' liquid circle and vapor ring, the equimolar radius and Young-Laplace with the dynamics'
+// pressure from those; the vapor also as bulk at the drop's chemical potential).
 nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics &thermo,
-                                      const DropAnalysis &a, const nlohmann::json &virial) {
+                                      const DropAnalysis &a, const nlohmann::json &virial,
+                                      const nlohmann::json &transmitted) {
   const double K = echo_number(snap, "korteweg.K", 0.1), H = echo_number(snap, "kernel.H0", 6.24);
   double M = 0.0;
   for (double m : snap.mass)
@@ -105,34 +136,52 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
   if (!t.drop_exists)
     return j;
   const FiniteDropValues &v = t.value;
-  // The liquid as the analysis measures it, on the theory's profile, extrapolated like the other
-  // values; the centre value beside it.
-  const double rho_l_disc =
-      (4.0 * liquid_disc_mean(t.fine, a.r_liquid) - liquid_disc_mean(t.coarse, a.r_liquid)) / 3.0;
+  // The analysis' own estimators on the theory's profile (liquid circle, vapor ring, equimolar
+  // radius from those, Young-Laplace with the dynamics' pressure), extrapolated like the other
+  // values; the centre and edge values beside them.
+  const ParticleEstimates fine = particle_estimates(thermo, t.fine, a.r_liquid, a.vapor_r_inner,
+                                                    a.vapor_r_outer),
+                          coarse = particle_estimates(thermo, t.coarse, a.r_liquid, a.vapor_r_inner,
+                                                      a.vapor_r_outer);
+  auto richardson = [&](double ParticleEstimates::*f) {
+    return (4.0 * (fine.*f) - (coarse.*f)) / 3.0;
+  };
+  const double rho_l_disc = richardson(&ParticleEstimates::rho_l);
+  const double R_e = richardson(&ParticleEstimates::R_equimolar);
+  const double sigma_laplace = richardson(&ParticleEstimates::sigma_laplace);
   j["rho_liquid"] = jnum(rho_l_disc);
   j["rho_liquid_centre"] = jnum(v.rho_l);
   j["rho_vapor"] = jnum(v.rho_v_bulk);
+  j["rho_vapor_ring"] = jnum(richardson(&ParticleEstimates::rho_v));
   j["rho_vapor_edge"] = jnum(v.rho_v);
   j["p_liquid"] = jnum(v.p_l);
   j["p_vapor"] = jnum(v.p_v);
-  j["R_equimolar"] = jnum(v.R_equimolar);
-  j["sigma_laplace"] = jnum(v.sigma_laplace);
+  j["p_liquid_mean"] = jnum(richardson(&ParticleEstimates::p_l));
+  j["p_vapor_ring"] = jnum(richardson(&ParticleEstimates::p_v));
+  j["R_equimolar"] = jnum(R_e);
+  j["R_equimolar_centre"] = jnum(v.R_equimolar);
+  j["sigma_laplace"] = jnum(sigma_laplace);
+  j["sigma_laplace_centre"] = jnum(v.sigma_laplace);
   j["sigma_tension"] = jnum(v.sigma_tension);
   j["sigma_equimolar"] = jnum(v.sigma_equimolar);
-  j["richardson_error_sigma_laplace"] = jnum(t.error.sigma_laplace);
+  j["richardson_error_sigma_laplace"] = jnum((fine.sigma_laplace - coarse.sigma_laplace) / 3.0);
   auto dev = [](double measured, double theory) { return jnum(measured / theory - 1.0); };
   j["rel_dev_rho_liquid"] = dev(a.liquid.rho, rho_l_disc);
   j["rel_dev_rho_liquid_centre"] = dev(a.liquid.rho, v.rho_l);
   j["rel_dev_rho_vapor"] = dev(a.vapor.rho, v.rho_v_bulk);
   j["rel_dev_rho_vapor_count"] = dev(a.rho_vapor_count, v.rho_v_bulk);
-  j["rel_dev_R"] = dev(a.R_equimolar, v.R_equimolar);
-  j["rel_dev_sigma_dynamic"] = dev(a.sigma_dynamic, v.sigma_laplace);
+  j["rel_dev_R"] = dev(a.R_equimolar, R_e);
+  j["rel_dev_sigma_dynamic"] = dev(a.sigma_dynamic, sigma_laplace);
+  j["rel_dev_sigma_dynamic_centre"] = dev(a.sigma_dynamic, v.sigma_laplace);
+  if (transmitted["sigma_transmitted"].is_number())
+    j["rel_dev_sigma_transmitted"] =
+        dev(transmitted["sigma_transmitted"].get<double>(), sigma_laplace);
   // The virial estimator on the theory's profile, extrapolated like the other values; beside it
   // D / 2W, which the stationary profile makes 1 (virial_tension.hpp).
   const double alpha = thermo.eos().alpha;
   const double D_fine = theory_anisotropy(t.fine, alpha).total;
   const double D = (4.0 * D_fine - theory_anisotropy(t.coarse, alpha).total) / 3.0;
-  const double sigma_virial = D / (2.0 * std::numbers::pi * v.R_equimolar);
+  const double sigma_virial = D / (2.0 * std::numbers::pi * R_e);
   j["sigma_virial"] = jnum(sigma_virial);
   j["virial_anisotropy"] = jnum(D);
   j["virial_over_2W"] = jnum(D / (2.0 * v.W));
@@ -205,8 +254,10 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
   j["snapshot"] = file.string();
   const nlohmann::json virial = virial_comparison(snap, a);
   j.update(virial);
+  const nlohmann::json transmitted = transmitted_comparison(snap, thermo, a);
+  j.update(transmitted);
   if (options.theory)
-    j["finite_drop_theory"] = finite_drop_comparison(snap, thermo, a, virial);
+    j["finite_drop_theory"] = finite_drop_comparison(snap, thermo, a, virial, transmitted);
   io::write_text_atomically(out / "analysis.json", j.dump(2) + "\n");
   write_profiles_csv(out / "profiles.csv", a);
   if (options.plots) {

@@ -174,7 +174,10 @@ const Observable kDeviations[] = {
     {"dev_rho_v", "ρ_v (ring mean)", "5 %", 0.05},
     {"dev_rho_v_count", "ρ_v (mass count)", "5 %", 0.05},
     {"dev_R", "R", "", 0.0},
-    {"dev_sigma", "σ (Young–Laplace, dynamic p)", "10 %", 0.10},
+    {"dev_sigma_transmitted", "σ (Young–Laplace, transmitted p)", "10 %", 0.10},
+    // Not a target: the EOS pressure at the particles carries the SPH liquid's pressure-factor
+    // bias at every resolution (transmitted_pressure.hpp).
+    {"dev_sigma", "σ (Young–Laplace, EOS p)", "", 0.0},
     {"dev_sigma_virial", "σ (virial)", "10 %", 0.10},
 };
 
@@ -234,6 +237,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
                         {"rho_v_count", number(a, "rho_vapor_count")},
                         {"R", number(a, "R_equimolar")},
                         {"sigma_dynamic", number(a, "sigma_dynamic")},
+                        {"sigma_transmitted", number(a, "sigma_transmitted")},
                         {"sigma_virial", number(a, "sigma_virial")},
                         {"theory_drop", th.value("drop_exists", false)},
                         {"theory_note", th.value("note", nlohmann::json("")).is_string()
@@ -248,13 +252,20 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
                         {"dev_rho_v", number(th, "rel_dev_rho_vapor")},
                         {"dev_rho_v_count", number(th, "rel_dev_rho_vapor_count")},
                         {"dev_R", number(th, "rel_dev_R")},
+                        {"dev_sigma_transmitted", number(th, "rel_dev_sigma_transmitted")},
                         {"dev_sigma", number(th, "rel_dev_sigma_dynamic")},
                         {"dev_sigma_virial", number(th, "rel_dev_sigma_virial")}};
     rows.push_back(r);
   }
+  // The fits, the targets and the plot read the levels that reached equilibrium beside a theory
+  // drop; the table lists every level.
+  nlohmann::json settled = nlohmann::json::array();
+  for (const auto &r : rows)
+    if (r["equilibrium"].get<bool>() && r["theory_drop"].get<bool>())
+      settled.push_back(r);
   auto col = [&](const char *key) {
     std::vector<double> v;
-    for (const auto &r : rows)
+    for (const auto &r : settled)
       v.push_back(r[key].is_number() ? r[key].get<double>() : kNaN);
     return v;
   };
@@ -265,9 +276,9 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   for (const auto &s : o.sets)
     md << " `" << s << "`";
   md << "\n\n| N | Δx | eq. | t | wall s | T_l | ρ_l (theory) | ρ_v ring (theory) | ρ_v count | "
-        "R (theory) | σ_dyn (theory σ_L) | σ_virial (theory) | dev ρ_l | dev ρ_v | "
-        "dev ρ_v count | dev R | dev σ_dyn | dev σ_virial |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "R (theory) | σ_trans | σ_dyn (theory σ_L) | σ_virial (theory) | dev ρ_l | dev ρ_v | "
+        "dev ρ_v count | dev R | dev σ_trans | dev σ_dyn | dev σ_virial |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto num = [](const nlohmann::json &r, const char *k) {
     return r[k].is_number() ? r[k].get<double>() : kNaN;
   };
@@ -278,7 +289,8 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
        << fmt(num(r, "rho_l"), "%.4f") << " (" << fmt(num(r, "theory_rho_l"), "%.4f") << ") | "
        << fmt(num(r, "rho_v"), "%.4f") << " (" << fmt(num(r, "theory_rho_v"), "%.4f") << ") | "
        << fmt(num(r, "rho_v_count"), "%.4f") << " | " << fmt(num(r, "R"), "%.2f") << " ("
-       << fmt(num(r, "theory_R"), "%.2f") << ") | " << fmt(num(r, "sigma_dynamic"), "%.3f") << " ("
+       << fmt(num(r, "theory_R"), "%.2f") << ") | " << fmt(num(r, "sigma_transmitted"), "%.3f")
+       << " | " << fmt(num(r, "sigma_dynamic"), "%.3f") << " ("
        << fmt(num(r, "theory_sigma_laplace"), "%.3f") << ") | "
        << fmt(num(r, "sigma_virial"), "%.3f") << " (" << fmt(num(r, "theory_sigma_virial"), "%.3f")
        << ")";
@@ -287,14 +299,15 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
     md << " |\n";
     if (!r["theory_drop"].get<bool>()) {
       md << "|  | theory: no drop (" << r["theory_note"].get<std::string>() << ") |";
-      for (int c = 0; c < 16; ++c)
+      for (int c = 0; c < 18; ++c)
         md << " |";
       md << "\n";
     }
   }
   nlohmann::json fits = nlohmann::json::object();
-  if (rows.size() >= 3) {
-    md << "\nEach deviation fitted as e_inf + C Δx^p through the three finest levels: the "
+  if (settled.size() >= 3) {
+    md << "\nEach deviation fitted as e_inf + C Δx^p through the three finest levels in "
+          "equilibrium: the "
           "observed order p and the limit e_inf (— where the deviation is not monotone in Δx, "
           "so that no order can be read off yet):\n\n| deviation | order p | limit e_inf |\n"
           "|---|---|---|\n";
@@ -306,13 +319,13 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
                      {"limit", std::isfinite(lim) ? nlohmann::json(lim) : nlohmann::json()}};
     }
   }
-  if (!rows.empty()) {
-    md << "\nAt the finest level (N = " << rows.back()["N"].get<int>()
+  if (!settled.empty()) {
+    md << "\nAt the finest level in equilibrium (N = " << settled.back()["N"].get<int>()
        << "), against the targets:\n\n";
     for (const auto &d : kDeviations) {
       if (d.target == 0.0)
         continue;
-      const double e = num(rows.back(), d.key);
+      const double e = num(settled.back(), d.key);
       md << "- " << d.label << ": " << fmt(100.0 * e, "%+.2f %%") << " — "
          << (std::abs(e) < d.target ? "met" : "not met") << " (target " << d.target_note << ")\n";
     }
@@ -326,7 +339,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   for (const auto &d : kDeviations)
     dat << " |" << d.key << "|";
   dat << "\n";
-  for (const auto &r : rows) {
+  for (const auto &r : settled) {
     dat << fmt(num(r, "dx"), "%.8g");
     for (const auto &d : kDeviations)
       dat << " " << (std::isfinite(num(r, d.key)) ? fmt(std::abs(num(r, d.key)), "%.8g") : "nan");
@@ -340,11 +353,11 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
      << "set title 'Resolution study: deviation from the finite-drop theory'\n"
      << "set key outside right\nset grid\n";
   // Within one decade a log axis has no labelled tics: label the levels' spacings instead.
-  if (!rows.empty()) {
-    gp << "set xrange [" << 0.8 * num(rows.back(), "dx") << ":" << 1.25 * num(rows.front(), "dx")
-       << "]\nset xtics (";
-    for (std::size_t k = 0; k < rows.size(); ++k)
-      gp << (k ? ", " : "") << fmt(num(rows[k], "dx"), "%.3g");
+  if (!settled.empty()) {
+    gp << "set xrange [" << 0.8 * num(settled.back(), "dx") << ":"
+       << 1.25 * num(settled.front(), "dx") << "]\nset xtics (";
+    for (std::size_t k = 0; k < settled.size(); ++k)
+      gp << (k ? ", " : "") << fmt(num(settled[k], "dx"), "%.3g");
     gp << ")\n";
   }
   gp << "plot ";
@@ -361,7 +374,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   gp << "0.003 w l dt 2 lt 1 t 'target ρ_l (0.3 %)', 0.05 w l dt 2 lt 2 t 'target ρ_v (5 %)', "
         "0.1 w l dt 2 lt 5 t 'target σ (10 %)'\n";
   io::write_text_atomically(o.out_dir / "resolution.gp", gp.str());
-  if (rows.size() >= 2) {
+  if (settled.size() >= 2) {
     const std::string cmd = "gnuplot '" + (o.out_dir / "resolution.gp").string() + "' 2>/dev/null";
     if (std::system(cmd.c_str()) != 0 && log)
       *log << "study resolution: gnuplot failed; resolution.gp kept\n";

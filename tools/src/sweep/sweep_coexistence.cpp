@@ -38,16 +38,21 @@ std::string fmt(double v, const char *f) {
   return b;
 }
 
-// The per-drop targets: the relative deviation from the theory and its bound.
+// The per-drop deviations from the theory and their bounds. The Young-Laplace target is the
+// transmitted pressure's; the EOS pressure's (sigma_dynamic) is shown beside it and not counted:
+// the SPH liquid's pressure factor biases it by ~30 % at every resolution
+// (transmitted_pressure.hpp).
 struct Target {
   const char *key, *label;
   double bound;
+  bool counted;
 };
-constexpr Target kTargets[] = {{"rel_dev_rho_liquid", "ρ_l", 0.003},
-                               {"rel_dev_rho_vapor", "ρ_v ring", 0.05},
-                               {"rel_dev_rho_vapor_count", "ρ_v count", 0.05},
-                               {"rel_dev_sigma_dynamic", "σ_dyn", 0.10},
-                               {"rel_dev_sigma_virial", "σ_virial", 0.10}};
+constexpr Target kTargets[] = {{"rel_dev_rho_liquid", "ρ_l", 0.003, true},
+                               {"rel_dev_rho_vapor", "ρ_v ring", 0.05, true},
+                               {"rel_dev_rho_vapor_count", "ρ_v count", 0.05, true},
+                               {"rel_dev_sigma_transmitted", "σ_trans", 0.10, true},
+                               {"rel_dev_sigma_virial", "σ_virial", 0.10, true},
+                               {"rel_dev_sigma_dynamic", "σ_dyn (not a target)", 0.10, false}};
 constexpr double kClapeyronBound = 0.05;
 
 struct Drop {
@@ -55,7 +60,7 @@ struct Drop {
   bool equilibrium = false, theory_drop = false;
   std::string theory_note;
   double T_l = kNaN, p_v = kNaN, p_v_theory = kNaN, sigma = kNaN, sigma_theory = kNaN,
-         sigma_virial = kNaN, sigma_virial_theory = kNaN;
+         sigma_transmitted = kNaN, sigma_virial = kNaN, sigma_virial_theory = kNaN;
   nlohmann::json theory;
 };
 
@@ -73,8 +78,8 @@ struct SequenceFit {
   int n = 0;
   double T_min = kNaN, T_max = kNaN;
   double dH = kNaN, dH_theory = kNaN, dH_flat = kNaN;
-  double sigma_slope = kNaN, sigma_slope_theory = kNaN, virial_slope = kNaN,
-         virial_slope_theory = kNaN;
+  double sigma_slope = kNaN, sigma_slope_theory = kNaN, transmitted_slope = kNaN,
+         virial_slope = kNaN, virial_slope_theory = kNaN;
 };
 
 double slope_of(const std::vector<double> &x, const std::vector<double> &y) {
@@ -95,7 +100,7 @@ double slope_of(const std::vector<double> &x, const std::vector<double> &y) {
 
 SequenceFit fit_sequence(const std::vector<const Drop *> &drops, const Thermodynamics &th) {
   SequenceFit f;
-  std::vector<double> T, pv, pvt, s, st, sv, svt;
+  std::vector<double> T, pv, pvt, s, st, stm, sv, svt;
   for (const Drop *d : drops) {
     if (!(std::isfinite(d->T_l) && d->p_v > 0 && d->p_v_theory > 0))
       continue;
@@ -104,6 +109,7 @@ SequenceFit fit_sequence(const std::vector<const Drop *> &drops, const Thermodyn
     pvt.push_back(d->p_v_theory);
     s.push_back(d->sigma);
     st.push_back(d->sigma_theory);
+    stm.push_back(d->sigma_transmitted);
     sv.push_back(d->sigma_virial);
     svt.push_back(d->sigma_virial_theory);
   }
@@ -121,6 +127,7 @@ SequenceFit fit_sequence(const std::vector<const Drop *> &drops, const Thermodyn
   }
   f.sigma_slope = slope_of(T, s);
   f.sigma_slope_theory = slope_of(T, st);
+  f.transmitted_slope = slope_of(T, stm);
   f.virial_slope = slope_of(T, sv);
   f.virial_slope_theory = slope_of(T, svt);
   return f;
@@ -171,6 +178,7 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
     r.T_l = number(a, "T_liquid");
     r.p_v = number(a, "p_vapor");
     r.sigma = number(a, "sigma_dynamic");
+    r.sigma_transmitted = number(a, "sigma_transmitted");
     r.sigma_virial = number(a, "sigma_virial");
     if (r.theory_drop) {
       r.p_v_theory = number(r.theory, "p_vapor");
@@ -217,7 +225,7 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
       const double e = number(d.theory, t.key);
       jd[t.key] = e;
       md << " " << fmt(100.0 * e, "%+.2f %%") << " |";
-      if (d.equilibrium && std::isfinite(e)) {
+      if (t.counted && d.equilibrium && std::isfinite(e)) {
         ++counted;
         met += std::abs(e) < t.bound;
       }
@@ -238,9 +246,11 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
               [](const Drop *a, const Drop *b) { return a->T_l < b->T_l; });
   md << "\n## Temperature sequences (drops in equilibrium)\n\nΔH/k_B = −d ln p_v/d(1/T) fitted "
         "(Eq. 29) to the drops' vapor pressures, to the theory's at the same T_l, and to the flat "
-        "binodal's; dσ/dT of the Young–Laplace (dynamic) and virial routes.\n\n"
+        "binodal's; dσ/dT of the Young–Laplace routes (transmitted and EOS pressure; one theory) "
+        "and of the virial route.\n\n"
         "| sequence | drops | T_l range | ΔH/k_B | theory | flat binodal | ΔH / theory − 1 | "
-        "dσ_dyn/dT (theory) | dσ_vir/dT (theory) |\n|---|---|---|---|---|---|---|---|---|\n";
+        "dσ_trans/dT (theory) | dσ_dyn/dT | dσ_vir/dT (theory) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json jseq = nlohmann::json::array();
   std::ostringstream dat;
   for (const auto &[name, list] : sequences) {
@@ -250,8 +260,9 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
        << fmt(f.T_max, "%.3f") << " | " << fmt(f.dH, "%.3f") << " | " << fmt(f.dH_theory, "%.3f")
        << " | " << fmt(f.dH_flat, "%.3f") << " | " << fmt(100.0 * rel, "%+.1f %%") << " ("
        << (std::isfinite(rel) ? verdict(std::abs(rel) < kClapeyronBound) : "—") << ") | "
-       << fmt(f.sigma_slope, "%+.3f") << " (" << fmt(f.sigma_slope_theory, "%+.3f") << ") | "
-       << fmt(f.virial_slope, "%+.3f") << " (" << fmt(f.virial_slope_theory, "%+.3f") << ") |\n";
+       << fmt(f.transmitted_slope, "%+.3f") << " (" << fmt(f.sigma_slope_theory, "%+.3f") << ") | "
+       << fmt(f.sigma_slope, "%+.3f") << " | " << fmt(f.virial_slope, "%+.3f") << " ("
+       << fmt(f.virial_slope_theory, "%+.3f") << ") |\n";
     jseq.push_back({{"sequence", name},
                     {"drops", f.n},
                     {"dH", f.dH},
@@ -260,16 +271,20 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
                     {"dH_rel_dev", rel},
                     {"dsigma_dT", f.sigma_slope},
                     {"dsigma_dT_theory", f.sigma_slope_theory},
+                    {"dsigma_transmitted_dT", f.transmitted_slope},
                     {"dsigma_virial_dT", f.virial_slope},
                     {"dsigma_virial_dT_theory", f.virial_slope_theory}});
-    // One gnuplot block per sequence: 1/T, ln p_v, ln p_v theory, T, sigma, theory, ln p_coex.
-    dat << "# 1/T_l ln_p_v ln_p_v_theory T_l sigma_dynamic sigma_laplace_theory ln_p_coex: " << name
-        << "\n";
+    // One gnuplot block per sequence: 1/T, ln p_v, ln p_v theory, T, sigma, theory, ln p_coex,
+    // sigma transmitted.
+    dat << "# 1/T_l ln_p_v ln_p_v_theory T_l sigma_dynamic sigma_laplace_theory ln_p_coex "
+           "sigma_transmitted: "
+        << name << "\n";
     for (const Drop *d : list)
       dat << fmt(1.0 / d->T_l, "%.8g") << " " << fmt(std::log(d->p_v), "%.8g") << " "
           << fmt(std::log(d->p_v_theory), "%.8g") << " " << fmt(d->T_l, "%.8g") << " "
           << fmt(d->sigma, "%.8g") << " " << fmt(d->sigma_theory, "%.8g") << " "
-          << fmt(std::log(th.binodal(d->T_l).p_coex), "%.8g") << "\n";
+          << fmt(std::log(th.binodal(d->T_l).p_coex), "%.8g") << " "
+          << fmt(d->sigma_transmitted, "%.8g") << "\n";
     dat << "\n\n";
   }
   const nlohmann::json summary = {
@@ -290,12 +305,14 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
          << " u 1:7 w l dt 2 lc black t " << (block ? "''" : "'flat binodal'");
       ++block;
     }
-    gp << "\nset xlabel 'T_l'\nset ylabel 'σ (Young–Laplace, dynamic p)'\n"
-       << "set title 'Surface tension: drops (points), finite-drop theory (lines)'\nplot ";
+    gp << "\nset xlabel 'T_l'\nset ylabel 'σ (Young–Laplace)'\n"
+       << "set title 'Surface tension: transmitted p (filled), EOS p (open), theory (lines)'\n"
+          "plot ";
     block = 0;
     for (const auto &[name, list] : sequences) {
       gp << (block ? ", \\\n     " : "") << "'coexistence.dat' index " << block
-         << " u 4:5 w p pt 7 lc " << block + 1 << " t '" << name << "', '' index " << block
+         << " u 4:8 w p pt 7 lc " << block + 1 << " t '" << name << "', '' index " << block
+         << " u 4:5 w p pt 6 lc " << block + 1 << " t 'EOS p', '' index " << block
          << " u 4:6 w l lc " << block + 1 << " t 'theory σ_L'";
       ++block;
     }

@@ -1,0 +1,80 @@
+// Young-Laplace with the transmitted pressure; see transmitted_pressure.hpp.
+#include "vdwsph/analysis/transmitted_pressure.hpp"
+
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+
+namespace vdw {
+
+namespace {
+
+double min_image(double d, double L) { return d - L * std::round(d / L); }
+
+// |S - 1| < 1e-3 for the long kernel from H / dx = 6 on (tests/test_transmitted_pressure.cpp).
+constexpr double kMinLongOverDx = 6.0;
+
+} // namespace
+
+TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel, double alpha,
+                                         double cx, double cy, double r_liquid, double ring_inner,
+                                         double ring_outer, double R_equimolar) {
+  const std::size_t n = snap.x.size();
+  if (snap.y.size() != n || snap.rho.size() != n || snap.p.size() != n || snap.h.size() != n ||
+      snap.H.size() != n || snap.mass.size() != n || snap.rho_long.size() != n)
+    throw std::invalid_argument("transmitted_pressure: the snapshot lacks h, H, rho_long or mass");
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::fabs(snap.H[i] - snap.H[0]) > 1e-12 * snap.H[0])
+      throw std::domain_error("transmitted_pressure: the cohesive range H varies between "
+                              "particles (adke.scale_long_range = true); the long kernel's own "
+                              "pressure factor is then not 1 and is not taken out");
+  const double L = snap.box_length;
+  TransmittedPressure out;
+  double S_sum[2] = {0.0, 0.0}, p_sum[2] = {0.0, 0.0};
+  std::size_t count[2] = {0, 0};
+  double min_H_over_dx = HUGE_VAL;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ri = std::hypot(min_image(snap.x[i] - cx, L), min_image(snap.y[i] - cy, L));
+    const int region = ri <= r_liquid ? 0 : (ri >= ring_inner && ri < ring_outer ? 1 : -1);
+    if (region < 0)
+      continue;
+    double rho_sum = 0.0, virial = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double h_ij = 0.5 * (snap.h[i] + snap.h[j]);
+      const double dx = min_image(snap.x[j] - snap.x[i], L),
+                   dy = min_image(snap.y[j] - snap.y[i], L);
+      const double r = std::hypot(dx, dy);
+      if (r >= h_ij)
+        continue;
+      rho_sum += snap.mass[j] * kernel_w(kernel, r, h_ij);
+      virial += snap.mass[j] * r * kernel_dw_dr(kernel, r, h_ij);
+    }
+    out.max_rel_density_mismatch =
+        std::fmax(out.max_rel_density_mismatch, std::fabs(rho_sum / snap.rho[i] - 1.0));
+    if (region == 0)
+      min_H_over_dx = std::fmin(min_H_over_dx, snap.H[i] * std::sqrt(snap.rho[i] / snap.mass[i]));
+    const double S = -virial / (2.0 * snap.rho[i]);
+    const double p_rep = snap.p[i] + alpha * snap.rho[i] * snap.rho[i];
+    S_sum[region] += S;
+    p_sum[region] += S * p_rep - alpha * snap.rho[i] * snap.rho_long[i];
+    ++count[region];
+  }
+  if (out.max_rel_density_mismatch > 1e-9)
+    throw std::runtime_error("transmitted_pressure: the kernel sum with h_ij = (h_i + h_j)/2 "
+                             "rebuilds the snapshot's rho only to " +
+                             std::to_string(out.max_rel_density_mismatch) + " relative");
+  if (min_H_over_dx < kMinLongOverDx)
+    throw std::domain_error("transmitted_pressure: H / dx = " + std::to_string(min_H_over_dx) +
+                            " in the liquid, below " + std::to_string(kMinLongOverDx) +
+                            ": the long kernel's own pressure factor is not 1 there");
+  const double nan = std::nan("");
+  out.S_liquid = count[0] ? S_sum[0] / static_cast<double>(count[0]) : nan;
+  out.p_liquid = count[0] ? p_sum[0] / static_cast<double>(count[0]) : nan;
+  out.S_vapor = count[1] ? S_sum[1] / static_cast<double>(count[1]) : nan;
+  out.p_vapor = count[1] ? p_sum[1] / static_cast<double>(count[1]) : nan;
+  out.sigma = R_equimolar * (out.p_liquid - out.p_vapor);
+  return out;
+}
+
+} // namespace vdw

@@ -1,0 +1,139 @@
+// Tests of include/vdwsph/analysis/transmitted_pressure.hpp on periodic square lattices at uniform
+// pressure. S_i (m n / rho_i) p must be the force per unit length that the pair force
+// m_i m_j (2 p / rho^2) grad W_ij carries across a line, counted pair by pair (an independent sum:
+// for a lattice the two agree to round-off); S -> 1 as h/dx grows, as the kernel's normalization
+// requires; a uniform state has no Young-Laplace jump; and an h that does not rebuild rho, an
+// adaptive cohesive range or an under-resolved one are refused.
+#define BOOST_TEST_MODULE transmitted_pressure
+#include <boost/test/unit_test.hpp>
+
+#include "vdwsph/analysis/transmitted_pressure.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace {
+
+using namespace vdw;
+constexpr double alpha = 2.0, beta = 0.5, T = 0.7;
+
+// n x n particles of mass m at spacing dx, every h = ratio dx, rho the kernel sum (uniform),
+// p the vdW pressure there, rho^H = rho (a uniform state).
+Snapshot lattice(int n, double dx, double ratio, KernelType kernel) {
+  Snapshot s;
+  s.box_length = n * dx;
+  const double m = 1.5 * dx * dx;
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) {
+      s.x.push_back((a + 0.5) * dx);
+      s.y.push_back((b + 0.5) * dx);
+      s.h.push_back(ratio * dx);
+      s.H.push_back(8.0 * dx);
+      s.mass.push_back(m);
+    }
+  double rho = 0.0;
+  const int reach = static_cast<int>(std::ceil(ratio)) + 1;
+  for (int a = -reach; a <= reach; ++a)
+    for (int b = -reach; b <= reach; ++b)
+      rho += m * kernel_w(kernel, dx * std::hypot(a, b), ratio * dx);
+  const double p = rho * T / (1.0 - beta * rho) - alpha * rho * rho;
+  s.rho.assign(s.x.size(), rho);
+  s.rho_long.assign(s.x.size(), rho);
+  s.p.assign(s.x.size(), p);
+  s.T.assign(s.x.size(), T);
+  return s;
+}
+
+// The x force per unit length that the particles left of the line x = L/2 receive from those
+// right of it, for a uniform p_rep: -sum F_x / L over the pairs that cross the line once.
+double force_across_line(const Snapshot &s, KernelType kernel, double p_rep) {
+  const double L = s.box_length;
+  double fx = 0.0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    if (s.x[i] >= 0.5 * L)
+      continue;
+    for (std::size_t j = 0; j < s.x.size(); ++j) {
+      if (s.x[j] < 0.5 * L)
+        continue;
+      const double dx = s.x[i] - s.x[j];
+      const double dy = s.y[i] - s.y[j] - L * std::round((s.y[i] - s.y[j]) / L);
+      const double r = std::hypot(dx, dy);
+      const double h = 0.5 * (s.h[i] + s.h[j]);
+      if (r >= h || r == 0.0)
+        continue;
+      // dv_i/dt = -sum_j m_j (p/rho^2 + p/rho^2) grad_i W_ij; grad_i W = W'(r) (x_i - x_j)/r
+      const double coef = s.mass[i] * s.mass[j] * 2.0 * p_rep / (s.rho[i] * s.rho[j]);
+      fx += -coef * kernel_dw_dr(kernel, r, h) * dx / r;
+    }
+  }
+  return -fx / L;
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(pressure_factor_is_the_force_carried_across_a_line) {
+  for (KernelType kernel : {KernelType::wendland_c2, KernelType::lucy})
+    for (double ratio : {2.5, 3.39, 4.0}) {
+      const Snapshot s = lattice(24, 0.5, ratio, kernel);
+      const double p_rep = s.p[0] + alpha * s.rho[0] * s.rho[0];
+      const TransmittedPressure t =
+          transmitted_pressure(s, kernel, alpha, 6.0, 6.0, 2.0, 4.0, 5.0, 3.0);
+      // An exact identity on a lattice (number density n = 1/dx^2): round-off of the ~ 10^4-term
+      // sums.
+      const double mn_over_rho = s.mass[0] / (0.5 * 0.5) / s.rho[0];
+      BOOST_TEST(std::fabs(t.S_liquid * mn_over_rho * p_rep - force_across_line(s, kernel, p_rep)) <
+                 1e-10 * p_rep);
+      BOOST_TEST(std::fabs(t.S_liquid - t.S_vapor) < 1e-12);
+      BOOST_TEST(t.max_rel_density_mismatch < 1e-12);
+    }
+}
+
+BOOST_AUTO_TEST_CASE(pressure_factor_tends_to_one_with_h_over_dx) {
+  // The kernel gradient's lattice error falls with h/dx, though not monotonically (|S - 1| =
+  // 0.0020 at 4.0, 0.0025 at 4.5 for Wendland): over 2.5, 3.39 and 6 it falls from 0.047 to 0.009
+  // to 2.5e-4. Asserted: the fall, and |S - 1| < 1e-3 by h/dx = 6 (the long kernel's H/dx is 6 or
+  // more at every level of the drops, transmitted_pressure.hpp).
+  double previous = 1.0;
+  for (double ratio : {2.5, 3.39, 6.0}) {
+    const Snapshot s = lattice(30, 0.5, ratio, KernelType::wendland_c2);
+    const double S =
+        transmitted_pressure(s, KernelType::wendland_c2, alpha, 7.5, 7.5, 2.0, 4.0, 5.0, 3.0)
+            .S_liquid;
+    BOOST_TEST(std::fabs(S - 1.0) < previous);
+    previous = std::fabs(S - 1.0);
+  }
+  BOOST_TEST(previous < 1e-3);
+}
+
+BOOST_AUTO_TEST_CASE(uniform_state_has_no_laplace_jump) {
+  const Snapshot s = lattice(24, 0.5, 3.39, KernelType::wendland_c2);
+  const TransmittedPressure t =
+      transmitted_pressure(s, KernelType::wendland_c2, alpha, 6.0, 6.0, 2.0, 4.0, 5.0, 3.0);
+  const double p_rep = s.p[0] + alpha * s.rho[0] * s.rho[0];
+  BOOST_TEST(std::fabs(t.p_liquid - (t.S_liquid * p_rep - alpha * s.rho[0] * s.rho[0])) <
+             1e-12 * p_rep);
+  BOOST_TEST(std::fabs(t.sigma) < 1e-11 * p_rep);
+}
+
+BOOST_AUTO_TEST_CASE(an_h_that_does_not_rebuild_rho_is_refused) {
+  Snapshot s = lattice(16, 0.5, 3.0, KernelType::wendland_c2);
+  BOOST_CHECK_THROW(transmitted_pressure(s, KernelType::lucy, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0),
+                    std::runtime_error);
+  s.h[3] *= 1.01;
+  BOOST_CHECK_THROW(
+      transmitted_pressure(s, KernelType::wendland_c2, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0),
+      std::runtime_error);
+  s.h[3] /= 1.01;
+  s.H[5] *= 1.1; // an adaptive cohesive range
+  BOOST_CHECK_THROW(
+      transmitted_pressure(s, KernelType::wendland_c2, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0),
+      std::domain_error);
+  s.H.assign(s.H.size(), 5.9 * 0.5 * std::sqrt(1.5 / s.rho[0])); // H / dx = 5.9 < 6
+  BOOST_CHECK_THROW(
+      transmitted_pressure(s, KernelType::wendland_c2, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0),
+      std::domain_error);
+  s.h.clear();
+  BOOST_CHECK_THROW(
+      transmitted_pressure(s, KernelType::wendland_c2, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0),
+      std::invalid_argument);
+}
