@@ -3,7 +3,7 @@
 // m_i m_j (2 p / rho^2) grad W_ij carries across a line, counted pair by pair (an independent sum:
 // for a lattice the two agree to round-off); S -> 1 as h/dx grows, as the kernel's normalization
 // requires; a uniform state has no Young-Laplace jump; and an h that does not rebuild rho, an
-// adaptive cohesive range or an under-resolved one are refused.
+// adaptive cohesive range, an under-resolved one or a value that is not a number are refused.
 #define BOOST_TEST_MODULE transmitted_pressure
 #include <boost/test/unit_test.hpp>
 
@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace {
 
@@ -136,4 +137,38 @@ BOOST_AUTO_TEST_CASE(an_h_that_does_not_rebuild_rho_is_refused) {
   BOOST_CHECK_THROW(
       transmitted_pressure(s, KernelType::wendland_c2, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0),
       std::invalid_argument);
+}
+
+// A NaN in any particle's h poisons every row's sums, and one in a row's rho would pass the rho
+// check (NaN fails every comparison): each is refused with the particle named, not returned as NaN.
+BOOST_AUTO_TEST_CASE(a_value_that_is_not_a_number_is_refused) {
+  const Snapshot good = lattice(16, 0.5, 3.0, KernelType::wendland_c2);
+  auto refused = [&](auto edit) {
+    Snapshot s = good;
+    edit(s);
+    try {
+      transmitted_pressure(s, KernelType::wendland_c2, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0);
+    } catch (const std::invalid_argument &e) {
+      return std::string(e.what()).find("particle") != std::string::npos;
+    }
+    return false;
+  };
+  const double nan = std::nan("");
+  // Particle 0 sits at (0.25, 0.25), 5.3 from the centre (4, 4): in neither region, so only its
+  // h, H, mass and position enter the rows.
+  BOOST_TEST(refused([&](Snapshot &s) { s.h[0] = nan; }));
+  BOOST_TEST(refused([&](Snapshot &s) { s.H[0] = nan; }));
+  BOOST_TEST(refused([&](Snapshot &s) { s.mass[0] = nan; }));
+  BOOST_TEST(refused([&](Snapshot &s) { s.x[0] = nan; }));
+  BOOST_TEST(refused([&](Snapshot &s) { s.h[0] = 0.0; }));
+  // Particle 7 * 16 + 7 sits at (3.75, 3.75), in the liquid circle.
+  const std::size_t centre = 7 * 16 + 7;
+  BOOST_TEST(refused([&](Snapshot &s) { s.rho[centre] = nan; }));
+  BOOST_TEST(refused([&](Snapshot &s) { s.p[centre] = nan; }));
+  BOOST_TEST(refused([&](Snapshot &s) { s.rho_long[centre] = nan; }));
+  // The same NaN outside both regions is not read: the result stands.
+  Snapshot s = good;
+  s.rho[0] = s.p[0] = s.rho_long[0] = nan;
+  BOOST_TEST(std::isfinite(
+      transmitted_pressure(s, KernelType::wendland_c2, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0).sigma));
 }

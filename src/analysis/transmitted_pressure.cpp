@@ -3,14 +3,23 @@
 
 #include <cmath>
 #include <cstddef>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace vdw {
 
 namespace {
 
 double min_image(double d, double L) { return d - L * std::round(d / L); }
+
+std::string value_error(std::size_t i, const char *name, double v, const char *allowed) {
+  std::ostringstream msg;
+  msg << "transmitted_pressure: particle " << i << " has " << name << " = " << v << " (" << allowed
+      << ")";
+  return msg.str();
+}
 
 // |S - 1| < 1e-3 for the long kernel from H / dx = 6 on (tests/test_transmitted_pressure.cpp).
 constexpr double kMinLongOverDx = 6.0;
@@ -24,6 +33,19 @@ TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel
   if (snap.y.size() != n || snap.rho.size() != n || snap.p.size() != n || snap.h.size() != n ||
       snap.H.size() != n || snap.mass.size() != n || snap.rho_long.size() != n)
     throw std::invalid_argument("transmitted_pressure: the snapshot lacks h, H, rho_long or mass");
+  // Every particle's position, h and mass enter every row's sums: one NaN there would turn all of
+  // them into NaN (and pass the rho check below, whose comparisons NaN fails).
+  for (std::size_t i = 0; i < n; ++i)
+    for (const auto &[name, v] : {std::pair{"x", snap.x[i]}, std::pair{"y", snap.y[i]}}) {
+      if (!std::isfinite(v))
+        throw std::invalid_argument(value_error(i, name, v, "must be finite"));
+    }
+  for (std::size_t i = 0; i < n; ++i)
+    for (const auto &[name, v] :
+         {std::pair{"h", snap.h[i]}, std::pair{"H", snap.H[i]}, std::pair{"mass", snap.mass[i]}}) {
+      if (!(std::isfinite(v) && v > 0.0))
+        throw std::invalid_argument(value_error(i, name, v, "must be finite and > 0"));
+    }
   for (std::size_t i = 0; i < n; ++i)
     if (std::fabs(snap.H[i] - snap.H[0]) > 1e-12 * snap.H[0])
       throw std::domain_error("transmitted_pressure: the cohesive range H varies between "
@@ -39,6 +61,11 @@ TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel
     const int region = ri <= r_liquid ? 0 : (ri >= ring_inner && ri < ring_outer ? 1 : -1);
     if (region < 0)
       continue;
+    for (const auto &[name, v] : {std::pair{"rho", snap.rho[i]}, std::pair{"p", snap.p[i]},
+                                  std::pair{"rho_long", snap.rho_long[i]}}) {
+      if (!std::isfinite(v))
+        throw std::invalid_argument(value_error(i, name, v, "must be finite"));
+    }
     double rho_sum = 0.0, virial = 0.0;
     for (std::size_t j = 0; j < n; ++j) {
       const double h_ij = 0.5 * (snap.h[i] + snap.h[j]);
@@ -50,8 +77,10 @@ TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel
       rho_sum += snap.mass[j] * kernel_w(kernel, r, h_ij);
       virial += snap.mass[j] * r * kernel_dw_dr(kernel, r, h_ij);
     }
-    out.max_rel_density_mismatch =
-        std::fmax(out.max_rel_density_mismatch, std::fabs(rho_sum / snap.rho[i] - 1.0));
+    // Not fmax, which drops a NaN: a mismatch that is not a number must fail the check below.
+    if (const double mismatch = std::fabs(rho_sum / snap.rho[i] - 1.0);
+        !(mismatch <= out.max_rel_density_mismatch))
+      out.max_rel_density_mismatch = mismatch;
     if (region == 0)
       min_H_over_dx = std::fmin(min_H_over_dx, snap.H[i] * std::sqrt(snap.rho[i] / snap.mass[i]));
     const double S = -virial / (2.0 * snap.rho[i]);
@@ -60,7 +89,7 @@ TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel
     p_sum[region] += S * p_rep - alpha * snap.rho[i] * snap.rho_long[i];
     ++count[region];
   }
-  if (out.max_rel_density_mismatch > 1e-9)
+  if (!(out.max_rel_density_mismatch <= 1e-9))
     throw std::runtime_error("transmitted_pressure: the kernel sum with h_ij = (h_i + h_j)/2 "
                              "rebuilds the snapshot's rho only to " +
                              std::to_string(out.max_rel_density_mismatch) + " relative");

@@ -37,7 +37,9 @@ struct TransmittedPressure {
 
 // Over the particles within r_liquid of (cx, cy) and in the ring [ring_inner, ring_outer): the
 // analysis' liquid circle and vapor ring. Needs the snapshot's h, H, rho_long and mass; throws
-// std::invalid_argument when they are missing, std::runtime_error when the kernel sum with h_ij
+// std::invalid_argument when they are missing or a value it reads is not finite (x, y, h, H and
+// mass of every particle, rho, p and rho_long of those in the two regions; h, H and mass must also
+// be > 0), std::runtime_error when the kernel sum with h_ij
 // does not rebuild the snapshot's rho to 1e-9 relative (not the snapshot's kernel or h), and
 // std::domain_error where the cohesion's factor is not 1: an H that varies between particles,
 // or H / dx < 6 in the liquid (dx = (m / rho)^{1/2}).
