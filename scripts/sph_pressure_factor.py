@@ -12,7 +12,10 @@ S = 1 in the continuum (int r W'(r) d^2r = -2) and differs from 1 by the discret
 the kernel gradient at the particles' h/dx. The script evaluates S and h/dx_l over the particles
 within R (default 2.5) of the drop's centre in the run's last snapshot, and checks that the SPH
 density it recomputes from the snapshot's h equals the snapshot's rho (the convention of h_ij).
---lattice adds S on square lattices for comparison. docs/resolution_study.md quotes its output.
+--lattice adds S on square lattices for comparison. --voronoi adds Z = rho_i A_i / m over the
+same particles, A_i the particle's Voronoi cell: the density sum against the mass per area, which
+the kernel sum's own lattice error makes differ from 1 (1.0031 on a square lattice at h/dx = 3.39,
+the lattice table's rho_SPH dx^2/m). docs/resolution_study.md quotes its output.
 """
 import argparse
 import glob
@@ -54,6 +57,7 @@ def main():
     ap.add_argument("run_dir")
     ap.add_argument("--core", type=float, default=2.5)
     ap.add_argument("--lattice", action="store_true")
+    ap.add_argument("--voronoi", action="store_true")
     a = ap.parse_args()
     snaps = sorted(glob.glob(os.path.join(a.run_dir, "snap_*.h5part")))
     case = os.path.join(a.run_dir, "case.toml")
@@ -80,6 +84,24 @@ def main():
     print(f"{snaps[-1]}: {rows.size} particles within {a.core} of the centre, "
           f"h/dx_l = {np.mean(h[rows] / dx_l):.3f}, S = {S.mean():.5f} "
           f"(standard error {S.std(ddof=1) / math.sqrt(max(1, rows.size - 1)):.5f})")
+    if a.voronoi:
+        from scipy.spatial import Voronoi
+
+        # The cells of the rows are closed by their neighbours: take every particle within the core
+        # plus four liquid spacings, in displacements from the centre (no periodic images needed).
+        ex, ey = d(x, cx), d(y, cy)
+        near = np.where(np.hypot(ex, ey) < a.core + 4 * dx_l.max())[0]
+        vor = Voronoi(np.c_[ex[near], ey[near]])
+        where = {int(k): n for n, k in enumerate(near)}
+        Z = []
+        for i in rows:
+            region = vor.regions[vor.point_region[where[int(i)]]]
+            vx, vy = vor.vertices[region, 0], vor.vertices[region, 1]
+            area = 0.5 * abs(np.dot(vx, np.roll(vy, 1)) - np.dot(vy, np.roll(vx, 1)))
+            Z.append(rho[i] * area / m[i])
+        Z = np.array(Z)
+        print(f"  Z = rho_i A_voronoi / m = {Z.mean():.5f} "
+              f"(standard error {Z.std(ddof=1) / math.sqrt(max(1, rows.size - 1)):.5f})")
     if a.lattice:
         n = 40
         g = np.arange(n, dtype=float)

@@ -10,17 +10,19 @@
 // S = 1 in the continuum (∫ r W'(r) d^2r = -2) and differs from 1 by the kernel gradient's
 // discretization error at the particles' h/dx: 0.991 in the drops' liquid at h/dx = 3.39, a value
 // ADKE keeps at every resolution. The cohesion's pair force 2 alpha m_i m_j grad W^H carries
-// -alpha (m n) rho^H (its long kernel's own factor is 1 to 1e-4 at H/dx >= 6), so the dynamics'
-// pressure across a line is (m n / rho_i) p_t,i with
+// -alpha (m n) rho^H (its long kernel's own factor is 1 to 1e-3 at H/dx >= 6 and to 1e-4 from 10
+// on, Lucy's the larger), so the dynamics' pressure across a line is (m n / rho_i) p_t,i with
 //
 //   p_t,i = S_i p_rep(rho_i, T_i) - alpha rho_i rho^H_i.
 //
-// The common factor m n / rho_i (1 - 0.3 % on a square lattice at h/dx = 3.39) multiplies p_t as
-// a whole, 0.04-0.25 in the liquid against p_rep ~ 4.8, and is left out. The vdW pressure at the
-// particle's density, p_rep - alpha rho rho^H, leaves S out instead: in equilibrium the liquid sits
-// where S p_rep balances the cohesion, 0.2 % denser than the theory's, and p_rep is then
-// (1/S - 1) p_rep ~ 0.045 above the pressure that holds the drop, 20-30 % of sigma/R for the drops
-// of the default box (docs/resolution_study.md, "Two Young-Laplace pressures").
+// The common factor m n / rho_i = 1/Z (Z = 1.0025-1.003 in the drops' liquid, the density sum's own
+// lattice error) multiplies p_t as a whole, 0.04-0.25 in the liquid against p_rep ~ 4.8, and is
+// left out. The vdW pressure at the particle's density, p_rep - alpha rho rho^H, leaves S out
+// instead. The EOS reads the density sum, Z times the mass density, and the pair force carries S of
+// it: (S/Z) p_rep(Z rho) is p_rep(rho) to 0.1 % in the liquid, so the liquid is not compressed,
+// and p_rep(rho_i) is (1 - S) p_rep ~ 0.044 above the pressure that holds the drop, 20-30 % of
+// sigma/R for the drops of the default box (docs/resolution_study.md, "Two Young-Laplace
+// pressures").
 #pragma once
 
 #include "vdwsph/kernel.hpp"
