@@ -172,3 +172,53 @@ BOOST_AUTO_TEST_CASE(a_value_that_is_not_a_number_is_refused) {
   BOOST_TEST(std::isfinite(
       transmitted_pressure(s, KernelType::wendland_c2, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0).sigma));
 }
+
+// The partners come from a cell grid (cells of side >= the largest h). On a jittered scatter with h
+// varying by a factor 2 the grid must find every partner: the snapshot's rho, summed here over all
+// pairs, is rebuilt to 1e-9 (else transmitted_pressure throws), and the mean S over the liquid
+// circle equals the all-pairs sum to round-off. In a box of fewer than 3 cells a side (L = 4,
+// h = 1.5) every pair is visited once, and the lattice identity holds.
+BOOST_AUTO_TEST_CASE(the_cell_grid_finds_every_partner) {
+  const KernelType kernel = KernelType::wendland_c2;
+  Snapshot s = lattice(24, 0.5, 3.0, kernel);
+  const double L = s.box_length;
+  unsigned state = 12345u;
+  auto uniform = [&] { // a small LCG: the test needs no quality, only a fixed sequence
+    state = 1664525u * state + 1013904223u;
+    return static_cast<double>(state >> 8) / 16777216.0;
+  };
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    s.x[i] = std::fmod(s.x[i] + 0.2 * (uniform() - 0.5) + L, L);
+    s.y[i] = std::fmod(s.y[i] + 0.2 * (uniform() - 0.5) + L, L);
+    s.h[i] = 0.5 * (2.0 + 2.0 * uniform()); // 1 ... 2: h_max / L = 1/6, six cells a side
+  }
+  auto image = [&](double d) { return d - L * std::round(d / L); };
+  double S_all = 0.0;
+  std::size_t rows = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    double rho = 0.0, virial = 0.0;
+    for (std::size_t j = 0; j < s.x.size(); ++j) {
+      const double r = std::hypot(image(s.x[j] - s.x[i]), image(s.y[j] - s.y[i]));
+      const double h = 0.5 * (s.h[i] + s.h[j]);
+      rho += s.mass[j] * kernel_w(kernel, r, h);
+      virial += s.mass[j] * r * kernel_dw_dr(kernel, r, h);
+    }
+    s.rho[i] = rho;
+    if (std::hypot(image(s.x[i] - 6.0), image(s.y[i] - 6.0)) <= 2.0) {
+      S_all += -virial / (2.0 * rho);
+      ++rows;
+    }
+  }
+  const TransmittedPressure t =
+      transmitted_pressure(s, kernel, alpha, 6.0, 6.0, 2.0, 4.0, 5.0, 3.0);
+  BOOST_TEST(t.max_rel_density_mismatch < 1e-12); // round-off of the sums in another order
+  BOOST_TEST(std::fabs(t.S_liquid - S_all / static_cast<double>(rows)) < 1e-12);
+
+  const Snapshot small = lattice(8, 0.5, 3.0, kernel); // L = 4, h = 1.5: two cells a side
+  const double p_rep = small.p[0] + alpha * small.rho[0] * small.rho[0];
+  const TransmittedPressure u =
+      transmitted_pressure(small, kernel, alpha, 2.0, 2.0, 1.0, 1.2, 1.8, 1.0);
+  const double mn_over_rho = small.mass[0] / (0.5 * 0.5) / small.rho[0];
+  BOOST_TEST(std::fabs(u.S_liquid * mn_over_rho * p_rep - force_across_line(small, kernel, p_rep)) <
+             1e-10 * p_rep);
+}

@@ -1,18 +1,75 @@
 // Young-Laplace with the transmitted pressure; see transmitted_pressure.hpp.
 #include "vdwsph/analysis/transmitted_pressure.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace vdw {
 
 namespace {
 
 double min_image(double d, double L) { return d - L * std::round(d / L); }
+
+// Square cells of side >= the largest h: a partner within h_ij <= max h of a particle lies in the
+// 3 x 3 cells around the particle's own. Fewer than 3 cells a side would visit a cell twice: then
+// every particle is visited, once.
+class CellGrid {
+public:
+  CellGrid(const std::vector<double> &x, const std::vector<double> &y, double L, double h_max)
+      : n_(x.size()),
+        // At most ~N cells: a finer grid than the particles only costs memory.
+        side_(std::max(
+            1, static_cast<int>(std::min(L / h_max, std::sqrt(static_cast<double>(n_)) + 1.0)))),
+        L_(L), start_(static_cast<std::size_t>(side_) * side_ + 1, 0), members_(n_) {
+    if (side_ < 3)
+      return;
+    std::vector<std::size_t> cell(n_);
+    for (std::size_t i = 0; i < n_; ++i)
+      ++start_[(cell[i] = index(x[i], y[i])) + 1];
+    for (std::size_t c = 1; c < start_.size(); ++c)
+      start_[c] += start_[c - 1];
+    std::vector<std::size_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < n_; ++i)
+      members_[fill[cell[i]]++] = i;
+  }
+
+  template <class F> void each_near(double x, double y, F &&f) const {
+    if (side_ < 3) {
+      for (std::size_t j = 0; j < n_; ++j)
+        f(j);
+      return;
+    }
+    const int cx = coordinate(x), cy = coordinate(y);
+    for (int a = -1; a <= 1; ++a)
+      for (int b = -1; b <= 1; ++b) {
+        const std::size_t c = static_cast<std::size_t>((cx + a + side_) % side_) * side_ +
+                              static_cast<std::size_t>((cy + b + side_) % side_);
+        for (std::size_t k = start_[c]; k < start_[c + 1]; ++k)
+          f(members_[k]);
+      }
+  }
+
+private:
+  int coordinate(double v) const {
+    const double w = v - L_ * std::floor(v / L_); // in [0, L], L itself by rounding
+    return std::min(side_ - 1, static_cast<int>(w / L_ * side_));
+  }
+  std::size_t index(double x, double y) const {
+    return static_cast<std::size_t>(coordinate(x)) * side_ +
+           static_cast<std::size_t>(coordinate(y));
+  }
+
+  std::size_t n_;
+  int side_;
+  double L_;
+  std::vector<std::size_t> start_, members_;
+};
 
 std::string value_error(std::size_t i, const char *name, double v, const char *allowed) {
   std::ostringstream msg;
@@ -56,6 +113,7 @@ TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel
   double S_sum[2] = {0.0, 0.0}, p_sum[2] = {0.0, 0.0};
   std::size_t count[2] = {0, 0};
   double min_H_over_dx = HUGE_VAL;
+  const CellGrid grid(snap.x, snap.y, L, *std::max_element(snap.h.begin(), snap.h.end()));
   for (std::size_t i = 0; i < n; ++i) {
     const double ri = std::hypot(min_image(snap.x[i] - cx, L), min_image(snap.y[i] - cy, L));
     const int region = ri <= r_liquid ? 0 : (ri >= ring_inner && ri < ring_outer ? 1 : -1);
@@ -67,16 +125,16 @@ TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel
         throw std::invalid_argument(value_error(i, name, v, "must be finite"));
     }
     double rho_sum = 0.0, virial = 0.0;
-    for (std::size_t j = 0; j < n; ++j) {
+    grid.each_near(snap.x[i], snap.y[i], [&](std::size_t j) {
       const double h_ij = 0.5 * (snap.h[i] + snap.h[j]);
       const double dx = min_image(snap.x[j] - snap.x[i], L),
                    dy = min_image(snap.y[j] - snap.y[i], L);
       const double r = std::hypot(dx, dy);
       if (r >= h_ij)
-        continue;
+        return;
       rho_sum += snap.mass[j] * kernel_w(kernel, r, h_ij);
       virial += snap.mass[j] * r * kernel_dw_dr(kernel, r, h_ij);
-    }
+    });
     // Not fmax, which drops a NaN: a mismatch that is not a number must fail the check below.
     if (const double mismatch = std::fabs(rho_sum / snap.rho[i] - 1.0);
         !(mismatch <= out.max_rel_density_mismatch))
