@@ -10,7 +10,7 @@
 // S = 1 in the continuum (∫ r W'(r) d^2r = -2) and differs from 1 by the kernel gradient's
 // discretization error at the particles' h/dx: 0.991 in the drops' liquid at h/dx = 3.39, a value
 // ADKE keeps at every resolution. The cohesion's pair force 2 alpha m_i m_j grad W^H carries
-// -alpha (m n) rho^H (its long kernel's own factor is 1 to 1e-3 at H/dx >= 6 and to 1e-4 from 10
+// -alpha (m n) rho^H (its long kernel's own factor is 1 to 1e-3 at H/dx >= 6 and to ~1e-4 from 10
 // on, Lucy's the larger), so the dynamics' pressure across a line is (m n / rho_i) p_t,i with
 //
 //   p_t,i = S_i p_rep(rho_i, T_i) - alpha rho_i rho^H_i.
