@@ -1,4 +1,4 @@
-// SIGINT/SIGTERM -> a process-wide stop request; see interrupt.hpp.
+// SIGINT/SIGTERM/SIGUSR1 -> a process-wide stop request; see interrupt.hpp.
 #include "vdwsph/interrupt.hpp"
 
 #include <atomic>
@@ -19,6 +19,12 @@ static_assert(std::atomic<int>::is_always_lock_free);
 
 extern "C" void on_stop_signal(int signal) { g_signal.store(signal, std::memory_order_relaxed); }
 
+// A stop as by SIGTERM, unless a stop is already requested (whose signal then stays the cause).
+extern "C" void on_stop_request(int) {
+  int none = 0;
+  g_signal.compare_exchange_strong(none, SIGTERM, std::memory_order_relaxed);
+}
+
 } // namespace
 
 void install_signal_handlers() {
@@ -33,6 +39,12 @@ void install_signal_handlers() {
     if (sigaction(s, &sa, nullptr) != 0)
       throw std::runtime_error("cannot install the handler of signal " + std::to_string(s) + ": " +
                                std::strerror(errno));
+  // SIGUSR1 keeps its handler: a repeat must not end a run that is writing its checkpoint.
+  sa.sa_handler = on_stop_request;
+  sa.sa_flags = SA_RESTART;
+  if (sigaction(SIGUSR1, &sa, nullptr) != 0)
+    throw std::runtime_error("cannot install the handler of signal " + std::to_string(SIGUSR1) +
+                             ": " + std::strerror(errno));
 }
 
 int interrupt_signal() { return g_signal.load(std::memory_order_relaxed); }

@@ -289,10 +289,12 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
       running[pid] = {pl, Clock::now()};
     }
     if (interrupt_requested() && !forwarded) {
-      // The children of a terminal's Ctrl-C got the signal themselves; a `kill` of this process
-      // alone reaches only us, so pass it on. Each child checkpoints and exits.
+      // A `kill` of this process alone reaches only us, so pass the stop on, as SIGUSR1: a signal
+      // to the process group (Ctrl-C, a scheduler's SIGTERM to the job) reached the children
+      // already, and a second SIGINT or SIGTERM would end them mid-checkpoint (interrupt.hpp).
+      // Each child checkpoints and exits 143.
       for (auto &[pid, r] : running)
-        kill(pid, interrupt_signal());
+        kill(pid, SIGUSR1);
       forwarded = true;
       if (opt.log)
         *opt.log << "sweep interrupted: waiting for " << running.size()
