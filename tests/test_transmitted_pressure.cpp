@@ -70,20 +70,24 @@ double force_across_line(const Snapshot &s, KernelType kernel, double p_rep) {
   return -fx / L;
 }
 
+// S_i (m n / rho) p_rep against the force counted across the line, for lattice(.., 0.5, ..):
+// an exact identity on a lattice (number density n = 1/dx^2), to the round-off of the sums.
+void check_force_identity(const Snapshot &s, KernelType kernel, const TransmittedPressure &t) {
+  const double p_rep = s.p[0] + alpha * s.rho[0] * s.rho[0];
+  const double mn_over_rho = s.mass[0] / (0.5 * 0.5) / s.rho[0];
+  BOOST_TEST(std::fabs(t.S_liquid * mn_over_rho * p_rep - force_across_line(s, kernel, p_rep)) <
+             1e-10 * p_rep);
+}
+
 } // namespace
 
 BOOST_AUTO_TEST_CASE(pressure_factor_is_the_force_carried_across_a_line) {
   for (KernelType kernel : {KernelType::wendland_c2, KernelType::lucy})
     for (double ratio : {2.5, 3.39, 4.0}) {
       const Snapshot s = lattice(24, 0.5, ratio, kernel);
-      const double p_rep = s.p[0] + alpha * s.rho[0] * s.rho[0];
       const TransmittedPressure t =
           transmitted_pressure(s, kernel, alpha, 6.0, 6.0, 2.0, 4.0, 5.0, 3.0);
-      // An exact identity on a lattice (number density n = 1/dx^2): round-off of the ~ 10^4-term
-      // sums.
-      const double mn_over_rho = s.mass[0] / (0.5 * 0.5) / s.rho[0];
-      BOOST_TEST(std::fabs(t.S_liquid * mn_over_rho * p_rep - force_across_line(s, kernel, p_rep)) <
-                 1e-10 * p_rep);
+      check_force_identity(s, kernel, t);
       BOOST_TEST(std::fabs(t.S_liquid - t.S_vapor) < 1e-12);
       BOOST_TEST(t.max_rel_density_mismatch < 1e-12);
     }
@@ -215,10 +219,6 @@ BOOST_AUTO_TEST_CASE(the_cell_grid_finds_every_partner) {
   BOOST_TEST(std::fabs(t.S_liquid - S_all / static_cast<double>(rows)) < 1e-12);
 
   const Snapshot small = lattice(8, 0.5, 3.0, kernel); // L = 4, h = 1.5: two cells a side
-  const double p_rep = small.p[0] + alpha * small.rho[0] * small.rho[0];
-  const TransmittedPressure u =
-      transmitted_pressure(small, kernel, alpha, 2.0, 2.0, 1.0, 1.2, 1.8, 1.0);
-  const double mn_over_rho = small.mass[0] / (0.5 * 0.5) / small.rho[0];
-  BOOST_TEST(std::fabs(u.S_liquid * mn_over_rho * p_rep - force_across_line(small, kernel, p_rep)) <
-             1e-10 * p_rep);
+  check_force_identity(small, kernel,
+                       transmitted_pressure(small, kernel, alpha, 2.0, 2.0, 1.0, 1.2, 1.8, 1.0));
 }
