@@ -2,8 +2,8 @@
 //
 //   vdwsph run CASE [-o DIR] [--force] [--set section.key=value ...] [-q] [--json]
 //   vdwsph run --restart DIR/checkpoint.h5 [--set time.t_end=... | output.*=...] [-q] [--json]
-//   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run] [--report-only [--results CSV]]
-//                      [--theory]
+//   vdwsph sweep SWEEP.toml [-o DIR] [-j JOBS] [--force] [--dry-run]
+//                [--report-only [--results CSV]] [--theory]
 //   vdwsph sweep SWEEP.toml --list [--json]
 //   vdwsph sweep SWEEP.toml --point K|NAME|--shard I/N [-o DIR] [-j JOBS] [--force] [--dry-run]
 //   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
@@ -43,8 +43,8 @@
 
 namespace {
 
-void print_finished(const vdw::RunSummary& summary) {
-  const auto& st = summary.stats;
+void print_finished(const vdw::RunSummary &summary) {
+  const auto &st = summary.stats;
   std::cerr << "finished (" << summary.integrator << "): t = " << summary.t_end << ", " << st.steps
             << " steps (" << st.rejected_steps << " rejected"
             << (st.convergence_failures > 0
@@ -56,7 +56,7 @@ void print_finished(const vdw::RunSummary& summary) {
 }
 
 // The run's statistics and, when the case asks for it, the analysis of its last snapshot.
-int report(const vdw::Case& c, const vdw::RunSummary& summary, const std::string& out_dir,
+int report(const vdw::Case &c, const vdw::RunSummary &summary, const std::string &out_dir,
            bool json) {
   print_finished(summary);
   nlohmann::json out{{"run", vdw::to_json(summary)}};
@@ -80,8 +80,8 @@ void install_signal_handlers() {
   vdw::install_signal_handlers();
 }
 
-int run_command(const std::string& case_file, std::string out_dir,
-                const std::vector<std::string>& sets, bool force, bool quiet, bool json) {
+int run_command(const std::string &case_file, std::string out_dir,
+                const std::vector<std::string> &sets, bool force, bool quiet, bool json) {
   const vdw::Case c = vdw::load_case(case_file, sets);
   if (out_dir.empty())
     out_dir = "runs/" + c.name;
@@ -110,8 +110,8 @@ int run_command(const std::string& case_file, std::string out_dir,
 #endif
 }
 
-int restart_command(const std::string& checkpoint, const std::vector<std::string>& sets,
-                    bool quiet, bool json) {
+int restart_command(const std::string &checkpoint, const std::vector<std::string> &sets, bool quiet,
+                    bool json) {
   const vdw::Restart r = vdw::load_restart(checkpoint, sets);
   vdw::RunOptions opt;
   opt.log = quiet ? nullptr : &std::cerr;
@@ -137,20 +137,20 @@ int sweep_exit_status(const vdw::SweepSummary &sum) {
 
 } // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char **argv) {
 #ifdef VDWSPH_MPI
   vdw::mpi::Environment mpi(&argc, &argv);
 #endif
   CLI::App app{"vdwsph: SPH of van der Waals liquid drops with a Korteweg capillary stress"};
   app.require_subcommand(1);
 
-  auto* run = app.add_subcommand("run", "run a case file (TOML)");
+  auto *run = app.add_subcommand("run", "run a case file (TOML)");
   std::string case_file, out_dir;
   std::vector<std::string> sets;
   bool force = false, quiet = false;
   std::string restart;
-  auto* case_opt = run->add_option("case", case_file, "case file (not with --restart)");
-  auto* restart_opt = run->add_option(
+  auto *case_opt = run->add_option("case", case_file, "case file (not with --restart)");
+  auto *restart_opt = run->add_option(
       "--restart", restart, "continue the run of a checkpoint (DIR/checkpoint.h5, or DIR)");
   case_opt->excludes(restart_opt);
   run->add_option("-o,--output", out_dir, "output folder (default runs/<case.name>)");
@@ -160,7 +160,8 @@ int main(int argc, char** argv) {
   bool run_json = false;
   run->add_flag("--json", run_json, "print run statistics and analysis as JSON on stdout");
 
-  auto* study = app.add_subcommand("study", "integrator studies: convergence, work-precision, stability");
+  auto *study =
+      app.add_subcommand("study", "integrator studies: convergence, work-precision, stability");
   std::string study_name, study_case = default_case_file().string();
   std::string study_out;
   std::vector<std::string> study_sets;
@@ -192,8 +193,9 @@ int main(int argc, char** argv) {
   study->add_flag("--reanalyze", study_reanalyze,
                   "work-precision: recompute part (b)'s winners from the -o folder, run nothing");
 
-  auto* sweep = app.add_subcommand(
-      "sweep", "run a sweep file (template + grid): many drops, results.csv and the paper's figures");
+  auto *sweep = app.add_subcommand(
+      "sweep",
+      "run a sweep file (template + grid): many drops, results.csv and the paper's figures");
   std::string sweep_file, sweep_out;
   int sweep_jobs = -1;
   bool sweep_force = false, sweep_dry = false, sweep_report_only = false;
@@ -220,18 +222,20 @@ int main(int argc, char** argv) {
   sweep->add_option("--shard", sweep_shard,
                     "run the points with index % N == I only (I/N); no results.csv");
 
-  auto* integrators = app.add_subcommand("integrators", "list the time integrators and ERK tables");
+  auto *integrators = app.add_subcommand("integrators", "list the time integrators and ERK tables");
 
-  auto* analyze = app.add_subcommand("analyze", "analyze a run folder (last snapshot) or a snapshot");
+  auto *analyze =
+      app.add_subcommand("analyze", "analyze a run folder (last snapshot) or a snapshot");
   std::string target;
   bool json = false, no_plots = false, analyze_theory = false;
   analyze->add_option("target", target, "run folder or snap_*.h5part")->required();
-  analyze->add_flag("--theory", analyze_theory,
-                    "add the finite-drop theory of this drop at its T_l (docs/finite_drop_theory.md)");
+  analyze->add_flag(
+      "--theory", analyze_theory,
+      "add the finite-drop theory of this drop at its T_l (docs/finite_drop_theory.md)");
   analyze->add_flag("--json", json, "print the analysis as JSON on stdout");
   analyze->add_flag("--no-plots", no_plots, "do not write PNG plots");
 
-  auto* phase = app.add_subcommand("phase-diagram", "binodal and spinodal of the vdW fluid");
+  auto *phase = app.add_subcommand("phase-diagram", "binodal and spinodal of the vdW fluid");
   vdw::PhaseDiagramRequest phase_rq;
   std::string T_min;
   phase->add_flag("--csv", phase_rq.csv, "CSV on stdout (binodal, blank line, spinodal)");
@@ -246,7 +250,7 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::ParseError &e) {
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }
@@ -280,8 +284,8 @@ int main(int argc, char** argv) {
         ro.out_dir = study_out.empty() ? "studies/resolution" : study_out;
         ro.executable = std::filesystem::read_symlink("/proc/self/exe");
         ro.levels = study_levels;
-        ro.mode = study_mode == "paper" ? vdw::ResolutionMode::paper
-                                        : vdw::ResolutionMode::converging;
+        ro.mode =
+            study_mode == "paper" ? vdw::ResolutionMode::paper : vdw::ResolutionMode::converging;
         ro.report_only = study_report_only;
         ro.log = &std::cerr;
         vdw::resolution_study(ro);
@@ -325,8 +329,7 @@ int main(int argc, char** argv) {
         throw vdw::CaseError("--theory analyzes the gathered points: it does not apply with "
                              "--point, --shard or --dry-run");
       if (sweep_list && (point || shard || sweep_report_only || sweep_dry || sweep_force ||
-                         sweep_theory ||
-                         sweep_jobs >= 0 || !sweep_out.empty()))
+                         sweep_theory || sweep_jobs >= 0 || !sweep_out.empty()))
         throw vdw::CaseError("--list prints the points and runs nothing: it takes the sweep "
                              "file and --json only");
       const vdw::Sweep sw = vdw::load_sweep(sweep_file);
@@ -416,21 +419,21 @@ int main(int argc, char** argv) {
       vdw::write_phase_diagram(phase_rq, std::cout);
       return 0;
     }
-  } catch (const vdw::RunInterrupted& e) {
+  } catch (const vdw::RunInterrupted &e) {
     const std::string file = e.summary().checkpoint.string();
     std::cerr << "vdwsph: " << e.what() << "; continue with: vdwsph run --restart " << file << "\n";
     return 128 + e.signal();
-  } catch (const vdw::CaseError& e) {
+  } catch (const vdw::CaseError &e) {
     std::cerr << "vdwsph: error: " << e.what() << "\n";
     return 2;
-  } catch (const vdw::PhysicsFault& e) {
+  } catch (const vdw::PhysicsFault &e) {
     std::cerr << "vdwsph: the run stopped: " << e.what() << "\n";
     return 1;
-  } catch (const std::bad_alloc&) {
+  } catch (const std::bad_alloc &) {
     std::cerr << "vdwsph: error: out of memory: the run needed more memory than the system "
                  "gave it (docs/robustness.md, \"Limits of a run\")\n";
     return 1;
-  } catch (const std::exception& e) {
+  } catch (const std::exception &e) {
     std::cerr << "vdwsph: error: " << e.what() << "\n";
     return 1;
   }

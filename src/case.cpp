@@ -23,7 +23,7 @@ namespace vdw {
 
 namespace {
 
-std::string where(const std::string& source, const toml::node* node) {
+std::string where(const std::string &source, const toml::node *node) {
   std::ostringstream s;
   s << source;
   if (node && node->source().begin.line > 0)
@@ -34,15 +34,15 @@ std::string where(const std::string& source, const toml::node* node) {
 // Reads typed keys from the table, remembers which were read, and records the echo.
 class Reader {
 public:
-  Reader(toml::table& root, std::string source, std::map<std::string, const toml::node*>& origin)
+  Reader(toml::table &root, std::string source, std::map<std::string, const toml::node *> &origin)
       : root_(root), source_(std::move(source)), origin_(origin) {}
 
   template <class T, class Check>
-  void get(const std::string& section, const std::string& key, T& value, Check&& check,
-           const char* allowed, std::map<std::string, std::string>& echo) {
+  void get(const std::string &section, const std::string &key, T &value, Check &&check,
+           const char *allowed, std::map<std::string, std::string> &echo) {
     const std::string path = section + "." + key;
     used_.insert(path);
-    const toml::node* node = root_.at_path(path).node();
+    const toml::node *node = root_.at_path(path).node();
     if (node) {
       std::optional<T> v;
       if constexpr (std::is_same_v<T, double>) {
@@ -74,20 +74,20 @@ public:
     echo[path] = echo_text(value);
   }
 
-  [[noreturn]] void fail(const std::string& path, const toml::node* node, const std::string& given,
-                         const std::string& allowed) const {
+  [[noreturn]] void fail(const std::string &path, const toml::node *node, const std::string &given,
+                         const std::string &allowed) const {
     auto it = origin_.find(path);
     const std::string src = it != origin_.end() ? "--set" : where(source_, node);
     throw CaseError(src + ": key '" + path + "' = " + given + ": " + allowed);
   }
 
   void reject_unknown() const {
-    for (auto&& [section, node] : root_) {
+    for (auto &&[section, node] : root_) {
       const std::string s(section.str());
       if (!node.is_table())
         throw CaseError(where(source_, &node) + ": top-level key '" + s +
                         "' is not a section; allowed sections: " + known_sections());
-      for (auto&& [key, sub] : *node.as_table()) {
+      for (auto &&[key, sub] : *node.as_table()) {
         const std::string path = s + "." + std::string(key.str());
         if (!used_.count(path))
           throw CaseError((origin_.count(path) ? std::string("--set") : where(source_, &sub)) +
@@ -97,35 +97,35 @@ public:
   }
 
 private:
-  toml::table& root_;
+  toml::table &root_;
   std::string source_;
-  std::map<std::string, const toml::node*>& origin_;
+  std::map<std::string, const toml::node *> &origin_;
   std::set<std::string> used_;
 
   std::string known_sections() const {
     std::set<std::string> s;
-    for (auto& p : used_)
+    for (auto &p : used_)
       s.insert(p.substr(0, p.find('.')));
     std::string out;
-    for (auto& x : s)
+    for (auto &x : s)
       out += (out.empty() ? "" : ", ") + x;
     return out;
   }
-  std::string suggestion(const std::string& section) const {
+  std::string suggestion(const std::string &section) const {
     std::string keys;
-    for (auto& p : used_)
+    for (auto &p : used_)
       if (p.rfind(section + ".", 0) == 0)
         keys += (keys.empty() ? "" : ", ") + p.substr(section.size() + 1);
     if (keys.empty())
       return "; allowed sections: " + known_sections();
     return "; allowed keys in [" + section + "]: " + keys;
   }
-  static std::string text(const toml::node& n) {
+  static std::string text(const toml::node &n) {
     std::ostringstream s;
-    n.visit([&](auto&& v) { s << v; });
+    n.visit([&](auto &&v) { s << v; });
     return s.str();
   }
-  template <class T> static std::string echo_text(const T& v) {
+  template <class T> static std::string echo_text(const T &v) {
     std::ostringstream s;
     if constexpr (std::is_same_v<T, bool>)
       s << (v ? "true" : "false");
@@ -137,7 +137,7 @@ private:
       s << v;
     return s.str();
   }
-  template <class T> static const char* type_name() {
+  template <class T> static const char *type_name() {
     if constexpr (std::is_same_v<T, bool>)
       return "a boolean (true or false)";
     else if constexpr (std::is_same_v<T, double>)
@@ -149,8 +149,8 @@ private:
   }
 };
 
-void apply_override(toml::table& root, const std::string& assignment,
-                    std::map<std::string, const toml::node*>& origin) {
+void apply_override(toml::table &root, const std::string &assignment,
+                    std::map<std::string, const toml::node *> &origin) {
   const auto eq = assignment.find('=');
   const std::string path = eq == std::string::npos ? "" : assignment.substr(0, eq);
   const auto dot = path.find('.');
@@ -161,7 +161,7 @@ void apply_override(toml::table& root, const std::string& assignment,
   toml::table parsed;
   try {
     parsed = toml::parse("v = " + value);
-  } catch (const toml::parse_error&) {
+  } catch (const toml::parse_error &) {
     // Digits that TOML cannot hold are a number out of range, not a bare word.
     if (value.find_first_not_of("+-0123456789_") == std::string::npos &&
         value.find_first_of("0123456789") != std::string::npos)
@@ -176,7 +176,7 @@ void apply_override(toml::table& root, const std::string& assignment,
                     "' must be a single TOML value (one --set per key)");
   if (!root.contains(section))
     root.insert(section, toml::table{});
-  auto* tbl = root[section].as_table();
+  auto *tbl = root[section].as_table();
   if (!tbl)
     throw CaseError("--set '" + assignment + "': '" + section + "' is not a section");
   tbl->insert_or_assign(key, *parsed.get("v"));
@@ -185,12 +185,12 @@ void apply_override(toml::table& root, const std::string& assignment,
 
 std::string erk_table_names() {
   std::string s = "allowed (vdwsph integrators lists them): ";
-  for (const auto& t : erk_tables())
+  for (const auto &t : erk_tables())
     s += t.name + (&t == &erk_tables().back() ? "" : ", ");
   return s;
 }
 
-template <class T> auto positive = [](const T& v) { return v > T{0}; };
+template <class T> auto positive = [](const T &v) { return v > T{0}; };
 
 // case.name becomes a folder name (runs/<name>) and an HDF5 attribute: a single path component.
 constexpr std::size_t kMaxNameBytes = 255; // NAME_MAX of Linux file systems
@@ -225,24 +225,24 @@ std::string num6(double v) {
 
 } // namespace
 
-Case parse_case(const std::string& toml_text, const std::string& source_name,
-                const std::vector<std::string>& overrides) {
+Case parse_case(const std::string &toml_text, const std::string &source_name,
+                const std::vector<std::string> &overrides) {
   toml::table root;
   try {
     root = toml::parse(toml_text, source_name);
-  } catch (const toml::parse_error& e) {
+  } catch (const toml::parse_error &e) {
     std::ostringstream s;
     s << source_name << ":" << e.source().begin.line << ": TOML syntax error: " << e.description();
     throw CaseError(s.str());
   }
-  std::map<std::string, const toml::node*> origin;
-  for (auto& o : overrides)
+  std::map<std::string, const toml::node *> origin;
+  for (auto &o : overrides)
     apply_override(root, o, origin);
 
   Case c;
   c.file = source_name;
-  auto& m = c.model;
-  auto& e = c.echo;
+  auto &m = c.model;
+  auto &e = c.echo;
   Reader r(root, source_name, origin);
   r.get("case", "name", c.name, safe_name,
         "must be 1 to 255 characters from A-Z a-z 0-9 . _ + -, not starting with '.' or '-' "
@@ -256,9 +256,11 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("lattice", "nx", c.lattice.nx, positive<int>, "must be an integer >= 1", e);
   r.get("lattice", "ny", c.lattice.ny, positive<int>, "must be an integer >= 1", e);
   r.get("lattice", "spacing", c.lattice.spacing, finite_positive, "must be > 0", e);
-  r.get("lattice", "jitter", c.lattice.jitter, [](double v) { return v >= 0.0 && v < 1.0; },
-        "must be in [0, 1) (fraction of the spacing)", e);
-  r.get("lattice", "seed", c.lattice.seed, [](std::uint64_t) { return true; }, "", e);
+  r.get(
+      "lattice", "jitter", c.lattice.jitter, [](double v) { return v >= 0.0 && v < 1.0; },
+      "must be in [0, 1) (fraction of the spacing)", e);
+  r.get(
+      "lattice", "seed", c.lattice.seed, [](std::uint64_t) { return true; }, "", e);
 
   r.get("fluid", "mass", c.mass, finite_positive, "must be > 0", e);
   r.get("fluid", "kB", m.eos.kB, finite_positive, "must be > 0", e);
@@ -282,8 +284,8 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
       e);
   m.conduction_form = conduction_form == "flux" ? ConductionForm::flux : ConductionForm::pairwise;
   r.get("korteweg", "K", m.K, non_negative, "must be >= 0", e);
-  r.get("artificial_viscosity", "alpha", m.artificial_viscosity.alpha, non_negative,
-        "must be >= 0", e);
+  r.get("artificial_viscosity", "alpha", m.artificial_viscosity.alpha, non_negative, "must be >= 0",
+        e);
   r.get("artificial_viscosity", "beta", m.artificial_viscosity.beta, non_negative, "must be >= 0",
         e);
 
@@ -298,11 +300,13 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
 
   r.get("adke", "enabled", m.adke.enabled, any_bool, "", e);
   r.get("adke", "k", m.adke.k, finite_positive, "must be > 0", e);
-  r.get("adke", "epsilon", m.adke.epsilon, [](double v) { return v >= 0.0 && v <= 1.0; },
-        "must be in [0, 1]", e);
+  r.get(
+      "adke", "epsilon", m.adke.epsilon, [](double v) { return v >= 0.0 && v <= 1.0; },
+      "must be in [0, 1]", e);
   r.get("adke", "lambda_min", m.adke.lambda_min, non_negative, "must be >= 0", e);
-  r.get("adke", "lambda_max", m.adke.lambda_max, [](double v) { return v > 0.0; },
-        "must be > 0 (inf: only the box cap L/(2 H0) applies)", e);
+  r.get(
+      "adke", "lambda_max", m.adke.lambda_max, [](double v) { return v > 0.0; },
+      "must be > 0 (inf: only the box cap L/(2 H0) applies)", e);
   r.get("adke", "reference_density", m.adke.reference_density, non_negative,
         "must be >= 0 (0: the geometric mean of Eq. 24)", e);
   r.get("adke", "pilot_h", m.adke.pilot_h, non_negative, "must be >= 0 (0: kernel.h0)", e);
@@ -322,21 +326,23 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
       [](const std::string &s) { return find_integrator(s).has_value(); },
       integrators_allowed.c_str(), e);
   c.time.integrator = *find_integrator(integrator);
-  r.get("time", "erk_table", c.time.erk_table,
-        [](const std::string& s) {
-          for (const auto& t : erk_tables())
-            if (t.name == s)
-              return true;
-          return false;
-        },
-        erk_table_names().c_str(), e);
+  r.get(
+      "time", "erk_table", c.time.erk_table,
+      [](const std::string &s) {
+        for (const auto &t : erk_tables())
+          if (t.name == s)
+            return true;
+        return false;
+      },
+      erk_table_names().c_str(), e);
   r.get("time", "adaptive", c.time.adaptive, any_bool, "", e);
   r.get("time", "rtol", c.time.rtol, finite_positive, "must be > 0", e);
   r.get("time", "atol_position", c.time.atol_position, finite_positive, "must be > 0", e);
   r.get("time", "atol_velocity", c.time.atol_velocity, finite_positive, "must be > 0", e);
   r.get("time", "atol_energy", c.time.atol_energy, finite_positive, "must be > 0", e);
-  r.get("time", "max_steps", c.time.max_steps, [](long v) { return v > 0; },
-        "must be an integer >= 1", e);
+  r.get(
+      "time", "max_steps", c.time.max_steps, [](long v) { return v > 0; },
+      "must be an integer >= 1", e);
   r.get(
       "time", "anderson_depth", c.time.anderson_depth, [](long v) { return v >= 0 && v <= 16; },
       "must be an integer in [0, 16]", e);
@@ -344,13 +350,13 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.get("time", "t_end", c.time.t_end, finite_positive, "must be > 0", e);
 
   r.get("output", "snapshot_every", c.output.snapshot_every, finite_positive, "must be > 0", e);
-  r.get("output", "diagnostics_every", c.output.diagnostics_every, finite_positive,
-        "must be > 0", e);
+  r.get("output", "diagnostics_every", c.output.diagnostics_every, finite_positive, "must be > 0",
+        e);
   r.get("output", "splash", c.output.splash, any_bool, "", e);
   r.get("output", "analyze", c.output.analyze, any_bool, "", e);
   r.get("output", "plots", c.output.plots, any_bool, "", e);
 
-  auto& eq = c.equilibrium;
+  auto &eq = c.equilibrium;
   auto fraction = [](double v) { return std::isfinite(v) && v > 0.0 && v < 1.0; };
   r.get("equilibrium", "enabled", eq.enabled, any_bool, "", e);
   r.get("equilibrium", "stop", eq.stop, any_bool, "", e);
@@ -365,8 +371,8 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
   r.reject_unknown();
 
   // Checks that relate several keys.
-  auto node = [&](const char* path) { return root.at_path(path).node(); };
-  auto fail = [&](const char* path, const std::string& given, const std::string& allowed) {
+  auto node = [&](const char *path) { return root.at_path(path).node(); };
+  auto fail = [&](const char *path, const std::string &given, const std::string &allowed) {
     r.fail(path, node(path), given, allowed);
   };
   m.T_isothermal = c.T0;
@@ -426,7 +432,8 @@ Case parse_case(const std::string& toml_text, const std::string& source_name,
          "the pilot smoothing length must not exceed half the box, box.L / 2 = " +
              num6(m.box.L / 2));
   if (m.adke.lambda_min > m.adke.lambda_max)
-    fail("adke.lambda_min", e["adke.lambda_min"], "must be <= adke.lambda_max = " + e["adke.lambda_max"]);
+    fail("adke.lambda_min", e["adke.lambda_min"],
+         "must be <= adke.lambda_max = " + e["adke.lambda_max"]);
   if (c.initial_density() >= m.eos.rho_max()) {
     const char *k = set_key("fluid.mass", {"lattice.spacing", "fluid.beta", "fluid.mass"});
     fail(k, e[k],
@@ -563,12 +570,12 @@ bool same_effective_case(const std::string &stored, const std::string &expected)
   }
 }
 
-std::string to_toml(const Case& c) { return to_toml(c.echo); }
+std::string to_toml(const Case &c) { return to_toml(c.echo); }
 
-std::string to_toml(const std::map<std::string, std::string>& echo) {
+std::string to_toml(const std::map<std::string, std::string> &echo) {
   std::ostringstream s;
   std::string section;
-  for (auto& [path, value] : echo) {
+  for (auto &[path, value] : echo) {
     const auto dot = path.find('.');
     const std::string sec = path.substr(0, dot);
     if (sec != section) {

@@ -4,8 +4,8 @@
 
 namespace vdw {
 
-InitialState square_lattice(const Case& c) {
-  const auto& lat = c.lattice;
+InitialState square_lattice(const Case &c) {
+  const auto &lat = c.lattice;
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(lat.nx) * lat.ny;
   const StateLayout layout{n, c.model.energy};
   InitialState s;

@@ -175,8 +175,8 @@ std::vector<std::string> questionable_inputs(const Case &c, const Snapshot &init
   const double Tc = Thermodynamics(c.model.eos).critical_point().T;
   if (c.model.cohesion && c.T0 >= Tc) {
     std::ostringstream m;
-    m << "fluid.T0 = " << c.T0 << " is at or above the critical temperature T_c = "
-      << Tc << " of this equation of state (fluid.kB, fluid.alpha, fluid.beta): the square cannot "
+    m << "fluid.T0 = " << c.T0 << " is at or above the critical temperature T_c = " << Tc
+      << " of this equation of state (fluid.kB, fluid.alpha, fluid.beta): the square cannot "
       << "separate into a drop in its vapor";
     w.push_back(m.str());
   }
@@ -598,7 +598,8 @@ Restart load_restart(const fs::path &checkpoint_file, const std::vector<std::str
   for (const auto &o : overrides) {
     const std::string key = o.substr(0, o.find('='));
     if (!restart_may_override(key))
-      throw CaseError("--set '" + o + "': a restart may change only time.t_end, output.* and equilibrium.* " +
+      throw CaseError("--set '" + o +
+                      "': a restart may change only time.t_end, output.* and equilibrium.* " +
                       "keys; '" + key + "' belongs to the checkpointed trajectory (start a new " +
                       "run to change it)");
   }

@@ -12,7 +12,7 @@
 
 namespace vdw::test {
 
-inline Case default_case(const std::vector<std::string>& overrides = {}) {
+inline Case default_case(const std::vector<std::string> &overrides = {}) {
   return load_case(std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml", overrides);
 }
 
@@ -44,7 +44,7 @@ inline PerturbedScene perturbed_scene(std::vector<std::string> overrides = {}, d
 }
 
 // ydot = f(0, y) of `rhs`, as a new vector.
-inline std::vector<double> rhs_of(SphRhs& rhs, const std::vector<double>& y) {
+inline std::vector<double> rhs_of(SphRhs &rhs, const std::vector<double> &y) {
   std::vector<double> ydot(y.size());
   rhs.evaluate(0.0, y.data(), ydot.data());
   return ydot;

@@ -14,8 +14,8 @@
 #include <vector>
 
 using namespace vdw;
-using vdw::test::perturbed_scene;
 using vdw::test::max_row;
+using vdw::test::perturbed_scene;
 using vdw::test::rhs_of;
 
 namespace {

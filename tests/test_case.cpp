@@ -12,16 +12,16 @@ namespace {
 const std::string kDefault = std::string(VDWSPH_SOURCE_DIR) + "/cases/default_drop.toml";
 
 // Parses `text` and returns the CaseError message ("" when it parsed).
-std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+std::string error_of(const std::string &text, const std::vector<std::string> &sets = {}) {
   try {
     parse_case(text, "bad.toml", sets);
-  } catch (const CaseError& e) {
+  } catch (const CaseError &e) {
     return e.what();
   }
   return "";
 }
 
-bool contains(const std::string& s, const std::string& part) {
+bool contains(const std::string &s, const std::string &part) {
   return s.find(part) != std::string::npos;
 }
 
@@ -29,7 +29,7 @@ bool contains(const std::string& s, const std::string& part) {
 
 BOOST_AUTO_TEST_CASE(default_case_has_the_papers_parameters) {
   const Case c = load_case(kDefault);
-  const auto& m = c.model;
+  const auto &m = c.model;
   BOOST_TEST(c.lattice.nx * c.lattice.ny == 900);
   BOOST_TEST(c.lattice.spacing == 0.78);
   BOOST_TEST(m.box.L == 60.0);
@@ -53,13 +53,14 @@ BOOST_AUTO_TEST_CASE(empty_case_gives_the_documented_defaults) {
   const Case c = parse_case("", "empty.toml");
   const Case d = load_case(kDefault);
   BOOST_TEST(c.echo.size() == d.echo.size());
-  for (auto& [k, v] : d.echo)
+  for (auto &[k, v] : d.echo)
     if (k.rfind("case.", 0) != 0)
       BOOST_TEST(c.echo.at(k) == v, "default of " << k);
 }
 
 BOOST_AUTO_TEST_CASE(overrides_apply_and_are_checked) {
-  const Case c = load_case(kDefault, {"fluid.mass=0.5", "terms.korteweg=false", "time.integrator=verlet-pc"});
+  const Case c =
+      load_case(kDefault, {"fluid.mass=0.5", "terms.korteweg=false", "time.integrator=verlet-pc"});
   BOOST_TEST(c.mass == 0.5);
   BOOST_TEST(!c.model.korteweg);
   BOOST_TEST((c.model.kernel == vdw::KernelType::lucy)); // the paper's, by default
@@ -164,7 +165,7 @@ BOOST_AUTO_TEST_CASE(bad_inputs_name_file_line_key_value_and_what_is_allowed) {
       {"[fluid]\nmas = 0.8\n", "fluid.mas", "", "allowed keys in [fluid]"},
       {"[fluids]\nmass = 0.8\n", "fluids.mass", "", "allowed sections"},
   };
-  for (const auto& b : bad) {
+  for (const auto &b : bad) {
     const std::string e = error_of(b.text);
     BOOST_TEST_INFO("input: " << b.text << " message: " << e);
     BOOST_TEST(contains(e, "bad.toml:"));

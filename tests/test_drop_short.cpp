@@ -35,15 +35,15 @@ BOOST_AUTO_TEST_CASE(default_drop_separates_in_its_first_ten_time_units) {
   BOOST_TEST(vp.step_count() == 2000);
   const auto y = vp.state();
   rhs.update_fields(y.data());
-  const auto& f = rhs.fields();
+  const auto &f = rhs.fields();
   const ConstStateView s(y.data(), rhs.layout());
 
   const double rho_min = *std::min_element(f.rho.begin(), f.rho.end());
   const double rho_max = *std::max_element(f.rho.begin(), f.rho.end());
   const double rho0 = c.initial_density();
   BOOST_TEST_MESSAGE("rho in [" << rho_min << ", " << rho_max << "], rho0 = " << rho0);
-  BOOST_TEST(rho_min < 0.25 * rho0);                 // vapor has formed
-  BOOST_TEST(rho_max > 1.1 * rho0);                   // liquid compressed towards the binodal
+  BOOST_TEST(rho_min < 0.25 * rho0); // vapor has formed
+  BOOST_TEST(rho_max > 1.1 * rho0);  // liquid compressed towards the binodal
   BOOST_TEST(rho_max < c.model.eos.rho_max());
 
   double T_mean = 0, px = 0, py = 0, mx = 0, my = 0, m = 0;

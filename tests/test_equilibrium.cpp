@@ -78,7 +78,8 @@ BOOST_AUTO_TEST_CASE(each_criterion_is_named_when_it_fails) {
       {"drop", [](EquilibriumSample &s, int k) { s.drop = (k != 8); }},
       {"thermal", [](EquilibriumSample &s, int) { s.T_vapor = s.T_liquid * (1.0 + 0.011); }},
       // Linear trends whose (max - min)/mean over the window exceeds the bound by ~20 %.
-      {"drift_T", [](EquilibriumSample &s, int k) { s.T_liquid = s.T_vapor = 0.64 * (1 + 6e-4 * k); }},
+      {"drift_T",
+       [](EquilibriumSample &s, int k) { s.T_liquid = s.T_vapor = 0.64 * (1 + 6e-4 * k); }},
       {"drift_rho", [](EquilibriumSample &s, int k) { s.rho_liquid = 1.61 * (1 + 6e-4 * k); }},
       {"drift_R", [](EquilibriumSample &s, int k) { s.R = 11.6 * (1 - 1.2e-3 * k); }},
   };

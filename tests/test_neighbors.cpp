@@ -40,10 +40,11 @@ void compare_with_brute_force(double L, std::size_t n, double r_lo, double r_hi,
   // The list is symmetric: j in row i <=> i in row j, with opposite displacement (exactly).
   const auto rw = sorted_rows(fast);
   for (std::size_t i = 0; i < n; ++i)
-    for (auto& [j, dx, dy] : rw[i]) {
-      const auto& other = rw[static_cast<std::size_t>(j)];
-      const bool found = std::any_of(other.begin(), other.end(), [&](auto& t) {
-        return std::get<0>(t) == static_cast<int>(i) && std::get<1>(t) == -dx && std::get<2>(t) == -dy;
+    for (auto &[j, dx, dy] : rw[i]) {
+      const auto &other = rw[static_cast<std::size_t>(j)];
+      const bool found = std::any_of(other.begin(), other.end(), [&](auto &t) {
+        return std::get<0>(t) == static_cast<int>(i) && std::get<1>(t) == -dx &&
+               std::get<2>(t) == -dy;
       });
       BOOST_TEST_REQUIRE(found);
     }

@@ -41,7 +41,9 @@ std::string error_of(const std::string &name, const std::string &body) {
   return "";
 }
 
-bool has(const std::string &s, const std::string &part) { return s.find(part) != std::string::npos; }
+bool has(const std::string &s, const std::string &part) {
+  return s.find(part) != std::string::npos;
+}
 
 } // namespace
 
@@ -64,8 +66,8 @@ BOOST_AUTO_TEST_CASE(grid_is_the_cartesian_product_plus_extra_runs) {
   BOOST_TEST(sw.points[1].name == "T0_0.3-mass_0.8");
   BOOST_TEST(sw.points[5].name == "T0_0.7-mass_0.8");
   BOOST_TEST(sw.points[6].name == "T0_0.5-mass_0.8-K_1");
-  BOOST_TEST((sw.parameter_keys ==
-              std::vector<std::string>{"fluid.T0", "fluid.mass", "korteweg.K"}));
+  BOOST_TEST(
+      (sw.parameter_keys == std::vector<std::string>{"fluid.T0", "fluid.mass", "korteweg.K"}));
   // Overrides: [set] first, then the point's keys, then the case name; the generated case has them.
   const auto &p = sw.points[4]; // T0 0.7, mass 0.5
   BOOST_TEST(p.overrides.front() == "time.t_end=20.0");
@@ -83,8 +85,9 @@ BOOST_AUTO_TEST_CASE(bad_sweeps_name_file_key_and_value) {
   BOOST_TEST(has(error_of("sec", "[grids]\n\"fluid.mass\" = [1.0]\n"), "unknown section 'grids'"));
   BOOST_TEST(has(error_of("empty", "[grid]\n\"fluid.mass\" = []\n"), "non-empty array"));
   BOOST_TEST(has(error_of("nokey", "[grid]\nmass = [0.5]\n"), "expected a case key"));
-  BOOST_TEST(has(error_of("casekey", "[set]\n\"case.name\" = \"x\"\n[grid]\n\"fluid.T0\" = [0.5]\n"),
-                 "set by the sweep"));
+  BOOST_TEST(
+      has(error_of("casekey", "[set]\n\"case.name\" = \"x\"\n[grid]\n\"fluid.T0\" = [0.5]\n"),
+          "set by the sweep"));
   BOOST_TEST(has(error_of("nopoint", ""), "has no point"));
   BOOST_TEST(has(error_of("jobs", "jobs = -1\n[grid]\n\"fluid.T0\" = [0.5]\n"), "sweep.jobs"));
   // A value the case validation refuses: the message names the point and the case key.

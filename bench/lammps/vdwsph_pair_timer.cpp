@@ -19,8 +19,8 @@
 //                                  sweep (if viscosity, conduction or korteweg)  1 pass
 //                                  forces and heating                            1 pass
 // The candidate lists carry a skin and are reused while no particle has moved more than half of
-// it (src/engine/rhs_engine.cpp), so at rest, as here and as in LAMMPS's sph/stationary runs, the timed
-// evaluations build no list. The cost of the builds (LAMMPS: its Neigh section) is timed
+// it (src/engine/rhs_engine.cpp), so at rest, as here and as in LAMMPS's sph/stationary runs, the
+// timed evaluations build no list. The cost of the builds (LAMMPS: its Neigh section) is timed
 // separately with the same grid and list code and reported as neighbor_build_s.
 //
 // Usage: vdwsph_pair_timer --case FILE --side NX --box L --h0 H0 --H0 H0L [--adke on|off]

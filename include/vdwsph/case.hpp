@@ -49,17 +49,18 @@ struct OutputSpec {
   bool plots = true;
 };
 
-// Stop a run once its drop is in equilibrium (docs/equilibrium.md; vdwsph/analysis/equilibrium.hpp).
+// Stop a run once its drop is in equilibrium (docs/equilibrium.md;
+// vdwsph/analysis/equilibrium.hpp).
 struct EquilibriumSpec {
-  bool enabled = false;     // check the criterion (and record when it is met)
-  bool stop = true;         // end the run at the first time the criterion is met
-  double check_every = 5.0; // analysis interval (a multiple of output.diagnostics_every)
-  double window = 50.0;     // the criterion must hold over the last `window` time units
-  double kinetic_tol = 1e-4;  // E_kinetic / (M kB T_mean) at every sample of the window
+  bool enabled = false;          // check the criterion (and record when it is met)
+  bool stop = true;              // end the run at the first time the criterion is met
+  double check_every = 5.0;      // analysis interval (a multiple of output.diagnostics_every)
+  double window = 50.0;          // the criterion must hold over the last `window` time units
+  double kinetic_tol = 1e-4;     // E_kinetic / (M kB T_mean) at every sample of the window
   double temperature_tol = 0.01; // |T_l - T_v| / T_l at every sample
-  double drift_T = 0.005;   // (max - min) / mean of T_l over the window
-  double drift_rho = 0.005; // the same for rho_l
-  double drift_R = 0.01;    // the same for the equimolar radius R
+  double drift_T = 0.005;        // (max - min) / mean of T_l over the window
+  double drift_rho = 0.005;      // the same for rho_l
+  double drift_R = 0.01;         // the same for the equimolar radius R
   double drift_rho_vapor = 0.01; // the same for rho_v (the vapor ring's SPH mean)
 };
 
@@ -82,7 +83,7 @@ struct Case {
 
 // Parses `file`, applies `overrides` ("section.key=value"; a bare word is taken as a string),
 // validates, and returns the case. Throws CaseError.
-Case load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+Case load_case(const std::filesystem::path &file, const std::vector<std::string> &overrides = {});
 
 // The text of an input file (case or sweep file, `what` in messages). Throws CaseError naming
 // the file when it is missing, a directory, not a regular file (e.g. /dev/zero) or larger than
@@ -91,13 +92,13 @@ inline constexpr std::size_t kMaxInputFileBytes = 1 << 20;
 std::string read_input_file(const std::filesystem::path &file, const std::string &what);
 
 // The same from TOML text (the name is used in messages).
-Case parse_case(const std::string& toml_text, const std::string& source_name,
-                const std::vector<std::string>& overrides = {});
+Case parse_case(const std::string &toml_text, const std::string &source_name,
+                const std::vector<std::string> &overrides = {});
 
 // The effective case as TOML text (all keys, defaults included); the second form from an echo
 // ("section.key" -> TOML text, as Case::echo and every snapshot hold it), for parse_case.
-std::string to_toml(const Case& c);
-std::string to_toml(const std::map<std::string, std::string>& echo);
+std::string to_toml(const Case &c);
+std::string to_toml(const std::map<std::string, std::string> &echo);
 
 // True when `stored` (a case.toml an earlier vdwsph wrote, perhaps without keys added since,
 // which take their defaults) gives the effective case `expected` (a to_toml text). A stored text

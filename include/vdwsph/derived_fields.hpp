@@ -9,11 +9,11 @@ namespace vdw {
 
 struct DerivedFields {
   // Density and adaptive kernel estimation (Eqs. 10, 23, 24).
-  std::vector<double> rho_pilot; // Eq. 10 with h0
-  std::vector<double> lambda;    // Eq. 23 bandwidth factor
-  std::vector<double> h, H;      // adapted short and long smoothing lengths
-  std::vector<double> rho;       // Eq. 10 with h_ij
-  std::vector<double> rho_long;  // Eq. 10 with H_ij (cohesion, Korteweg)
+  std::vector<double> rho_pilot;   // Eq. 10 with h0
+  std::vector<double> lambda;      // Eq. 23 bandwidth factor
+  std::vector<double> h, H;        // adapted short and long smoothing lengths
+  std::vector<double> rho;         // Eq. 10 with h_ij
+  std::vector<double> rho_long;    // Eq. 10 with H_ij (cohesion, Korteweg)
   double log_geometric_mean = 0.0; // Eq. 24
 
   // Per-particle equation of state (Eqs. 7, 8).

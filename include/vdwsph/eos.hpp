@@ -37,7 +37,8 @@ struct VanDerWaals {
   }
 
   // Critical point: dp/drho = d2p/drho2 = 0  =>  rho_c = 1/(3 beta), T_c = 8 alpha/(27 beta kB),
-  // p_c = alpha/(27 beta^2). For kB = 1, alpha = 2, beta = 1/2: rho_c = 2/3, T_c = 32/27, p_c = 8/27.
+  // p_c = alpha/(27 beta^2).
+  // For kB = 1, alpha = 2, beta = 1/2: rho_c = 2/3, T_c = 32/27, p_c = 8/27.
   double rho_critical() const { return 1.0 / (3.0 * beta); }
   double T_critical() const { return 8.0 * alpha / (27.0 * beta * kB); }
   double p_critical() const { return alpha / (27.0 * beta * beta); }

@@ -50,8 +50,8 @@ struct HealthLimits {
   // Largest |P - P0| / P_scale: 1e7 times the round-off measured on the default drop (1e-16),
   // far below what a force that is not antisymmetric gives (a relative error of the force sum).
   double momentum_drift = 1e-9;
-  bool check_energy = true;   // false: the model does not conserve E (terms.energy = false)
-  double pair_floor = 0.1;    // smallest pair distance, as a fraction of the lattice spacing
+  bool check_energy = true; // false: the model does not conserve E (terms.energy = false)
+  double pair_floor = 0.1;  // smallest pair distance, as a fraction of the lattice spacing
 };
 
 struct HealthReport {

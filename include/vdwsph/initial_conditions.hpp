@@ -17,6 +17,6 @@ struct InitialState {
 
 // Positions and masses; velocities zero. The energy block, if any, is left zero: call
 // SphRhs::set_uniform_temperature(y, T0) to fill it from the densities.
-InitialState square_lattice(const Case& c);
+InitialState square_lattice(const Case &c);
 
 } // namespace vdw

@@ -47,10 +47,10 @@ struct Model {
   double H0 = 6.24; // long range for cohesion and the Korteweg tensor
   AdkeParameters adke{};
 
-  double eta = 1.0;   // shear viscosity, Eq. 4
-  double zeta = 0.1;  // bulk viscosity, Eq. 4
-  double kappa = 5.0; // heat conductivity, Eq. 5
-  double K = 0.1;     // gradient energy coefficient, Eq. 6
+  double eta = 1.0;                                      // shear viscosity, Eq. 4
+  double zeta = 0.1;                                     // bulk viscosity, Eq. 4
+  double kappa = 5.0;                                    // heat conductivity, Eq. 5
+  double K = 0.1;                                        // gradient energy coefficient, Eq. 6
   ConductionForm conduction_form = ConductionForm::flux; // the paper's
 
   bool viscosity = true;

@@ -51,7 +51,7 @@ struct RunSummary {
   // Candidate-list builds since this process started, and of those the ones forced by adaptive
   // supports that grew past the list (the others: a particle moved half the skin).
   std::int64_t neighbor_list_builds = 0, neighbor_list_builds_grown = 0;
-  bool interrupted = false;         // stopped on a stop request before t_end
+  bool interrupted = false;          // stopped on a stop request before t_end
   std::vector<std::string> warnings; // legal but questionable inputs (T0 >= T_c, dt above estimate)
   // The output folder's lock (run_case, resume_case), held while a copy of the summary lives, so
   // that what the caller writes there next (the analysis) is written under it.

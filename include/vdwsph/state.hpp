@@ -28,7 +28,7 @@ template <class Scalar> struct StateViewT {
   using Map = Eigen::Map<std::conditional_t<std::is_const_v<Scalar>, const Vector, Vector>>;
   Map x, y, vx, vy, u; // u has size 0 for an isothermal scene
 
-  StateViewT(Scalar* data, const StateLayout& s)
+  StateViewT(Scalar *data, const StateLayout &s)
       : x(data + s.offset_x(), s.n), y(data + s.offset_y(), s.n), vx(data + s.offset_vx(), s.n),
         vy(data + s.offset_vy(), s.n), u(data + (s.energy ? s.offset_u() : 0), s.energy ? s.n : 0) {
   }

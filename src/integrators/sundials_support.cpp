@@ -4,7 +4,7 @@
 
 namespace vdw {
 
-void check_sundials(int flag, const char* call, const char* (*flag_name)(long)) {
+void check_sundials(int flag, const char *call, const char *(*flag_name)(long)) {
   if (flag >= 0)
     return;
   std::string msg = std::string(call) + " failed: ";
@@ -13,10 +13,12 @@ void check_sundials(int flag, const char* call, const char* (*flag_name)(long)) 
   throw SundialsError(msg);
 }
 
-SundialsContext::SundialsContext() { check_sundials(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create"); }
+SundialsContext::SundialsContext() {
+  check_sundials(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create");
+}
 SundialsContext::~SundialsContext() { SUNContext_Free(&ctx_); }
 
-SerialVector::SerialVector(long length, const SundialsContext& ctx, const VectorWrap& wrap)
+SerialVector::SerialVector(long length, const SundialsContext &ctx, const VectorWrap &wrap)
     : local_(N_VNew_Serial(length, ctx.get())) {
   if (!local_)
     throw SundialsError("N_VNew_Serial(" + std::to_string(length) + ") failed");

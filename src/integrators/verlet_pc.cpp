@@ -15,7 +15,7 @@ double seconds_since(Clock::time_point t) {
 }
 } // namespace
 
-VerletPC::VerletPC(OdeRhs& rhs, std::span<const double> y0, double t0, double dt)
+VerletPC::VerletPC(OdeRhs &rhs, std::span<const double> y0, double t0, double dt)
     : rhs_(rhs), y_(static_cast<long>(y0.size()), ctx_), rate_(y0.size()), next_rate_(y0.size()),
       trial_(y0.size()), t0_(t0), dt_(dt) {
   if (!(dt > 0.0))
@@ -27,7 +27,7 @@ VerletPC::VerletPC(OdeRhs& rhs, std::span<const double> y0, double t0, double dt
   stats_.dt_min = stats_.dt_max = stats_.dt_mean = dt;
 }
 
-void VerletPC::eval(const double* y, double* ydot) {
+void VerletPC::eval(const double *y, double *ydot) {
   const auto t = Clock::now();
   rhs_.evaluate(time(), y, ydot);
   stats_.rhs_wall_seconds += seconds_since(t);
@@ -35,7 +35,7 @@ void VerletPC::eval(const double* y, double* ydot) {
 }
 
 void VerletPC::step() {
-  const auto& L = rhs_.layout();
+  const auto &L = rhs_.layout();
   StateView y(y_.data(), L);
   StateView trial(trial_.data(), L);
   const ConstStateView a(rate_.data(), L); // a.vx = dvx/dt, a.u = dU/dt at t^n
@@ -88,7 +88,7 @@ IntegratorCheckpoint VerletPC::checkpoint() const {
   return c;
 }
 
-void VerletPC::restore(const IntegratorCheckpoint& c) {
+void VerletPC::restore(const IntegratorCheckpoint &c) {
   if (c.integrator != name())
     throw std::invalid_argument("verlet-pc: cannot continue from a checkpoint of integrator '" +
                                 c.integrator + "'");
@@ -98,8 +98,8 @@ void VerletPC::restore(const IntegratorCheckpoint& c) {
                                 " state and " + std::to_string(c.rates.size()) +
                                 " rate entries; the scene needs " + std::to_string(n));
   if (c.step_count < 0)
-    throw std::invalid_argument("verlet-pc: checkpoint step count " +
-                                std::to_string(c.step_count) + " is negative");
+    throw std::invalid_argument("verlet-pc: checkpoint step count " + std::to_string(c.step_count) +
+                                " is negative");
   std::copy(c.y.begin(), c.y.end(), y_.data());
   rate_ = c.rates;
   t0_ = c.internal_t;

@@ -35,7 +35,7 @@ struct StepSizes {
     sum += dt;
     ++n;
   }
-  void fill(IntegratorStats& s) const {
+  void fill(IntegratorStats &s) const {
     s.dt_min = min;
     s.dt_max = max;
     s.dt_mean = n ? sum / static_cast<double>(n) : 0.0;
@@ -44,14 +44,14 @@ struct StepSizes {
 
 // Totals of two stretches of one run (before and after a restart): counts and times add, the
 // step-size extrema combine, the mean is weighted by the steps.
-inline IntegratorStats combine(const IntegratorStats& a, const IntegratorStats& b) {
+inline IntegratorStats combine(const IntegratorStats &a, const IntegratorStats &b) {
   IntegratorStats s = b.steps > 0 ? b : a; // step sizes of a stretch without steps carry no weight
   if (a.steps > 0 && b.steps > 0) {
     s.dt_min = std::min(a.dt_min, b.dt_min);
     s.dt_max = std::max(a.dt_max, b.dt_max);
-    s.dt_mean = (a.dt_mean * static_cast<double>(a.steps) +
-                 b.dt_mean * static_cast<double>(b.steps)) /
-                static_cast<double>(a.steps + b.steps);
+    s.dt_mean =
+        (a.dt_mean * static_cast<double>(a.steps) + b.dt_mean * static_cast<double>(b.steps)) /
+        static_cast<double>(a.steps + b.steps);
   }
   s.steps = a.steps + b.steps;
   s.rhs_evaluations = a.rhs_evaluations + b.rhs_evaluations;
@@ -66,9 +66,9 @@ inline IntegratorStats combine(const IntegratorStats& a, const IntegratorStats& 
 // integrator takes the same steps as the one that wrote it (docs/robustness.md, "Checkpoints and
 // restart", says what is restored per back end and what is then bitwise).
 struct IntegratorCheckpoint {
-  std::string integrator;   // name(); restore() refuses another integrator's checkpoint
-  double t = 0.0;           // time()
-  std::vector<double> y;    // state(), bitwise
+  std::string integrator; // name(); restore() refuses another integrator's checkpoint
+  double t = 0.0;         // time()
+  std::vector<double> y;  // state(), bitwise
   // SUNDIALS: the back end's own current time, which can differ from time() in the last bits at
   // an output time. verlet-pc: the time of step 0 (time() = t0 + step_count dt).
   double internal_t = 0.0;
@@ -94,7 +94,7 @@ public:
   virtual IntegratorCheckpoint checkpoint() const = 0;
   // Continues from `c` as written by checkpoint() of the same integrator on the same scene.
   // Throws std::invalid_argument naming the mismatch (integrator, state size).
-  virtual void restore(const IntegratorCheckpoint& c) = 0;
+  virtual void restore(const IntegratorCheckpoint &c) = 0;
 };
 
 } // namespace vdw

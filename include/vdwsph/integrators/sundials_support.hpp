@@ -17,14 +17,14 @@ public:
 };
 
 // Throws SundialsError("<call>: <flag name> (<flag>)") when flag < 0.
-void check_sundials(int flag, const char* call, const char* (*flag_name)(long) = nullptr);
+void check_sundials(int flag, const char *call, const char *(*flag_name)(long) = nullptr);
 
 class SundialsContext {
 public:
   SundialsContext();
   ~SundialsContext();
-  SundialsContext(const SundialsContext&) = delete;
-  SundialsContext& operator=(const SundialsContext&) = delete;
+  SundialsContext(const SundialsContext &) = delete;
+  SundialsContext &operator=(const SundialsContext &) = delete;
   SUNContext get() const { return ctx_; }
 
 private:
@@ -39,12 +39,12 @@ using VectorWrap = std::function<N_Vector(N_Vector local, SUNContext ctx)>;
 // get() is then the wrapper, data() and size() stay the local entries.
 class SerialVector {
 public:
-  SerialVector(long length, const SundialsContext& ctx, const VectorWrap& wrap = {});
+  SerialVector(long length, const SundialsContext &ctx, const VectorWrap &wrap = {});
   ~SerialVector();
-  SerialVector(const SerialVector&) = delete;
-  SerialVector& operator=(const SerialVector&) = delete;
+  SerialVector(const SerialVector &) = delete;
+  SerialVector &operator=(const SerialVector &) = delete;
   N_Vector get() const { return v_; }
-  double* data() const { return N_VGetArrayPointer(local_); }
+  double *data() const { return N_VGetArrayPointer(local_); }
   long size() const { return static_cast<long>(N_VGetLength(local_)); }
 
 private:

@@ -21,7 +21,7 @@ namespace vdw {
 
 class VerletPC final : public TimeIntegrator {
 public:
-  VerletPC(OdeRhs& rhs, std::span<const double> y0, double t0, double dt);
+  VerletPC(OdeRhs &rhs, std::span<const double> y0, double t0, double dt);
 
   std::string name() const override { return std::string(integrator_name(Integrator::VerletPC)); }
   void advance(double t_out) override;
@@ -32,14 +32,14 @@ public:
   IntegratorStats stats() const override { return stats_; }
   // Bitwise continuation: y, t0, step_count and the rates a^n, e^n are the whole state.
   IntegratorCheckpoint checkpoint() const override;
-  void restore(const IntegratorCheckpoint& c) override;
+  void restore(const IntegratorCheckpoint &c) override;
 
   void step();
   double dt() const { return dt_; }
   std::int64_t step_count() const { return step_count_; }
 
 private:
-  OdeRhs& rhs_;
+  OdeRhs &rhs_;
   SundialsContext ctx_;
   SerialVector y_;
   std::vector<double> rate_, next_rate_, trial_; // f at t^n, f at t^n+1, predicted state
@@ -47,7 +47,7 @@ private:
   std::int64_t step_count_ = 0;
   IntegratorStats stats_;
 
-  void eval(const double* y, double* ydot);
+  void eval(const double *y, double *ydot);
 };
 
 } // namespace vdw

@@ -36,7 +36,7 @@ struct Checkpoint {
   bool interrupted = false;          // written on a stop request (else at a snapshot)
   double wall_seconds = 0.0;         // of run_case, earlier runs included
   std::int64_t neighbor_list_builds = 0, neighbor_list_builds_grown = 0; // earlier runs included
-  IntegratorStats stats;             // earlier runs included
+  IntegratorStats stats;                                                 // earlier runs included
   IntegratorCheckpoint integrator;
 };
 

@@ -266,7 +266,8 @@ void Study::write_plot(const fs::path &dir, const std::vector<StudyCase> &cases,
      << "set title 'Largest stable fixed step (horizon t = " << g(horizon_) << ")'\n"
      << "set ylabel 'dt_max'\nset logscale y\nset yrange [" << g(dt_lo_) << ":" << g(dt_hi_ * 1.5)
      << "]\nset grid ytics\nset key outside right\nset xtics rotate by -30\n"
-     << "set xrange [-0.5:" << static_cast<double>(cases.size()) - 0.5 << "]\nset datafile missing 'NaN'\n"
+     << "set xrange [-0.5:" << static_cast<double>(cases.size()) - 0.5
+     << "]\nset datafile missing 'NaN'\n"
      << "set xtics (";
   for (std::size_t k = 0; k < cases.size(); ++k)
     gp << (k ? ", " : "") << "'" << cases[k].name << "' " << k;

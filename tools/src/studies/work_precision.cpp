@@ -165,9 +165,10 @@ Observables full_run(const Case &c, const TimeSpec &spec, double sample_every,
       for (double x : v)
         var += (x - m) * (x - m);
       o.mean[i] = m;
-      o.stderr_mean[i] = v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1) /
-                                                  static_cast<double>(v.size()))
-                                      : nan_v;
+      o.stderr_mean[i] =
+          v.size() > 1
+              ? std::sqrt(var / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()))
+              : nan_v;
     }
     o.ok = true;
   } catch (const std::exception &e) {
@@ -240,7 +241,9 @@ nlohmann::json winners_from_csv(const std::string &csv_text) {
       f.push_back(cell);
     if (f.size() < 15 || f[0] != "b")
       continue;
-    auto val = [](const std::string &t) { return t.empty() ? nan_v : std::strtod(t.c_str(), nullptr); };
+    auto val = [](const std::string &t) {
+      return t.empty() ? nan_v : std::strtod(t.c_str(), nullptr);
+    };
     Row r;
     r.method = f[1];
     r.mode = f[2];
@@ -451,9 +454,9 @@ void work_precision_study(const StudyOptions &options) {
   if (!options.quick) {
     const double sample_every = 5.0;
     if (log)
-      *log << "work-precision (b): full runs to t = " << c.time.t_end << ", observables averaged over t in ["
-           << c.time.t_end * 2.0 / 3.0 << ", " << c.time.t_end << "] every " << sample_every
-           << " (reference Verlet-PC dt = 0.0025)\n";
+      *log << "work-precision (b): full runs to t = " << c.time.t_end
+           << ", observables averaged over t in [" << c.time.t_end * 2.0 / 3.0 << ", "
+           << c.time.t_end << "] every " << sample_every << " (reference Verlet-PC dt = 0.0025)\n";
     const Observables obs_ref = full_run(c, verlet_method(0.0025).spec, sample_every);
     if (!obs_ref.ok)
       throw std::runtime_error("work-precision (b): reference run failed: " + obs_ref.failure);
@@ -530,8 +533,8 @@ void work_precision_study(const StudyOptions &options) {
       if (std::isfinite(obs_ref.mean[i]))
         ref_stderr = std::max(ref_stderr, obs_ref.stderr_mean[i] / std::abs(obs_ref.mean[i]));
     const double d_verlet = max_of(rows[0].d);
-    const double floor = std::max(std::isfinite(d_verlet) ? d_verlet : 0.0,
-                                  std::isfinite(d_pert) ? d_pert : 0.0);
+    const double floor =
+        std::max(std::isfinite(d_verlet) ? d_verlet : 0.0, std::isfinite(d_pert) ? d_pert : 0.0);
     nlohmann::json jref = {{"integrator", "verlet-pc dt = 0.0025"},
                            {"t_end", c.time.t_end},
                            {"window", {c.time.t_end * 2.0 / 3.0, c.time.t_end}},
@@ -558,16 +561,11 @@ void work_precision_study(const StudyOptions &options) {
     if (log)
       *log << describe_winners(j["winners_b"]);
     for (const auto &r : rows) {
-      nlohmann::json e = {{"method", r.cfg.m.label},
-                          {"mode", r.cfg.mode},
-                          {"parameter", r.cfg.parameter},
-                          {"deviation", jnum(max_of(r.d))},
-                          {"wall_s", r.o.wall},
-                          {"cpu_s", r.o.cpu},
-                          {"rhs_evals", r.o.rhs},
-                          {"steps", r.o.steps},
-                          {"rejected", r.o.rejected},
-                          {"failure", r.o.failure}};
+      nlohmann::json e = {{"method", r.cfg.m.label},      {"mode", r.cfg.mode},
+                          {"parameter", r.cfg.parameter}, {"deviation", jnum(max_of(r.d))},
+                          {"wall_s", r.o.wall},           {"cpu_s", r.o.cpu},
+                          {"rhs_evals", r.o.rhs},         {"steps", r.o.steps},
+                          {"rejected", r.o.rejected},     {"failure", r.o.failure}};
       for (int i = 0; i < kObservables; ++i)
         e["observables"][kObservableNames[i]] = {{"mean", jnum(r.o.mean[i])},
                                                  {"deviation", jnum(r.d[i])}};
@@ -594,7 +592,8 @@ void work_precision_study(const StudyOptions &options) {
          << n << " particles'\n"
          << "plot 'work_precision_b.dat' using 1:2 with points pt 7 ps 1.5 title 'configurations', "
          << "'' using 1:2:3 with labels offset 1,0.6 left font ',8' notitle, "
-         << j["floor_b"]["floor"].get<double>() << " with lines dt 2 lw 2 title 'statistical floor', "
+         << j["floor_b"]["floor"].get<double>()
+         << " with lines dt 2 lw 2 title 'statistical floor', "
          << "0.01 with lines lw 1 title '1 %', 0.001 with lines lw 1 title '0.1 %'\n";
     if (!run_gnuplot(options.out_dir, "work_precision_b", gp_b.str()) && log)
       *log << "warning: gnuplot failed; work_precision_b.dat and work_precision_b.gp are written\n";

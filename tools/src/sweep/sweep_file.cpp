@@ -94,14 +94,14 @@ Sweep load_sweep(const fs::path &file) {
     root = toml::parse(text, file.string());
   } catch (const toml::parse_error &e) {
     std::ostringstream s;
-    s << file.string() << ":" << e.source().begin.line << ": TOML syntax error: "
-      << e.description();
+    s << file.string() << ":" << e.source().begin.line
+      << ": TOML syntax error: " << e.description();
     throw CaseError(s.str());
   }
   for (auto &&[k, v] : root)
     if (k.str() != "sweep" && k.str() != "set" && k.str() != "grid" && k.str() != "runs")
-      fail(file, &v, "unknown section '" + std::string(k.str()) +
-                         "' (allowed: sweep, set, grid, runs)");
+      fail(file, &v,
+           "unknown section '" + std::string(k.str()) + "' (allowed: sweep, set, grid, runs)");
 
   Sweep sw;
   sw.file = file;
@@ -121,8 +121,8 @@ Sweep load_sweep(const fs::path &file) {
       auto s = v.as_string();
       if (!s)
         fail(file, &v, "sweep.template must be a string (a case file, relative to the sweep file)");
-      sw.template_file = fs::path(s->get()).is_absolute() ? fs::path(s->get())
-                                                           : file.parent_path() / s->get();
+      sw.template_file =
+          fs::path(s->get()).is_absolute() ? fs::path(s->get()) : file.parent_path() / s->get();
     } else if (key == "jobs") {
       auto i = v.as_integer();
       if (!i || i->get() < 0 || i->get() > 1024)

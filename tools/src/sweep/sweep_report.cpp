@@ -97,7 +97,9 @@ std::string enhanced_literal(const std::string &s) {
   return out;
 }
 
-std::string series_title(const SeriesKey &k) { return "m = " + g(k.first, 3) + ", K = " + g(k.second, 3); }
+std::string series_title(const SeriesKey &k) {
+  return "m = " + g(k.first, 3) + ", K = " + g(k.second, 3);
+}
 
 // Writes one block per series with `columns(row)` and returns the plot clauses that draw them
 // (filled points for K = the smallest K, open points otherwise; one point type per mass).
@@ -221,8 +223,8 @@ nlohmann::json fit_json(const LineFit &f) {
 
 } // namespace
 
-nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nlohmann::json &results,
-                                  std::ostream *log) {
+nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out,
+                                  const nlohmann::json &results, std::ostream *log) {
   std::vector<Row> rows;
   for (const auto &j : results["rows"])
     rows.push_back(row_of(j));
@@ -349,8 +351,8 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
       gp << "plot ";
       for (std::size_t k = 0; k < runs.size(); ++k)
         gp << (k ? ", " : "") << "'" << name << ".dat' index " << k << " using 1:" << panel + 2
-           << " with linespoints pt 7 ps 0.5 lw 2 dt " << k + 1 << " title 'K = "
-           << g(runs[k]->K, 3) << ", T_l = " << g(runs[k]->T_l, 3) << "'";
+           << " with linespoints pt 7 ps 0.5 lw 2 dt " << k + 1
+           << " title 'K = " << g(runs[k]->K, 3) << ", T_l = " << g(runs[k]->T_l, 3) << "'";
       gp << "\n";
     }
     gp << "unset multiplot\n";
@@ -366,8 +368,8 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
         if (r.mass == 0.5 && r.K == 1.0 && r.T0 == a->T0)
           b = &r;
     if (a && b)
-      profiles("fig4", {a, b}, "Fig. 4: radial profiles, m = 0.5, T0 = " + g(a->T0, 3) +
-                                   ": K = 0.1 against K = 1");
+      profiles("fig4", {a, b},
+               "Fig. 4: radial profiles, m = 0.5, T0 = " + g(a->T0, 3) + ": K = 0.1 against K = 1");
   }
   // Fig. 5: sigma(T) with the square-gradient theory.
   {
@@ -388,7 +390,8 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
     const double K0 = base.model.K;
     const KernelType kernel = base.model.kernel;
     const double Kc = cohesive_gradient_coefficient(base.model.eos.alpha, H_med, kernel);
-    d << "# theory: T sigma(K) sigma(K + K_coh(H_med)) sigma(K=1 + K_coh) sigma_nonlocal(K, H_med)\n";
+    d << "# theory: T sigma(K) sigma(K + K_coh(H_med)) sigma(K=1 + K_coh) sigma_nonlocal(K, "
+         "H_med)\n";
     for (int k = 0; k <= 40; ++k) {
       const double T = 0.3 + (Tc - 0.3) * (k / 40.0) * 0.99;
       d << g(T, 8) << " " << g(square_gradient_sigma(th, T, K0), 8) << " "
@@ -473,7 +476,8 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
       if (log)
         *log << "warning: Clapeyron fit: " << e.what() << "\n";
     }
-    fits["low_T_limit_alpha_over_beta"] = base.model.eos.alpha / (base.model.eos.beta * base.model.eos.kB);
+    fits["low_T_limit_alpha_over_beta"] =
+        base.model.eos.alpha / (base.model.eos.beta * base.model.eos.kB);
     summary["clapeyron"] = fits;
     std::ostringstream d, gp7, gp8;
     int block = 0;
@@ -492,7 +496,8 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
     gp7 << plot_preamble("fig7", 1000, 700)
         << "set xlabel '1/T'\nset ylabel 'ln p_v'\nset key outside right\n"
         << "set title 'Fig. 7: Clausius-Clapeyron'\nplot " << pts7 << ", \\\n     'fig7.dat' index "
-        << exact << " using (1/$1):(log($2)) with lines lw 1.5 lc rgb 'gray' title 'exact binodal p_{coex}'";
+        << exact
+        << " using (1/$1):(log($2)) with lines lw 1.5 lc rgb 'gray' title 'exact binodal p_{coex}'";
     gp8 << plot_preamble("fig8", 1000, 700)
         << "set xlabel 'T'\nset ylabel 'p_v'\nset key outside right\n"
         << "set title 'Fig. 8: vapor pressure and exponential fits'\nplot " << pts8
@@ -557,7 +562,8 @@ nlohmann::json write_sweep_report(const Sweep &sw, const fs::path &out, const nl
       for (const auto &name : summary[status])
         md << "- " << name.get<std::string>() << ": " << status << "\n";
   }
-  md << "\n## Clausius-Clapeyron\n\n```\n" << summary["clapeyron"].dump(2) << "\n```\n\n## Figures\n\n";
+  md << "\n## Clausius-Clapeyron\n\n```\n"
+     << summary["clapeyron"].dump(2) << "\n```\n\n## Figures\n\n";
   for (const auto &f : fig.made)
     md << "![" << f << "](figures/" << f << ")\n\n";
   io::write_text_atomically(out / "report.md", md.str());

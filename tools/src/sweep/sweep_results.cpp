@@ -45,13 +45,36 @@ nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nl
 
 // Columns after the parameters, in order.
 const std::vector<std::string> &value_columns() {
-  static const std::vector<std::string> c = {
-      "T_liquid",   "T_liquid_sd", "T_vapor",    "rho_liquid",    "rho_liquid_sd",
-      "rho_vapor",  "p_liquid",    "p_vapor",    "R",             "R_sd",
-      "sigma",      "sigma_sd",    "rho_liquid_binodal", "rho_vapor_binodal", "p_coex",
-      "dev_rho_liquid", "dev_rho_vapor", "t_equilibrium", "t_end", "wall_seconds",
-      "mass", "rho0", "T0", "K", "H_interface", "sigma_sg_K", "sigma_sg_K_total",
-      "sigma_nonlocal", "rho_vapor_count", "sigma_dynamic"};
+  static const std::vector<std::string> c = {"T_liquid",
+                                             "T_liquid_sd",
+                                             "T_vapor",
+                                             "rho_liquid",
+                                             "rho_liquid_sd",
+                                             "rho_vapor",
+                                             "p_liquid",
+                                             "p_vapor",
+                                             "R",
+                                             "R_sd",
+                                             "sigma",
+                                             "sigma_sd",
+                                             "rho_liquid_binodal",
+                                             "rho_vapor_binodal",
+                                             "p_coex",
+                                             "dev_rho_liquid",
+                                             "dev_rho_vapor",
+                                             "t_equilibrium",
+                                             "t_end",
+                                             "wall_seconds",
+                                             "mass",
+                                             "rho0",
+                                             "T0",
+                                             "K",
+                                             "H_interface",
+                                             "sigma_sg_K",
+                                             "sigma_sg_K_total",
+                                             "sigma_nonlocal",
+                                             "rho_vapor_count",
+                                             "sigma_dynamic"};
   return c;
 }
 

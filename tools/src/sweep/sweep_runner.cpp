@@ -252,7 +252,9 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
       todo.push_back(&pl);
     if (opt.log && (opt.dry_run || pl.action == Action::Skip || !pl.note.empty()))
       *opt.log << "  " << std::left << std::setw(28) << pl.point->name << " "
-               << (pl.action == Action::Skip ? "skip" : pl.action == Action::Restart ? "restart" : "run")
+               << (pl.action == Action::Skip      ? "skip"
+                   : pl.action == Action::Restart ? "restart"
+                                                  : "run")
                << (pl.note.empty() ? "" : " (" + pl.note + ")") << "\n";
   }
   if (opt.log)
@@ -333,14 +335,13 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
       const std::size_t left = todo.size() - static_cast<std::size_t>(finished);
       const double eta = finished_wall / finished * static_cast<double>(left) / jobs;
       *opt.log << "[" << finished << "/" << todo.size() << "] " << pl.point->name << ": " << status
-               << (status == "ok" ? "" : " (exit " + std::to_string(code) + ", see log)")
-               << ", " << fmt_seconds(wall) << "; " << running.size() << " running, ETA "
+               << (status == "ok" ? "" : " (exit " + std::to_string(code) + ", see log)") << ", "
+               << fmt_seconds(wall) << "; " << running.size() << " running, ETA "
                << (interrupt_requested() ? std::string("-") : fmt_seconds(eta)) << std::endl;
     }
   }
   if (next < todo.size() && opt.log)
-    *opt.log << "sweep interrupted: " << todo.size() - next << " point(s) not started"
-             << std::endl;
+    *opt.log << "sweep interrupted: " << todo.size() - next << " point(s) not started" << std::endl;
   sum.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   if (!opt.only)
     write_sweep_results(sw, out, collect_sweep_results(sw, out));

@@ -15,19 +15,19 @@
 namespace vdw {
 
 struct StudyOptions {
-  std::filesystem::path case_file;   // the drop the study runs (required)
-  std::vector<std::string> sets;     // --set overrides applied to it
-  std::filesystem::path out_dir;     // created; refused when it exists and is not empty
-  bool quick = false;                // a reduced version for tests and CI
-  std::ostream* log = nullptr;
+  std::filesystem::path case_file; // the drop the study runs (required)
+  std::vector<std::string> sets;   // --set overrides applied to it
+  std::filesystem::path out_dir;   // created; refused when it exists and is not empty
+  bool quick = false;              // a reduced version for tests and CI
+  std::ostream *log = nullptr;
 };
 
-void convergence_study(const StudyOptions& options);
-void work_precision_study(const StudyOptions& options);
+void convergence_study(const StudyOptions &options);
+void work_precision_study(const StudyOptions &options);
 // Part (b)'s winners recomputed from DIR/work_precision_b.csv of a finished full study; writes
 // DIR/winners_b.json and returns it.
-nlohmann::json work_precision_reanalyze(const std::filesystem::path& dir, std::ostream* log);
-void stability_study(const StudyOptions& options);
+nlohmann::json work_precision_reanalyze(const std::filesystem::path &dir, std::ostream *log);
+void stability_study(const StudyOptions &options);
 
 // The resolution study of one drop (docs/resolution_study.md): the same physical drop (box,
 // total mass, initial square, H0, K, ADKE's k and epsilon) at lattices nx = levels, each run to
@@ -44,10 +44,10 @@ struct ResolutionStudyOptions {
   std::vector<int> levels{30, 40, 60};
   ResolutionMode mode = ResolutionMode::converging;
   bool report_only = false; // tabulate the levels that exist, run nothing
-  std::ostream* log = nullptr;
+  std::ostream *log = nullptr;
 };
 // Throws CaseError (before anything is written) for a case that does not load, a non-square
 // lattice or fewer than two levels.
-nlohmann::json resolution_study(const ResolutionStudyOptions& options);
+nlohmann::json resolution_study(const ResolutionStudyOptions &options);
 
 } // namespace vdw
