@@ -53,14 +53,20 @@ constexpr Target kTargets[] = {{"rel_dev_rho_liquid", "ρ_l", 0.003, true},
                                {"rel_dev_sigma_transmitted", "σ_trans", 0.10, true},
                                {"rel_dev_sigma_virial", "σ_virial", 0.10, true},
                                {"rel_dev_sigma_dynamic", "σ_dyn (not a target)", 0.10, false}};
+// The Clausius-Clapeyron target is the fit to the vapor pressures the particles transmit
+// (p_vapor_transmitted): the EOS pressure of the vapor, p_rep(rho) - alpha rho rho^H, is not the
+// force per length its pairs carry, and its pressure factor S_v runs from 0.955 (T_l = 0.64) to
+// 0.991 (T_l = 0.73) at N = 5,625, which tilts that fit by 5 points (docs/resolution_study.md).
+// The fit to the EOS pressures is shown beside it and not counted.
 constexpr double kClapeyronBound = 0.05;
 
 struct Drop {
   std::string name, sequence;
   bool equilibrium = false, theory_drop = false;
   std::string theory_note;
-  double T_l = kNaN, p_v = kNaN, p_v_theory = kNaN, sigma = kNaN, sigma_theory = kNaN,
-         sigma_transmitted = kNaN, sigma_virial = kNaN, sigma_virial_theory = kNaN;
+  double T_l = kNaN, p_v = kNaN, p_v_transmitted = kNaN, p_v_theory = kNaN, sigma = kNaN,
+         sigma_theory = kNaN, sigma_transmitted = kNaN, sigma_virial = kNaN,
+         sigma_virial_theory = kNaN;
   nlohmann::json theory;
 };
 
@@ -77,7 +83,8 @@ std::string sequence_of(const SweepPoint &p) {
 struct SequenceFit {
   int n = 0;
   double T_min = kNaN, T_max = kNaN;
-  double dH = kNaN, dH_theory = kNaN, dH_flat = kNaN;
+  double dH_transmitted = kNaN, dH = kNaN, dH_theory = kNaN, dH_flat = kNaN;
+  bool transmits_nonpositive = false; // a drop whose vapor transmits p <= 0: no ln p to fit
   double sigma_slope = kNaN, sigma_slope_theory = kNaN, transmitted_slope = kNaN,
          virial_slope = kNaN, virial_slope_theory = kNaN;
 };
@@ -100,12 +107,13 @@ double slope_of(const std::vector<double> &x, const std::vector<double> &y) {
 
 SequenceFit fit_sequence(const std::vector<const Drop *> &drops, const Thermodynamics &th) {
   SequenceFit f;
-  std::vector<double> T, pv, pvt, s, st, stm, sv, svt;
+  std::vector<double> T, pv, pvtr, pvt, s, st, stm, sv, svt;
   for (const Drop *d : drops) {
     if (!(std::isfinite(d->T_l) && d->p_v > 0 && d->p_v_theory > 0))
       continue;
     T.push_back(d->T_l);
     pv.push_back(d->p_v);
+    pvtr.push_back(d->p_v_transmitted);
     pvt.push_back(d->p_v_theory);
     s.push_back(d->sigma);
     st.push_back(d->sigma_theory);
@@ -122,6 +130,11 @@ SequenceFit fit_sequence(const std::vector<const Drop *> &drops, const Thermodyn
     f.dH = -clapeyron_fit(T, pv).slope;
     f.dH_theory = -clapeyron_fit(T, pvt).slope;
     f.dH_flat = -exact_clapeyron_fit(th, T).slope;
+    // Without a transmitted pressure (an adaptive cohesive range) at every drop: no fit.
+    f.transmits_nonpositive =
+        std::any_of(pvtr.begin(), pvtr.end(), [](double p) { return p <= 0; });
+    if (std::all_of(pvtr.begin(), pvtr.end(), [](double p) { return p > 0; }))
+      f.dH_transmitted = -clapeyron_fit(T, pvtr).slope;
   } catch (const std::invalid_argument &) {
     // All temperatures equal: no slope to read.
   }
@@ -177,6 +190,7 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
       r.theory_note = r.theory["note"].get<std::string>();
     r.T_l = number(a, "T_liquid");
     r.p_v = number(a, "p_vapor");
+    r.p_v_transmitted = number(a, "p_vapor_transmitted");
     r.sigma = number(a, "sigma_dynamic");
     r.sigma_transmitted = number(a, "sigma_transmitted");
     r.sigma_virial = number(a, "sigma_virial");
@@ -196,7 +210,7 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
         "only.\n\n| point | eq. | T_l |";
   for (const auto &t : kTargets)
     md << " dev " << t.label << " |";
-  md << " p_v (theory) |\n|---|---|---|";
+  md << " p_v trans. / EOS (theory) |\n|---|---|---|";
   for (std::size_t k = 0; k < std::size(kTargets); ++k)
     md << "---|";
   md << "---|\n";
@@ -211,6 +225,7 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
                          {"T_l", d.T_l},
                          {"theory_drop", d.theory_drop},
                          {"p_vapor", d.p_v},
+                         {"p_vapor_transmitted", d.p_v_transmitted},
                          {"p_vapor_theory", d.p_v_theory}};
     if (!d.theory_drop) {
       ++no_theory_drop;
@@ -230,7 +245,8 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
         met += std::abs(e) < t.bound;
       }
     }
-    md << " " << fmt(d.p_v, "%.5f") << " (" << fmt(d.p_v_theory, "%.5f") << ") |\n";
+    md << " " << fmt(d.p_v_transmitted, "%.5f") << " / " << fmt(d.p_v, "%.5f") << " ("
+       << fmt(d.p_v_theory, "%.5f") << ") |\n";
     jdrops.push_back(jd);
   }
   md << "\nPer-drop targets met: " << met << " of " << counted
@@ -245,46 +261,55 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
     std::sort(list.begin(), list.end(),
               [](const Drop *a, const Drop *b) { return a->T_l < b->T_l; });
   md << "\n## Temperature sequences (drops in equilibrium)\n\nΔH/k_B = −d ln p_v/d(1/T) fitted "
-        "(Eq. 29) to the drops' vapor pressures, to the theory's at the same T_l, and to the flat "
-        "binodal's; dσ/dT of the Young–Laplace routes (transmitted and EOS pressure; one theory) "
-        "and of the virial route.\n\n"
+        "(Eq. 29) to the vapor pressures the drops' particles transmit (the target), to their EOS "
+        "pressures (not a target), to the theory's at the same T_l, and to the flat binodal's; "
+        "dσ/dT of the Young–Laplace routes (transmitted and EOS pressure; one theory) and of the "
+        "virial route.\n\n"
         "| sequence | drops | T_l range | ΔH/k_B | theory | flat binodal | ΔH / theory − 1 | "
-        "dσ_trans/dT (theory) | dσ_dyn/dT | dσ_vir/dT (theory) |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n";
+        "ΔH/k_B, EOS p (dev) | dσ_trans/dT (theory) | dσ_dyn/dT | dσ_vir/dT (theory) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   nlohmann::json jseq = nlohmann::json::array();
   std::ostringstream dat;
   for (const auto &[name, list] : sequences) {
     const SequenceFit f = fit_sequence(list, th);
-    const double rel = f.dH / f.dH_theory - 1;
+    const double rel = f.dH_transmitted / f.dH_theory - 1, rel_eos = f.dH / f.dH_theory - 1;
     md << "| " << name << " | " << f.n << " | " << fmt(f.T_min, "%.3f") << "–"
-       << fmt(f.T_max, "%.3f") << " | " << fmt(f.dH, "%.3f") << " | " << fmt(f.dH_theory, "%.3f")
-       << " | " << fmt(f.dH_flat, "%.3f") << " | " << fmt(100.0 * rel, "%+.1f %%") << " ("
-       << (std::isfinite(rel) ? verdict(std::abs(rel) < kClapeyronBound) : "—") << ") | "
+       << fmt(f.T_max, "%.3f") << " | " << fmt(f.dH_transmitted, "%.3f") << " | "
+       << fmt(f.dH_theory, "%.3f") << " | " << fmt(f.dH_flat, "%.3f") << " | "
+       << fmt(100.0 * rel, "%+.1f %%") << " ("
+       << (std::isfinite(rel)        ? verdict(std::abs(rel) < kClapeyronBound)
+           : f.transmits_nonpositive ? "not met: a vapor transmits p ≤ 0"
+                                     : "—")
+       << ") | " << fmt(f.dH, "%.3f") << " (" << fmt(100.0 * rel_eos, "%+.1f %%") << ") | "
        << fmt(f.transmitted_slope, "%+.3f") << " (" << fmt(f.sigma_slope_theory, "%+.3f") << ") | "
        << fmt(f.sigma_slope, "%+.3f") << " | " << fmt(f.virial_slope, "%+.3f") << " ("
        << fmt(f.virial_slope_theory, "%+.3f") << ") |\n";
     jseq.push_back({{"sequence", name},
                     {"drops", f.n},
+                    {"dH_transmitted", f.dH_transmitted},
+                    {"dH_transmitted_rel_dev", rel},
+                    {"vapor_transmits_nonpositive_pressure", f.transmits_nonpositive},
                     {"dH", f.dH},
                     {"dH_theory", f.dH_theory},
                     {"dH_flat_binodal", f.dH_flat},
-                    {"dH_rel_dev", rel},
+                    {"dH_rel_dev", rel_eos},
                     {"dsigma_dT", f.sigma_slope},
                     {"dsigma_dT_theory", f.sigma_slope_theory},
                     {"dsigma_transmitted_dT", f.transmitted_slope},
                     {"dsigma_virial_dT", f.virial_slope},
                     {"dsigma_virial_dT_theory", f.virial_slope_theory}});
     // One gnuplot block per sequence: 1/T, ln p_v, ln p_v theory, T, sigma, theory, ln p_coex,
-    // sigma transmitted.
+    // sigma transmitted, ln p_v transmitted.
     dat << "# 1/T_l ln_p_v ln_p_v_theory T_l sigma_dynamic sigma_laplace_theory ln_p_coex "
-           "sigma_transmitted: "
+           "sigma_transmitted ln_p_v_transmitted: "
         << name << "\n";
     for (const Drop *d : list)
       dat << fmt(1.0 / d->T_l, "%.8g") << " " << fmt(std::log(d->p_v), "%.8g") << " "
           << fmt(std::log(d->p_v_theory), "%.8g") << " " << fmt(d->T_l, "%.8g") << " "
           << fmt(d->sigma, "%.8g") << " " << fmt(d->sigma_theory, "%.8g") << " "
           << fmt(std::log(th.binodal(d->T_l).p_coex), "%.8g") << " "
-          << fmt(d->sigma_transmitted, "%.8g") << "\n";
+          << fmt(d->sigma_transmitted, "%.8g") << " " << fmt(std::log(d->p_v_transmitted), "%.8g")
+          << "\n";
     dat << "\n\n";
   }
   const nlohmann::json summary = {
@@ -296,11 +321,13 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
     gp << plot_preamble("coexistence", 1450, 700)
        << "set multiplot layout 1,2\nset key outside below left Left reverse noenhanced\n"
        << "set xlabel '1/T_l'\nset ylabel 'ln p_v'\n"
-       << "set title 'Clausius–Clapeyron: drops (points), finite-drop theory (lines)'\nplot ";
+       << "set title 'Clausius–Clapeyron: transmitted p (filled), EOS p (open), theory (lines)'\n"
+          "plot ";
     int block = 0;
     for (const auto &[name, list] : sequences) {
       gp << (block ? ", \\\n     " : "") << "'coexistence.dat' index " << block
-         << " u 1:2 w p pt 7 lc " << block + 1 << " t '" << name << "', '' index " << block
+         << " u 1:9 w p pt 7 lc " << block + 1 << " t '" << name << "', '' index " << block
+         << " u 1:2 w p pt 6 lc " << block + 1 << " t 'EOS p', '' index " << block
          << " u 1:3 w l lc " << block + 1 << " t 'theory', '' index " << block
          << " u 1:7 w l dt 2 lc black t " << (block ? "''" : "'flat binodal'");
       ++block;
