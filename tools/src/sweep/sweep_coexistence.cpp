@@ -54,7 +54,7 @@ constexpr Target kTargets[] = {{"rel_dev_rho_liquid", "ρ_l", 0.003, true},
                                {"rel_dev_sigma_virial", "σ_virial", 0.10, true},
                                {"rel_dev_sigma_dynamic", "σ_dyn (not a target)", 0.10, false}};
 // The Clausius-Clapeyron target is the fit to the vapor pressures the particles transmit
-// (p_vapor_transmitted): the EOS pressure of the vapor, p_rep(rho) - alpha rho rho^H, is not the
+// (p_vapor_transmitted): the EOS pressure of the vapor, p_rep(rho) - alpha rho^2, is not the
 // force per length its pairs carry, and its pressure factor S_v runs from 0.955 (T_l = 0.64) to
 // 0.991 (T_l = 0.73) at N = 5,625, which tilts that fit by 5 points (docs/resolution_study.md).
 // The fit to the EOS pressures is shown beside it and not counted.
