@@ -297,6 +297,7 @@ Case parse_case(const std::string &toml_text, const std::string &source_name,
   m.kernel = kernel_type == "lucy" ? KernelType::lucy : KernelType::wendland_c2;
   r.get("kernel", "h0", m.h0, finite_positive, "must be > 0", e);
   r.get("kernel", "H0", m.H0, finite_positive, "must be > 0", e);
+  r.get("kernel", "renormalize_pressure", m.renormalize_pressure, any_bool, "", e);
 
   r.get("adke", "enabled", m.adke.enabled, any_bool, "", e);
   r.get("adke", "k", m.adke.k, finite_positive, "must be > 0", e);

@@ -12,7 +12,9 @@
 //   4. EOS            T_i from (rho^H_i, U_i), p_rep,i = p_rep(rho_i, T_i)            (Eqs. 7-8)
 //   5. gradients      grad v, grad T (h_ij, V_ij = m_j/rho_ij); grad rho^H, lap rho^H
 //                     (H_ij, V_j = m_j/rho^H_j)                                   (Eqs. 14, 18)
-//   6. tensors        T' = -p_rep I + viscous stress (Eq. 4), Korteweg K (Eq. 6)
+//                     and, with kernel.renormalize_pressure, sum_j m_j x_ij . grad_i W_ij (h_ij)
+//   6. tensors        T' = -p_rep I + viscous stress (Eq. 4), Korteweg K (Eq. 6); p_rep divided
+//                     by max(S_i, 1/2), S_i = -(that sum)/(2 rho_i), where it is renormalized
 //   7. rates          dv/dt: stress divergence, cohesion, Korteweg stress        (Eq. 11)
 //                     dU/dt: stress work, cohesive heating, conduction           (Eq. 12)
 //                     and, where it is on, Monaghan's artificial viscosity (not in the paper)
@@ -141,7 +143,7 @@ struct Tensor { // symmetric
 struct Result {
   std::vector<Bounded> rho_pilot, lambda, h, H, rho, rho_long, T, p_rep;
   std::vector<Bounded> dvx_dx, dvx_dy, dvy_dx, dvy_dy, dT_dx, dT_dy;
-  std::vector<Bounded> drho_dx, drho_dy, lap_rho;
+  std::vector<Bounded> drho_dx, drho_dy, lap_rho, pressure_factor_sum;
   std::vector<Bounded> sxx, sxy, syy, kxx, kxy, kyy;
   std::vector<Bounded> ydot; // StateLayout order: x, y, vx, vy, (U)
 };
@@ -181,11 +183,12 @@ Result evaluate_with(const Model &model, std::span<const double> mass, std::span
   };
 
   Result out;
-  auto fields = {&out.rho_pilot, &out.lambda,  &out.h,     &out.H,      &out.rho,
-                 &out.rho_long,  &out.T,       &out.p_rep, &out.dvx_dx, &out.dvx_dy,
-                 &out.dvy_dx,    &out.dvy_dy,  &out.dT_dx, &out.dT_dy,  &out.drho_dx,
-                 &out.drho_dy,   &out.lap_rho, &out.sxx,   &out.sxy,    &out.syy,
-                 &out.kxx,       &out.kxy,     &out.kyy};
+  auto fields = {&out.rho_pilot, &out.lambda,   &out.h,       &out.H,
+                 &out.rho,       &out.rho_long, &out.T,       &out.p_rep,
+                 &out.dvx_dx,    &out.dvx_dy,   &out.dvy_dx,  &out.dvy_dy,
+                 &out.dT_dx,     &out.dT_dy,    &out.drho_dx, &out.drho_dy,
+                 &out.lap_rho,   &out.sxx,      &out.sxy,     &out.syy,
+                 &out.kxx,       &out.kxy,      &out.kyy,     &out.pressure_factor_sum};
   for (auto *f : fields)
     f->assign(n, Bounded{});
 
@@ -267,8 +270,13 @@ Result evaluate_with(const Model &model, std::span<const double> mass, std::span
   // V_j = m_j / rho^H_j, and lap rho^H = -2 sum_j V_j (rho^H_j - rho^H_i) w^H_ij (Eq. 18 with the
   // sign of deviations.md section 1).
   for (std::size_t i = 0; i < n; ++i) {
-    BoundedSum gxx, gxy, gyx, gyy, gTx, gTy, grx, gry, lap;
+    BoundedSum gxx, gxy, gyx, gyy, gTx, gTy, grx, gry, lap, pf;
     for (std::size_t j = 0; j < n; ++j) {
+      if (model.renormalize_pressure && near(i, j, cutoff(h_ij(i, j)))) {
+        const Separation s = separation(i, j);
+        const Bounded w = kernel_w_over_r<Kernel>(s.r, h_ij(i, j));
+        pf.add(m(j) * (s.dx * (w * s.dx) + s.dy * (w * s.dy)));
+      }
       if ((model.viscosity || conduction) && near(i, j, cutoff(h_ij(i, j)))) {
         const Separation s = separation(i, j);
         const Bounded w = kernel_w_over_r<Kernel>(s.r, h_ij(i, j));
@@ -301,6 +309,7 @@ Result evaluate_with(const Model &model, std::span<const double> mass, std::span
     out.dvy_dx[i] = gyx.value(), out.dvy_dy[i] = gyy.value();
     out.dT_dx[i] = gTx.value(), out.dT_dy[i] = gTy.value();
     out.drho_dx[i] = grx.value(), out.drho_dy[i] = gry.value(), out.lap_rho[i] = lap.value();
+    out.pressure_factor_sum[i] = pf.value();
   }
 
   // 6. The reduced stress T' = -p_rep I + eta (grad v + grad v^t) + (zeta - eta) (div v) I (Eq. 4
@@ -308,13 +317,18 @@ Result evaluate_with(const Model &model, std::span<const double> mass, std::span
   // K = K_g (rho^H lap rho^H + |grad rho^H|^2 / 2) I - K_g grad rho^H (x) grad rho^H (Eq. 6).
   std::vector<Tensor> S(n), K(n);
   for (std::size_t i = 0; i < n; ++i) {
-    S[i] = {-out.p_rep[i], exact(0.0), -out.p_rep[i]};
+    Bounded p = out.p_rep[i];
+    if (model.renormalize_pressure) {
+      const Bounded factor = -out.pressure_factor_sum[i] / (2.0 * out.rho[i]);
+      p = p / (factor.v >= 0.5 ? factor : exact(0.5));
+    }
+    S[i] = {-p, exact(0.0), -p};
     if (model.viscosity) {
       const Bounded div = out.dvx_dx[i] + out.dvy_dy[i];
       const Bounded bulk = (model.zeta - model.eta) * div;
-      S[i].xx = -out.p_rep[i] + 2.0 * model.eta * out.dvx_dx[i] + bulk;
+      S[i].xx = -p + 2.0 * model.eta * out.dvx_dx[i] + bulk;
       S[i].xy = model.eta * (out.dvx_dy[i] + out.dvy_dx[i]);
-      S[i].yy = -out.p_rep[i] + 2.0 * model.eta * out.dvy_dy[i] + bulk;
+      S[i].yy = -p + 2.0 * model.eta * out.dvy_dy[i] + bulk;
     }
     out.sxx[i] = S[i].xx, out.sxy[i] = S[i].xy, out.syy[i] = S[i].yy;
     if (model.korteweg) {

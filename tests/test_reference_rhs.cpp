@@ -67,8 +67,13 @@ Model base_model(const std::string &kernel, const std::string &adke) {
 }
 
 // Term flags of one combination, bit b of `mask` for terms[b].
-constexpr std::array<const char *, 6> term_names{"viscosity", "conduction", "korteweg",
-                                                 "cohesion",  "energy",     "artificial viscosity"};
+constexpr std::array<const char *, 7> term_names{"viscosity",
+                                                 "conduction",
+                                                 "korteweg",
+                                                 "cohesion",
+                                                 "energy",
+                                                 "artificial viscosity",
+                                                 "renormalized pressure"};
 constexpr unsigned combinations = 1u << term_names.size();
 void set_terms(Model &m, unsigned mask) {
   m.viscosity = mask & 1u;
@@ -77,6 +82,7 @@ void set_terms(Model &m, unsigned mask) {
   m.cohesion = mask & 8u;
   m.energy = mask & 16u;
   m.artificial_viscosity.enabled = mask & 32u;
+  m.renormalize_pressure = mask & 64u;
 }
 std::string describe(unsigned mask) {
   std::string s;
@@ -250,6 +256,8 @@ BOOST_DATA_TEST_CASE(fast_rhs_matches_the_reference_for_every_combination_of_ter
         field("K_xy", f.kxy, ref.kxy);
         field("K_yy", f.kyy, ref.kyy);
       }
+      if (model.renormalize_pressure)
+        field("sum m r W'", f.pressure_factor_sum, ref.pressure_factor_sum);
       field("S_xx", f.sxx, ref.sxx);
       field("S_xy", f.sxy, ref.sxy);
       field("S_yy", f.syy, ref.syy);

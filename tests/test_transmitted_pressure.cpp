@@ -120,6 +120,17 @@ BOOST_AUTO_TEST_CASE(uniform_state_has_no_laplace_jump) {
   BOOST_TEST(std::fabs(t.sigma) < 1e-11 * p_rep);
 }
 
+// With the renormalized stress (kernel.renormalize_pressure) the pairs carry S_i p_rep / S_i:
+// the transmitted pressure is the EOS pressure p_rep - alpha rho rho^H, to rounding.
+BOOST_AUTO_TEST_CASE(a_renormalized_stress_transmits_the_eos_pressure) {
+  const Snapshot s = lattice(24, 0.5, 2.5, KernelType::wendland_c2);
+  const TransmittedPressure t =
+      transmitted_pressure(s, KernelType::wendland_c2, alpha, 6.0, 6.0, 2.0, 4.0, 5.0, 3.0, true);
+  const double p_rep = s.p[0] + alpha * s.rho[0] * s.rho[0];
+  BOOST_TEST_REQUIRE(std::fabs(t.S_liquid - 1.0) > 0.04); // h/dx = 2.5: S = 0.953
+  BOOST_TEST(std::fabs(t.p_liquid - (p_rep - alpha * s.rho[0] * s.rho[0])) < 1e-12 * p_rep);
+}
+
 BOOST_AUTO_TEST_CASE(an_h_that_does_not_rebuild_rho_is_refused) {
   Snapshot s = lattice(16, 0.5, 3.0, KernelType::wendland_c2);
   BOOST_CHECK_THROW(transmitted_pressure(s, KernelType::lucy, alpha, 4.0, 4.0, 1.5, 2.5, 3.5, 2.0),

@@ -23,6 +23,9 @@ struct DerivedFields {
   std::vector<double> dvx_dx, dvx_dy, dvy_dx, dvy_dy; // (grad v)^{ab} = d v^a / d x^b
   std::vector<double> dT_dx, dT_dy;
   std::vector<double> drho_dx, drho_dy, lap_rho; // of rho_long, with H
+  // sum_j m_j r_ij W'(r_ij, h_ij), of the pressure factor S_i (terms/pressure_factor.hpp); zero
+  // unless kernel.renormalize_pressure.
+  std::vector<double> pressure_factor_sum;
 
   // Stresses: T' = -p_rep I + viscous (Eq. 4 with T' = T - alpha rho^2 I), Korteweg (Eq. 6).
   std::vector<double> sxx, sxy, syy;

@@ -58,6 +58,9 @@ struct Model {
   bool korteweg = true;
   bool cohesion = true;
   ArtificialViscosityParameters artificial_viscosity{};
+  // The stress with p_rep / S_i, S_i the short kernel's pressure factor (not in the paper;
+  // terms/pressure_factor.hpp). false: the paper's p_rep.
+  bool renormalize_pressure = false;
   bool energy = true;        // false: isothermal at T_isothermal, no energy equation in the state
   double T_isothermal = 0.5; // used only when energy == false
 

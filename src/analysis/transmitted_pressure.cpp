@@ -1,5 +1,6 @@
 // Young-Laplace with the transmitted pressure; see transmitted_pressure.hpp.
 #include "vdwsph/analysis/transmitted_pressure.hpp"
+#include "vdwsph/terms/pressure_factor.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -85,7 +86,8 @@ constexpr double kMinLongOverDx = 6.0;
 
 TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel, double alpha,
                                          double cx, double cy, double r_liquid, double ring_inner,
-                                         double ring_outer, double R_equimolar) {
+                                         double ring_outer, double R_equimolar,
+                                         bool renormalized_pressure) {
   const std::size_t n = snap.x.size();
   if (snap.y.size() != n || snap.rho.size() != n || snap.p.size() != n || snap.h.size() != n ||
       snap.H.size() != n || snap.mass.size() != n || snap.rho_long.size() != n)
@@ -144,7 +146,8 @@ TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel
     const double S = -virial / (2.0 * snap.rho[i]);
     const double p_rep = snap.p[i] + alpha * snap.rho[i] * snap.rho[i];
     S_sum[region] += S;
-    p_sum[region] += S * p_rep - alpha * snap.rho[i] * snap.rho_long[i];
+    const double p_stress = renormalized_pressure ? p_rep / PressureFactor::divisor(S) : p_rep;
+    p_sum[region] += S * p_stress - alpha * snap.rho[i] * snap.rho_long[i];
     ++count[region];
   }
   if (!(out.max_rel_density_mismatch <= 1e-9))

@@ -45,11 +45,18 @@ VDWSPH_INLINE inline void RhsEngine::gradient_records(RowRange rows) {
 // Phase 4, gradients: the terms of the gradient stage (term_list.hpp, GradientTerms) over their
 // ranges: grad v and grad T (h_ij, Eq. 14 with V_ij = m_j / rho_ij), grad rho^H and lap rho^H
 // (H_ij, Eq. 14 and the corrected Eq. 18 with V_j = m_j / rho^H_j: docs/deviations.md). The
-// paper's model is compiled with the terms' flags as constants (paper_terms_on).
+// paper's model is compiled with the terms' flags as constants (paper_terms_on), and without the
+// optional terms unless one is on (the record is the same: they read no field).
 template <class Kernel> VDWSPH_INLINE inline void RhsEngine::gradient_sums(Kernel, RowRange chunk) {
+  static_assert(GradientLayout<GradientTerms>::stride ==
+                GradientLayout<required_terms<GradientTerms>>::stride);
   with_constant(paper_terms_on(model_), [&](auto all) {
-    if (all || gradient_sweep_needed(model_))
+    if (!(all || gradient_sweep_needed(model_)))
+      return;
+    if (model_.renormalize_pressure)
       gradient_sweeps<GradientTerms>(chunk, all);
+    else
+      gradient_sweeps<required_terms<GradientTerms>>(chunk, all);
   });
 }
 
@@ -98,7 +105,7 @@ VDWSPH_INLINE inline void RhsEngine::gradient_sweeps(RowRange chunk, All) {
       return [&](Acc &acc, const Quads &i, const LaneIndex &j, const QuadLanes &first,
                  const Lanes &dx, const Lanes &dy, const Lanes &w) VDWSPH_INLINE {
         const Lanes m_j = mass_of(uniform, m, j);
-        const GradientPair<L> p{i, first, rec, j, m_j, w, gradient_from(w, dx, dy)};
+        const GradientPair<L> p{i, first, rec, j, m_j, w, gradient_from(w, dx, dy), dx, dy};
         Terms::each([&](auto k) VDWSPH_INLINE {
           using Term = typename Terms::template at<k>;
           if constexpr (folds<Term, decltype(sweep)>)

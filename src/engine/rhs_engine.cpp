@@ -447,6 +447,7 @@ const DerivedFields &RhsEngine::fields() const {
                             {&w.drho_dx, &f.drho_dx},
                             {&w.drho_dy, &f.drho_dy},
                             {&w.lap_rho, &f.lap_rho},
+                            {&w.pressure_factor_sum, &f.pressure_factor_sum},
                             {&w.sxx, &f.sxx},
                             {&w.sxy, &f.sxy},
                             {&w.syy, &f.syy},

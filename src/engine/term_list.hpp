@@ -12,6 +12,7 @@
 #include "vdwsph/terms/heat_conduction.hpp"
 #include "vdwsph/terms/korteweg.hpp"
 #include "vdwsph/terms/laplacian.hpp"
+#include "vdwsph/terms/pressure_factor.hpp"
 #include "vdwsph/terms/stress_force.hpp"
 #include "vdwsph/terms/viscous_stress.hpp"
 
@@ -29,9 +30,10 @@ template <class... Ts> struct TermList;
 // The density stage's terms (phase 2b): rho (h_ij) and rho^H (H_ij), Eq. 10.
 using DensityTerms = TermList<ShortRangeDensityTerm, LongRangeDensityTerm>;
 
-// The gradient stage's terms (phase 4): grad v, grad T (h_ij), grad rho^H and lap rho^H (H_ij).
-using GradientTerms =
-    TermList<VelocityGradientTerm, TemperatureGradientTerm, DensityGradientTerm, LaplacianTerm>;
+// The gradient stage's terms (phase 4): grad v, grad T (h_ij), grad rho^H and lap rho^H (H_ij),
+// and the pressure factor's sum (h_ij; optional).
+using GradientTerms = TermList<VelocityGradientTerm, TemperatureGradientTerm, DensityGradientTerm,
+                               LaplacianTerm, PressureFactorTerm>;
 
 // The tensor stage's terms (phase 4, per particle): the stress T' (Eq. 4) and the Korteweg tensor
 // K (Eqs. 6, 16).
@@ -204,6 +206,7 @@ template <class L> struct GradientPair {
   const LaneIndex &j;
   const Lanes &m_j, &w;
   PairGradient<Lanes> g;
+  const Lanes &dx, &dy; // x_i - x_j
   template <GradientField f> VDWSPH_INLINE const Lanes &own() const {
     constexpr std::size_t at = L::at(f);
     return field_of<at % 4>(own_q.q[at / 4]);

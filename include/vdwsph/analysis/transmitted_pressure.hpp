@@ -44,9 +44,12 @@ struct TransmittedPressure {
 // be > 0), std::runtime_error when the kernel sum with h_ij
 // does not rebuild the snapshot's rho to 1e-9 relative (not the snapshot's kernel or h), and
 // std::domain_error where the cohesion's factor is not 1: an H that varies between particles,
-// or H / dx < 6 in the liquid (dx = (m / rho)^{1/2}).
+// or H / dx < 6 in the liquid (dx = (m / rho)^{1/2}). With `renormalized_pressure` (the case's
+// kernel.renormalize_pressure) the stress carries p_rep / max(S_i, 1/2) (terms/pressure_factor.hpp)
+// and p_t,i = S_i p_rep / max(S_i, 1/2) - alpha rho_i rho^H_i.
 TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel, double alpha,
                                          double cx, double cy, double r_liquid, double ring_inner,
-                                         double ring_outer, double R_equimolar);
+                                         double ring_outer, double R_equimolar,
+                                         bool renormalized_pressure = false);
 
 } // namespace vdw

@@ -46,6 +46,7 @@ using VectorGradient = VectorGradientOf<double>;
 // 14); both compute it alike, so that the compiler computes it once where both are on.
 struct VelocityGradientTerm {
   static constexpr Range range = Range::h;
+  static constexpr bool optional = false;
   static constexpr std::array reads{GradientField::vx, GradientField::vy, GradientField::rho};
   struct Params {};
   static bool on(const Model &m) { return m.viscosity; }
@@ -67,6 +68,7 @@ struct VelocityGradientTerm {
 
 struct TemperatureGradientTerm {
   static constexpr Range range = Range::h;
+  static constexpr bool optional = false;
   static constexpr std::array reads{GradientField::rho, GradientField::T};
   struct Params {};
   static bool on(const Model &m) { return m.conduction && m.energy; }
@@ -87,6 +89,7 @@ struct TemperatureGradientTerm {
 // differentiates.
 struct DensityGradientTerm {
   static constexpr Range range = Range::H;
+  static constexpr bool optional = false;
   static constexpr std::array reads{GradientField::vol_long, GradientField::rho_long};
   struct Params {};
   static bool on(const Model &m) { return m.korteweg; }

@@ -50,6 +50,7 @@ using LaplacianSum = LaplacianSumOf<double>;
 // of grad rho^H (DensityGradientTerm): the two share their record slots and loads.
 struct LaplacianTerm {
   static constexpr Range range = Range::H;
+  static constexpr bool optional = false;
   static constexpr std::array reads{GradientField::vol_long, GradientField::rho_long};
   struct Params {};
   static bool on(const Model &m) { return m.korteweg; }

@@ -21,13 +21,13 @@
 //
 // The rates of the terms are summed in list order, each from its accumulator's ax, ay and du.
 //
-// A term of the gradient stage (GradientTerms) declares range, on(model), Acc<V>, Params and
-// params(model) as above, and
+// A term of the gradient stage (GradientTerms) declares range, optional, on(model), Acc<V>, Params
+// and params(model) as above (an optional gradient term may read no field), and
 //
 //   reads      the per-particle fields it reads of the row and of the partner, from the shared
 //              table GradientField: terms that read the same field share its record slot and load
 //   add(acc, p, params) one pair: p.own<f>() and p.partner<f>() field f of the row and of the
-//              partner, p.m_j, p.w and p.g as above
+//              partner, p.m_j, p.dx, p.dy, p.w and p.g as above
 //   store(out, acc) its sums into the derived fields: out.put(&DerivedFields::x, value)
 //
 // A term of the density stage (DensityTerms) is a kernel sum over its range, always on (every

@@ -7,6 +7,7 @@
 
 #include "vdwsph/derived_fields.hpp"
 #include "vdwsph/model.hpp"
+#include "vdwsph/terms/pressure_factor.hpp"
 
 namespace vdw {
 
@@ -29,15 +30,21 @@ struct ViscousStress {
 struct ReducedStressTerm {
   struct Params {
     ViscousStress stress;
+    bool renormalize; // p_rep / max(S_i, floor) (terms/pressure_factor.hpp)
   };
   static bool on(const Model &) { return true; }
   static Params params(const Model &m) {
-    return {{m.viscosity ? m.eta : 0.0, m.viscosity ? m.zeta : 0.0}};
+    return {{m.viscosity ? m.eta : 0.0, m.viscosity ? m.zeta : 0.0}, m.renormalize_pressure};
   }
   template <class P> static void evaluate(const P &p, const Params &q) {
-    const auto s = q.stress(p.field(&DerivedFields::p_rep), p.field(&DerivedFields::dvx_dx),
-                            p.field(&DerivedFields::dvx_dy), p.field(&DerivedFields::dvy_dx),
-                            p.field(&DerivedFields::dvy_dy));
+    auto p_rep = p.field(&DerivedFields::p_rep);
+    if (q.renormalize) {
+      const auto S = PressureFactor::from_sum(p.field(&DerivedFields::pressure_factor_sum),
+                                              p.field(&DerivedFields::rho));
+      p_rep = p_rep / PressureFactor::divisor(S);
+    }
+    const auto s = q.stress(p_rep, p.field(&DerivedFields::dvx_dx), p.field(&DerivedFields::dvx_dy),
+                            p.field(&DerivedFields::dvy_dx), p.field(&DerivedFields::dvy_dy));
     p.put(&DerivedFields::sxx, s.xx);
     p.put(&DerivedFields::sxy, s.xy);
     p.put(&DerivedFields::syy, s.yy);

@@ -58,6 +58,12 @@ double echo_number(const Snapshot &s, const char *key, double fallback) {
   return it->second.empty() || *end != '\0' ? fallback : v;
 }
 
+// A boolean key of the case echo (absent: false).
+bool echo_true(const Snapshot &s, const char *key) {
+  auto it = s.case_echo.find(key);
+  return it != s.case_echo.end() && it->second == "true";
+}
+
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 // The virial route (virial_tension.hpp) with the model of the snapshot's own case and the
@@ -98,7 +104,8 @@ nlohmann::json transmitted_comparison(const Snapshot &snap, const Thermodynamics
   try {
     const TransmittedPressure t =
         transmitted_pressure(snap, kernel_of(snap), thermo.eos().alpha, a.center_x, a.center_y,
-                             a.r_liquid, a.vapor_r_inner, a.vapor_r_outer, a.R_equimolar);
+                             a.r_liquid, a.vapor_r_inner, a.vapor_r_outer, a.R_equimolar,
+                             echo_true(snap, "kernel.renormalize_pressure"));
     j["sigma_transmitted"] = jnum(t.sigma);
     j["p_liquid_transmitted"] = jnum(t.p_liquid);
     j["p_vapor_transmitted"] = jnum(t.p_vapor);
