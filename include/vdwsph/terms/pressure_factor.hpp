@@ -1,5 +1,5 @@
 // The pressure factor of the short kernel, and the pressure force renormalized by it (not in the
-// paper; kernel.renormalize_pressure, docs/deviations.md section 13):
+// paper; kernel.renormalize_pressure, docs/deviations.md section 14):
 //
 //   S_i = -(1/(2 rho_i)) sum_j m_j r_ij W'(r_ij, h_ij)
 //

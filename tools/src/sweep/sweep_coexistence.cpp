@@ -130,7 +130,7 @@ SequenceFit fit_sequence(const std::vector<const Drop *> &drops, const Thermodyn
     f.dH = -clapeyron_fit(T, pv).slope;
     f.dH_theory = -clapeyron_fit(T, pvt).slope;
     f.dH_flat = -exact_clapeyron_fit(th, T).slope;
-    // Without a transmitted pressure (an adaptive cohesive range) at every drop: no fit.
+    // No fit when a drop lacks a transmitted pressure (adaptive range: NaN) or has p <= 0.
     f.transmits_nonpositive =
         std::any_of(pvtr.begin(), pvtr.end(), [](double p) { return p <= 0; });
     if (std::all_of(pvtr.begin(), pvtr.end(), [](double p) { return p > 0; }))
