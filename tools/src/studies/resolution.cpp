@@ -347,11 +347,11 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   }
   io::write_text_atomically(o.out_dir / "resolution.dat", dat.str());
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1100,600 font ',12'\nset output '"
+  gp << "set terminal pngcairo size 900,760 font ',12'\nset output '"
      << (o.out_dir / "resolution.png").string() << "'\nset logscale xy\n"
      << "set xlabel 'lattice spacing Δx'\nset ylabel '|measured / finite-drop theory − 1|'\n"
      << "set title 'Resolution study: deviation from the finite-drop theory'\n"
-     << "set key outside right\nset grid\n";
+     << "set key outside below maxrows 4 width -4\nset grid\n";
   // Within one decade a log axis has no labelled tics: label the levels' spacings instead.
   if (!settled.empty()) {
     gp << "set xrange [" << 0.8 * num(settled.back(), "dx") << ":"
