@@ -362,6 +362,9 @@ int main(int argc, char **argv) {
                              "' does not exist: nothing to gather (-o names the folder the "
                              "sweep or its points ran in)");
       }
+      // --theory reads the point folders even beside --results: refuse theirs before writing.
+      if (sweep_theory)
+        vdw::check_point_folders(sw, so.out_dir, "sweep --theory");
       const auto results = sweep_results.empty()
                                ? vdw::collect_sweep_results(sw, so.out_dir)
                                : vdw::read_sweep_results_csv(sw, sweep_results, so.out_dir);

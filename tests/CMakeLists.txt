@@ -43,6 +43,10 @@ add_test(NAME input_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/input_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})
 set_tests_properties(input_cli PROPERTIES LABELS unit TIMEOUT 300)
 
+# Tables from run folders refuse mixed and stale folders (study resolution, sweep gathers).
+add_test(NAME gather_cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/gather_cli.sh $<TARGET_FILE:vdwsph>)
+set_tests_properties(gather_cli PROPERTIES LABELS unit TIMEOUT 300)
+
 # Cluster sweeps (issue 29): --list, --point, --shard and the --report-only gather agree.
 add_test(NAME sweep_cli
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli.sh $<TARGET_FILE:vdwsph> ${PROJECT_SOURCE_DIR})

@@ -61,7 +61,7 @@ constexpr Target kTargets[] = {{"rel_dev_rho_liquid", "ρ_l", 0.003, true},
 constexpr double kClapeyronBound = 0.05;
 
 struct Drop {
-  std::string name, sequence;
+  std::string name, sequence, status;
   bool equilibrium = false, theory_drop = false;
   std::string theory_note;
   double T_l = kNaN, p_v = kNaN, p_v_transmitted = kNaN, p_v_theory = kNaN, sigma = kNaN,
@@ -151,9 +151,11 @@ std::string verdict(bool met) { return met ? "met" : "not met"; }
 } // namespace
 
 nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, std::ostream *log) {
+  check_point_folders(sw, out, "sweep --theory");
   const Case base = load_case(sw.template_file);
   const Thermodynamics th(base.model.eos);
   std::vector<Drop> drops;
+  std::vector<std::pair<std::string, std::string>> left_out; // point, why
   for (const SweepPoint &p : sw.points) {
     const fs::path d = out / p.name;
     if (!fs::exists(d / kSweepResultName))
@@ -165,8 +167,11 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
     try {
       a = analyze_path(d, ro, nullptr);
     } catch (const std::exception &e) {
-      if (log)
-        *log << "sweep --theory: " << p.name << ": not analyzed: " << e.what() << "\n";
+      left_out.emplace_back(p.name, std::string("not analyzed: ") + e.what());
+      continue;
+    }
+    if (const std::string stale = stale_analysis_note(d, a); !stale.empty()) {
+      left_out.emplace_back(p.name, stale);
       continue;
     }
     if (fs::exists(d / "equilibrium.json")) {
@@ -179,7 +184,15 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
     Drop r;
     r.name = p.name;
     r.sequence = sequence_of(p);
-    r.equilibrium = eq.is_object() && eq.value("reached", false);
+    // A run that failed after it met the criterion (equilibrium.stop = false) is not a drop in
+    // equilibrium: its last snapshot may be of the failure's approach.
+    const nlohmann::json rec =
+        nlohmann::json::parse(std::ifstream(d / kSweepResultName), nullptr, false);
+    r.status = rec.is_object() && rec.contains("status") && rec["status"].is_string()
+                   ? rec["status"].get<std::string>()
+                   : "unknown";
+    r.equilibrium = r.status == "ok" && eq.is_object() && eq.contains("reached") &&
+                    eq["reached"].is_boolean() && eq["reached"].get<bool>();
     const auto th_it = a.find("finite_drop_theory");
     if (th_it != a.end() && th_it->is_object())
       r.theory = *th_it;
@@ -217,10 +230,11 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
   int counted = 0, met = 0, no_theory_drop = 0;
   nlohmann::json jdrops = nlohmann::json::array();
   for (const Drop &d : drops) {
-    md << "| " << d.name << " | " << (d.equilibrium ? "yes" : "no") << " | " << fmt(d.T_l, "%.4f")
-       << " |";
+    md << "| " << d.name << " | " << (d.equilibrium ? "yes" : "no")
+       << (d.status == "ok" ? "" : " (" + d.status + ")") << " | " << fmt(d.T_l, "%.4f") << " |";
     nlohmann::json jd = {{"point", d.name},
                          {"sequence", d.sequence},
+                         {"status", d.status},
                          {"equilibrium", d.equilibrium},
                          {"T_l", d.T_l},
                          {"theory_drop", d.theory_drop},
@@ -248,6 +262,14 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
     md << " " << fmt(d.p_v_transmitted, "%.5f") << " / " << fmt(d.p_v, "%.5f") << " ("
        << fmt(d.p_v_theory, "%.5f") << ") |\n";
     jdrops.push_back(jd);
+  }
+  if (!left_out.empty()) {
+    md << "\nPoints with a result that are left out:\n\n";
+    for (const auto &[name, why] : left_out) {
+      md << "- " << name << ": " << why << "\n";
+      if (log)
+        *log << "sweep --theory: " << name << ": " << why << "\n";
+    }
   }
   md << "\nPer-drop targets met: " << met << " of " << counted
      << " (drops in equilibrium that the theory has). Points where the theory has no drop: "
@@ -312,8 +334,14 @@ nlohmann::json write_coexistence_report(const Sweep &sw, const fs::path &out, st
           << "\n";
     dat << "\n\n";
   }
-  const nlohmann::json summary = {
-      {"drops", jdrops}, {"sequences", jseq}, {"targets_met", met}, {"targets_counted", counted}};
+  nlohmann::json jleft = nlohmann::json::array();
+  for (const auto &[name, why] : left_out)
+    jleft.push_back({{"point", name}, {"reason", why}});
+  const nlohmann::json summary = {{"drops", jdrops},
+                                  {"left_out", jleft},
+                                  {"sequences", jseq},
+                                  {"targets_met", met},
+                                  {"targets_counted", counted}};
   io::write_text_atomically(out / "coexistence.md", md.str());
   io::write_text_atomically(out / "coexistence.json", summary.dump(1) + "\n");
   if (!sequences.empty()) {

@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 namespace vdw {
@@ -109,7 +110,50 @@ nlohmann::json results_table(const Sweep &sw, nlohmann::json rows) {
 
 } // namespace
 
+void check_point_folders(const Sweep &sw, const fs::path &out, const std::string &what) {
+  for (const auto &p : sw.points) {
+    const fs::path dir = out / p.name;
+    std::error_code ec;
+    if (!fs::exists(dir / kSweepResultName, ec))
+      continue;
+    const fs::path case_file = dir / "case.toml";
+    std::ifstream in(case_file, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    // A run that stopped before writing its case left nothing to tabulate (its row is empty).
+    if (!in && io::list_snapshots(dir).empty())
+      continue;
+    const std::string expected =
+        !p.case_toml.empty() ? p.case_toml : to_toml(load_case(sw.template_file, p.overrides));
+    if (in && same_effective_case(text.str(), expected))
+      continue;
+    throw CaseError(
+        what + ": point '" + p.name + "': folder '" + dir.string() + "' holds a result " +
+        (in ? "of another case: its case.toml differs from the one '" + sw.file.string() +
+                  "' generates now (another template, [set] key or value)"
+            : "but no readable case.toml") +
+        "; nothing was written. Remove the folder, or gather into another -o");
+  }
+}
+
+std::string stale_analysis_note(const fs::path &dir, const nlohmann::json &analysis) {
+  const auto stats = read_json(dir / "run_stats.json");
+  if (!stats.is_object() || !stats.contains("last_snapshot") ||
+      !stats["last_snapshot"].is_string() || !analysis.contains("snapshot") ||
+      !analysis["snapshot"].is_string())
+    return "";
+  const fs::path last = stats["last_snapshot"].get<std::string>(),
+                 used = analysis["snapshot"].get<std::string>();
+  if (last.filename() == used.filename())
+    return "";
+  return "its last snapshot " + last.filename().string() + " cannot be read (" +
+         used.filename().string() +
+         " is the newest readable one), so the values would not be "
+         "of the state its record describes";
+}
+
 nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
+  check_point_folders(sw, out, "sweep " + sw.file.string());
   nlohmann::json rows = nlohmann::json::array();
   for (const auto &p : sw.points) {
     const fs::path dir = out / p.name;
@@ -250,6 +294,7 @@ nlohmann::json read_sweep_results_csv(const Sweep &sw, const fs::path &csv_file,
     if (!optional(c) || has(c))
       column(c);
   nlohmann::json rows = nlohmann::json::array();
+  std::set<std::string> seen;
   for (int lineno = 2; std::getline(in, line); ++lineno) {
     if (line.empty())
       continue;
@@ -259,6 +304,30 @@ nlohmann::json read_sweep_results_csv(const Sweep &sw, const fs::path &csv_file,
                       std::to_string(f.size()) + " fields; the header has " +
                       std::to_string(header.size()));
     const std::string name = f[column("name")];
+    // The rows must be this sweep's points, once each: a table of another sweep, or one edited
+    // by hand, is not the report of this sweep file.
+    const auto point = std::find_if(sw.points.begin(), sw.points.end(),
+                                    [&](const SweepPoint &p) { return p.name == name; });
+    if (point == sw.points.end())
+      throw CaseError(csv_file.string() + ":" + std::to_string(lineno) + ": point '" + name +
+                      "' is not a point of " + sw.file.string() +
+                      " (allowed: the names `vdwsph sweep " + sw.file.string() +
+                      " --list` prints)");
+    if (!seen.insert(name).second)
+      throw CaseError(csv_file.string() + ":" + std::to_string(lineno) + ": point '" + name +
+                      "' appears twice (allowed: each point once)");
+    const std::string &status = f[column("status")];
+    if (status != "ok" && status != "failed" && status != "interrupted" && status != "killed" &&
+        status != "unknown" && status != "missing" && status != "unfinished")
+      throw CaseError(csv_file.string() + ":" + std::to_string(lineno) + ": column 'status' = '" +
+                      status +
+                      "' (allowed: ok, failed, interrupted, killed, unknown, missing, unfinished)");
+    const std::string &equilibrium = f[column("equilibrium")];
+    if (equilibrium != "reached" && equilibrium != "not reached" && equilibrium != "not checked" &&
+        !equilibrium.empty())
+      throw CaseError(csv_file.string() + ":" + std::to_string(lineno) +
+                      ": column 'equilibrium' = '" + equilibrium +
+                      "' (allowed: reached, not reached, not checked, or empty)");
     nlohmann::json row = {{"name", name}, {"folder", (out / name).string()}};
     nlohmann::json params = nlohmann::json::object();
     for (const auto &k : sw.parameter_keys)

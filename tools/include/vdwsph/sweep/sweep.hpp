@@ -133,5 +133,15 @@ nlohmann::json write_coexistence_report(const Sweep &sweep, const std::filesyste
 
 // File name of the sweep's own record in each point folder.
 inline constexpr const char *kSweepResultName = "sweep_result.json";
+// A table made from point folders must be of the points' own cases: throws CaseError naming the
+// folder, `what` (the command) and the remedy when a folder that holds a result (sweep_result.json)
+// has snapshots but no case.toml, or a case.toml other than the one the sweep generates now (a
+// folder copied from another sweep, or run with other [set] keys or another template).
+void check_point_folders(const Sweep &sweep, const std::filesystem::path &out_dir,
+                         const std::string &what);
+// Empty when `analysis` (analyze_path of `dir`) is of the run's last snapshot (run_stats.json's
+// last_snapshot); else why not: the last one is damaged and an earlier one was analyzed, so the
+// values are not those of the state the run's record (status, equilibrium) describes.
+std::string stale_analysis_note(const std::filesystem::path &dir, const nlohmann::json &analysis);
 
 } // namespace vdw
