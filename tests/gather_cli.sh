@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# Tables made from run folders (`vdwsph sweep --report-only`, `--theory`, `--results`) tabulate
-# the folders' own cases or nothing: a point folder holding another case (copied from another
-# sweep, or the template or [set] edited since) and a results.csv that is not this sweep's are
-# exit 2 with the value named, and write nothing. Tiny drops (100 particles to t = 1).
+# Tables made from run folders (`vdwsph study resolution`, `vdwsph sweep --report-only`,
+# `--theory`, `--results`) tabulate the folders' own cases or nothing. Bad --levels and -o values,
+# a level folder or point folder holding another case (copied from another study, or the study's
+# --set / --mode changed since), --report-only where no level ran, and a results.csv that is not
+# this sweep's are exit 2 with the value named, and write nothing. A level whose record does not
+# parse, or whose last snapshot is damaged (an older one would be analyzed), is listed as not
+# tabulated instead of becoming a row. Tiny drops (100 and 144 particles to t = 1).
 # Usage: gather_cli.sh VDWSPH_BINARY
 set -euo pipefail
 vdwsph=$1
@@ -14,6 +17,7 @@ fail() {
 }
 export OMP_NUM_THREADS=1
 cd "$work"
+# Level nx has spacing 23.4/nx and h0 62.4/nx, so nx = 10 has h0 = H0 and nx < 10 is invalid.
 cat >tiny.toml <<EOF
 [case]
 name = "tiny"
@@ -55,6 +59,50 @@ expect() {
 }
 # The folder's files and their contents, to show that a refusal changed nothing.
 state() { find "$1" -type f -print0 | sort -z | xargs -0 sha256sum; }
+# The study of the levels 10 and 12 (unless --levels is given).
+study() {
+  local levels=(--levels 10,12)
+  [[ " $* " == *" --levels "* ]] && levels=()
+  "$vdwsph" study resolution tiny.toml "${levels[@]}" "$@"
+}
+
+# Bad --levels and -o: exit 2 naming the value, no folder created.
+expect 2 "--levels '10,10,12'" "10 appears twice" -- study -o r1 --levels 10,10,12
+expect 2 "--levels '12'" "fewer than two levels" -- study -o r1 --levels 12
+expect 2 "--levels '0,12'" "below 2" -- study -o r1 --levels 0,12
+expect 2 "level nx = 8" "kernel.h0" -- study -o r1 --levels 8,10
+touch afile
+expect 2 "-o 'afile' is not a folder" -- study -o afile
+expect 2 "-o 'afile/x'" -- study -o afile/x
+expect 2 "--report-only" "'r1' does not exist" -- study -o r1 --report-only
+[[ ! -e r1 ]] || fail "a refused study created its -o folder"
+
+study -o S >S.log 2>&1 || { cat S.log >&2; fail "the tiny study did not run"; }
+study -o B --set fluid.T0=0.7 >B.log 2>&1 || { cat B.log >&2; fail "the T0 = 0.7 study"; }
+before=$(state S)
+# The study's --set or --mode changed since it ran: its folders hold another case, or none.
+expect 2 "holds a result of another case" -- study -o S --report-only --set fluid.T0=0.9
+expect 2 "no level of --levels has a result" -- study -o S --report-only --mode paper
+[[ $(state S) == "$before" ]] || fail "a refused --report-only changed the study's folder"
+# A level folder copied from another study (T0 = 0.7) under this level's name.
+level=$(basename "$(ls -d S/runs/*nx_12*)")
+cp -r S M && rm -r "M/runs/$level" && cp -r "B/runs/$level" M/runs/
+before=$(state M)
+expect 2 "holds a result of another case" "$level" -- study -o M --report-only
+expect 2 "holds a result of another case" -- study -o M
+[[ $(state M) == "$before" ]] || fail "a refused study over a mixed folder changed it"
+# A record that does not parse, a damaged last snapshot: the level is listed, not tabulated.
+cp -r S C && echo '{"status": "ok",' >"C/runs/$level/sweep_result.json"
+expect 0 "level nx = 12: sweep_result.json does not read" -- study -o C --report-only
+cp -r S D && last=$(ls "D/runs/$level"/snap_*.h5part | tail -n 1) && head -c 2000 "$last" >x &&
+  mv x "$last"
+expect 0 "level nx = 12: its last snapshot $(basename "$last") cannot be read" -- \
+  study -o D --report-only
+for d in C D; do
+  grep -q "Levels not tabulated" "$d/resolution.md" || fail "$d/resolution.md lists no left-out level"
+  rows=$(grep -c '^| 1[04][04] |' "$d/resolution.md" || true)
+  [[ $rows -eq 1 ]] || fail "$d/resolution.md has $rows rows, expected the nx = 10 level only"
+done
 
 # The sweep's gather: a point folder of another case is refused, with and without --theory.
 cat >s.toml <<EOF

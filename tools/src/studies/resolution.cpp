@@ -13,11 +13,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
 namespace vdw {
@@ -69,10 +72,21 @@ std::vector<Level> make_levels(const Case &base, const ResolutionStudyOptions &o
                     std::to_string(base.lattice.nx) +
                     ", lattice.ny = " + std::to_string(base.lattice.ny) + ")");
   std::vector<int> nxs = o.levels;
+  std::ostringstream given;
+  for (std::size_t k = 0; k < o.levels.size(); ++k)
+    given << (k ? "," : "") << o.levels[k];
   std::sort(nxs.begin(), nxs.end());
-  nxs.erase(std::unique(nxs.begin(), nxs.end()), nxs.end());
-  if (nxs.size() < 2 || nxs.front() < 2)
-    throw CaseError("study resolution: --levels needs at least two different lattice sizes >= 2");
+  const auto twice = std::adjacent_find(nxs.begin(), nxs.end());
+  std::string why;
+  if (nxs.size() < 2)
+    why = "fewer than two levels";
+  else if (nxs.front() < 2)
+    why = "lattice size " + std::to_string(nxs.front()) + " is below 2";
+  else if (twice != nxs.end())
+    why = "lattice size " + std::to_string(*twice) + " appears twice";
+  if (!why.empty())
+    throw CaseError("study resolution: --levels '" + given.str() + "': " + why +
+                    "; allowed: at least two different lattice sizes nx >= 2, comma-separated");
   const double nx0 = base.lattice.nx, dx0 = base.lattice.spacing, m0 = base.mass,
                h00 = base.model.h0, H0 = base.model.H0;
   std::vector<Level> out;
@@ -93,8 +107,9 @@ std::vector<Level> make_levels(const Case &base, const ResolutionStudyOptions &o
   return out;
 }
 
-void write_sweep_file(const fs::path &file, const fs::path &case_file, const Case &base,
-                      const std::vector<Level> &levels, const ResolutionStudyOptions &o) {
+// The keys every level shares: the study's own, then --set, then the mode's where --set did not
+// choose otherwise (TOML text).
+std::map<std::string, std::string> common_keys(const Case &base, const ResolutionStudyOptions &o) {
   std::map<std::string, std::string> common = {
       {"equilibrium.enabled", "true"}, {"output.splash", "false"}, {"output.plots", "false"}};
   for (const auto &s : o.sets) {
@@ -103,13 +118,17 @@ void write_sweep_file(const fs::path &file, const fs::path &case_file, const Cas
       throw CaseError("study resolution: --set '" + s + "': expected section.key=value");
     common[s.substr(0, eq)] = toml_value(s.substr(eq + 1));
   }
-  // The mode's keys, where --set did not choose otherwise.
   if (o.mode == ResolutionMode::converging) {
     common.try_emplace("adke.scale_long_range", "false");
     common.try_emplace("adke.reference_density",
                        g10(base.mass / (base.lattice.spacing * base.lattice.spacing)));
     common.try_emplace("transport.conduction_form", "\"pairwise\"");
   }
+  return common;
+}
+
+std::string sweep_text(const fs::path &case_file, const std::map<std::string, std::string> &common,
+                       const std::vector<Level> &levels) {
   std::ostringstream s;
   s << "[sweep]\nname = \"resolution\"\ntemplate = "
     << toml_string(fs::absolute(case_file).string()) << "\njobs = 1\n\n[set]\n";
@@ -120,7 +139,50 @@ void write_sweep_file(const fs::path &file, const fs::path &case_file, const Cas
     for (const auto &[k, v] : l.keys)
       s << '"' << k << "\" = " << v << "\n";
   }
-  io::write_text_atomically(file, s.str());
+  return s.str();
+}
+
+// Each level's case loads (a level whose scaled h0 exceeds H0, or whose lattice is too large):
+// bad input, refused naming the level before anything is written.
+void check_level_cases(const ResolutionStudyOptions &o,
+                       const std::map<std::string, std::string> &common,
+                       const std::vector<Level> &levels) {
+  for (const auto &l : levels) {
+    std::vector<std::string> overrides;
+    for (const auto &[k, v] : common)
+      overrides.push_back(k + "=" + v);
+    for (const auto &[k, v] : l.keys)
+      overrides.push_back(k + "=" + v);
+    try {
+      (void)load_case(o.case_file, overrides);
+    } catch (const CaseError &e) {
+      std::string keys;
+      for (const auto &[k, v] : l.keys)
+        keys += (keys.empty() ? "" : ", ") + k + " = " + v;
+      throw CaseError("study resolution: level nx = " + std::to_string(l.nx) + " of --levels (" +
+                      keys + ") gives an invalid case: " + e.what());
+    }
+  }
+}
+
+// The sweep of the levels, parsed from a private temporary copy, so that nothing is written
+// under -o before the levels and their folders are known to be good.
+Sweep parse_sweep_text(const std::string &text) {
+  std::string name = (fs::temp_directory_path() / "vdwsph_resolution_XXXXXX.toml").string();
+  const int fd = mkstemps(name.data(), 5);
+  if (fd < 0)
+    throw std::runtime_error("study resolution: cannot create a temporary file in " +
+                             fs::temp_directory_path().string());
+  close(fd);
+  struct Remove {
+    fs::path p;
+    ~Remove() {
+      std::error_code ignored;
+      fs::remove(p, ignored);
+    }
+  } remove{name};
+  io::write_text_atomically(name, text);
+  return load_sweep(name);
 }
 
 double number(const nlohmann::json &j, const char *key) {
@@ -181,17 +243,72 @@ const Observable kDeviations[] = {
     {"dev_sigma_virial", "σ (virial)", "10 %", 0.10},
 };
 
+// A JSON file of a level's folder, or null when it is absent or does not parse.
+nlohmann::json read_json_file(const fs::path &p) {
+  std::ifstream in(p);
+  if (!in)
+    return nullptr;
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_discarded() ? nlohmann::json() : j;
+}
+
+std::string read_text(const fs::path &p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 } // namespace
 
 nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   std::ostream *log = o.log;
   const Case base = load_case(o.case_file, o.sets);
   const std::vector<Level> levels = make_levels(base, o);
+  // The output folder, before anything is written: not a file, and for --report-only one that
+  // exists (there is nothing to tabulate otherwise).
+  std::error_code ec;
+  const fs::file_status out_status = fs::status(o.out_dir, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw CaseError("study resolution: -o '" + o.out_dir.string() + "': " + ec.message());
+  if (fs::exists(out_status) && !fs::is_directory(out_status))
+    throw CaseError("study resolution: -o '" + o.out_dir.string() +
+                    "' is not a folder; allowed: a folder, or a path to create");
+  if (o.report_only && !fs::is_directory(out_status))
+    throw CaseError("study resolution: --report-only: -o '" + o.out_dir.string() +
+                    "' does not exist: nothing to tabulate (-o names the folder the study ran in)");
+  const auto common = common_keys(base, o);
+  check_level_cases(o, common, levels);
+  const std::string text = sweep_text(o.case_file, common, levels);
+  const fs::path runs = o.out_dir / "runs";
+  {
+    // Every level folder must hold this study's case: a table over levels of another case file,
+    // --set or --mode would mix two drops (the runner refuses such a folder too).
+    Sweep planned = parse_sweep_text(text);
+    planned.file = o.out_dir / "resolution.toml"; // where it will be: the messages name it
+    check_point_folders(planned, runs, "study resolution");
+    if (o.report_only &&
+        std::none_of(planned.points.begin(), planned.points.end(), [&](const SweepPoint &p) {
+          return fs::exists(runs / p.name / kSweepResultName, ec);
+        }))
+      throw CaseError("study resolution: --report-only: no level of --levels has a result under '" +
+                      runs.string() +
+                      "' (a level's folder name holds its keys: give the study's --levels, "
+                      "--mode and --set); nothing was written");
+    if (!o.report_only)
+      for (const auto &p : planned.points) {
+        const fs::path d = runs / p.name;
+        if (!fs::is_directory(d, ec) || fs::is_empty(d, ec))
+          continue;
+        if (!fs::exists(d / "case.toml") ||
+            !same_effective_case(read_text(d / "case.toml"), p.case_toml))
+          throw CaseError("study resolution: folder '" + d.string() +
+                          "' holds another case than this level's (another case file, --set or "
+                          "--mode); nothing was run. Remove it, or use another -o");
+      }
+  }
   fs::create_directories(o.out_dir);
   const fs::path sweep_file = o.out_dir / "resolution.toml";
-  write_sweep_file(sweep_file, o.case_file, base, levels, o);
+  io::write_text_atomically(sweep_file, text);
   const Sweep sweep = load_sweep(sweep_file);
-  const fs::path runs = o.out_dir / "runs";
   if (!o.report_only) {
     SweepOptions so;
     so.out_dir = runs;
@@ -204,14 +321,30 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   }
 
   nlohmann::json rows = nlohmann::json::array();
+  nlohmann::json left_out = nlohmann::json::array(); // levels not tabulated, and why
   for (std::size_t k = 0; k < levels.size() && k < sweep.points.size(); ++k) {
     const fs::path d = runs / sweep.points[k].name;
-    if (!fs::exists(d / kSweepResultName))
+    auto leave_out = [&](const std::string &why) {
+      left_out.push_back({{"nx", levels[k].nx}, {"folder", d.string()}, {"reason", why}});
+    };
+    if (!fs::exists(d / kSweepResultName)) {
+      leave_out(fs::is_directory(d, ec) ? "unfinished: no " + std::string(kSweepResultName)
+                                        : "missing: no folder");
       continue;
-    nlohmann::json res, eq;
-    std::ifstream(d / kSweepResultName) >> res;
-    if (fs::exists(d / "equilibrium.json"))
-      std::ifstream(d / "equilibrium.json") >> eq;
+    }
+    const nlohmann::json res = read_json_file(d / kSweepResultName);
+    if (!res.is_object()) {
+      leave_out(std::string(kSweepResultName) + " does not read as a JSON object");
+      continue;
+    }
+    nlohmann::json eq = nlohmann::json::object();
+    if (fs::exists(d / "equilibrium.json")) {
+      eq = read_json_file(d / "equilibrium.json");
+      if (!eq.is_object()) {
+        leave_out("equilibrium.json does not read as a JSON object");
+        continue;
+      }
+    }
     ReportOptions ro;
     ro.theory = true;
     ro.plots = false;
@@ -219,16 +352,22 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
     try {
       a = analyze_path(d, ro, nullptr);
     } catch (const std::exception &e) {
-      if (log)
-        *log << "level nx = " << levels[k].nx << ": not analyzed: " << e.what() << "\n";
+      leave_out(std::string("not analyzed: ") + e.what());
+      continue;
+    }
+    if (const std::string stale = stale_analysis_note(d, a); !stale.empty()) {
+      leave_out(stale);
       continue;
     }
     const nlohmann::json th = a.value("finite_drop_theory", nlohmann::json::object());
     nlohmann::json r = {{"nx", levels[k].nx},
                         {"N", levels[k].nx * levels[k].nx},
                         {"dx", levels[k].dx},
-                        {"status", res.value("status", "")},
-                        {"equilibrium", eq.value("reached", false)},
+                        {"status", res.contains("status") && res["status"].is_string()
+                                       ? res["status"].get<std::string>()
+                                       : std::string("unknown")},
+                        {"equilibrium", eq.contains("reached") && eq["reached"].is_boolean() &&
+                                            eq["reached"].get<bool>()},
                         {"t", number(a, "time")},
                         {"wall_s", number(res, "wall_seconds")},
                         {"T_l", number(a, "T_liquid")},
@@ -257,11 +396,11 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
                         {"dev_sigma_virial", number(th, "rel_dev_sigma_virial")}};
     rows.push_back(r);
   }
-  // The fits, the targets and the plot read the levels that reached equilibrium beside a theory
-  // drop; the table lists every level.
+  // The fits, the targets and the plot read the levels whose run ended (status ok) in equilibrium
+  // beside a theory drop; the table lists every level.
   nlohmann::json settled = nlohmann::json::array();
   for (const auto &r : rows)
-    if (r["equilibrium"].get<bool>() && r["theory_drop"].get<bool>())
+    if (r["status"] == "ok" && r["equilibrium"].get<bool>() && r["theory_drop"].get<bool>())
       settled.push_back(r);
   auto col = [&](const char *key) {
     std::vector<double> v;
@@ -284,14 +423,15 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   };
   for (const auto &r : rows) {
     md << "| " << r["N"].get<int>() << " | " << fmt(num(r, "dx"), "%.4g") << " | "
-       << (r["equilibrium"].get<bool>() ? "yes" : "no") << " | " << fmt(num(r, "t"), "%g") << " | "
-       << fmt(num(r, "wall_s"), "%.0f") << " | " << fmt(num(r, "T_l"), "%.4f") << " | "
-       << fmt(num(r, "rho_l"), "%.4f") << " (" << fmt(num(r, "theory_rho_l"), "%.4f") << ") | "
-       << fmt(num(r, "rho_v"), "%.4f") << " (" << fmt(num(r, "theory_rho_v"), "%.4f") << ") | "
-       << fmt(num(r, "rho_v_count"), "%.4f") << " | " << fmt(num(r, "R"), "%.2f") << " ("
-       << fmt(num(r, "theory_R"), "%.2f") << ") | " << fmt(num(r, "sigma_transmitted"), "%.3f")
-       << " | " << fmt(num(r, "sigma_dynamic"), "%.3f") << " ("
-       << fmt(num(r, "theory_sigma_laplace"), "%.3f") << ") | "
+       << (r["equilibrium"].get<bool>() ? "yes" : "no")
+       << (r["status"] == "ok" ? "" : " (" + r["status"].get<std::string>() + ")") << " | "
+       << fmt(num(r, "t"), "%g") << " | " << fmt(num(r, "wall_s"), "%.0f") << " | "
+       << fmt(num(r, "T_l"), "%.4f") << " | " << fmt(num(r, "rho_l"), "%.4f") << " ("
+       << fmt(num(r, "theory_rho_l"), "%.4f") << ") | " << fmt(num(r, "rho_v"), "%.4f") << " ("
+       << fmt(num(r, "theory_rho_v"), "%.4f") << ") | " << fmt(num(r, "rho_v_count"), "%.4f")
+       << " | " << fmt(num(r, "R"), "%.2f") << " (" << fmt(num(r, "theory_R"), "%.2f") << ") | "
+       << fmt(num(r, "sigma_transmitted"), "%.3f") << " | " << fmt(num(r, "sigma_dynamic"), "%.3f")
+       << " (" << fmt(num(r, "theory_sigma_laplace"), "%.3f") << ") | "
        << fmt(num(r, "sigma_virial"), "%.3f") << " (" << fmt(num(r, "theory_sigma_virial"), "%.3f")
        << ")";
     for (const auto &d : kDeviations)
@@ -302,6 +442,16 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
       for (int c = 0; c < 18; ++c)
         md << " |";
       md << "\n";
+    }
+  }
+  if (!left_out.empty()) {
+    md << "\nLevels not tabulated:\n\n";
+    for (const auto &l : left_out) {
+      md << "- nx = " << l["nx"].get<int>() << " (" << l["folder"].get<std::string>()
+         << "): " << l["reason"].get<std::string>() << "\n";
+      if (log)
+        *log << "study resolution: level nx = " << l["nx"].get<int>() << ": "
+             << l["reason"].get<std::string>() << "\n";
     }
   }
   nlohmann::json fits = nlohmann::json::object();
@@ -331,7 +481,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
     }
   }
   io::write_text_atomically(o.out_dir / "resolution.md", md.str());
-  const nlohmann::json summary = {{"levels", rows}, {"fits", fits}};
+  const nlohmann::json summary = {{"levels", rows}, {"left_out", left_out}, {"fits", fits}};
   io::write_text_atomically(o.out_dir / "resolution.json", summary.dump(1) + "\n");
 
   std::ostringstream dat;
