@@ -122,17 +122,19 @@ SequenceFit fit_sequence(const std::vector<const Drop *> &drops, const Thermodyn
     svt.push_back(d->sigma_virial_theory);
   }
   f.n = static_cast<int>(T.size());
-  if (f.n < 2)
+  // The range and the flag describe the drops of the sequence even where there is no fit.
+  f.transmits_nonpositive = std::any_of(pvtr.begin(), pvtr.end(), [](double p) { return p <= 0; });
+  if (f.n == 0)
     return f;
   f.T_min = *std::min_element(T.begin(), T.end());
   f.T_max = *std::max_element(T.begin(), T.end());
+  if (f.n < 2)
+    return f;
   try {
     f.dH = -clapeyron_fit(T, pv).slope;
     f.dH_theory = -clapeyron_fit(T, pvt).slope;
     f.dH_flat = -exact_clapeyron_fit(th, T).slope;
     // No fit when a drop lacks a transmitted pressure (adaptive range: NaN) or has p <= 0.
-    f.transmits_nonpositive =
-        std::any_of(pvtr.begin(), pvtr.end(), [](double p) { return p <= 0; });
     if (std::all_of(pvtr.begin(), pvtr.end(), [](double p) { return p > 0; }))
       f.dH_transmitted = -clapeyron_fit(T, pvtr).slope;
   } catch (const std::invalid_argument &) {
