@@ -357,6 +357,11 @@ int main(int argc, char **argv) {
         // A selection writes its points' folders only: the table is --report-only's.
         if (so.only)
           return sweep_exit_status(sum);
+      } else if (std::filesystem::exists(so.out_dir) &&
+                 !std::filesystem::is_directory(so.out_dir)) {
+        throw vdw::CaseError("-o '" + so.out_dir.string() +
+                             "' is not a folder (allowed: the folder the sweep ran in, or with "
+                             "--results a folder to create)");
       } else if (sweep_results.empty() && !std::filesystem::is_directory(so.out_dir)) {
         throw vdw::CaseError("--report-only: output folder '" + so.out_dir.string() +
                              "' does not exist: nothing to gather (-o names the folder the "

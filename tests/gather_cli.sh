@@ -74,6 +74,7 @@ expect 2 "level nx = 8" "kernel.h0" -- study -o r1 --levels 8,10
 touch afile
 expect 2 "-o 'afile' is not a folder" -- study -o afile
 expect 2 "-o 'afile/x'" -- study -o afile/x
+expect 2 "--set 'case.name=x'" "case.* keys are set by the study" -- study -o r1 --set case.name=x
 expect 2 "--report-only" "'r1' does not exist" -- study -o r1 --report-only
 [[ ! -e r1 ]] || fail "a refused study created its -o folder"
 
@@ -130,5 +131,7 @@ expect 2 "twice.csv:4" "appears twice" -- "$vdwsph" sweep s.toml --report-only -
 sed '2s/,ok,/,great,/' W/results.csv >status.csv
 expect 2 "status.csv:2" "'status' = 'great'" -- \
   "$vdwsph" sweep s.toml --report-only --results status.csv -o R
+expect 2 "-o 'afile' is not a folder" -- \
+  "$vdwsph" sweep s.toml --report-only --results W/results.csv -o afile
 [[ ! -e R ]] || fail "a refused --results created its -o folder"
 echo "gather_cli: ok"

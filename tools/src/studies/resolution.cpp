@@ -116,6 +116,10 @@ std::map<std::string, std::string> common_keys(const Case &base, const Resolutio
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0)
       throw CaseError("study resolution: --set '" + s + "': expected section.key=value");
+    if (s.rfind("case.", 0) == 0)
+      throw CaseError("study resolution: --set '" + s +
+                      "': case.* keys are set by the study (each level is named from its keys); "
+                      "allowed: any other case key");
     common[s.substr(0, eq)] = toml_value(s.substr(eq + 1));
   }
   if (o.mode == ResolutionMode::converging) {
@@ -167,7 +171,7 @@ void check_level_cases(const ResolutionStudyOptions &o,
 
 // The sweep of the levels, parsed from a private temporary copy, so that nothing is written
 // under -o before the levels and their folders are known to be good.
-Sweep parse_sweep_text(const std::string &text) {
+Sweep parse_sweep_text(const std::string &text, const fs::path &shown) {
   std::string name = (fs::temp_directory_path() / "vdwsph_resolution_XXXXXX.toml").string();
   const int fd = mkstemps(name.data(), 5);
   if (fd < 0)
@@ -182,7 +186,15 @@ Sweep parse_sweep_text(const std::string &text) {
     }
   } remove{name};
   io::write_text_atomically(name, text);
-  return load_sweep(name);
+  try {
+    return load_sweep(name);
+  } catch (const CaseError &e) {
+    // The temporary copy is no file of the user's: name the one it stands for.
+    std::string what = e.what();
+    for (auto at = what.find(name); at != std::string::npos; at = what.find(name))
+      what.replace(at, name.size(), shown.string());
+    throw CaseError(what);
+  }
 }
 
 double number(const nlohmann::json &j, const char *key) {
@@ -282,7 +294,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   {
     // Every level folder must hold this study's case: a table over levels of another case file,
     // --set or --mode would mix two drops (the runner refuses such a folder too).
-    Sweep planned = parse_sweep_text(text);
+    Sweep planned = parse_sweep_text(text, o.out_dir / "resolution.toml");
     planned.file = o.out_dir / "resolution.toml"; // where it will be: the messages name it
     check_point_folders(planned, runs, "study resolution");
     if (o.report_only &&
