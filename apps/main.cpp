@@ -288,8 +288,9 @@ int main(int argc, char **argv) {
             study_mode == "paper" ? vdw::ResolutionMode::paper : vdw::ResolutionMode::converging;
         ro.report_only = study_report_only;
         ro.log = &std::cerr;
-        vdw::resolution_study(ro);
-        return 0;
+        // A level that failed in this call makes the exit status 1, as a failed point does a
+        // sweep's; the table is written either way.
+        return vdw::resolution_study(ro).value("failed_levels", 0) > 0 ? 1 : 0;
       }
       if (study->count("--levels") || study->count("--mode") || study_report_only)
         throw vdw::CaseError("--levels, --mode and --report-only apply to the resolution study");

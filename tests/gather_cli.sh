@@ -5,7 +5,8 @@
 # --set / --mode changed since), --report-only where no level ran, and a results.csv that is not
 # this sweep's are exit 2 with the value named, and write nothing. A level whose record does not
 # parse, or whose last snapshot is damaged (an older one would be analyzed), is listed as not
-# tabulated instead of becoming a row. Tiny drops (100 and 144 particles to t = 1).
+# tabulated instead of becoming a row; a level that fails makes the study exit 1 with its
+# cause. Tiny drops (100 and 144 particles to t = 1).
 # Usage: gather_cli.sh VDWSPH_BINARY
 set -euo pipefail
 vdwsph=$1
@@ -104,6 +105,11 @@ for d in C D; do
   rows=$(grep -c '^| 1[04][04] |' "$d/resolution.md" || true)
   [[ $rows -eq 1 ]] || fail "$d/resolution.md has $rows rows, expected the nx = 10 level only"
 done
+
+# A level whose run fails: exit 1 with each level's cause, the level a row marked (failed).
+expect 1 "level nx = 10 failed: vdwsph: the run stopped" "time.max_steps = 1" "2 level(s) failed" \
+  -- study -o FL --set time.integrator=cvode-adams --set time.max_steps=1
+grep -q "| no (failed) |" FL/resolution.md || fail "FL/resolution.md does not mark the failed levels"
 
 # The sweep's gather: a point folder of another case is refused, with and without --theory.
 cat >s.toml <<EOF

@@ -321,6 +321,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   const fs::path sweep_file = o.out_dir / "resolution.toml";
   io::write_text_atomically(sweep_file, text);
   const Sweep sweep = load_sweep(sweep_file);
+  int failed = 0; // levels whose run failed in this invocation
   if (!o.report_only) {
     SweepOptions so;
     so.out_dir = runs;
@@ -328,8 +329,26 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
     so.jobs = 1;
     so.log = log;
     const SweepSummary s = run_sweep(sweep, so);
+    failed = s.failed;
+    // Each failed level with its cause: the last line its run printed (a run that fails says why).
+    for (std::size_t k = 0; k < levels.size() && k < sweep.points.size() && log; ++k) {
+      const nlohmann::json rec = read_json_file(runs / sweep.points[k].name / kSweepResultName);
+      if (!rec.is_object() || rec.value("status", "") == "ok" || !rec.contains("log") ||
+          !rec["log"].is_string())
+        continue;
+      std::ifstream in(rec["log"].get<std::string>());
+      std::string line, cause;
+      while (std::getline(in, line))
+        if (!line.empty())
+          cause = line;
+      *log << "study resolution: level nx = " << levels[k].nx << " " << rec.value("status", "")
+           << ": "
+           << (cause.empty() ? "its log " + rec["log"].get<std::string>() + " is empty" : cause)
+           << "\n";
+    }
     if (s.failed && log)
-      *log << "study resolution: " << s.failed << " level(s) failed; the table has the others\n";
+      *log << "study resolution: " << s.failed
+           << " level(s) failed: in the table as (failed), out of the fits\n";
   }
 
   nlohmann::json rows = nlohmann::json::array();
@@ -493,7 +512,8 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
     }
   }
   io::write_text_atomically(o.out_dir / "resolution.md", md.str());
-  const nlohmann::json summary = {{"levels", rows}, {"left_out", left_out}, {"fits", fits}};
+  const nlohmann::json summary = {
+      {"levels", rows}, {"left_out", left_out}, {"fits", fits}, {"failed_levels", failed}};
   io::write_text_atomically(o.out_dir / "resolution.json", summary.dump(1) + "\n");
 
   std::ostringstream dat;

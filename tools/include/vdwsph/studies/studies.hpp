@@ -47,7 +47,8 @@ struct ResolutionStudyOptions {
   std::ostream *log = nullptr;
 };
 // Throws CaseError (before anything is written) for a case that does not load, a non-square
-// lattice or fewer than two levels.
+// lattice, bad levels or level folders of another case. The JSON's failed_levels counts the
+// levels whose run failed in this call.
 nlohmann::json resolution_study(const ResolutionStudyOptions &options);
 
 } // namespace vdw
