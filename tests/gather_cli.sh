@@ -6,7 +6,8 @@
 # this sweep's are exit 2 with the value named, and write nothing. A level whose record does not
 # parse, or whose last snapshot is damaged (an older one would be analyzed), is listed as not
 # tabulated instead of becoming a row; a level that fails makes the study exit 1 with its
-# cause. Tiny drops (100 and 144 particles to t = 1).
+# cause; analyze --theory takes the model that ran (no Korteweg term: K = 0; no cohesion: no
+# theory drop). Tiny drops (100 and 144 particles to t = 1).
 # Usage: gather_cli.sh VDWSPH_BINARY
 set -euo pipefail
 vdwsph=$1
@@ -140,4 +141,19 @@ expect 2 "status.csv:2" "'status' = 'great'" -- \
 expect 2 "-o 'afile' is not a folder" -- \
   "$vdwsph" sweep s.toml --report-only --results W/results.csv -o afile
 [[ ! -e R ]] || fail "a refused --results created its -o folder"
+# analyze --theory compares with the model that ran: K = 0 without the Korteweg term, and no
+# theory drop for a run without cohesion (the theory's drop is the cohesive model's).
+for t in korteweg cohesion; do
+  "$vdwsph" run tiny.toml -o "no_$t" -q --set "terms.$t=false" >"no_$t.log" 2>&1 ||
+    { cat "no_$t.log" >&2; fail "the run without $t"; }
+  "$vdwsph" analyze "no_$t" --theory --json --no-plots >"no_$t.json" 2>"no_$t.err" ||
+    { cat "no_$t.err" >&2; fail "analyze --theory of the run without $t"; }
+done
+python3 - no_korteweg.json no_cohesion.json <<'PY' || fail "analyze --theory of a model without a term"
+import json, sys
+k = json.load(open(sys.argv[1]))["finite_drop_theory"]
+c = json.load(open(sys.argv[2]))["finite_drop_theory"]
+assert k["K"] == 0.0, f"terms.korteweg = false: the theory has K = {k['K']}"
+assert c["drop_exists"] is False and "terms.cohesion = false" in c["note"], c
+PY
 echo "gather_cli: ok"

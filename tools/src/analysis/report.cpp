@@ -64,6 +64,12 @@ bool echo_true(const Snapshot &s, const char *key) {
   return it != s.case_echo.end() && it->second == "true";
 }
 
+// A boolean key of the case echo that is off (absent: not off, for keys whose default is true).
+bool echo_false(const Snapshot &s, const char *key) {
+  auto it = s.case_echo.find(key);
+  return it != s.case_echo.end() && it->second == "false";
+}
+
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 // The virial route (virial_tension.hpp) with the model of the snapshot's own case and the
@@ -124,11 +130,21 @@ nlohmann::json transmitted_comparison(const Snapshot &snap, const Thermodynamics
 nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics &thermo,
                                       const DropAnalysis &a, const nlohmann::json &virial,
                                       const nlohmann::json &transmitted) {
-  const double K = echo_number(snap, "korteweg.K", 0.1), H = echo_number(snap, "kernel.H0", 6.24);
+  // The theory of the model that ran: without the Korteweg term its K is 0; without cohesion
+  // (alpha = 0 in the dynamics) there is no drop to compare with.
+  const bool korteweg = !echo_false(snap, "terms.korteweg");
+  const double K = korteweg ? echo_number(snap, "korteweg.K", 0.1) : 0.0,
+               H = echo_number(snap, "kernel.H0", 6.24);
   double M = 0.0;
   for (double m : snap.mass)
     M += m;
   nlohmann::json j = {{"T", jnum(a.liquid.T)}, {"K", K}, {"H", H}, {"mass_total", M}};
+  if (echo_false(snap, "terms.cohesion")) {
+    j["drop_exists"] = false;
+    j["note"] = "the run has no cohesion (terms.cohesion = false): the theory's drop is the "
+                "cohesive model's";
+    return j;
+  }
   if (!a.subcritical) {
     j["drop_exists"] = false;
     j["note"] = "T_liquid is not below T_c";
