@@ -288,8 +288,9 @@ int main(int argc, char **argv) {
             study_mode == "paper" ? vdw::ResolutionMode::paper : vdw::ResolutionMode::converging;
         ro.report_only = study_report_only;
         ro.log = &std::cerr;
-        vdw::resolution_study(ro);
-        return 0;
+        // A level that failed in this call makes the exit status 1, as a failed point does a
+        // sweep's; the table is written either way.
+        return vdw::resolution_study(ro).value("failed_levels", 0) > 0 ? 1 : 0;
       }
       if (study->count("--levels") || study->count("--mode") || study_report_only)
         throw vdw::CaseError("--levels, --mode and --report-only apply to the resolution study");
@@ -357,11 +358,19 @@ int main(int argc, char **argv) {
         // A selection writes its points' folders only: the table is --report-only's.
         if (so.only)
           return sweep_exit_status(sum);
+      } else if (std::filesystem::exists(so.out_dir) &&
+                 !std::filesystem::is_directory(so.out_dir)) {
+        throw vdw::CaseError("-o '" + so.out_dir.string() +
+                             "' is not a folder (allowed: the folder the sweep ran in, or with "
+                             "--results a folder to create)");
       } else if (sweep_results.empty() && !std::filesystem::is_directory(so.out_dir)) {
         throw vdw::CaseError("--report-only: output folder '" + so.out_dir.string() +
                              "' does not exist: nothing to gather (-o names the folder the "
                              "sweep or its points ran in)");
       }
+      // --theory reads the point folders even beside --results: refuse theirs before writing.
+      if (sweep_theory)
+        vdw::check_point_folders(sw, so.out_dir, "sweep --theory");
       const auto results = sweep_results.empty()
                                ? vdw::collect_sweep_results(sw, so.out_dir)
                                : vdw::read_sweep_results_csv(sw, sweep_results, so.out_dir);
