@@ -571,6 +571,22 @@ bool same_effective_case(const std::string &stored, const std::string &expected)
   }
 }
 
+bool same_physical_case(const std::string &stored, const std::string &expected) {
+  if (same_effective_case(stored, expected))
+    return true;
+  try {
+    auto a = parse_case(stored, "case.toml").echo;
+    auto b = parse_case(expected, "case.toml").echo;
+    for (auto *echo : {&a, &b}) {
+      echo->erase("case.name");
+      echo->erase("case.description");
+    }
+    return a == b;
+  } catch (const CaseError &) {
+    return false;
+  }
+}
+
 std::string to_toml(const Case &c) { return to_toml(c.echo); }
 
 std::string to_toml(const std::map<std::string, std::string> &echo) {

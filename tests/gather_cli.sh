@@ -94,6 +94,14 @@ before=$(state M)
 expect 2 "holds a result of another case" "$level" -- study -o M --report-only
 expect 2 "holds a result of another case" -- study -o M
 [[ $(state M) == "$before" ]] || fail "a refused study over a mixed folder changed it"
+# The same drop under another case.name and description (copied from a sweep of another name):
+# tabulated.
+cp -r S N && sed -i -e "s/^name = .*/name = 'copied_from_elsewhere'/" \
+  -e "s/^description = .*/description = 'another sweep'/" "N/runs/$level/case.toml"
+grep -q "copied_from_elsewhere" "N/runs/$level/case.toml" || fail "the test did not rename the case"
+expect 0 -- study -o N --report-only
+rows=$(grep -c '^| 1[04][04] |' N/resolution.md || true)
+[[ $rows -eq 2 ]] || fail "N/resolution.md has $rows rows, expected both levels"
 # A record that does not parse, a damaged last snapshot: the level is listed, not tabulated.
 cp -r S C && echo '{"status": "ok",' >"C/runs/$level/sweep_result.json"
 expect 0 "level nx = 12: sweep_result.json does not read" -- study -o C --report-only

@@ -104,5 +104,8 @@ std::string to_toml(const std::map<std::string, std::string> &echo);
 // which take their defaults) gives the effective case `expected` (a to_toml text). A stored text
 // that does not parse is not the same case.
 bool same_effective_case(const std::string &stored, const std::string &expected);
+// The same, except for case.name and case.description, which change no result: a run folder
+// copied from a sweep of another name (or from a plain `vdwsph run`) holds the same drop.
+bool same_physical_case(const std::string &stored, const std::string &expected);
 
 } // namespace vdw

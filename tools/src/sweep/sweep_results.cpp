@@ -125,7 +125,7 @@ void check_point_folders(const Sweep &sw, const fs::path &out, const std::string
       continue;
     const std::string expected =
         !p.case_toml.empty() ? p.case_toml : to_toml(load_case(sw.template_file, p.overrides));
-    if (in && same_effective_case(text.str(), expected))
+    if (in && same_physical_case(text.str(), expected))
       continue;
     throw CaseError(
         what + ": point '" + p.name + "': folder '" + dir.string() + "' holds a result " +
