@@ -13,10 +13,8 @@ set -euo pipefail
 vdwsph=$1
 work=$(mktemp -d "${TMPDIR:-/tmp}/vdwsph_gather_cli.XXXXXX")
 trap 'rm -rf "$work"' EXIT
-fail() {
-  echo "gather_cli: FAIL: $*" >&2
-  exit 1
-}
+cli_name=gather_cli
+. "$(dirname "$0")/cli_expect.sh"
 export OMP_NUM_THREADS=1
 cd "$work"
 # Level nx has spacing 23.4/nx and h0 62.4/nx, so nx = 10 has h0 = H0 and nx < 10 is invalid.
@@ -40,25 +38,6 @@ splash = false
 plots = false
 EOF
 
-# expect CODE PATTERN... -- COMMAND...: exit status CODE and every PATTERN (grep -F) in the output.
-expect() {
-  local code=$1
-  shift
-  local texts=()
-  while [[ $1 != -- ]]; do
-    texts+=("$1")
-    shift
-  done
-  shift
-  set +e
-  "$@" >"$work/out.log" 2>&1
-  local got=$?
-  set -e
-  [[ $got -eq $code ]] || { cat "$work/out.log" >&2; fail "exit status $got, expected $code: $*"; }
-  for t in "${texts[@]}"; do
-    grep -qF -- "$t" "$work/out.log" || { cat "$work/out.log" >&2; fail "no '$t' in: $*"; }
-  done
-}
 # The folder's files and their contents, to show that a refusal changed nothing.
 state() { find "$1" -type f -print0 | sort -z | xargs -0 sha256sum; }
 # The study of the levels 10 and 12 (unless --levels is given).

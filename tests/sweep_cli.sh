@@ -12,10 +12,8 @@ vdwsph=$1
 src=$2
 work=$(mktemp -d "${TMPDIR:-/tmp}/vdwsph_sweep_cli.XXXXXX")
 trap 'rm -rf "$work"' EXIT
-fail() {
-  echo "sweep_cli: FAIL: $*" >&2
-  exit 1
-}
+cli_name=sweep_cli
+. "$(dirname "$0")/cli_expect.sh"
 export OMP_NUM_THREADS=1
 unset SLURM_CPUS_PER_TASK
 cd "$work"
@@ -39,25 +37,6 @@ template = "$src/cases/default_drop.toml"
 "fluid.mass" = 0.8
 EOF
 
-# Runs "$@", expects exit status $1 and every further text before -- in its stdout + stderr.
-expect() {
-  local want=$1
-  shift
-  local texts=()
-  while [[ $1 != -- ]]; do
-    texts+=("$1")
-    shift
-  done
-  shift
-  set +e
-  "$@" >"$work/out.log" 2>&1
-  local code=$?
-  set -e
-  [[ $code -eq $want ]] || { cat "$work/out.log" >&2; fail "exit status $code, expected $want: $*"; }
-  for t in "${texts[@]}"; do
-    grep -qF -- "$t" "$work/out.log" || { cat "$work/out.log" >&2; fail "no '$t' in: $*"; }
-  done
-}
 # The last command's figures all rendered (no drop here checks equilibrium: the figures of
 # drops in equilibrium have no points, and gnuplot refuses an empty plot clause).
 figures_rendered() {
