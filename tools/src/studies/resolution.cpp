@@ -18,9 +18,7 @@
 #include <map>
 #include <ostream>
 #include <sstream>
-#include <stdexcept>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 namespace vdw {
@@ -169,34 +167,6 @@ void check_level_cases(const ResolutionStudyOptions &o,
   }
 }
 
-// The sweep of the levels, parsed from a private temporary copy, so that nothing is written
-// under -o before the levels and their folders are known to be good.
-Sweep parse_sweep_text(const std::string &text, const fs::path &shown) {
-  std::string name = (fs::temp_directory_path() / "vdwsph_resolution_XXXXXX.toml").string();
-  const int fd = mkstemps(name.data(), 5);
-  if (fd < 0)
-    throw std::runtime_error("study resolution: cannot create a temporary file in " +
-                             fs::temp_directory_path().string());
-  close(fd);
-  struct Remove {
-    fs::path p;
-    ~Remove() {
-      std::error_code ignored;
-      fs::remove(p, ignored);
-    }
-  } remove{name};
-  io::write_text_atomically(name, text);
-  try {
-    return load_sweep(name);
-  } catch (const CaseError &e) {
-    // The temporary copy is no file of the user's: name the one it stands for.
-    std::string what = e.what();
-    for (auto at = what.find(name); at != std::string::npos; at = what.find(name))
-      what.replace(at, name.size(), shown.string());
-    throw CaseError(what);
-  }
-}
-
 double number(const nlohmann::json &j, const char *key) {
   return j.contains(key) && j[key].is_number() ? j[key].get<double>() : kNaN;
 }
@@ -291,11 +261,13 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   check_level_cases(o, common, levels);
   const std::string text = sweep_text(o.case_file, common, levels);
   const fs::path runs = o.out_dir / "runs";
+  const fs::path sweep_file = o.out_dir / "resolution.toml";
+  // Parsed before it is written there: nothing goes under -o before the levels are known good.
+  const Sweep sweep = parse_sweep(text, sweep_file);
   {
     // Every level folder must hold this study's case: a table over levels of another case file,
     // --set or --mode would mix two drops (the runner refuses such a folder too).
-    Sweep planned = parse_sweep_text(text, o.out_dir / "resolution.toml");
-    planned.file = o.out_dir / "resolution.toml"; // where it will be: the messages name it
+    const Sweep &planned = sweep;
     check_point_folders(planned, runs, "study resolution");
     if (o.report_only &&
         std::none_of(planned.points.begin(), planned.points.end(), [&](const SweepPoint &p) {
@@ -318,9 +290,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
       }
   }
   fs::create_directories(o.out_dir);
-  const fs::path sweep_file = o.out_dir / "resolution.toml";
   io::write_text_atomically(sweep_file, text);
-  const Sweep sweep = load_sweep(sweep_file);
   int failed = 0; // levels whose run failed in this invocation
   if (!o.report_only) {
     SweepOptions so;

@@ -88,8 +88,11 @@ void check_key(const fs::path &file, const toml::node *where, const std::string 
 } // namespace
 
 Sweep load_sweep(const fs::path &file) {
+  return parse_sweep(read_input_file(file, "sweep file"), file);
+}
+
+Sweep parse_sweep(const std::string &text, const fs::path &file) {
   toml::table root;
-  const std::string text = read_input_file(file, "sweep file");
   try {
     root = toml::parse(text, file.string());
   } catch (const toml::parse_error &e) {

@@ -55,6 +55,8 @@ inline constexpr std::size_t kMaxSweepPoints = 10000;
 // overrides), so that bad input stops the sweep before any run starts. Throws CaseError naming
 // the sweep file, the key and the value.
 Sweep load_sweep(const std::filesystem::path &file);
+// The same for a sweep file's text; `file` names it in messages and anchors a relative template.
+Sweep parse_sweep(const std::string &text, const std::filesystem::path &file);
 
 // A point of a sweep by its index (decimal digits: the position in Sweep::points, which is the
 // grid product in the file's order, last key fastest, then the [[runs]] in order: it depends on
