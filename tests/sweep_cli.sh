@@ -81,7 +81,13 @@ expect 0 "1 ran" -- "$vdwsph" sweep s.toml -o B --point 4
 for f in results.csv results.json report.md report.json; do
   [[ ! -e B/$f ]] || fail "--point wrote B/$f"
 done
-# A point with its result is skipped, its folder untouched.
+# Each point's description names the point, not the template's drop.
+grep -q "^description = \"point 'T0_0.5-mass_0.5' of sweep 'tiny'\"" B/T0_0.5-mass_0.5/case.toml ||
+  fail "point 0's case.description does not name the point"
+# A point with its result is skipped, its folder untouched; also when its case.name and
+# case.description differ (a folder of the same drop from a sweep of another name).
+sed -i -e "s/^name = .*/name = 'elsewhere'/" -e "s/^description = .*/description = 'other'/" \
+  B/T0_0.5-mass_0.5/case.toml
 before=$(state B)
 expect 0 "skip (result exists (ok))" "0 ran, 1 skipped" -- "$vdwsph" sweep s.toml -o B --point 0
 [[ $(state B) == "$before" ]] || fail "a skipped --point changed B"

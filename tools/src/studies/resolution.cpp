@@ -283,7 +283,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
         if (!fs::is_directory(d, ec) || fs::is_empty(d, ec))
           continue;
         if (!fs::exists(d / "case.toml") ||
-            !same_effective_case(read_text(d / "case.toml"), p.case_toml))
+            !same_physical_case(read_text(d / "case.toml"), p.case_toml))
           throw CaseError("study resolution: folder '" + d.string() +
                           "' holds another case than this level's (another case file, --set or "
                           "--mode); nothing was run. Remove it, or use another -o");

@@ -206,6 +206,8 @@ Sweep parse_sweep(const std::string &text, const fs::path &file) {
       fail(file, where, "two points of the sweep have the same parameters ('" + p.name + "')");
     p.overrides.insert(p.overrides.begin(), common.begin(), common.end());
     p.overrides.push_back("case.name=\"" + sw.name + "_" + p.name + "\"");
+    // The template's description names the template's drop, not this point's.
+    p.overrides.push_back("case.description=\"point '" + p.name + "' of sweep '" + sw.name + "'\"");
     try {
       p.case_toml = to_toml(parse_case(sw.template_text, sw.template_file.string(), p.overrides));
     } catch (const CaseError &e) {

@@ -66,9 +66,10 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
                     "': " + ec.message() + "; nothing was run");
   if (!exists || fs::is_empty(plan.dir))
     return plan;
-  // Compared as cases, not as text: a folder written before a key was added is still this point.
+  // Compared as cases, not as text: a folder written before a key was added is still this point,
+  // and one whose case.name or case.description differ holds the same drop.
   const bool same_case =
-      fs::exists(case_file) && same_effective_case(read_text(case_file), expected);
+      fs::exists(case_file) && same_physical_case(read_text(case_file), expected);
   if (!same_case) {
     if (!force)
       throw CaseError("sweep point '" + p.name + "': folder '" + plan.dir.string() + "' " +
