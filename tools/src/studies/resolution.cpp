@@ -234,11 +234,6 @@ nlohmann::json read_json_file(const fs::path &p) {
   return j.is_discarded() ? nlohmann::json() : j;
 }
 
-std::string read_text(const fs::path &p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 } // namespace
 
 nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
@@ -283,7 +278,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
         if (!fs::is_directory(d, ec) || fs::is_empty(d, ec))
           continue;
         if (!fs::exists(d / "case.toml") ||
-            !same_physical_case(read_text(d / "case.toml"), p.case_toml))
+            !same_physical_case(read_folder_file(d / "case.toml"), p.case_toml))
           throw CaseError("study resolution: folder '" + d.string() +
                           "' holds another case than this level's (another case file, --set or "
                           "--mode); nothing was run. Remove it, or use another -o");

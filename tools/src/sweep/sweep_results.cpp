@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -110,6 +111,11 @@ nlohmann::json results_table(const Sweep &sw, nlohmann::json rows) {
 
 } // namespace
 
+std::string read_folder_file(const fs::path &file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 void check_point_folders(const Sweep &sw, const fs::path &out, const std::string &what) {
   for (const auto &p : sw.points) {
     const fs::path dir = out / p.name;
@@ -117,15 +123,13 @@ void check_point_folders(const Sweep &sw, const fs::path &out, const std::string
     if (!fs::exists(dir / kSweepResultName, ec))
       continue;
     const fs::path case_file = dir / "case.toml";
-    std::ifstream in(case_file, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
+    const bool in = fs::is_regular_file(case_file, ec);
     // A run that stopped before writing its case left nothing to tabulate (its row is empty).
     if (!in && io::list_snapshots(dir).empty())
       continue;
     const std::string expected =
         !p.case_toml.empty() ? p.case_toml : to_toml(load_case(sw.template_file, p.overrides));
-    if (in && same_physical_case(text.str(), expected))
+    if (in && same_physical_case(read_folder_file(case_file), expected))
       continue;
     throw CaseError(
         what + ": point '" + p.name + "': folder '" + dir.string() + "' holds a result " +

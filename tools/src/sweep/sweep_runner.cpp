@@ -37,13 +37,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_text(const fs::path &p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 enum class Action { Skip, Fresh, Restart };
 
 struct Plan {
@@ -69,7 +62,7 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
   // Compared as cases, not as text: a folder written before a key was added is still this point,
   // and one whose case.name or case.description differ holds the same drop.
   const bool same_case =
-      fs::exists(case_file) && same_physical_case(read_text(case_file), expected);
+      fs::exists(case_file) && same_physical_case(read_folder_file(case_file), expected);
   if (!same_case) {
     if (!force)
       throw CaseError("sweep point '" + p.name + "': folder '" + plan.dir.string() + "' " +
@@ -84,7 +77,7 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
   const fs::path result = plan.dir / kSweepResultName;
   if (fs::exists(result)) {
     try {
-      const auto j = nlohmann::json::parse(read_text(result));
+      const auto j = nlohmann::json::parse(read_folder_file(result));
       const std::string status = j.value("status", "");
       if (status == "ok" || status == "failed") {
         plan.action = Action::Skip;

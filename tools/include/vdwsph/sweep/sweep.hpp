@@ -141,6 +141,8 @@ inline constexpr const char *kSweepResultName = "sweep_result.json";
 // folder copied from another sweep, or run with other [set] keys or another template).
 void check_point_folders(const Sweep &sweep, const std::filesystem::path &out_dir,
                          const std::string &what);
+// A run folder's text file (case.toml, a record) whole; empty when it cannot be read.
+std::string read_folder_file(const std::filesystem::path &file);
 // Empty when `analysis` (analyze_path of `dir`) is of the run's last snapshot (run_stats.json's
 // last_snapshot); else why not: the last one is damaged and an earlier one was analyzed, so the
 // values are not those of the state the run's record (status, equilibrium) describes.
