@@ -511,16 +511,8 @@ void check_checkpoint_belongs_to_folder(const Restart &r, const fs::path &dir) {
     throw CaseError(refused + "cannot be checked against '" + case_file.string() +
                     "': " + e.what() + "; nothing was written");
   }
-  std::string differs;
-  for (const auto &[key, value] : r.c.echo) {
-    if (restart_may_override(key))
-      continue;
-    const auto it = folder.echo.find(key);
-    const std::string there = it == folder.echo.end() ? "(absent)" : it->second;
-    if (there != value)
-      differs += (differs.empty() ? "" : ", ") + key + " (checkpoint " + value + ", case.toml " +
-                 there + ")";
-  }
+  const std::string differs =
+      trajectory_differences(r.c.echo, folder.echo, "checkpoint", "case.toml");
   const std::int64_t n_folder = static_cast<std::int64_t>(folder.lattice.nx) * folder.lattice.ny;
   const auto n_checkpoint =
       static_cast<std::int64_t>(r.checkpoint.integrator.y.size()) / (r.c.model.energy ? 5 : 4);
@@ -583,6 +575,23 @@ RunSummary run_case(const Case &c, const RunOptions &opt) {
 
 bool restart_may_override(const std::string &key) {
   return key == "time.t_end" || key.rfind("output.", 0) == 0 || key.rfind("equilibrium.", 0) == 0;
+}
+
+std::string trajectory_differences(const std::map<std::string, std::string> &first,
+                                   const std::map<std::string, std::string> &second,
+                                   const std::string &first_label,
+                                   const std::string &second_label) {
+  std::map<std::string, std::pair<std::string, std::string>> keys;
+  for (const auto &[key, value] : first)
+    keys[key] = {value, "(absent)"};
+  for (const auto &[key, value] : second)
+    keys.try_emplace(key, "(absent)", "").first->second.second = value;
+  std::string differs;
+  for (const auto &[key, values] : keys)
+    if (!restart_may_override(key) && values.first != values.second)
+      differs += (differs.empty() ? "" : ", ") + key + " (" + first_label + " " + values.first +
+                 ", " + second_label + " " + values.second + ")";
+  return differs;
 }
 
 Restart load_restart(const fs::path &checkpoint_file, const std::vector<std::string> &overrides) {

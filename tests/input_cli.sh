@@ -158,4 +158,27 @@ rm "$last" && mkdir "$last"
   { cat "$work/an.log" >&2; fail "analyze beside an irregular snapshot"; }
 grep -q "warning: .*$(basename "$last") is not a regular file" "$work/an.log" ||
   { cat "$work/an.log" >&2; fail "no warning naming the irregular $(basename "$last")"; }
+# A snapshot of another run copied over the folder's newest one (its checksum beside it) is not
+# analyzed as this folder's drop: exit 2 naming the keys that differ, and no analysis.json.
+"$vdwsph" run "$case" -o "$work/other" -q --set lattice.nx=8 --set lattice.ny=8 --set box.L=24 \
+  --set time.t_end=0.3 --set output.snapshot_every=0.3 --set output.splash=false \
+  --set output.plots=false >"$work/other.log" 2>&1 || { cat "$work/other.log" >&2; fail "nx = 8"; }
+foreign=$(ls "$work/other"/snap_*.h5part | tail -n 1)
+newest=$(ls -d "$work/ok"/snap_*.h5part | grep -v "$(basename "$last")" | tail -n 1)
+cp "$foreign" "$newest" && cp "$foreign.sha256" "$newest.sha256"
+rm -f "$work/ok/analysis.json"
+for target in "$work/ok" "$newest"; do
+  set +e
+  "$vdwsph" analyze "$target" --no-plots >"$work/an.log" 2>&1
+  code=$?
+  set -e
+  [[ $code == 2 ]] || { cat "$work/an.log" >&2; fail "analyze $target over a foreign snapshot: $code"; }
+  grep -q "lattice.nx (snapshot 8, case.toml 6)" "$work/an.log" ||
+    { cat "$work/an.log" >&2; fail "the refusal does not name lattice.nx"; }
+  [[ ! -e $work/ok/analysis.json ]] || fail "analyze $target wrote analysis.json"
+done
+# The same snapshot in a folder without case.toml (snapshots gathered by hand) is analyzed.
+mkdir "$work/loose" && cp "$foreign" "$foreign.sha256" "$work/loose/"
+"$vdwsph" analyze "$work/loose" --no-plots >"$work/an.log" 2>&1 ||
+  { cat "$work/an.log" >&2; fail "analyze of a folder of loose snapshots"; }
 echo "input_cli: ok ($n refusals)"

@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -114,6 +115,12 @@ struct Restart {
 // The keys a restart may override: the horizon and the outputs, not the trajectory's physics or
 // scheme (the checkpointed state belongs to them).
 bool restart_may_override(const std::string &key);
+// The keys, other than those restart_may_override accepts, in which two echoes of a case differ:
+// "key (<first_label> value, <second_label> value), ..."; empty when both describe the same
+// trajectory. A key one echo lacks reads "(absent)" there.
+std::string trajectory_differences(const std::map<std::string, std::string> &first,
+                                   const std::map<std::string, std::string> &second,
+                                   const std::string &first_label, const std::string &second_label);
 
 // Reads `checkpoint_file` (or `<folder>/checkpoint.h5` when given a folder) and its case with
 // `overrides` ("section.key=value"; only keys restart_may_override accepts). Throws CaseError

@@ -8,6 +8,7 @@
 #include "vdwsph/case.hpp"
 #include "vdwsph/io/atomic_file.hpp"
 #include "vdwsph/io/h5part.hpp"
+#include "vdwsph/simulation.hpp"
 
 #include <cmath>
 #include <cstdlib>
@@ -216,6 +217,36 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
   return j;
 }
 
+// A snapshot analyzed as a run folder's result must be of that folder's run: the trajectory keys
+// of its case echo are those of the folder's case.toml (case.name and case.description change no
+// result, restart_may_override's keys may differ after a restart). A snapshot copied in from
+// another run would otherwise be reported as this folder's drop. A folder without case.toml
+// (snapshots gathered by hand) has nothing to check against.
+void check_snapshot_belongs_to_folder(const fs::path &file, const Snapshot &snap) {
+  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  const fs::path case_file = dir / "case.toml";
+  if (!fs::exists(case_file))
+    return;
+  std::string refused = "'";
+  refused += file.string() + "' is not analyzed as the run in '" + dir.string() + "'";
+  auto echo_of = [&](const std::string &text, const std::string &source) {
+    try {
+      auto echo = parse_case(text, source).echo;
+      echo.erase("case.name");
+      echo.erase("case.description");
+      return echo;
+    } catch (const CaseError &e) {
+      throw CaseError(refused + ": " + e.what() + "; nothing was written");
+    }
+  };
+  const auto folder = echo_of(read_input_file(case_file, "case file"), case_file.string());
+  const auto own = echo_of(to_toml(snap.case_echo), file.string() + " (case echo)");
+  const std::string differs = trajectory_differences(own, folder, "snapshot", "case.toml");
+  if (!differs.empty())
+    throw CaseError(refused + ": it is not of that run, its case differs from '" +
+                    case_file.string() + "' in " + differs + "; nothing was written");
+}
+
 } // namespace
 
 nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options,
@@ -257,6 +288,7 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
     if (!damaged.empty())
       std::cerr << "warning: analyzing " << file.string() << ", the newest readable snapshot ("
                 << damaged << " cannot be read)\n";
+    check_snapshot_belongs_to_folder(file, snap);
   } else if (!fs::exists(status)) {
     throw CaseError("'" + target.string() + "': no such file or folder");
   } else {
@@ -265,6 +297,9 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
     } catch (const std::exception &e) {
       throw CaseError(std::string(e.what()) + ": not a readable snapshot");
     }
+    // Its results go into its own folder unless -o says otherwise: there they must be that run's.
+    if (options.out_dir.empty())
+      check_snapshot_belongs_to_folder(file, snap);
   }
   const Thermodynamics thermo(eos_of(snap, file));
   const DropAnalysis a = analyze_drop(snap, thermo);
