@@ -233,3 +233,33 @@ BOOST_AUTO_TEST_CASE(the_cell_grid_finds_every_partner) {
   check_force_identity(small, kernel,
                        transmitted_pressure(small, kernel, alpha, 2.0, 2.0, 1.0, 1.2, 1.8, 1.0));
 }
+
+// vapor_density_transmitting inverts p_t = S p_rep - alpha rho^2 on the vapor branch. A density
+// chosen first must come back (the bisection runs to the last bit; the left side's slope there is
+// O(1), so 1e-12 relative leaves round-off in p_rep a thousandfold margin), the vapor root and not
+// the liquid one of the same pressure; a smaller S needs a denser vapor for the same pressure.
+BOOST_AUTO_TEST_CASE(the_vapor_density_at_a_transmitted_pressure_is_the_vapor_root) {
+  const VanDerWaals eos{1.0, alpha, beta};
+  for (const double S : {1.0, 0.955, 0.6})
+    for (const double rho0 : {0.005, 0.035, 0.06}) {
+      const double p = S * eos.p_repulsive(rho0, T) + eos.p_cohesive(rho0);
+      const double rho = vapor_density_transmitting(eos, S, T, p);
+      BOOST_TEST(std::fabs(rho / rho0 - 1.0) < 1e-12, "S " << S << " rho0 " << rho0 << ": " << rho);
+    }
+  const double p = eos.pressure(0.035, T);
+  BOOST_TEST(vapor_density_transmitting(eos, 0.955, T, p) > 0.035);
+  // Above the critical temperature there is one branch, up to 1/beta.
+  const double rho_hot = vapor_density_transmitting(eos, 1.0, 1.3, eos.pressure(1.2, 1.3));
+  BOOST_TEST(std::fabs(rho_hot / 1.2 - 1.0) < 1e-12);
+}
+
+// No vapor transmits a pressure above its branch's maximum (0.0762 at T = 0.7, S = 1: the vdW
+// loop's first maximum), none p <= 0, and S outside (0, 1.5] is not a pressure factor.
+BOOST_AUTO_TEST_CASE(a_pressure_off_the_vapor_branch_has_no_vapor_density) {
+  const VanDerWaals eos{1.0, alpha, beta};
+  BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 1.0, T, 0.0765)));
+  BOOST_TEST(!std::isnan(vapor_density_transmitting(eos, 1.0, T, 0.0762)));
+  BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 1.0, T, 0.0)));
+  BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 0.0, T, 0.01)));
+  BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 2.0, T, 0.01)));
+}

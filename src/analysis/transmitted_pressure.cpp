@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -165,6 +166,40 @@ TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel
   out.p_vapor = count[1] ? p_sum[1] / static_cast<double>(count[1]) : nan;
   out.sigma = R_equimolar * (out.p_liquid - out.p_vapor);
   return out;
+}
+
+double vapor_density_transmitting(const VanDerWaals &eos, double S, double T, double p) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (!(S > 0.0 && S <= 1.5 && T > 0.0 && p > 0.0) || !std::isfinite(T) || !std::isfinite(p))
+    return nan;
+  const auto f = [&](double rho) { return S * eos.p_repulsive(rho, T) + eos.p_cohesive(rho); };
+  // f' = S kB T / (1 - beta rho)^2 - 2 alpha rho falls monotonically; its zero below rho_c is the
+  // vapor branch's maximum when S T < T_c.
+  const auto slope = [&](double rho) {
+    const double s = 1.0 - eos.beta * rho;
+    return S * eos.kB * T / (s * s) - 2.0 * eos.alpha * rho;
+  };
+  double top = std::nextafter(eos.rho_max(), 0.0);
+  if (slope(eos.rho_critical()) < 0.0) {
+    double lo = 0.0, hi = eos.rho_critical();
+    while (std::nextafter(lo, hi) < hi) {
+      const double mid = 0.5 * (lo + hi);
+      if (mid <= lo || mid >= hi)
+        break;
+      (slope(mid) > 0.0 ? lo : hi) = mid;
+    }
+    top = lo;
+  }
+  if (!(f(top) >= p))
+    return nan;
+  double lo = 0.0, hi = top;
+  while (true) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi)
+      break;
+    (f(mid) < p ? lo : hi) = mid;
+  }
+  return hi;
 }
 
 } // namespace vdw

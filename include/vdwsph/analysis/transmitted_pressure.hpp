@@ -25,6 +25,7 @@
 // pressures").
 #pragma once
 
+#include "vdwsph/eos.hpp"
 #include "vdwsph/kernel.hpp"
 #include "vdwsph/snapshot.hpp"
 
@@ -51,5 +52,14 @@ TransmittedPressure transmitted_pressure(const Snapshot &snap, KernelType kernel
                                          double cx, double cy, double r_liquid, double ring_inner,
                                          double ring_outer, double R_equimolar,
                                          bool renormalized_pressure = false);
+
+// The density of a uniform vapor whose pairs transmit p at pressure factor S and temperature T:
+// the root of S p_rep(rho, T) - alpha rho^2 = p on the vapor branch (below the first maximum of
+// the left side, or below 1/beta where S T >= T_c and there is none), by bisection to the last
+// bit. NaN where p is not on that branch (p <= 0, or above its maximum) or S is not in (0, 1.5].
+// With p the theory's vapor pressure it is the density a drop's vapor tends to while refinement
+// leaves S_v as it is: ADKE holds h_v/dx_v, and so S_v, fixed (docs/resolution_study.md, "Two
+// vapor pressures").
+double vapor_density_transmitting(const VanDerWaals &eos, double S, double T, double p);
 
 } // namespace vdw

@@ -200,6 +200,18 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
   if (transmitted["sigma_transmitted"].is_number())
     j["rel_dev_sigma_transmitted"] =
         dev(transmitted["sigma_transmitted"].get<double>(), sigma_laplace);
+  // The vapor's excess in two parts: its transmitted pressure against the theory's p_v, which
+  // refinement brings in, and the density a vapor at the theory's p_v has at the ring's pressure
+  // factor S_v, which it does not while ADKE holds S_v fixed ("Two vapor pressures" in
+  // docs/resolution_study.md).
+  if (transmitted["p_vapor_transmitted"].is_number() &&
+      transmitted["pressure_factor_vapor"].is_number()) {
+    j["rel_dev_p_vapor_transmitted"] = dev(transmitted["p_vapor_transmitted"].get<double>(), v.p_v);
+    const double rho_S = vapor_density_transmitting(
+        thermo.eos(), transmitted["pressure_factor_vapor"].get<double>(), a.vapor.T, v.p_v);
+    j["rho_vapor_pressure_factor"] = jnum(rho_S);
+    j["rel_dev_rho_vapor_pressure_factor"] = dev(rho_S, v.rho_v_bulk);
+  }
   // The virial estimator on the theory's profile, extrapolated like the other values; beside it
   // D / 2W, which the stationary profile makes 1 (virial_tension.hpp).
   const double alpha = thermo.eos().alpha;

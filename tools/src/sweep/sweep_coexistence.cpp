@@ -41,18 +41,22 @@ std::string fmt(double v, const char *f) {
 // The per-drop deviations from the theory and their bounds. The Young-Laplace target is the
 // transmitted pressure's; the EOS pressure's (sigma_dynamic) is shown beside it and not counted:
 // the SPH liquid's pressure factor biases it by ~30 % at every resolution
-// (transmitted_pressure.hpp).
+// (transmitted_pressure.hpp). So is the vapor density that the ring's pressure factor S_v alone
+// implies at the theory's p_v, the part of dev rho_v that refinement does not remove while ADKE
+// holds S_v fixed (vapor_density_transmitting).
 struct Target {
   const char *key, *label;
   double bound;
   bool counted;
 };
-constexpr Target kTargets[] = {{"rel_dev_rho_liquid", "ρ_l", 0.003, true},
-                               {"rel_dev_rho_vapor", "ρ_v ring", 0.05, true},
-                               {"rel_dev_rho_vapor_count", "ρ_v count", 0.05, true},
-                               {"rel_dev_sigma_transmitted", "σ_trans", 0.10, true},
-                               {"rel_dev_sigma_virial", "σ_virial", 0.10, true},
-                               {"rel_dev_sigma_dynamic", "σ_dyn (not a target)", 0.10, false}};
+constexpr Target kTargets[] = {
+    {"rel_dev_rho_liquid", "ρ_l", 0.003, true},
+    {"rel_dev_rho_vapor", "ρ_v ring", 0.05, true},
+    {"rel_dev_rho_vapor_count", "ρ_v count", 0.05, true},
+    {"rel_dev_sigma_transmitted", "σ_trans", 0.10, true},
+    {"rel_dev_sigma_virial", "σ_virial", 0.10, true},
+    {"rel_dev_sigma_dynamic", "σ_dyn (not a target)", 0.10, false},
+    {"rel_dev_rho_vapor_pressure_factor", "ρ_v floor at S_v (not a target)", 0.05, false}};
 // The Clausius-Clapeyron target is the fit to the vapor pressures the particles transmit
 // (p_vapor_transmitted): the EOS pressure of the vapor, p_rep(rho) - alpha rho^2, is not the
 // force per length its pairs carry, and its pressure factor S_v runs from 0.955 (T_l = 0.64) to
