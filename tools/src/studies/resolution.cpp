@@ -209,20 +209,26 @@ std::string fmt(double v, const char *f) {
 }
 
 struct Observable {
-  const char *key, *label, *target_note;
+  const char *key, *label, *column, *target_note;
   double target;
+  const char *plot_style = ""; // gnuplot style after the default line type (colour, dashes)
 };
 // The deviations from the finite-drop theory, with the targets of issue 26 (0: no target).
 const Observable kDeviations[] = {
-    {"dev_rho_l", "ρ_l", "0.3 %", 0.003},
-    {"dev_rho_v", "ρ_v (ring mean)", "5 %", 0.05},
-    {"dev_rho_v_count", "ρ_v (mass count)", "5 %", 0.05},
-    {"dev_R", "R", "", 0.0},
-    {"dev_sigma_transmitted", "σ (Young–Laplace, transmitted p)", "10 %", 0.10},
+    {"dev_rho_l", "ρ_l", "dev ρ_l", "0.3 %", 0.003},
+    {"dev_rho_v", "ρ_v (ring mean)", "dev ρ_v", "5 %", 0.05},
+    {"dev_rho_v_count", "ρ_v (mass count)", "dev ρ_v count", "5 %", 0.05},
+    {"dev_R", "R", "dev R", "", 0.0},
+    {"dev_sigma_transmitted", "σ (Young–Laplace, transmitted p)", "dev σ_trans", "10 %", 0.10},
     // Not a target: the EOS pressure at the particles carries the SPH liquid's pressure-factor
     // bias at every resolution (transmitted_pressure.hpp).
-    {"dev_sigma", "σ (Young–Laplace, EOS p)", "", 0.0},
-    {"dev_sigma_virial", "σ (virial)", "10 %", 0.10},
+    {"dev_sigma", "σ (Young–Laplace, EOS p)", "dev σ_dyn", "", 0.0},
+    {"dev_sigma_virial", "σ (virial)", "dev σ_virial", "10 %", 0.10},
+    // Not targets: the vapor's excess in two parts, the transmitted pressure's, which refinement
+    // brings in, and the density the vapor's pressure factor alone implies at the theory's p_v,
+    // which it does not while ADKE holds that factor fixed (vapor_density_transmitting).
+    {"dev_p_v_transmitted", "p_v (transmitted)", "dev p_v trans.", "", 0.0},
+    {"dev_rho_v_floor", "ρ_v floor at S_v", "dev ρ_v floor", "", 0.0, " lc rgb '#a0522d' dt 4"},
 };
 
 // A JSON file of a level's folder, or null when it is absent or does not parse.
@@ -389,7 +395,9 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
                         {"dev_R", number(th, "rel_dev_R")},
                         {"dev_sigma_transmitted", number(th, "rel_dev_sigma_transmitted")},
                         {"dev_sigma", number(th, "rel_dev_sigma_dynamic")},
-                        {"dev_sigma_virial", number(th, "rel_dev_sigma_virial")}};
+                        {"dev_sigma_virial", number(th, "rel_dev_sigma_virial")},
+                        {"dev_p_v_transmitted", number(th, "rel_dev_p_vapor_transmitted")},
+                        {"dev_rho_v_floor", number(th, "rel_dev_rho_vapor_pressure_factor")}};
     rows.push_back(r);
   }
   // The fits, the targets and the plot read the levels whose run ended (status ok) in equilibrium
@@ -411,9 +419,13 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   for (const auto &s : o.sets)
     md << " `" << s << "`";
   md << "\n\n| N | Δx | eq. | t | wall s | T_l | ρ_l (theory) | ρ_v ring (theory) | ρ_v count | "
-        "R (theory) | σ_trans | σ_dyn (theory σ_L) | σ_virial (theory) | dev ρ_l | dev ρ_v | "
-        "dev ρ_v count | dev R | dev σ_trans | dev σ_dyn | dev σ_virial |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "R (theory) | σ_trans | σ_dyn (theory σ_L) | σ_virial (theory) |";
+  for (const auto &d : kDeviations)
+    md << " " << d.column << " |";
+  md << "\n|---|---|---|---|---|---|---|---|---|---|---|---|---|";
+  for (std::size_t c = 0; c < std::size(kDeviations); ++c)
+    md << "---|";
+  md << "\n";
   auto num = [](const nlohmann::json &r, const char *k) {
     return r[k].is_number() ? r[k].get<double>() : kNaN;
   };
@@ -435,7 +447,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
     md << " |\n";
     if (!r["theory_drop"].get<bool>()) {
       md << "|  | theory: no drop (" << r["theory_note"].get<std::string>() << ") |";
-      for (int c = 0; c < 18; ++c)
+      for (std::size_t c = 0; c < 11 + std::size(kDeviations); ++c)
         md << " |";
       md << "\n";
     }
@@ -513,8 +525,8 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
     std::string source("''");
     if (column == 2)
       source.assign("'").append((o.out_dir / "resolution.dat").string()).append("'");
-    gp << source << " u 1:" << column << " w lp pt " << 2 * column + 1 << " t '" << d.label
-       << "', ";
+    gp << source << " u 1:" << column << " w lp pt " << 2 * column + 1 << d.plot_style << " t '"
+       << d.label << "', ";
     ++column;
   }
   // Each target in the colour of its first observable (gnuplot's line types 1, 2 and 5).
