@@ -181,4 +181,33 @@ done
 mkdir "$work/loose" && cp "$foreign" "$foreign.sha256" "$work/loose/"
 "$vdwsph" analyze "$work/loose" --no-plots >"$work/an.log" 2>&1 ||
   { cat "$work/an.log" >&2; fail "analyze of a folder of loose snapshots"; }
+# A case.toml that is there but cannot be read is not a folder without one: a dangling link, a
+# link to itself and a folder are each named, exit 2, nothing written.
+for kind in dangling loop folder; do
+  rm -rf "$work/ok/case.toml"
+  case $kind in
+  dangling) ln -s "$work/none/case.toml" "$work/ok/case.toml" && why="No such file" ;;
+  loop) ln -s case.toml "$work/ok/case.toml" && why="Too many levels of symbolic links" ;;
+  folder) mkdir "$work/ok/case.toml" && why="is a directory" ;;
+  esac
+  set +e
+  "$vdwsph" analyze "$work/ok" --no-plots >"$work/an.log" 2>&1
+  code=$?
+  set -e
+  [[ $code == 2 ]] || { cat "$work/an.log" >&2; fail "analyze beside a $kind case.toml: $code"; }
+  grep -q "$work/ok/case.toml.*$why.*nothing was written" "$work/an.log" ||
+    { cat "$work/an.log" >&2; fail "the refusal does not name the $kind case.toml"; }
+  [[ ! -e $work/ok/analysis.json ]] || fail "analyze beside a $kind case.toml wrote analysis.json"
+done
+# A run continued with a later t_end and another snapshot interval (keys a restart may change) is
+# still its folder's run: the folder and its first snapshot are analyzed.
+"$vdwsph" run "$case" -o "$work/cont" -q --set lattice.nx=6 --set lattice.ny=6 --set box.L=24 \
+  --set time.t_end=0.3 --set output.snapshot_every=0.3 --set output.splash=false \
+  --set output.plots=false >"$work/cont.log" 2>&1 || { cat "$work/cont.log" >&2; fail "cont"; }
+"$vdwsph" run --restart "$work/cont" -q --set time.t_end=0.6 --set output.snapshot_every=0.2 \
+  >"$work/cont.log" 2>&1 || { cat "$work/cont.log" >&2; fail "restart of cont"; }
+for target in "$work/cont" "$work/cont/snap_000000.h5part"; do
+  "$vdwsph" analyze "$target" --no-plots >"$work/an.log" 2>&1 ||
+    { cat "$work/an.log" >&2; fail "analyze $target of a continued run"; }
+done
 echo "input_cli: ok ($n refusals)"

@@ -233,14 +233,23 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
 // of its case echo are those of the folder's case.toml (case.name and case.description change no
 // result, restart_may_override's keys may differ after a restart). A snapshot copied in from
 // another run would otherwise be reported as this folder's drop. A folder without case.toml
-// (snapshots gathered by hand) has nothing to check against.
+// (snapshots gathered by hand) has nothing to check against; a case.toml that is there but cannot
+// be read (a dangling or looping link, a folder) is not the absence of one.
 void check_snapshot_belongs_to_folder(const fs::path &file, const Snapshot &snap) {
   const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
   const fs::path case_file = dir / "case.toml";
-  if (!fs::exists(case_file))
-    return;
   std::string refused = "'";
   refused += file.string() + "' is not analyzed as the run in '" + dir.string() + "'";
+  auto refusal = [&](const std::string &why) {
+    return CaseError(refused + ": " + why + "; nothing was written");
+  };
+  // The link itself, not its target: a link that names nothing is a case.toml that cannot be read.
+  std::error_code ec;
+  const fs::file_status entry = fs::symlink_status(case_file, ec);
+  if (entry.type() == fs::file_type::not_found)
+    return;
+  if (ec)
+    throw refusal("'" + case_file.string() + "': " + ec.message());
   auto echo_of = [&](const std::string &text, const std::string &source) {
     try {
       auto echo = parse_case(text, source).echo;
@@ -248,10 +257,16 @@ void check_snapshot_belongs_to_folder(const fs::path &file, const Snapshot &snap
       echo.erase("case.description");
       return echo;
     } catch (const CaseError &e) {
-      throw CaseError(refused + ": " + e.what() + "; nothing was written");
+      throw refusal(e.what());
     }
   };
-  const auto folder = echo_of(read_input_file(case_file, "case file"), case_file.string());
+  std::string text;
+  try {
+    text = read_input_file(case_file, "case file");
+  } catch (const CaseError &e) {
+    throw refusal(e.what());
+  }
+  const auto folder = echo_of(text, case_file.string());
   const auto own = echo_of(to_toml(snap.case_echo), file.string() + " (case echo)");
   const std::string differs = trajectory_differences(own, folder, "snapshot", "case.toml");
   if (!differs.empty())
