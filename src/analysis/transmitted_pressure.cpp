@@ -173,8 +173,10 @@ double vapor_density_transmitting(const VanDerWaals &eos, double S, double T, do
   if (!(S > 0.0 && S <= 1.5 && T > 0.0 && p > 0.0) || !std::isfinite(T) || !std::isfinite(p))
     return nan;
   const auto f = [&](double rho) { return S * eos.p_repulsive(rho, T) + eos.p_cohesive(rho); };
-  // f' = S kB T / (1 - beta rho)^2 - 2 alpha rho falls monotonically; its zero below rho_c is the
-  // vapor branch's maximum when S T < T_c.
+  // f' = S kB T / (1 - beta rho)^2 - 2 alpha rho falls up to its minimum, where
+  // (1 - beta rho)^3 = S kB T beta / alpha: above rho_c when S T < T_c, so f' falls monotonically
+  // on [0, rho_c], f'(rho_c) = 9/4 kB (S T - T_c) < 0, and its one zero there is the vapor
+  // branch's maximum. Where S T >= T_c, f' >= 0 everywhere and f rises up to 1/beta.
   const auto slope = [&](double rho) {
     const double s = 1.0 - eos.beta * rho;
     return S * eos.kB * T / (s * s) - 2.0 * eos.alpha * rho;
