@@ -10,6 +10,7 @@
 #include "vdwsph/analysis/transmitted_pressure.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -262,4 +263,31 @@ BOOST_AUTO_TEST_CASE(a_pressure_off_the_vapor_branch_has_no_vapor_density) {
   BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 1.0, T, 0.0)));
   BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 0.0, T, 0.01)));
   BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 2.0, T, 0.01)));
+}
+
+// The edges the header promises. A vanishing pressure is the ideal gas, rho = p / (S kB T): the
+// next term is relative (2 alpha / (S kB T) - beta) rho ~ 1e-300, so a few ulps (1e-14) bound it.
+// Where S T >= T_c (S = 0.9, T = 1.5: 1.35 > T_c = 32/27) the one branch reaches a liquid's
+// density; just below T_c at S = 1 the vapor branch still holds rho = 0.3 (its maximum is near
+// rho_c = 2/3). Not-a-number or infinite inputs and a pressure no vapor reaches give NaN.
+BOOST_AUTO_TEST_CASE(the_vapor_density_at_its_edges) {
+  const VanDerWaals eos{1.0, alpha, beta};
+  for (const double S : {1.0, 0.5})
+    BOOST_TEST(std::fabs(vapor_density_transmitting(eos, S, T, 1e-300) * S * T / 1e-300 - 1.0) <
+               1e-14);
+  auto back = [&](double S, double t, double rho0) {
+    const double p = S * eos.p_repulsive(rho0, t) + eos.p_cohesive(rho0);
+    return vapor_density_transmitting(eos, S, t, p) / rho0 - 1.0;
+  };
+  BOOST_TEST(std::fabs(back(0.9, 1.5, 1.5)) < 1e-12);
+  BOOST_TEST(std::fabs(back(1.0, 0.999 * eos.T_critical(), 0.3)) < 1e-12);
+  const double inf = std::numeric_limits<double>::infinity(),
+               nan = std::numeric_limits<double>::quiet_NaN();
+  for (const double bad : {nan, inf, -inf}) {
+    BOOST_TEST(std::isnan(vapor_density_transmitting(eos, bad, T, 0.01)));
+    BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 1.0, bad, 0.01)));
+    BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 1.0, T, bad)));
+  }
+  BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 1.0, T, 1e300)));
+  BOOST_TEST(std::isnan(vapor_density_transmitting(eos, 1.0, -T, 0.01)));
 }
