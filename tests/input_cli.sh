@@ -167,15 +167,20 @@ foreign=$(ls "$work/other"/snap_*.h5part | tail -n 1)
 newest=$(ls -d "$work/ok"/snap_*.h5part | grep -v "$(basename "$last")" | tail -n 1)
 cp "$foreign" "$newest" && cp "$foreign.sha256" "$newest.sha256"
 rm -f "$work/ok/analysis.json"
-for target in "$work/ok" "$newest"; do
+# analyze_refused TARGET PATTERN WHAT: `analyze TARGET` exits 2 with PATTERN (grep) in its output
+# and writes no analysis.json into the folder ok.
+analyze_refused() {
   set +e
-  "$vdwsph" analyze "$target" --no-plots >"$work/an.log" 2>&1
-  code=$?
+  "$vdwsph" analyze "$1" --no-plots >"$work/an.log" 2>&1
+  local code=$?
   set -e
-  [[ $code == 2 ]] || { cat "$work/an.log" >&2; fail "analyze $target over a foreign snapshot: $code"; }
-  grep -q "lattice.nx (snapshot 8, case.toml 6)" "$work/an.log" ||
-    { cat "$work/an.log" >&2; fail "the refusal does not name lattice.nx"; }
-  [[ ! -e $work/ok/analysis.json ]] || fail "analyze $target wrote analysis.json"
+  [[ $code == 2 ]] || { cat "$work/an.log" >&2; fail "analyze $3: exit $code"; }
+  grep -q "$2" "$work/an.log" ||
+    { cat "$work/an.log" >&2; fail "analyze $3: no '$2' in its message"; }
+  [[ ! -e $work/ok/analysis.json ]] || fail "analyze $3 wrote analysis.json"
+}
+for target in "$work/ok" "$newest"; do
+  analyze_refused "$target" "lattice.nx (snapshot 8, case.toml 6)" "$target over a foreign snapshot"
 done
 # The same snapshot in a folder without case.toml (snapshots gathered by hand) is analyzed.
 mkdir "$work/loose" && cp "$foreign" "$foreign.sha256" "$work/loose/"
@@ -190,14 +195,8 @@ for kind in dangling loop folder; do
   loop) ln -s case.toml "$work/ok/case.toml" && why="Too many levels of symbolic links" ;;
   folder) mkdir "$work/ok/case.toml" && why="is a directory" ;;
   esac
-  set +e
-  "$vdwsph" analyze "$work/ok" --no-plots >"$work/an.log" 2>&1
-  code=$?
-  set -e
-  [[ $code == 2 ]] || { cat "$work/an.log" >&2; fail "analyze beside a $kind case.toml: $code"; }
-  grep -q "$work/ok/case.toml.*$why.*nothing was written" "$work/an.log" ||
-    { cat "$work/an.log" >&2; fail "the refusal does not name the $kind case.toml"; }
-  [[ ! -e $work/ok/analysis.json ]] || fail "analyze beside a $kind case.toml wrote analysis.json"
+  analyze_refused "$work/ok" "$work/ok/case.toml.*$why.*nothing was written" \
+    "beside a $kind case.toml"
 done
 # A run continued with a later t_end and another snapshot interval (keys a restart may change) is
 # still its folder's run: the folder and its first snapshot are analyzed.
