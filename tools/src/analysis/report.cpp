@@ -324,7 +324,8 @@ nlohmann::json analyze_path(const fs::path &target, const ReportOptions &options
     } catch (const std::exception &e) {
       throw CaseError(std::string(e.what()) + ": not a readable snapshot");
     }
-    // Its results go into its own folder unless -o says otherwise: there they must be that run's.
+    // Its results go into its own folder unless the caller names another: there they must be
+    // that run's.
     if (options.out_dir.empty())
       check_snapshot_belongs_to_folder(file, snap);
   }
