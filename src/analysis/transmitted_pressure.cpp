@@ -181,27 +181,21 @@ double vapor_density_transmitting(const VanDerWaals &eos, double S, double T, do
     const double s = 1.0 - eos.beta * rho;
     return S * eos.kB * T / (s * s) - 2.0 * eos.alpha * rho;
   };
-  double top = std::nextafter(eos.rho_max(), 0.0);
-  if (slope(eos.rho_critical()) < 0.0) {
-    double lo = 0.0, hi = eos.rho_critical();
-    while (std::nextafter(lo, hi) < hi) {
+  // Halves [lo, hi] to adjacent doubles, keeping below(lo) true and below(hi) false.
+  const auto bisect = [](double lo, double hi, auto below) {
+    while (true) {
       const double mid = 0.5 * (lo + hi);
       if (mid <= lo || mid >= hi)
-        break;
-      (slope(mid) > 0.0 ? lo : hi) = mid;
+        return std::pair{lo, hi};
+      (below(mid) ? lo : hi) = mid;
     }
-    top = lo;
-  }
+  };
+  double top = std::nextafter(eos.rho_max(), 0.0);
+  if (slope(eos.rho_critical()) < 0.0)
+    top = bisect(0.0, eos.rho_critical(), [&](double rho) { return slope(rho) > 0.0; }).first;
   if (!(f(top) >= p))
     return nan;
-  double lo = 0.0, hi = top;
-  while (true) {
-    const double mid = 0.5 * (lo + hi);
-    if (mid <= lo || mid >= hi)
-      break;
-    (f(mid) < p ? lo : hi) = mid;
-  }
-  return hi;
+  return bisect(0.0, top, [&](double rho) { return f(rho) < p; }).second;
 }
 
 } // namespace vdw
