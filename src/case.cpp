@@ -369,6 +369,14 @@ Case parse_case(const std::string &toml_text, const std::string &source_name,
   r.get("equilibrium", "drift_rho", eq.drift_rho, fraction, "must be in (0, 1)", e);
   r.get("equilibrium", "drift_R", eq.drift_R, fraction, "must be in (0, 1)", e);
   r.get("equilibrium", "drift_rho_vapor", eq.drift_rho_vapor, fraction, "must be in (0, 1)", e);
+  r.get(
+      "health", "pair_floor", c.health.pair_floor,
+      [](double v) { return std::isfinite(v) && v >= 0.0 && v < 1.0; },
+      "must be in [0, 1): a fraction of lattice.spacing (0: the pair distance is not checked)", e);
+  r.get(
+      "health", "pair_dwell", c.health.pair_dwell,
+      [](double v) { return std::isfinite(v) && v >= 0.0; },
+      "must be >= 0: the simulated time a pair may stay below health.pair_floor (0: none)", e);
   r.reject_unknown();
 
   // Checks that relate several keys.

@@ -24,13 +24,14 @@ std::string HealthReport::describe() const {
   return m.str();
 }
 
-std::optional<ClosestPair> closest_pair_within(const Snapshot &s, double radius) {
+std::vector<ClosestPair> pairs_within(const Snapshot &s, double radius) {
   const std::size_t n = s.size();
   if (s.y.size() != n)
-    throw std::invalid_argument("closest_pair_within: y has " + std::to_string(s.y.size()) +
+    throw std::invalid_argument("pairs_within: y has " + std::to_string(s.y.size()) +
                                 " entries, x has " + std::to_string(n));
+  std::vector<ClosestPair> pairs;
   if (n < 2 || !(radius > 0.0))
-    return std::nullopt;
+    return pairs;
   const double L = s.box_length;
   auto wrap = [L](double v) {
     if (!(L > 0.0))
@@ -47,7 +48,6 @@ std::optional<ClosestPair> closest_pair_within(const Snapshot &s, double radius)
   std::sort(order.begin(), order.end(),
             [&](std::size_t a, std::size_t b) { return xs[a] < xs[b]; });
 
-  std::optional<ClosestPair> best;
   for (std::size_t a = 0; a < n; ++a) {
     const std::size_t i = order[a];
     // Forward in x around the periodic circle; each pair is met from its left member.
@@ -60,12 +60,21 @@ std::optional<ClosestPair> closest_pair_within(const Snapshot &s, double radius)
         break;
       const double dy = min_image(s.y[j] - s.y[i]);
       const double r = std::hypot(dx, dy);
-      if (r < radius && (!best || r < best->distance))
-        best = ClosestPair{r, static_cast<std::int64_t>(std::min(i, j)),
-                           static_cast<std::int64_t>(std::max(i, j))};
+      if (r < radius)
+        pairs.push_back(ClosestPair{r, static_cast<std::int64_t>(std::min(i, j)),
+                                    static_cast<std::int64_t>(std::max(i, j))});
     }
   }
-  return best;
+  return pairs;
+}
+
+std::optional<ClosestPair> closest_pair_within(const Snapshot &s, double radius) {
+  const auto pairs = pairs_within(s, radius);
+  if (pairs.empty())
+    return std::nullopt;
+  return *std::min_element(
+      pairs.begin(), pairs.end(),
+      [](const ClosestPair &a, const ClosestPair &b) { return a.distance < b.distance; });
 }
 
 HealthCheck::HealthCheck(HealthLimits limits, VanDerWaals eos, double lattice_spacing)
@@ -74,8 +83,9 @@ HealthCheck::HealthCheck(HealthLimits limits, VanDerWaals eos, double lattice_sp
   if (!(limits_.energy_drift > 0.0))
     throw std::invalid_argument("health: energy_drift limit must be > 0, got " +
                                 std::to_string(limits_.energy_drift));
-  if (!(limits_.pair_floor >= 0.0) || !(lattice_spacing > 0.0))
-    throw std::invalid_argument("health: pair_floor must be >= 0 and the lattice spacing > 0");
+  if (!(limits_.pair_floor >= 0.0) || !(limits_.pair_dwell >= 0.0) || !(lattice_spacing > 0.0))
+    throw std::invalid_argument(
+        "health: pair_floor and pair_dwell must be >= 0 and the lattice spacing > 0");
 }
 
 HealthReport HealthCheck::check(const Snapshot &s, double E_gradient) {
@@ -151,15 +161,34 @@ HealthReport HealthCheck::check(const Snapshot &s, const io::DiagnosticsRow &row
     if (const auto p = closest_pair_within(s, floor_))
       floor_ = 0.5 * p->distance;
   const double floor = floor_;
-  if (floor > 0.0)
-    if (const auto p = closest_pair_within(s, floor)) {
+  if (floor > 0.0) {
+    // Of the pairs below the floor, the one below it longest; ties: the closest.
+    std::map<std::pair<std::int64_t, std::int64_t>, double> since;
+    std::optional<ClosestPair> worst;
+    double worst_since = s.time;
+    for (const auto &p : pairs_within(s, floor)) {
+      const auto key = std::make_pair(p.i, p.j);
+      const auto seen = close_since_.find(key);
+      const double t0 = seen == close_since_.end() ? s.time : seen->second;
+      since[key] = t0;
+      if (!worst || t0 < worst_since || (t0 == worst_since && p.distance < worst->distance)) {
+        worst = p;
+        worst_since = t0;
+      }
+    }
+    close_since_ = std::move(since);
+    if (worst && s.time - worst_since >= limits_.pair_dwell) {
       std::ostringstream lim;
-      lim << "must stay >= " << floor << " = " << floor / spacing_
-          << " x lattice spacing: particle pairing (tensile instability)";
-      fail(static_cast<std::size_t>(p->i), "pair distance", p->distance, lim.str());
-      r.partner = p->j;
+      lim << "must stay >= " << floor << " = " << floor / spacing_ << " x lattice spacing";
+      if (limits_.pair_dwell > 0.0)
+        lim << " (below it since t = " << worst_since << ", pair_dwell = " << limits_.pair_dwell
+            << ")";
+      lim << ": particle pairing (tensile instability)";
+      fail(static_cast<std::size_t>(worst->i), "pair distance", worst->distance, lim.str());
+      r.partner = worst->j;
       return r;
     }
+  }
 
   // 5. Energy drift against the first checked state, relative to its gross energy content.
   const double E = row.E_total + E_gradient;

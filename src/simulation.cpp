@@ -221,7 +221,7 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
   }();
   auto &integ = *scene.integrator;
   auto &rhs = *scene.rhs;
-  HealthLimits limits = opt.health;
+  HealthLimits limits = c.health;
   limits.check_energy = limits.check_energy && c.model.energy; // health.hpp: what is conserved
   HealthCheck health(limits, c.model.eos, c.lattice.spacing);
 
@@ -574,7 +574,8 @@ RunSummary run_case(const Case &c, const RunOptions &opt) {
 }
 
 bool restart_may_override(const std::string &key) {
-  return key == "time.t_end" || key.rfind("output.", 0) == 0 || key.rfind("equilibrium.", 0) == 0;
+  return key == "time.t_end" || key.rfind("output.", 0) == 0 || key.rfind("equilibrium.", 0) == 0 ||
+         key.rfind("health.", 0) == 0;
 }
 
 std::string trajectory_differences(const std::map<std::string, std::string> &first,
@@ -607,10 +608,10 @@ Restart load_restart(const fs::path &checkpoint_file, const std::vector<std::str
   for (const auto &o : overrides) {
     const std::string key = o.substr(0, o.find('='));
     if (!restart_may_override(key))
-      throw CaseError("--set '" + o +
-                      "': a restart may change only time.t_end, output.* and equilibrium.* " +
-                      "keys; '" + key + "' belongs to the checkpointed trajectory (start a new " +
-                      "run to change it)");
+      throw CaseError(
+          "--set '" + o + "': a restart may change only time.t_end, output.*, equilibrium.* and " +
+          "health.* keys; '" + key + "' belongs to the checkpointed trajectory (start a new " +
+          "run to change it)");
   }
   r.c = parse_case(r.checkpoint.case_toml, r.file.string() + " (case_toml)", overrides);
   check_run_limits(r.c);

@@ -164,6 +164,9 @@ BOOST_AUTO_TEST_CASE(bad_inputs_name_file_line_key_value_and_what_is_allowed) {
       {"[terms]\nviscosity = 1\n", "terms.viscosity", "1", "boolean"},
       {"[fluid]\nmas = 0.8\n", "fluid.mas", "", "allowed keys in [fluid]"},
       {"[fluids]\nmass = 0.8\n", "fluids.mass", "", "allowed sections"},
+      {"[health]\npair_floor = 1.0\n", "health.pair_floor", "1.0", "[0, 1)"},
+      {"[health]\npair_floor = -0.1\n", "health.pair_floor", "-0.1", "[0, 1)"},
+      {"[health]\npair_dwell = -1\n", "health.pair_dwell", "-1", ">= 0"},
   };
   for (const auto &b : bad) {
     const std::string e = error_of(b.text);

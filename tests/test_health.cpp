@@ -6,6 +6,7 @@
 #include "vdwsph/io/h5part.hpp"
 #include "vdwsph/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -128,6 +129,67 @@ BOOST_AUTO_TEST_CASE(pairing_is_named_with_both_particles) {
   // Round-off of 30.0 + 0.05 - 30.0: a few ulps of 30, ~1e-14.
   BOOST_TEST(std::abs(r.value - 0.05) < 1e-12);
   BOOST_TEST(contains(r.describe(), "particles 2 and 3: pair distance"), r.describe());
+}
+
+// health.pair_floor = 0 turns check 4 off: the same close pair passes, and a coincident one.
+BOOST_AUTO_TEST_CASE(a_zero_pair_floor_does_not_check_pairs) {
+  HealthLimits off;
+  off.pair_floor = 0.0;
+  HealthCheck h(off, VanDerWaals{}, 0.78);
+  BOOST_TEST(h.check(patch()).ok);
+  auto s = patch();
+  s.x[3] = s.x[2];
+  s.y[3] = s.y[2];
+  const auto r = h.check(s);
+  BOOST_TEST(r.ok, r.describe());
+}
+
+// With pair_dwell = 2 a pair fails only once it has stayed below the floor for 2 time units; a
+// pair that parts again and comes back starts afresh, and only the pair below it longest counts.
+BOOST_AUTO_TEST_CASE(a_pair_fails_once_it_stays_below_the_floor_for_pair_dwell) {
+  HealthLimits dwell;
+  dwell.pair_dwell = 2.0;
+  HealthCheck h(dwell, VanDerWaals{}, 0.78);
+  BOOST_TEST(h.check(patch()).ok); // t = 3.5, the reference state
+  auto at = [](double t, bool close_23, bool close_01) {
+    auto s = patch();
+    s.time = t;
+    if (close_23) {
+      s.x[3] = s.x[2] + 0.05;
+      s.y[3] = s.y[2];
+    }
+    if (close_01) {
+      s.x[1] = s.x[0] + 0.04;
+      s.y[1] = s.y[0];
+    }
+    return s;
+  };
+  BOOST_TEST(h.check(at(4.0, true, false)).ok); // below since 4.0
+  BOOST_TEST(h.check(at(5.0, true, true)).ok);  // 2-3 for 1.0, 0-1 (closer) just arrived
+  BOOST_TEST(h.check(at(5.5, false, true)).ok); // 2-3 parted
+  BOOST_TEST(h.check(at(6.5, true, true)).ok);  // 2-3 back: afresh; 0-1 for 1.5
+  const auto r = h.check(at(7.0, true, true));  // 0-1 for 2.0: fails; 2-3 only for 0.5
+  BOOST_TEST(!r.ok);
+  BOOST_TEST(r.particle == 0);
+  BOOST_TEST(r.partner == 1);
+  BOOST_TEST(contains(r.describe(), "below it since t = 5, pair_dwell = 2"), r.describe());
+}
+
+BOOST_AUTO_TEST_CASE(pairs_within_lists_every_close_pair) {
+  auto s = patch();
+  s.x[1] = s.x[0] + 0.04;
+  s.y[1] = s.y[0];
+  s.x[3] = s.x[2] + 0.05;
+  s.y[3] = s.y[2];
+  auto pairs = pairs_within(s, 0.078);
+  BOOST_TEST_REQUIRE(pairs.size() == 2u);
+  std::sort(pairs.begin(), pairs.end(),
+            [](const ClosestPair &a, const ClosestPair &b) { return a.i < b.i; });
+  BOOST_TEST(pairs[0].i == 0);
+  BOOST_TEST(pairs[0].j == 1);
+  BOOST_TEST(pairs[1].i == 2);
+  BOOST_TEST(pairs[1].j == 3);
+  BOOST_TEST(pairs_within(patch(), 0.77).empty());
 }
 
 BOOST_AUTO_TEST_CASE(pairing_across_the_periodic_boundary) {

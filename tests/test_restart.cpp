@@ -17,6 +17,7 @@
 #include "vdwsph/interrupt.hpp"
 #include "vdwsph/io/atomic_file.hpp"
 #include "vdwsph/io/checkpoint.hpp"
+#include "vdwsph/io/diagnostics_csv.hpp"
 #include "vdwsph/io/h5part.hpp"
 #include "vdwsph/simulation.hpp"
 
@@ -406,6 +407,8 @@ BOOST_AUTO_TEST_CASE(a_restart_changes_only_the_horizon_and_the_outputs) {
       message({"time.t_end=0.4", "output.snapshot_every=0.1", "output.splash=true"}).empty());
   BOOST_TEST(restart_may_override("output.diagnostics_every"));
   BOOST_TEST(!restart_may_override("time.integrator"));
+  // The health limits decide when a run stops, not its trajectory.
+  BOOST_TEST(message({"time.t_end=0.4", "health.pair_floor=0"}).empty());
 }
 
 // List builds add up over a restart: the continued run reports the first part's builds (kept in

@@ -5,6 +5,7 @@
 // the value given and what is allowed. `--set section.key=value` overrides use the same checks.
 #pragma once
 
+#include "vdwsph/health_limits.hpp"
 #include "vdwsph/integrators/integrator_names.hpp"
 #include "vdwsph/model.hpp"
 
@@ -75,6 +76,7 @@ struct Case {
   TimeSpec time;
   OutputSpec output;
   EquilibriumSpec equilibrium;
+  HealthLimits health; // health.pair_floor; the other limits are fixed (docs/stability.md)
   // Every key with its effective value, "section.key" -> TOML text; echoed into every output.
   std::map<std::string, std::string> echo;
 

@@ -28,31 +28,27 @@
 // T0: the heat viscosity makes and the work of expansion leave through that implicit reservoir,
 // so E is not conserved and check 5 does not apply (its drift is still recorded).
 // Item 4 catches the pairing instability: the kernel gradient vanishes as r -> 0, so two particles
-// pushed together feel almost no repulsion and stay glued; a state can be finite and inside close
-// packing and still be numerically broken. Lucy's kernel (not positive definite in 2D) pairs in 24
-// of the paper's 35 drops, Wendland's C2 kernel in none (docs/pairing.md).
-// The first failing item is reported (in the order above); within an item, the worst particle.
+// pushed together feel almost no repulsion; a state can be finite and inside close packing and
+// still be numerically broken. With pair_dwell > 0 only a pair that stays below the floor that
+// long fails: the close pairs measured so far part again within 2 time units (docs/pairing.md).
+// Lucy's kernel (not positive definite in 2D) pairs in 24 of the paper's 35 drops, Wendland's C2
+// kernel in none (docs/pairing.md). The first failing item is reported (in the order above); within
+// an item, the worst particle.
 #pragma once
 
 #include "vdwsph/eos.hpp"
+#include "vdwsph/health_limits.hpp"
 #include "vdwsph/io/diagnostics_csv.hpp"
 #include "vdwsph/snapshot.hpp"
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace vdw {
-
-struct HealthLimits {
-  bool enabled = true;
-  double energy_drift = 0.01; // largest |E - E0| / E_scale (see above)
-  // Largest |P - P0| / P_scale: 1e7 times the round-off measured on the default drop (1e-16),
-  // far below what a force that is not antisymmetric gives (a relative error of the force sum).
-  double momentum_drift = 1e-9;
-  bool check_energy = true; // false: the model does not conserve E (terms.energy = false)
-  double pair_floor = 0.1;  // smallest pair distance, as a fraction of the lattice spacing
-};
 
 struct HealthReport {
   bool ok = true;
@@ -75,6 +71,8 @@ struct ClosestPair {
   std::int64_t i, j;
 };
 std::optional<ClosestPair> closest_pair_within(const Snapshot &s, double radius);
+// Every periodic pair closer than `radius` (i < j), in no particular order.
+std::vector<ClosestPair> pairs_within(const Snapshot &s, double radius);
 
 class HealthCheck {
 public:
@@ -110,6 +108,9 @@ private:
   double max_drift_ = 0.0, max_drift_plain_ = 0.0;
   double P0x_ = 0.0, P0y_ = 0.0, P_scale_ = 0.0, max_momentum_drift_ = 0.0;
   bool has_E0_ = false, has_P0_ = false;
+  // The pairs below the floor at the last check, with the time each went below (a restart
+  // starts this afresh, so a bound pair can outlive pair_dwell by up to pair_dwell once).
+  std::map<std::pair<std::int64_t, std::int64_t>, double> close_since_;
 };
 
 } // namespace vdw

@@ -10,7 +10,6 @@
 #pragma once
 
 #include "vdwsph/case.hpp"
-#include "vdwsph/health.hpp"
 #include "vdwsph/integrators/integrator.hpp"
 #include "vdwsph/io/checkpoint.hpp"
 #include "vdwsph/snapshot.hpp"
@@ -32,10 +31,6 @@ struct RunOptions {
   bool force = false;            // allow writing into a non-empty folder (run_case only)
   std::ostream *log = nullptr;   // progress and messages (nullptr: silent)
   double progress_interval_seconds = 5.0;
-  // Checked at every diagnostics row. On a failure (or an integrator failure) run_case writes
-  // last_good.h5part (the previous healthy output) and failed.h5part into out_dir, appends the
-  // failing diagnostics row and throws PhysicsFault (docs/stability.md has the message format).
-  HealthLimits health;
 };
 
 class FolderLock; // output_folder.hpp
@@ -101,8 +96,10 @@ void prepare_output_folder(const std::filesystem::path &dir, bool force);
 inline constexpr const char *kLastGoodSnapshotName = "last_good.h5part";
 inline constexpr const char *kFailedSnapshotName = "failed.h5part";
 
-// Throws PhysicsFault when the health check or the integrator fails (see RunOptions::health),
-// RunInterrupted on a stop request.
+// Checks the state's health (Case::health) at every diagnostics row. On a failure (or an
+// integrator failure) writes last_good.h5part (the previous healthy output) and failed.h5part
+// into out_dir, appends the failing diagnostics row and throws PhysicsFault (docs/stability.md
+// has the message format); throws RunInterrupted on a stop request.
 RunSummary run_case(const Case &c, const RunOptions &options);
 
 // A run to continue: its checkpoint and its case, re-read from the checkpoint with overrides.
