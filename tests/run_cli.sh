@@ -11,7 +11,9 @@
 #   5. time.max_steps binds the SUNDIALS back ends (exit 1 after max_steps steps, named);
 #   6. a checkpoint of another case copied into a run folder is refused (exit 2, lattice.nx);
 #   7. a case needing more memory than the machine has is refused (exit 2, lattice.nx); a huge
-#      box does not allocate (L/h0)^2 cells.
+#      box does not allocate (L/h0)^2 cells;
+#   8. health.pair_dwell: a drop whose close pairs part again stops without it (exit 1, the pair
+#      named) and runs on with it (exit 0).
 # Usage: run_cli.sh VDWSPH_BINARY SOURCE_DIR
 set -euo pipefail
 vdwsph=$1
@@ -203,4 +205,15 @@ grep -Eq "equilibrium reached at t = [0-9.]+; the run went on to t = 240" "$work
   fail "equilibrium.stop=false: log says $(grep -i equilibrium "$work/eq.log" | tail -1)"
 python3 -c "import json,sys; e=json.load(open(sys.argv[1]))['equilibrium']; assert e['reached'] and e['t_reached'] < 240, e" \
   "$work/eq_go_on/run_stats.json" || fail "equilibrium.stop=false: run_stats"
+# 8. The paper's kernel on m = 0.5, T0 = 0.3 stops for pairing at t = 9.5. Its close pairs (mirror
+# pairs of the symmetric collapse) part again within 2 time units (docs/pairing.md, "Pairs that
+# part again"), so with pair_dwell = 5 the same drop runs past all of them, to t = 20.
+lucy=(--set fluid.mass=0.5 --set fluid.T0=0.3 --set kernel.type=lucy
+  --set time.integrator=cvode-adams --set time.rtol=1e-5 --set time.atol_position=1e-5
+  --set time.atol_velocity=1e-5 --set time.atol_energy=1e-5 --set output.splash=false
+  --set output.plots=false --set output.analyze=false --set time.t_end=20 -q)
+expect 1 "t = 9.5: particles 764 and 765: pair distance" "$vdwsph" run "$case_file" \
+  -o "$work/pairs_stop" "${lucy[@]}"
+expect 0 "" "$vdwsph" run "$case_file" -o "$work/pairs_dwell" "${lucy[@]}" --set health.pair_dwell=5
+grep -q '^20,' "$work/pairs_dwell/diagnostics.csv" || fail "pair_dwell = 5: no row at t = 20"
 echo "run_cli: ok"
