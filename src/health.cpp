@@ -171,6 +171,10 @@ HealthReport HealthCheck::check(const Snapshot &s, const io::DiagnosticsRow &row
       const auto seen = close_since_.find(key);
       const double t0 = seen == close_since_.end() ? s.time : seen->second;
       since[key] = t0;
+      pair_episodes_ += seen == close_since_.end() ? 1 : 0;
+      longest_pair_episode_ = std::max(longest_pair_episode_, s.time - t0);
+      if (!(p.distance >= closest_pair_distance_))
+        closest_pair_distance_ = p.distance;
       if (!worst || t0 < worst_since || (t0 == worst_since && p.distance < worst->distance)) {
         worst = p;
         worst_since = t0;

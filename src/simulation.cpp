@@ -471,6 +471,14 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
       {"checked", health.limits().enabled && health.limits().check_energy}};
   stats["momentum_balance"] = {{"max_drift", health.max_momentum_drift()},
                                {"limit", health.limits().momentum_drift}};
+  // Check 4 over the same checks: the close pairs the run went on past (health.pair_dwell).
+  const double closest = health.closest_pair_distance();
+  stats["pair_check"] = {
+      {"floor", health.pair_floor_distance()},
+      {"dwell", health.limits().pair_dwell},
+      {"episodes", health.pair_episodes()},
+      {"longest_episode", health.longest_pair_episode()},
+      {"closest", std::isnan(closest) ? nlohmann::json(nullptr) : nlohmann::json(closest)}};
   if (equilibrium.enabled()) {
     stats["equilibrium"] = equilibrium.json();
     // With equilibrium.stop = false the run goes on after the criterion was met: what the log

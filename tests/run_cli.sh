@@ -216,4 +216,11 @@ expect 1 "t = 9.5: particles 764 and 765: pair distance" "$vdwsph" run "$case_fi
   -o "$work/pairs_stop" "${lucy[@]}"
 expect 0 "" "$vdwsph" run "$case_file" -o "$work/pairs_dwell" "${lucy[@]}" --set health.pair_dwell=5
 grep -q '^20,' "$work/pairs_dwell/diagnostics.csv" || fail "pair_dwell = 5: no row at t = 20"
+# run_stats.json records the pairs it went on past: below 0.078 (0.1 x 0.78), each for < 5.
+python3 - "$work/pairs_dwell/run_stats.json" <<'PY' || fail "pair_dwell = 5: run_stats pair_check"
+import json, sys
+p = json.load(open(sys.argv[1]))["pair_check"]
+assert p["dwell"] == 5 and abs(p["floor"] - 0.078) < 1e-12, p
+assert p["episodes"] >= 1 and 0.0 < p["longest_episode"] < 5.0 and p["closest"] < 0.078, p
+PY
 echo "run_cli: ok"

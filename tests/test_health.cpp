@@ -142,6 +142,8 @@ BOOST_AUTO_TEST_CASE(a_zero_pair_floor_does_not_check_pairs) {
   s.y[3] = s.y[2];
   const auto r = h.check(s);
   BOOST_TEST(r.ok, r.describe());
+  BOOST_TEST(h.pair_episodes() == 0);
+  BOOST_TEST(std::isnan(h.closest_pair_distance()));
 }
 
 // With pair_dwell = 2 a pair fails only once it has stayed below the floor for 2 time units; a
@@ -173,6 +175,10 @@ BOOST_AUTO_TEST_CASE(a_pair_fails_once_it_stays_below_the_floor_for_pair_dwell) 
   BOOST_TEST(r.particle == 0);
   BOOST_TEST(r.partner == 1);
   BOOST_TEST(contains(r.describe(), "below it since t = 5, pair_dwell = 2"), r.describe());
+  // The record: 2-3 from 4.0, 0-1 from 5.0, 2-3 again from 6.5; 0-1's 2.0 the longest stay.
+  BOOST_TEST(h.pair_episodes() == 3);
+  BOOST_TEST(h.longest_pair_episode() == 2.0);
+  BOOST_TEST(std::abs(h.closest_pair_distance() - 0.04) < 1e-12);
 }
 
 BOOST_AUTO_TEST_CASE(pairs_within_lists_every_close_pair) {

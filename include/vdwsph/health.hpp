@@ -42,6 +42,7 @@
 #include "vdwsph/snapshot.hpp"
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -98,6 +99,11 @@ public:
   // pair_floor x spacing, lowered at the first check to half the initial closest distance when
   // the initial state is already closer (a lattice jitter >= 0.9 can place pairs that close).
   double pair_floor_distance() const { return floor_; }
+  // Check 4 over the checks so far: how many times a pair went below the floor (each pair once
+  // per stay below it), the longest stay, and the smallest distance below the floor (NaN: none).
+  long pair_episodes() const { return pair_episodes_; }
+  double longest_pair_episode() const { return longest_pair_episode_; }
+  double closest_pair_distance() const { return closest_pair_distance_; }
 
 private:
   HealthLimits limits_;
@@ -111,6 +117,9 @@ private:
   // The pairs below the floor at the last check, with the time each went below (a restart
   // starts this afresh, so a bound pair can outlive pair_dwell by up to pair_dwell once).
   std::map<std::pair<std::int64_t, std::int64_t>, double> close_since_;
+  long pair_episodes_ = 0;
+  double longest_pair_episode_ = 0.0;
+  double closest_pair_distance_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 } // namespace vdw
