@@ -5,7 +5,8 @@
 # identical text except the column wall_seconds (each run's own wall time). Then the rules a
 # point shares with the sweep (skip, continue after SIGTERM, refuse another case), the gather of a partial sweep (its
 # missing points listed), bad --point/--shard values and SLURM_CPUS_PER_TASK (exit 2, nothing
-# written), and the job count from the CPU affinity (`taskset -c 0`: one run at a time).
+# written), the job count from the CPU affinity (`taskset -c 0`: one run at a time), and every
+# sweep file the repository ships: each of its points' cases loads (--dry-run validates them).
 # Usage: sweep_cli.sh VDWSPH_BINARY SOURCE_DIR
 set -euo pipefail
 vdwsph=$1
@@ -230,4 +231,9 @@ expect 0 "1 thread(s) each (OMP_NUM_THREADS)" -- \
 if command -v taskset >/dev/null && taskset -c 0 true 2>/dev/null; then
   expect 0 "1 at a time (CPU affinity: 1)" -- taskset -c 0 "$vdwsph" sweep s.toml -o D --dry-run
 fi
+for f in "$src"/cases/sweeps/*.toml; do
+  "$vdwsph" sweep "$f" -o "$work/shipped" --dry-run >"$work/shipped.log" 2>&1 ||
+    { cat "$work/shipped.log" >&2; fail "shipped sweep file $f does not load"; }
+done
+[[ ! -e $work/shipped ]] || fail "--dry-run created its -o folder"
 echo "sweep_cli: ok"
