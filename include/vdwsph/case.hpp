@@ -76,7 +76,7 @@ struct Case {
   TimeSpec time;
   OutputSpec output;
   EquilibriumSpec equilibrium;
-  HealthLimits health; // health.pair_floor; the other limits are fixed (docs/stability.md)
+  HealthLimits health; // health.pair_floor, health.pair_dwell; the rest fixed (docs/stability.md)
   // Every key with its effective value, "section.key" -> TOML text; echoed into every output.
   std::map<std::string, std::string> echo;
 

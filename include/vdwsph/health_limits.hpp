@@ -1,5 +1,5 @@
 // The limits of the run health check (health.hpp lists the checks; docs/stability.md justifies
-// each limit). A case carries them (Case::health); `health.pair_floor` is its case-file key.
+// each limit). A case carries them (Case::health); pair_floor and pair_dwell are case-file keys.
 #pragma once
 
 namespace vdw {
