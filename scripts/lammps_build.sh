@@ -8,7 +8,7 @@
 #
 # Flags: CMAKE_BUILD_TYPE=Release (-O3 -DNDEBUG) with the same g++ as vdwsph's own Release build,
 # and the same instruction set: VDWSPH_LAMMPS_MARCH (lammps_compare.sh passes the -march of the
-# vdwsph build it compares; vdwsph's CMakeLists.txt picks x86-64-v3 where the machine runs it)
+# vdwsph build it compares; cmake/arch.cmake picks x86-64-v4 or x86-64-v3, whichever the machine runs)
 # adds -march=VALUE -ffp-contract=off, vdwsph's own pair, into its own build and binary
 # (bin/lmp_sph-VALUE); unset, no -march (bin/lmp_sph). One compiler, one flag set. (Debian's
 # package itself uses dpkg-buildflags, -O2.) Serial: no MPI, no OpenMP; the comparison runs both

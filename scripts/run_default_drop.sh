@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: builds vdwsph if needed, runs the paper's default drop (cases/default_drop.toml)
-# to equilibrium and analyzes it. Extra arguments go to `vdwsph run` (e.g. --set time.t_end=50).
+# to t_end = 300 and analyzes it. Extra arguments go to `vdwsph run` (e.g. --set time.t_end=50).
 # Output: runs/default_drop-<date-time>/ (snapshots, diagnostics.csv, analysis.json, PNG plots).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
