@@ -10,20 +10,62 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <string>
+
+namespace {
+
+// CLI::PositiveNumber lets nan and inf through; the theory needs finite inputs.
+CLI::Validator finite_at_least(double lo, bool inclusive, const std::string &what) {
+  return CLI::Validator(
+      [=](std::string &s) -> std::string {
+        double v = 0.0;
+        try {
+          std::size_t used = 0;
+          v = std::stod(s, &used);
+          if (used != s.size())
+            return "'" + s + "' is not a number";
+        } catch (const std::exception &) {
+          return "'" + s + "' is not a number";
+        }
+        if (!std::isfinite(v) || v < lo || (!inclusive && v == lo))
+          return "'" + s + "' must be " + what;
+        return std::string();
+      },
+      what);
+}
+
+// The keys the theory reads from a case: the equation of state's constants. Every other key
+// (kernel, K, mass, lattice) has its own option or does not enter the theory.
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+bool is_eos_key(const std::string &set) {
+  const std::string key = set.substr(0, set.find('='));
+  return key == "fluid.kB" || key == "fluid.alpha" || key == "fluid.beta";
+}
+
+} // namespace
 
 void add_theory_command(CLI::App &app, TheoryCommand &cmd) {
   cmd.sub = app.add_subcommand("theory", "exact theory tables");
   auto *fd = cmd.sub->add_subcommand(
       "finite-drop", "non-local mean-field drop of N particles in a disc of area L^2");
   cmd.sub->require_subcommand(1);
-  fd->add_option("--N", cmd.N, "number of particles")->check(CLI::PositiveNumber);
-  fd->add_option("--L", cmd.L, "side of the periodic square")->check(CLI::PositiveNumber);
-  fd->add_option("--K", cmd.K, "gradient coefficient")->check(CLI::NonNegativeNumber);
-  fd->add_option("--H", cmd.H, "cohesive range (kernel support)")->check(CLI::PositiveNumber);
-  fd->add_option("--dr", cmd.dr, "coarse radial spacing of the Richardson pair (0: H/32)")
-      ->check(CLI::NonNegativeNumber);
-  fd->add_option("--masses", cmd.masses, "particle masses")->check(CLI::PositiveNumber);
-  fd->add_option("--T", cmd.temperatures, "temperatures")->check(CLI::PositiveNumber);
+  const CLI::Validator positive = finite_at_least(0.0, false, "finite and > 0");
+  fd->add_option("--N", cmd.N, "number of particles (a whole number, 1 to 1e12)")
+      ->check(finite_at_least(1.0, true, "a whole number from 1 to 1e12"));
+  fd->add_option("--L", cmd.L, "side of the periodic square")->check(positive);
+  fd->add_option("--K", cmd.K, "gradient coefficient")
+      ->check(finite_at_least(0.0, true, "finite and >= 0"));
+  fd->add_option("--H", cmd.H, "cohesive range (kernel support)")->check(positive);
+  fd->add_option("--dr", cmd.dr,
+                 "coarse radial spacing of the Richardson pair, in [H/256, H/4] (0: H/32)")
+      ->check(finite_at_least(0.0, true, "finite and >= 0"));
+  fd->add_option("--masses", cmd.masses, "particle masses")->check(positive);
+  fd->add_option("--T", cmd.temperatures, "temperatures")->check(positive);
   fd->add_option("--kernel", cmd.kernels, "kernels")->check(CLI::IsMember({"lucy", "wendland-c2"}));
   fd->add_flag(
       "--korteweg-on-rhoH", cmd.korteweg_on_long_range,
@@ -32,19 +74,36 @@ void add_theory_command(CLI::App &app, TheoryCommand &cmd) {
 }
 
 int TheoryCommand::run() const {
+  for (const std::string &s : sets)
+    if (!is_eos_key(s))
+      throw vdw::CaseError("--set '" + s +
+                           "': the theory reads only fluid.kB, fluid.alpha and fluid.beta from a "
+                           "case; K, H, the masses and the kernel are its own options");
+  if (!(N <= 1e12 && N == std::floor(N)))
+    throw vdw::CaseError("--N = " + num(N) + " must be a whole number from 1 to 1e12");
   const vdw::Case c = vdw::parse_case("", "theory", sets);
   const vdw::Thermodynamics th(c.model.eos);
   const double A = L * L;
-  if (dr > 0.25 * H)
-    throw vdw::CaseError("--dr = " + std::to_string(dr) +
-                         " must be at most H/4 = " + std::to_string(0.25 * H) + " (0: H/32)");
-  if (!(std::sqrt(A / 3.141592653589793) >= 2.0 * H))
+  const double R_box = std::sqrt(A / 3.141592653589793);
+  // The library's bound, on the grid it rounds to: dr/2 = R_box/(2 round(R_box/dr)) >= H/512.
+  const auto fine_ok = [&] {
+    return R_box / (2.0 * std::max(8.0, std::round(R_box / dr))) >= H / 512.0;
+  };
+  if (dr != 0.0 && !(dr >= H / 256.0 && dr <= 0.25 * H && fine_ok()))
+    throw vdw::CaseError("--dr = " + num(dr) + " must be in [H/256, H/4] = [" +
+                         num(H / 256.0) + ", " + num(0.25 * H) +
+                         "] (0: H/32; H/128 takes minutes)");
+  if (!(R_box / (dr == 0.0 ? H / 32.0 : dr) <= 5e5))
+    throw vdw::CaseError("--L = " + num(L) +
+                         " is too large for the radial grid: R_box/dr (the fine grid twice that) "
+                         "must be at most 5e5");
+  if (!(R_box >= 2.0 * H))
     throw vdw::CaseError("--L = " + std::to_string(L) +
                          " is too small: the disc of area L^2 must "
                          "have a radius of at least 2 H = " +
                          std::to_string(2.0 * H));
   std::printf("N = %g, L = %g (R_box = %.4f), K = %g%s, H = %g, kB = %g, alpha = %g, beta = %g\n\n",
-              N, L, std::sqrt(A / 3.141592653589793), K,
+              N, L, R_box, K,
               korteweg_on_long_range ? " (on rho^H)" : "", H, c.model.eos.kB, c.model.eos.alpha,
               c.model.eos.beta);
   std::printf("| kernel | m | T | drop | rho_l | rho_l flat | rho_v | rho_v flat | rho_v/flat - 1 "

@@ -486,6 +486,17 @@ Case parse_case(const std::string &toml_text, const std::string &source_name,
          "must be 0 unless time.integrator = '" +
              std::string(integrator_name(Integrator::CvodeAdams)) +
              "' (the only fixed-point iteration; time.integrator is " + e["time.integrator"] + ")");
+  // Keys of another integrator are refused, not ignored: a sweep over integrators that sets them
+  // in [set] would otherwise run its other points silently without them.
+  if (c.time.integrator != Integrator::Erk && c.time.erk_table != TimeSpec{}.erk_table)
+    fail("time.erk_table", e["time.erk_table"],
+         "applies to time.integrator = '" + std::string(integrator_name(Integrator::Erk)) +
+             "' only (time.integrator is " + e["time.integrator"] + "); leave it out");
+  if (c.time.integrator == Integrator::VerletPC && c.time.adaptive)
+    fail("time.adaptive", e["time.adaptive"],
+         "applies to time.integrator = '" + std::string(integrator_name(Integrator::Erk)) +
+             "' only: '" + std::string(integrator_name(Integrator::VerletPC)) +
+             "' takes fixed steps time.dt (CVODE is always adaptive)");
   if (c.time.integrator == Integrator::Erk && c.time.adaptive &&
       erk_table(c.time.erk_table).embedding_order == 0)
     fail("time.erk_table", e["time.erk_table"],

@@ -83,6 +83,21 @@ expect 2 "fluid.beta" "rho_c" -- "$vdwsph" phase-diagram --set fluid.beta=1e308
 expect 2 "lattice.nx=5" "only fluid.kB, fluid.alpha and fluid.beta" -- \
   "$vdwsph" phase-diagram --set lattice.nx=5
 expect 2 "fluid.kB" "finite number > 0" -- "$vdwsph" phase-diagram --set fluid.kB=-1
+# Keys of another integrator are refused, not ignored.
+expect 2 "time.adaptive" "applies to time.integrator = 'erk' only" -- run --set time.adaptive=true
+expect 2 "time.erk_table" "applies to time.integrator = 'erk' only" -- \
+  run --set time.erk_table=ARKODE_HEUN_EULER_2_1_2
+# 12. theory finite-drop: every option checked before the table starts, the key or option named.
+for dr in 1e-08 1e-300 0.02 5; do
+  expect 2 "--dr = $dr" "H/256, H/4" -- "$vdwsph" theory finite-drop --dr "$dr" --masses 0.8 --T 0.5
+done
+for opt in "--N nan" "--N 0.5" "--N 1e300" "--T nan" "--masses inf" "--K -1" "--L abc"; do
+  expect 2 "${opt%% *}" -- "$vdwsph" theory finite-drop $opt
+done
+expect 2 "--N = 900.5" "whole number" -- "$vdwsph" theory finite-drop --N 900.5
+expect 2 "--L = 1e\\+07" "radial grid" -- "$vdwsph" theory finite-drop --L 1e7
+expect 2 "korteweg.K=1" "only fluid.kB, fluid.alpha and fluid.beta" -- \
+  "$vdwsph" theory finite-drop --set korteweg.K=1
 # A run of it cannot recover T from U = kB T - alpha rho: refused, not failed at t = 0.
 expect 2 "fluid.kB" "thermal energy" -- run --set fluid.kB=1e-308
 # kB = 1e-308 is a fluid with T_c = 1.2e308: it has a phase diagram (exit 0, on stdout only).

@@ -305,6 +305,16 @@ BOOST_AUTO_TEST_CASE(bad_input_throws) {
   FiniteDropOptions o;
   o.dr = H;
   BOOST_CHECK_THROW(finite_drop(th, 0.5, K, H, 720.0, 3600.0, o), std::invalid_argument);
+  // Below H/512 (and for the Richardson pair below H/256, whose fine grid halves it) the grid is
+  // refused, not rounded to an overflowed cell count.
+  for (double dr : {1e-300, 1e-8, H / 600.0}) {
+    o.dr = dr;
+    BOOST_CHECK_THROW(finite_drop(th, 0.5, K, H, 720.0, 3600.0, o), std::invalid_argument);
+  }
+  o.dr = H / 300.0;
+  BOOST_CHECK_THROW(finite_drop_richardson(th, 0.5, K, H, 720.0, 3600.0, o), std::invalid_argument);
+  // More than 1e6 cells of the default H/32 in a box of side 1e7.
+  BOOST_CHECK_THROW(finite_drop(th, 0.5, K, H, 720.0, 1e14), std::invalid_argument);
 }
 
 // The liquid estimator on a profile (liquid_disc_mean): on rho = a - b r it must give

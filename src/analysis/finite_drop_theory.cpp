@@ -67,10 +67,12 @@ struct Disc {
   std::vector<double> r, A, c; // c_k = 2 pi r_{k+1/2} / dr, k = 0 .. n - 2
   std::vector<double> S;       // band storage: S(i, j) at i (2 band + 1) + (j - i + band)
   double s(int i, int j) const {
-    return S[static_cast<std::size_t>(i * (2 * band + 1) + (j - i + band))];
+    return S[static_cast<std::size_t>(i) * static_cast<std::size_t>(2 * band + 1) +
+             static_cast<std::size_t>(j - i + band)];
   }
   double &s_ref(int i, int j) {
-    return S[static_cast<std::size_t>(i * (2 * band + 1) + (j - i + band))];
+    return S[static_cast<std::size_t>(i) * static_cast<std::size_t>(2 * band + 1) +
+             static_cast<std::size_t>(j - i + band)];
   }
 };
 
@@ -92,7 +94,7 @@ Disc make_disc(double R, int n, double H, KernelType kernel, DiscBoundary bounda
   }
   for (int k = 0; k + 1 < n; ++k)
     d.c[static_cast<std::size_t>(k)] = 2.0 * pi * (k + 1.0);
-  d.S.assign(static_cast<std::size_t>(n * (2 * d.band + 1)), 0.0);
+  d.S.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(2 * d.band + 1), 0.0);
 
   const Rule phi_rule = gauss_legendre(16), cell_rule = gauss_legendre(4);
   const std::size_t q = cell_rule.x.size();
@@ -377,6 +379,10 @@ bool constrained_minimum(const Problem &P, const std::vector<double> &rho) {
 // that point: rho = a + b x^2 through x = dr/2 and 3 dr/2.
 double end_value(double nearest, double next) { return (9.0 * nearest - next) / 8.0; }
 
+// The grid's limits: a cell count that fits the band storage's indices, and dr >= H/512, where
+// one solve already takes minutes (docs/finite_drop_theory.md, "Grid").
+constexpr double kMaxCellsPerH = 512.0, kMaxCells = 1e6;
+
 void check_inputs(double T, double K, double H, double mass, double box_area, double dr) {
   auto bad = [](const char *name, double v, const char *what) {
     throw std::invalid_argument(std::string("vdw::finite_drop: ") + name + " = " + num(v) +
@@ -394,8 +400,10 @@ void check_inputs(double T, double K, double H, double mass, double box_area, do
     bad("box_area", box_area, "finite and > 0");
   if (!(std::sqrt(box_area / pi) >= 2.0 * H))
     bad("box_area", box_area, "large enough for a disc of radius >= 2 H");
-  if (!(std::isfinite(dr) && dr > 0.0 && dr <= 0.25 * H))
-    bad("dr", dr, "in (0, H/4] (0: H/32)");
+  if (!(std::isfinite(dr) && dr >= H / kMaxCellsPerH && dr <= 0.25 * H))
+    bad("dr", dr, "in [H/512, H/4] (0: H/32)");
+  if (!(std::sqrt(box_area / pi) / dr <= kMaxCells))
+    bad("dr", dr, "at least R_box/1e6: the radial grid holds at most 1e6 cells");
 }
 
 } // namespace
@@ -695,6 +703,11 @@ FiniteDropRichardson finite_drop_richardson(const Thermodynamics &th, double T, 
   check_inputs(T, K, H, mass, box_area, dr);
   const double R_box = std::sqrt(box_area / pi);
   const long n = std::max(8L, std::lround(R_box / dr));
+  if (!(R_box / static_cast<double>(2 * n) >= H / kMaxCellsPerH))
+    throw std::invalid_argument("vdw::finite_drop_richardson: dr = " + num(dr) +
+                                " must be at least H/256 = " + num(2.0 * H / kMaxCellsPerH) +
+                                ": its fine grid, half the rounded R_box/round(R_box/dr), must "
+                                "be at least H/512");
   FiniteDropOptions o = opt;
   o.dr = R_box / static_cast<double>(n);
   FiniteDropRichardson out;

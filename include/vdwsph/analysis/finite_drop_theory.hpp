@@ -76,8 +76,8 @@ struct FiniteDrop {
 
 // Newton from a tanh at the lever-rule radius; when that does not give a stable drop, continuation
 // in M from a large drop down to M. Throws std::invalid_argument for T, K (>= 0), H, mass or
-// box_area not finite and positive, a mean density >= 1/beta, a disc smaller than 2 H, or dr out
-// of (0, H/4]. Never throws for a state without a drop (T >= T_c, a mean density outside the
+// box_area not finite and positive, a mean density >= 1/beta, a disc smaller than 2 H, dr out of
+// [H/512, H/4], or more than 1e6 cells (R_box/dr). Never throws for a state without a drop (T >= T_c, a mean density outside the
 // flat binodal, a branch that ends at a fold above M, a solution that is a saddle or has F above
 // the uniform state's): drop_exists = false and no_drop_reason say so. v's profile values, bulk
 // phases at mu_c, R_equimolar and sigma_laplace belong to the last iterate (see converged); W and
@@ -86,7 +86,8 @@ FiniteDrop finite_drop(const Thermodynamics &th, double T, double K, double H, d
                        double box_area, const FiniteDropOptions &opt = {});
 
 // The same on dr and dr/2 (dr = 0: H/32): value = (4 fine - coarse)/3 for each scalar (the error
-// is O(dr^2)), error = |value - fine|. drop_exists only when both grids have the drop.
+// is O(dr^2)), error = |value - fine|. drop_exists only when both grids have the drop. dr must
+// be at least H/256, so that dr/2 on the rounded grid is at least H/512.
 struct FiniteDropRichardson {
   FiniteDrop coarse, fine;
   bool drop_exists = false;
