@@ -23,6 +23,7 @@
 #include "vdwsph/integrators/butcher_tables.hpp"
 #include "vdwsph/integrators/integrator_names.hpp"
 #include "vdwsph/interrupt.hpp"
+#include "vdwsph/output_folder.hpp"
 #include "vdwsph/phase_diagram.hpp"
 #include "vdwsph/rhs.hpp"
 #include "vdwsph/simulation.hpp"
@@ -324,6 +325,9 @@ int main(int argc, char **argv) {
       if ((point || shard) && sweep_report_only)
         throw vdw::CaseError(std::string(point ? "--point" : "--shard") +
                              " runs points and --report-only runs none: give one of them");
+      if (sweep_report_only && sweep_dry)
+        throw vdw::CaseError("--dry-run writes nothing and --report-only writes the report: give "
+                             "one of them");
       if (sweep_list_json && !sweep_list)
         throw vdw::CaseError("--json applies with --list only");
       if (sweep_theory && (point || shard || sweep_dry))
@@ -368,6 +372,12 @@ int main(int argc, char **argv) {
                              "' does not exist: nothing to gather (-o names the folder the "
                              "sweep or its points ran in)");
       }
+      vdw::check_not_a_run_folder(so.out_dir, "sweep --report-only");
+      if (sweep_results.empty() && !vdw::holds_a_point_folder(sw, so.out_dir))
+        throw vdw::CaseError("--report-only: '" + so.out_dir.string() +
+                             "' holds none of the folders of sweep '" + sw.name +
+                             "'s points: nothing to gather (-o names the folder the sweep or its "
+                             "points ran in). Nothing was written");
       // --theory reads the point folders even beside --results: refuse theirs before writing.
       if (sweep_theory)
         vdw::check_point_folders(sw, so.out_dir, "sweep --theory");
@@ -415,6 +425,12 @@ int main(int argc, char **argv) {
       vdw::ReportOptions ro;
       ro.plots = !no_plots;
       ro.theory = analyze_theory;
+      // analysis.json and the plots go into the run's folder: not while a run writes there.
+      {
+        std::error_code ec;
+        const std::filesystem::path t(target);
+        vdw::refuse_if_locked(std::filesystem::is_directory(t, ec) ? t : t.parent_path());
+      }
       const auto j = vdw::analyze_path(target, ro, json ? nullptr : &std::cout);
       if (json)
         std::cout << j.dump(2) << "\n";

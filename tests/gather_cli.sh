@@ -128,6 +128,52 @@ expect 2 "status.csv:2" "'status' = 'great'" -- \
 expect 2 "-o 'afile' is not a folder" -- \
   "$vdwsph" sweep s.toml --report-only --results W/results.csv -o afile
 [[ ! -e R ]] || fail "a refused --results created its -o folder"
+# Another sweep's table with the same point names (another [set]): its case digests differ.
+sed 's/^\[grid\]/[set]\n"fluid.mass" = 7.0\n[grid]/' s.toml >s_other.toml
+expect 2 "results.csv:2" "case_sha256" "another sweep" -- \
+  "$vdwsph" sweep s_other.toml --report-only --results W/results.csv -o R
+[[ ! -e R ]] || fail "a refused --results created its -o folder"
+# A key in both [set] and [grid] is refused, not resolved by the grid silently.
+sed 's/^\[grid\]/[set]\n"fluid.T0" = 0.6\n[grid]/' s.toml >s_twice.toml
+expect 2 "s_twice.toml" "fluid.T0" "also set in [set]" -- "$vdwsph" sweep s_twice.toml -o R
+# --dry-run writes nothing, --report-only writes the report: not both.
+expect 2 "--dry-run" "--report-only" -- "$vdwsph" sweep s.toml -o W --report-only --dry-run
+# A sweep's -o is its own: a run's folder is refused, to run or to gather; so is a folder that
+# holds none of the sweep's points, to gather.
+"$vdwsph" run tiny.toml -o arun -q >arun.log 2>&1 || { cat arun.log >&2; fail "the tiny run"; }
+before=$(state arun)
+expect 2 "'arun' is a run's folder" -- "$vdwsph" sweep s.toml -o arun
+expect 2 "'arun' is a run's folder" -- "$vdwsph" sweep s.toml -o arun --report-only
+[[ $(state arun) == "$before" ]] || fail "a refused sweep changed a run's folder"
+mkdir empty_out
+expect 2 "holds none of the folders" -- "$vdwsph" sweep s.toml -o empty_out --report-only
+[[ -z $(ls -A empty_out) ]] || fail "a refused --report-only wrote into an empty folder"
+# A finished point whose record is missing (the sweep killed after its child exited) is
+# recorded from its run_stats.json, not continued from its finished checkpoint.
+cp -r W Wr && rm Wr/T0_0.5/sweep_result.json
+"$vdwsph" sweep s.toml -o Wr >Wr.log 2>&1 || { cat Wr.log >&2; fail "the sweep over a point without its record"; }
+grep -q "recorded from run_stats.json" Wr.log || { cat Wr.log >&2; fail "the finished point was not recorded"; }
+grep -q '"status": "ok"' Wr/T0_0.5/sweep_result.json || fail "the rebuilt record is not ok"
+grep -q "^T0_0.5,0.5,ok," Wr/results.csv || { cat Wr/results.csv >&2; fail "the point's row is not ok"; }
+# A point whose run is refused as input leaves only the sweep's record in its folder: the sweep
+# fails it (exit 1), and a second invocation runs it again instead of calling its folder foreign.
+sed 's/"fluid.T0" = \[0.5, 0.7\]/"kernel.h0" = [6.24, 0.5]/' s.toml >s_bad.toml
+for i in 1 2; do
+  set +e
+  "$vdwsph" sweep s_bad.toml -o B >B$i.log 2>&1
+  rc=$?
+  set -e
+  [[ $rc -eq 1 ]] || { cat B$i.log >&2; fail "sweep with a refused point, invocation $i: exit $rc, expected 1"; }
+done
+grep -q "refused before it wrote anything" B2.log || { cat B2.log >&2; fail "the refused point was not re-run"; }
+# analyze writes into the run's folder: not while a run holds its lock.
+flock arun/.vdwsph.lock sleep 30 &
+locker=$!
+sleep 0.5
+expect 2 "arun" "lock" -- "$vdwsph" analyze arun --no-plots
+kill "$locker" 2>/dev/null || true
+wait "$locker" 2>/dev/null || true
+rm -f arun/.vdwsph.lock
 # analyze --theory compares with the model that ran: K = 0 without the Korteweg term, and no
 # theory drop for a run without cohesion (the theory's drop is the cohesive model's).
 for t in korteweg cohesion; do

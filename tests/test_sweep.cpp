@@ -174,6 +174,12 @@ BOOST_AUTO_TEST_CASE(threads_per_run_from_omp_then_slurm) {
     BOOST_TEST(has(e, "SLURM_CPUS_PER_TASK"), bad);
     BOOST_TEST(has(e, "[1, 4096]"), bad);
   }
+  // OMP_NUM_THREADS that OpenMP would not read (libgomp warns and uses every core) is refused.
+  for (const char *bad : {"", "0", "abc", "100000"}) {
+    const auto e = message_of([&] { sweep_threads(bad, nullptr); });
+    BOOST_TEST(has(e, "OMP_NUM_THREADS"), bad);
+    BOOST_TEST(has(e, "[1, 4096]"), bad);
+  }
 }
 
 // Under a one-CPU affinity mask (`taskset -c 0`) the sweep runs one point at a time, and each

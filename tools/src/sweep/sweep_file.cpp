@@ -147,10 +147,12 @@ Sweep parse_sweep(const std::string &text, const fs::path &file) {
   }
 
   std::vector<std::string> common;
+  std::set<std::string> set_keys;
   if (auto set = root["set"].as_table())
     for (auto &&[k, v] : *set) {
       const std::string key(k.str());
       check_key(file, &v, key);
+      set_keys.insert(key);
       common.push_back(key + "=" + value_text(file, key, v).toml);
     }
 
@@ -164,6 +166,9 @@ Sweep parse_sweep(const std::string &text, const fs::path &file) {
     for (auto &&[k, v] : *grid) {
       Axis a{std::string(k.str()), {}};
       check_key(file, &v, a.key);
+      if (set_keys.count(a.key))
+        fail(file, &v,
+             "grid '" + a.key + "' is also set in [set]: give each key in one place only");
       auto arr = v.as_array();
       if (!arr || arr->empty())
         fail(file, &v, "grid '" + a.key + "' must be a non-empty array of values");
@@ -247,6 +252,9 @@ Sweep parse_sweep(const std::string &text, const fs::path &file) {
       for (auto &&[k, v] : *t) {
         const std::string key(k.str());
         check_key(file, &v, key);
+        if (set_keys.count(key))
+          fail(file, &v,
+               "[[runs]] key '" + key + "' is also set in [set]: give each key in one place only");
         const auto vt = value_text(file, key, v);
         p.overrides.push_back(key + "=" + vt.toml);
         p.parameters[key] = vt.plain;

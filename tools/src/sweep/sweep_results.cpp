@@ -5,6 +5,8 @@
 #include "vdwsph/case.hpp"
 #include "vdwsph/io/atomic_file.hpp"
 #include "vdwsph/io/h5part.hpp"
+#include "vdwsph/io/sha256.hpp"
+#include "vdwsph/output_folder.hpp"
 #include "vdwsph/sweep/sweep.hpp"
 #include "vdwsph/thermo.hpp"
 
@@ -12,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
 #include <fstream>
 #include <iterator>
 #include <limits>
@@ -116,6 +119,37 @@ std::string read_folder_file(const fs::path &file) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+std::string expected_case_toml(const Sweep &sw, const SweepPoint &p) {
+  return !p.case_toml.empty() ? p.case_toml : to_toml(load_case(sw.template_file, p.overrides));
+}
+
+std::string point_case_digest(const Sweep &sw, const SweepPoint &p) {
+  // The physical case, as same_physical_case compares it: its name and description left out.
+  auto echo = parse_case(expected_case_toml(sw, p), "case.toml").echo;
+  echo.erase("case.name");
+  echo.erase("case.description");
+  io::Sha256 h;
+  h.update(to_toml(echo));
+  return h.hex_digest();
+}
+
+bool holds_a_point_folder(const Sweep &sw, const fs::path &out) {
+  std::error_code ec;
+  for (const auto &p : sw.points)
+    if (fs::is_directory(out / p.name, ec))
+      return true;
+  return false;
+}
+
+void check_not_a_run_folder(const fs::path &out, const std::string &what) {
+  std::error_code ec;
+  for (const char *name : {"case.toml", "run_stats.json", kFolderLockName})
+    if (fs::exists(out / name, ec))
+      throw CaseError(what + ": -o '" + out.string() + "' is a run's folder (it holds " + name +
+                      "); a sweep writes its points' folders and its table into a folder of its "
+                      "own: give another -o. Nothing was written");
+}
+
 void check_point_folders(const Sweep &sw, const fs::path &out, const std::string &what) {
   for (const auto &p : sw.points) {
     const fs::path dir = out / p.name;
@@ -127,8 +161,7 @@ void check_point_folders(const Sweep &sw, const fs::path &out, const std::string
     // A run that stopped before writing its case left nothing to tabulate (its row is empty).
     if (!in && io::list_snapshots(dir).empty())
       continue;
-    const std::string expected =
-        !p.case_toml.empty() ? p.case_toml : to_toml(load_case(sw.template_file, p.overrides));
+    const std::string expected = expected_case_toml(sw, p);
     if (in && same_physical_case(read_folder_file(case_file), expected))
       continue;
     throw CaseError(
@@ -291,6 +324,11 @@ nlohmann::json read_sweep_results_csv(const Sweep &sw, const fs::path &csv_file,
   auto optional = [](const std::string &c) {
     return c == "rho_vapor_count" || c == "sigma_dynamic";
   };
+  if (std::find(header.begin(), header.end(), "case_sha256") == header.end())
+    std::cerr << "warning: " << csv_file.string()
+              << " has no case_sha256 column (a table of an earlier vdwsph): its rows cannot be "
+                 "checked against the cases of "
+              << sw.file.string() << "\n";
   auto has = [&](const std::string &c) {
     return std::find(header.begin(), header.end(), c) != header.end();
   };
@@ -332,6 +370,13 @@ nlohmann::json read_sweep_results_csv(const Sweep &sw, const fs::path &csv_file,
       throw CaseError(csv_file.string() + ":" + std::to_string(lineno) +
                       ": column 'equilibrium' = '" + equilibrium +
                       "' (allowed: reached, not reached, not checked, or empty)");
+    // The table must be of this sweep's cases: a table of another sweep with the same point
+    // names (another [set], template or value) carries other digests.
+    if (has("case_sha256") && f[column("case_sha256")] != point_case_digest(sw, *point))
+      throw CaseError(csv_file.string() + ":" + std::to_string(lineno) + ": point '" + name +
+                      "': column 'case_sha256' is not the digest of the case " + sw.file.string() +
+                      " generates for it: the table is another sweep's (another template, [set] "
+                      "key or value). Nothing was written");
     nlohmann::json row = {{"name", name}, {"folder", (out / name).string()}};
     nlohmann::json params = nlohmann::json::object();
     for (const auto &k : sw.parameter_keys)
@@ -366,7 +411,7 @@ void write_sweep_results(const Sweep &sw, const fs::path &out, const nlohmann::j
   csv << ",status,equilibrium,unmet,source";
   for (const auto &c : value_columns())
     csv << "," << c;
-  csv << "\n";
+  csv << ",case_sha256\n";
   char buf[64];
   for (const auto &row : results["rows"]) {
     csv << row["name"].get<std::string>();
@@ -381,6 +426,10 @@ void write_sweep_results(const Sweep &sw, const fs::path &out, const nlohmann::j
         csv << buf;
       }
     }
+    const auto point = std::find_if(sw.points.begin(), sw.points.end(), [&](const SweepPoint &p) {
+      return p.name == row["name"].get<std::string>();
+    });
+    csv << "," << (point != sw.points.end() ? point_case_digest(sw, *point) : std::string());
     csv << "\n";
   }
   io::write_text_atomically(out / "results.csv", csv.str());

@@ -37,7 +37,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-enum class Action { Skip, Fresh, Restart };
+// Record: the run finished but its record is missing (the sweep was killed after the child
+// exited); the record is written from the run's own files, nothing runs.
+enum class Action { Skip, Fresh, Restart, Record };
 
 struct Plan {
   const SweepPoint *point;
@@ -45,6 +47,22 @@ struct Plan {
   Action action;
   std::string note;
 };
+
+nlohmann::json read_json_or_null(const fs::path &file) {
+  try {
+    return fs::exists(file) ? nlohmann::json::parse(read_folder_file(file)) : nlohmann::json();
+  } catch (const nlohmann::json::exception &) {
+    return nlohmann::json();
+  }
+}
+
+// A run that ended normally: run_stats.json neither interrupted nor stopped (simulation.cpp
+// writes those for a stop request and a physical failure), and the analysis that follows it.
+bool finished_run(const fs::path &dir) {
+  const nlohmann::json stats = read_json_or_null(dir / "run_stats.json");
+  return stats.is_object() && stats.contains("interrupted") && stats["interrupted"] == false &&
+         !stats.contains("stopped") && fs::exists(dir / "analysis.json");
+}
 
 Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool force) {
   Plan plan{&p, out / p.name, Action::Fresh, ""};
@@ -59,6 +77,14 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
                     "': " + ec.message() + "; nothing was run");
   if (!exists || fs::is_empty(plan.dir))
     return plan;
+  // Only this sweep's record: the point's run was refused before it wrote anything (exit 2 on
+  // its input, named in its log). The folder is this sweep's own, not another case's.
+  const fs::path result = plan.dir / kSweepResultName;
+  if (!fs::exists(case_file) && fs::exists(result) &&
+      std::distance(fs::directory_iterator(plan.dir), fs::directory_iterator()) == 1) {
+    plan.note = "re-run: refused before it wrote anything (see its log)";
+    return plan;
+  }
   // Compared as cases, not as text: a folder written before a key was added is still this point,
   // and one whose case.name or case.description differ holds the same drop.
   const bool same_case =
@@ -74,7 +100,6 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
     plan.note = "re-run: the folder held another case";
     return plan;
   }
-  const fs::path result = plan.dir / kSweepResultName;
   if (fs::exists(result)) {
     try {
       const auto j = nlohmann::json::parse(read_folder_file(result));
@@ -87,6 +112,11 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
     } catch (const nlohmann::json::exception &) {
       // An unreadable record is no result: run again.
     }
+  }
+  if (finished_run(plan.dir)) {
+    plan.action = Action::Record;
+    plan.note = "finished, without its record: recorded from run_stats.json";
+    return plan;
   }
   if (fs::exists(plan.dir / "checkpoint.h5")) {
     plan.action = Action::Restart;
@@ -208,10 +238,17 @@ SweepThreads sweep_threads(const char *omp, const char *slurm) {
     if (!omp)
       return {n, "SLURM_CPUS_PER_TASK"};
   }
-  if (omp)
-    // The caller's choice goes to the children unchanged (the OpenMP runtime validates it);
-    // a list ("4,2") or a value this does not read counts as one thread for the job count.
-    return {std::max(1, positive_count(omp, kMaxThreads)), "OMP_NUM_THREADS"};
+  if (omp) {
+    // The caller's choice goes to the children unchanged; a nesting list ("4,2") counts as one
+    // thread for the job count. A value that is neither would make each child's OpenMP runtime
+    // warn and take every core, so it is refused here.
+    const int n = positive_count(omp, kMaxThreads);
+    if (n == 0 && std::string(omp).find(',') == std::string::npos)
+      throw CaseError("environment variable OMP_NUM_THREADS = '" + std::string(omp) +
+                      "': expected an integer in [1, " + std::to_string(kMaxThreads) +
+                      "] (the threads of each run) or a nesting list such as 4,2; nothing was run");
+    return {std::max(1, n), "OMP_NUM_THREADS"};
+  }
   return {1, "default"};
 }
 
@@ -225,6 +262,7 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
   if (auto_jobs)
     jobs = std::max(1, affinity_cpus() / threads.threads);
 
+  check_not_a_run_folder(out, "sweep " + sw.file.string());
   // Every decision before anything runs, so that a refused folder leaves all untouched. A
   // selection plans its own points only: the others may be running elsewhere at this moment.
   std::vector<Plan> plans;
@@ -240,15 +278,15 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
   sum.total = static_cast<int>(plans.size());
   std::vector<const Plan *> todo;
   for (const auto &pl : plans) {
-    if (pl.action == Action::Skip)
+    if (pl.action == Action::Skip || pl.action == Action::Record)
       ++sum.skipped;
     else
       todo.push_back(&pl);
     if (opt.log && (opt.dry_run || pl.action == Action::Skip || !pl.note.empty()))
       *opt.log << "  " << std::left << std::setw(28) << pl.point->name << " "
-               << (pl.action == Action::Skip      ? "skip"
-                   : pl.action == Action::Restart ? "restart"
-                                                  : "run")
+               << (pl.action == Action::Skip || pl.action == Action::Record ? "skip"
+                   : pl.action == Action::Restart                       ? "restart"
+                                                                        : "run")
                << (pl.note.empty() ? "" : " (" + pl.note + ")") << "\n";
   }
   if (opt.log)
@@ -263,6 +301,19 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
   if (opt.dry_run)
     return sum;
   fs::create_directories(out / "logs");
+  for (const auto &pl : plans)
+    if (pl.action == Action::Record) {
+      const nlohmann::json stats = read_json_or_null(pl.dir / "run_stats.json");
+      const nlohmann::json rec = {
+          {"status", "ok"},
+          {"exit_code", 0},
+          {"wall_seconds", stats.value("wall_seconds", 0.0)},
+          {"log", (out / "logs" / (pl.point->name + ".log")).string()},
+          {"parameters", pl.point->parameters},
+          {"continued_from_checkpoint", stats.value("restarts", 0) > 0},
+          {"recorded_from", "run_stats.json"}};
+      io::write_text_atomically(pl.dir / kSweepResultName, rec.dump(2) + "\n");
+    }
 
   const auto start = Clock::now();
   struct Running {

@@ -141,6 +141,15 @@ inline constexpr const char *kSweepResultName = "sweep_result.json";
 // folder copied from another sweep, or run with other [set] keys or another template).
 void check_point_folders(const Sweep &sweep, const std::filesystem::path &out_dir,
                          const std::string &what);
+// A sweep's -o is a folder of its own: throws CaseError when out_dir is one run's folder (it holds
+// case.toml, run_stats.json or a run's lock at its top), where the points' folders and the table
+// would mix with that run's files.
+void check_not_a_run_folder(const std::filesystem::path &out_dir, const std::string &what);
+// Whether out_dir holds the folder of at least one of the sweep's points.
+bool holds_a_point_folder(const Sweep &sweep, const std::filesystem::path &out_dir);
+// SHA-256 of the physical case (case.name and description left out) the sweep generates for
+// point p: results.csv's case_sha256 column, which --results checks.
+std::string point_case_digest(const Sweep &sweep, const SweepPoint &p);
 // A run folder's text file (case.toml, a record) whole; empty when it cannot be read.
 std::string read_folder_file(const std::filesystem::path &file);
 // Empty when `analysis` (analyze_path of `dir`) is of the run's last snapshot (run_stats.json's
