@@ -25,7 +25,7 @@ import numpy as np  # noqa: E402
 import vdwsph  # noqa: E402
 
 SOURCE = os.environ.get("VDWSPH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "../.."))
-EXE = os.environ.get("VDWSPH_EXECUTABLE", os.path.join(SOURCE, "build/apps/vdwsph"))
+EXE = os.environ.get("VDWSPH_EXECUTABLE", os.path.join(SOURCE, "build/vdwsph"))
 # 256 particles on a jittered lattice (no symmetry puts the centre at the box centre) in a box of
 # 30 for t = 20 (4,000 Verlet-PC steps, about a second): the square has rounded and a vapor has
 # boiled off, enough for a profile with a liquid core and a tail.

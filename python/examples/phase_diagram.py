@@ -33,7 +33,7 @@ from scipy.optimize import brentq  # noqa: E402
 import vdwsph  # noqa: E402
 
 SOURCE = os.environ.get("VDWSPH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "../.."))
-EXE = os.environ.get("VDWSPH_EXECUTABLE", os.path.join(SOURCE, "build/apps/vdwsph"))
+EXE = os.environ.get("VDWSPH_EXECUTABLE", os.path.join(SOURCE, "build/vdwsph"))
 EPS = np.finfo(float).eps
 TIGHT = {"xtol": 1e-300, "rtol": 4 * EPS}  # brentq to the last bits
 

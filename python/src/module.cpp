@@ -415,7 +415,7 @@ py::dict phase_diagram(const std::vector<std::string> &sets, const py::object &T
 } // namespace
 
 PYBIND11_MODULE(_vdwsph, m) {
-  m.doc() = "vdwsph: SPH of a 2D van der Waals drop (C++ core; see python/README in docs)";
+  m.doc() = "vdwsph: SPH of a 2D van der Waals drop (C++ core; docs/python.md)";
 
   static py::exception<vdw::PhysicsFault> physics_fault(m, "PhysicsFault", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {

@@ -14,7 +14,7 @@ import numpy as np
 import vdwsph
 
 SOURCE = os.environ.get("VDWSPH_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "../.."))
-EXE = os.environ.get("VDWSPH_EXECUTABLE", os.path.join(SOURCE, "build/apps/vdwsph"))
+EXE = os.environ.get("VDWSPH_EXECUTABLE", os.path.join(SOURCE, "build/vdwsph"))
 CASE = os.path.join(SOURCE, "cases/default_drop.toml")
 # A small drop, every term on, in a box that holds it with its vapor (the restart test's scene).
 SMALL = ["lattice.nx=10", "lattice.ny=10", "box.L=24", "lattice.jitter=0.2"]
