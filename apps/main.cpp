@@ -38,6 +38,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <new>
 #include <string>
@@ -429,7 +430,15 @@ int main(int argc, char **argv) {
       {
         std::error_code ec;
         const std::filesystem::path t(target);
-        vdw::refuse_if_locked(std::filesystem::is_directory(t, ec) ? t : t.parent_path());
+        const std::filesystem::path dir =
+            std::filesystem::is_directory(t, ec) ? t : t.parent_path();
+        vdw::refuse_if_locked(dir);
+        // A run that stopped on a physical failure left snapshots up to it: say so beside them.
+        std::ifstream stats_file(dir / "run_stats.json");
+        const auto stats = nlohmann::json::parse(stats_file, nullptr, false);
+        if (stats.is_object() && stats.contains("stopped") && stats["stopped"].is_string())
+          std::cerr << "warning: the run in '" << dir.string()
+                    << "' did not finish: " << stats["stopped"].get<std::string>() << "\n";
       }
       const auto j = vdw::analyze_path(target, ro, json ? nullptr : &std::cout);
       if (json)

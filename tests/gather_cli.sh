@@ -145,6 +145,8 @@ before=$(state arun)
 expect 2 "'arun' is a run's folder" -- "$vdwsph" sweep s.toml -o arun
 expect 2 "'arun' is a run's folder" -- "$vdwsph" sweep s.toml -o arun --report-only
 [[ $(state arun) == "$before" ]] || fail "a refused sweep changed a run's folder"
+expect 2 "-o 'afile' is not a folder" -- "$vdwsph" sweep s.toml -o afile
+expect 2 "work_precision_b.csv" -- "$vdwsph" study work-precision --reanalyze -o empty_out
 mkdir empty_out
 expect 2 "holds none of the folders" -- "$vdwsph" sweep s.toml -o empty_out --report-only
 [[ -z $(ls -A empty_out) ]] || fail "a refused --report-only wrote into an empty folder"

@@ -96,7 +96,7 @@ BOOST_AUTO_TEST_CASE(bad_sweeps_name_file_key_and_value) {
   BOOST_TEST(has(e, "fluid.mass"));
   BOOST_TEST(has(e, "close packing"));
   BOOST_TEST(has(e, "s.toml"));
-  BOOST_TEST(has(error_of("dup", "[grid]\n\"fluid.T0\" = [0.5, 0.5]\n"), "same parameters"));
+  BOOST_TEST(has(error_of("dup", "[grid]\n\"fluid.T0\" = [0.5, 0.5]\n"), "same folder name"));
   BOOST_TEST(has(error_of("unknown", "[grid]\n\"fluid.colour\" = [1]\n"), "colour"));
 }
 

@@ -21,6 +21,7 @@
 #include "study_common.hpp"
 
 #include "vdwsph/analysis/drop_analysis.hpp"
+#include "vdwsph/case.hpp"
 #include "vdwsph/initial_conditions.hpp"
 #include "vdwsph/integrators/butcher_tables.hpp"
 #include "vdwsph/integrators/sundials_integrators.hpp"
@@ -367,9 +368,8 @@ std::string describe_winners(const nlohmann::json &w) {
 nlohmann::json work_precision_reanalyze(const std::filesystem::path &dir, std::ostream *log) {
   std::ifstream in(dir / "work_precision_b.csv");
   if (!in)
-    throw std::runtime_error("work-precision --reanalyze: no '" +
-                             (dir / "work_precision_b.csv").string() +
-                             "' (part b of a full study)");
+    throw CaseError("work-precision --reanalyze: no '" + (dir / "work_precision_b.csv").string() +
+                    "' (part b of a full study: -o names the study's folder)");
   std::ostringstream text;
   text << in.rdbuf();
   const auto w = winners_from_csv(text.str());

@@ -208,7 +208,11 @@ Sweep parse_sweep(const std::string &text, const fs::path &file) {
               std::to_string(kMaxFileNameBytes - 4) +
               " allowed (255, the file-name limit, less '.log'): use shorter values or fewer keys");
     if (!names.insert(p.name).second)
-      fail(file, where, "two points of the sweep have the same parameters ('" + p.name + "')");
+      fail(file, where,
+           "two points of the sweep have the same folder name '" + p.name +
+               "' (a name is built from the last part of each key and its value: keys such as "
+               "fluid.alpha and artificial_viscosity.alpha give the same name; put them in "
+               "separate sweeps, or vary only one of them)");
     p.overrides.insert(p.overrides.begin(), common.begin(), common.end());
     p.overrides.push_back("case.name=\"" + sw.name + "_" + p.name + "\"");
     // The template's description names the template's drop, not this point's.

@@ -263,6 +263,13 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
     jobs = std::max(1, affinity_cpus() / threads.threads);
 
   check_not_a_run_folder(out, "sweep " + sw.file.string());
+  {
+    std::error_code ec;
+    if (fs::exists(out, ec) && !fs::is_directory(out, ec))
+      throw CaseError("sweep " + sw.file.string() + ": -o '" + out.string() +
+                      "' is not a folder (allowed: a folder of the sweep's own, or one to "
+                      "create); nothing was run");
+  }
   // Every decision before anything runs, so that a refused folder leaves all untouched. A
   // selection plans its own points only: the others may be running elsewhere at this moment.
   std::vector<Plan> plans;
@@ -300,7 +307,13 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
              << out.string() << std::endl;
   if (opt.dry_run)
     return sum;
-  fs::create_directories(out / "logs");
+  {
+    std::error_code ec;
+    fs::create_directories(out / "logs", ec);
+    if (ec)
+      throw CaseError("sweep " + sw.file.string() + ": -o '" + out.string() +
+                      "': cannot create its logs/ folder (" + ec.message() + "); nothing was run");
+  }
   for (const auto &pl : plans)
     if (pl.action == Action::Record) {
       const nlohmann::json stats = read_json_or_null(pl.dir / "run_stats.json");
