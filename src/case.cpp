@@ -481,6 +481,16 @@ Case parse_case(const std::string &toml_text, const std::string &source_name,
              " exceeds 1e9: positions in a box that large cannot resolve the spacing " +
              num6(c.lattice.spacing) + " (round-off L * 2.2e-16 = " + num6(m.box.L * 0x1p-52) +
              ")");
+  // The analysis bins the box's radius L/2 in shells of AnalysisOptions::shell_width = 0.5, with
+  // several profiles per shell (about 750 bytes a shell measured): a box of side 1e6 already
+  // takes 0.7 GB and 6 s after the run. Refused before the run rather than failing after it.
+  constexpr double kMaxAnalyzedBox = 2e5;
+  if ((c.output.analyze || c.equilibrium.enabled) && m.box.L > kMaxAnalyzedBox)
+    fail("box.L", e["box.L"],
+         "exceeds 2e5 with output.analyze or equilibrium.enabled = true: the drop analysis bins "
+         "the box's radius in shells of 0.5 (" + num6(m.box.L) +
+             " shells); set output.analyze = false and equilibrium.enabled = false for a larger "
+             "box");
   if (c.time.anderson_depth != 0 && c.time.integrator != Integrator::CvodeAdams)
     fail("time.anderson_depth", e["time.anderson_depth"],
          "must be 0 unless time.integrator = '" +
