@@ -337,7 +337,10 @@ Case parse_case(const std::string &toml_text, const std::string &source_name,
       },
       erk_table_names().c_str(), e);
   r.get("time", "adaptive", c.time.adaptive, any_bool, "", e);
-  r.get("time", "rtol", c.time.rtol, finite_positive, "must be > 0", e);
+  // A relative tolerance of 1 or more bounds no error: the step control would accept any step.
+  r.get(
+      "time", "rtol", c.time.rtol, [](double v) { return v > 0.0 && v < 1.0; },
+      "must be in (0, 1): a relative tolerance of 1 or more controls no error", e);
   r.get("time", "atol_position", c.time.atol_position, finite_positive, "must be > 0", e);
   r.get("time", "atol_velocity", c.time.atol_velocity, finite_positive, "must be > 0", e);
   r.get("time", "atol_energy", c.time.atol_energy, finite_positive, "must be > 0", e);

@@ -85,6 +85,7 @@ expect 2 "lattice.nx=5" "only fluid.kB, fluid.alpha and fluid.beta" -- \
 expect 2 "fluid.kB" "finite number > 0" -- "$vdwsph" phase-diagram --set fluid.kB=-1
 # A box whose analysis would need more than 2e5 shells is refused before the run.
 expect 2 "box.L" "output.analyze = false and equilibrium.enabled = false" -- run --set box.L=7.7e8
+expect 2 "time.rtol" "in \\(0, 1\\)" -- run --set time.rtol=1e300
 # Keys of another integrator are refused, not ignored.
 expect 2 "time.adaptive" "applies to time.integrator = 'erk' only" -- run --set time.adaptive=true
 expect 2 "time.erk_table" "applies to time.integrator = 'erk' only" -- \

@@ -16,6 +16,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <set>
 #include <ostream>
 #include <sstream>
 #include <string>
@@ -132,13 +133,24 @@ std::map<std::string, std::string> common_keys(const Case &base, const Resolutio
 std::string sweep_text(const fs::path &case_file, const std::map<std::string, std::string> &common,
                        const std::vector<Level> &levels) {
   std::ostringstream s;
+  // A sweep file gives each key in one place: a key that a level sets (fluid.mass, scaled from
+  // the --set base value) goes to every level, the level's own value first.
+  std::set<std::string> level_keys;
+  for (const auto &l : levels)
+    for (const auto &[k, v] : l.keys)
+      level_keys.insert(k);
   s << "[sweep]\nname = \"resolution\"\ntemplate = "
     << toml_string(fs::absolute(case_file).string()) << "\njobs = 1\n\n[set]\n";
   for (const auto &[k, v] : common)
-    s << '"' << k << "\" = " << v << "\n";
+    if (!level_keys.count(k))
+      s << '"' << k << "\" = " << v << "\n";
   for (const auto &l : levels) {
+    std::map<std::string, std::string> keys = l.keys;
+    for (const auto &[k, v] : common)
+      if (level_keys.count(k))
+        keys.try_emplace(k, v);
     s << "\n[[runs]]\n";
-    for (const auto &[k, v] : l.keys)
+    for (const auto &[k, v] : keys)
       s << '"' << k << "\" = " << v << "\n";
   }
   return s.str();
