@@ -25,10 +25,6 @@ namespace vdw {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();
-
 nlohmann::json read_json(const fs::path &p) {
   std::ifstream in(p);
   if (!in)
@@ -39,6 +35,10 @@ nlohmann::json read_json(const fs::path &p) {
     return nullptr;
   }
 }
+
+namespace {
+
+constexpr double nan_v = std::numeric_limits<double>::quiet_NaN();
 
 double number(const nlohmann::json &j, const char *key) {
   if (!j.is_object() || !j.contains(key) || !j[key].is_number())

@@ -48,18 +48,10 @@ struct Plan {
   std::string note;
 };
 
-nlohmann::json read_json_or_null(const fs::path &file) {
-  try {
-    return fs::exists(file) ? nlohmann::json::parse(read_folder_file(file)) : nlohmann::json();
-  } catch (const nlohmann::json::exception &) {
-    return nlohmann::json();
-  }
-}
-
 // A run that ended normally: run_stats.json neither interrupted nor stopped (simulation.cpp
 // writes those for a stop request and a physical failure), and the analysis that follows it.
 bool finished_run(const fs::path &dir) {
-  const nlohmann::json stats = read_json_or_null(dir / "run_stats.json");
+  const nlohmann::json stats = read_json(dir / "run_stats.json");
   return stats.is_object() && stats.contains("interrupted") && stats["interrupted"] == false &&
          !stats.contains("stopped") && fs::exists(dir / "analysis.json");
 }
@@ -316,7 +308,7 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
   }
   for (const auto &pl : plans)
     if (pl.action == Action::Record) {
-      const nlohmann::json stats = read_json_or_null(pl.dir / "run_stats.json");
+      const nlohmann::json stats = read_json(pl.dir / "run_stats.json");
       const nlohmann::json rec = {
           {"status", "ok"},
           {"exit_code", 0},

@@ -152,6 +152,8 @@ bool holds_a_point_folder(const Sweep &sweep, const std::filesystem::path &out_d
 std::string point_case_digest(const Sweep &sweep, const SweepPoint &p);
 // A run folder's text file (case.toml, a record) whole; empty when it cannot be read.
 std::string read_folder_file(const std::filesystem::path &file);
+// A run folder's JSON record (run_stats.json, a sweep record); null when missing or unreadable.
+nlohmann::json read_json(const std::filesystem::path &file);
 // Empty when `analysis` (analyze_path of `dir`) is of the run's last snapshot (run_stats.json's
 // last_snapshot); else why not: the last one is damaged and an earlier one was analyzed, so the
 // values are not those of the state the run's record (status, equilibrium) describes.
