@@ -155,7 +155,8 @@ int main(int argc, char **argv) {
   auto *restart_opt = run->add_option(
       "--restart", restart, "continue the run of a checkpoint (DIR/checkpoint.h5, or DIR)");
   case_opt->excludes(restart_opt);
-  run->add_option("-o,--output", out_dir, "output folder (default runs/<case.name>)");
+  auto *run_out =
+      run->add_option("-o,--output", out_dir, "output folder (default runs/<case.name>)");
   run->add_option("--set", sets, "override a case key: section.key=value (repeatable)");
   run->add_flag("--force", force, "write into an existing non-empty output folder");
   run->add_flag("-q,--quiet", quiet, "no progress lines");
@@ -188,7 +189,8 @@ int main(int argc, char **argv) {
       ->capture_default_str();
   study->add_flag("--report-only", study_report_only,
                   "resolution: tabulate the levels that exist, run nothing");
-  study->add_option("-o,--output", study_out, "output folder (default studies/<name>)");
+  auto *study_out_opt =
+      study->add_option("-o,--output", study_out, "output folder (default studies/<name>)");
   study->add_option("--set", study_sets, "case key overrides");
   study->add_flag("--quick", study_quick, "reduced study (small drop, short horizon)");
   bool study_reanalyze = false;
@@ -202,7 +204,8 @@ int main(int argc, char **argv) {
   int sweep_jobs = -1;
   bool sweep_force = false, sweep_dry = false, sweep_report_only = false;
   sweep->add_option("file", sweep_file, "sweep file (TOML, docs/sweeps.md)")->required();
-  sweep->add_option("-o,--output", sweep_out, "output folder (default runs/<sweep.name>)");
+  auto *sweep_out_opt =
+      sweep->add_option("-o,--output", sweep_out, "output folder (default runs/<sweep.name>)");
   sweep->add_option("-j,--jobs", sweep_jobs, "concurrent runs (0: one per core)")
       ->check(CLI::Range(0, 1024));
   sweep->add_flag("--force", sweep_force, "re-run points whose folder holds another case");
@@ -253,9 +256,23 @@ int main(int argc, char **argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError &e) {
+    // CLI11 reports a mistyped command as "A subcommand is required"; name the word instead.
+    if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
+      std::cerr << "vdwsph: unknown command '" << argv[1] << "'; the commands are:";
+      for (const auto *sub : app.get_subcommands({}))
+        std::cerr << " " << sub->get_name();
+      std::cerr << "\nRun with --help for more information.\n";
+      return 2;
+    }
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
   }
+  // `-o ''` would otherwise read as "not given" and write into the default folder.
+  for (const auto *o : {run_out, study_out_opt, sweep_out_opt})
+    if (o->count() > 0 && o->as<std::string>().empty()) {
+      std::cerr << "vdwsph: error: -o '': an empty name is not a folder\n";
+      return 2;
+    }
 
   try {
 #ifdef VDWSPH_MPI

@@ -195,10 +195,15 @@ std::vector<std::string> questionable_inputs(const Case &c, const Snapshot &init
 
 // An initial state that the right-hand side refuses (a density at close packing, say) is input
 // that could be refused before the run: the keys that make the initial state are named.
+// Their effective values are quoted, since one of them may have come from --set, not the file.
 [[noreturn]] void refuse_initial_state(const Case &c, const PhysicsFault &e) {
-  throw CaseError(c.file.string() + ": the initial state (t = 0) is refused: " + e.what() +
-                  "; it is set by lattice.spacing, fluid.mass, fluid.T0, kernel.h0 and kernel.H0. "
-                  "Nothing was written");
+  std::ostringstream m;
+  m << c.file.string() << ": the initial state (t = 0) is refused: " << e.what()
+    << "; it is set by lattice.spacing = " << c.lattice.spacing << ", fluid.mass = " << c.mass
+    << ", fluid.T0 = " << c.T0 << ", kernel.h0 = " << c.model.h0
+    << " and kernel.H0 = " << c.model.H0
+    << " (the case file with its --set overrides). Nothing was written";
+  throw CaseError(m.str());
 }
 
 // The run loop of run_case and resume_case; `restart` is null for a fresh run. `prepare_folder`

@@ -86,6 +86,12 @@ expect 2 "fluid.kB" "finite number > 0" -- "$vdwsph" phase-diagram --set fluid.k
 # A box whose analysis would need more than 2e5 shells is refused before the run.
 expect 2 "box.L" "output.analyze = false and equilibrium.enabled = false" -- run --set box.L=7.7e8
 expect 2 "time.rtol" "in \\(0, 1\\)" -- run --set time.rtol=1e300
+expect 2 "unknown command 'frobnicate'" "run study sweep" -- "$vdwsph" frobnicate
+expect 2 "an empty name is not a folder" -- "$vdwsph" run "$case" -o ''
+expect 2 "an empty name is not a folder" -- "$vdwsph" sweep "$fix/dir.toml" -o ''
+expect 2 "an empty name is not a folder" -- "$vdwsph" study convergence -o ''
+# h0 below the spacing: each particle's own kernel weight is beyond close packing.
+expect 2 "initial state \\(t = 0\\) is refused" "kernel.h0 = 0.4 " -- run --set kernel.h0=0.4
 # Keys of another integrator are refused, not ignored.
 expect 2 "time.adaptive" "applies to time.integrator = 'erk' only" -- run --set time.adaptive=true
 expect 2 "time.erk_table" "applies to time.integrator = 'erk' only" -- \

@@ -97,6 +97,10 @@ BOOST_AUTO_TEST_CASE(bad_sweeps_name_file_key_and_value) {
   BOOST_TEST(has(e, "close packing"));
   BOOST_TEST(has(e, "s.toml"));
   BOOST_TEST(has(error_of("dup", "[grid]\n\"fluid.T0\" = [0.5, 0.5]\n"), "same folder name"));
+  // Two names, one drop: kernel.h0 = 3.12 is the template's own value (cases/default_drop.toml).
+  const auto twin = error_of("twin", "[[runs]]\n\"fluid.T0\" = 0.5\n[[runs]]\n\"fluid.T0\" = "
+                                     "0.5\n\"kernel.h0\" = 3.12\n");
+  BOOST_TEST(has(twin, "points 'T0_0.5' and 'T0_0.5-h0_3.12' are the same drop"));
   BOOST_TEST(has(error_of("unknown", "[grid]\n\"fluid.colour\" = [1]\n"), "colour"));
 }
 

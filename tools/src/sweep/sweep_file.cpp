@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <map>
 #include <ostream>
 #include <set>
 #include <sstream>
@@ -196,6 +197,7 @@ Sweep parse_sweep(const std::string &text, const fs::path &file) {
             " allowed (docs/sweeps.md; split it into several sweeps)");
 
   std::set<std::string> names;
+  std::map<std::string, std::string> drops; // effective case without its name -> point name
   auto add_point = [&](SweepPoint p, const toml::node *where) {
     if (p.name.empty())
       p.name = "base";
@@ -217,11 +219,22 @@ Sweep parse_sweep(const std::string &text, const fs::path &file) {
     p.overrides.push_back("case.name=\"" + sw.name + "_" + p.name + "\"");
     // The template's description names the template's drop, not this point's.
     p.overrides.push_back("case.description=\"point '" + p.name + "' of sweep '" + sw.name + "'\"");
+    std::map<std::string, std::string> echo;
     try {
-      p.case_toml = to_toml(parse_case(sw.template_text, sw.template_file.string(), p.overrides));
+      echo = parse_case(sw.template_text, sw.template_file.string(), p.overrides).echo;
     } catch (const CaseError &e) {
       fail(file, where, "point '" + p.name + "' gives an invalid case: " + e.what());
     }
+    p.case_toml = to_toml(echo);
+    // Values written two ways (0.3 and 0.30) name two folders for one drop.
+    echo.erase("case.name");
+    echo.erase("case.description");
+    const auto [twin, fresh] = drops.emplace(to_toml(echo), p.name);
+    if (!fresh)
+      fail(file, where,
+           "points '" + twin->second + "' and '" + p.name +
+               "' are the same drop (their effective cases differ only in case.name): give each "
+               "drop once");
     sw.points.push_back(std::move(p));
   };
 
