@@ -256,9 +256,11 @@ int main(int argc, char **argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError &e) {
-    // CLI11 reports a mistyped command as "A subcommand is required"; name the word instead.
-    if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
-      std::cerr << "vdwsph: unknown command '" << argv[1] << "'; the commands are:";
+    // CLI11 reports a mistyped command (or an option before any command) as "A subcommand is
+    // required"; name the word instead.
+    if (dynamic_cast<const CLI::RequiredError *>(&e) && app.get_subcommands().empty() && argc > 1) {
+      std::cerr << "vdwsph: unknown " << (argv[1][0] == '-' ? "option" : "command") << " '"
+                << argv[1] << "'; the commands are:";
       for (const auto *sub : app.get_subcommands({}))
         std::cerr << " " << sub->get_name();
       std::cerr << "\nRun with --help for more information.\n";

@@ -23,6 +23,7 @@
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
@@ -261,6 +262,9 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
   std::int64_t earlier_builds = 0, earlier_builds_grown = 0;
   std::int64_t step = 0; // the last output step done
   std::int64_t diagnostics_rows = 0;
+  // The digest of each snapshot written, for the checkpoint (none for a run continued from a
+  // checkpoint that has none).
+  std::optional<std::vector<std::string>> snapshot_sha256 = std::vector<std::string>{};
   if (restart) {
     const io::Checkpoint &ck = restart->checkpoint;
     // The health check's references (E0, energy scale, pair floor) come from the first checked
@@ -279,6 +283,7 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     sum.snapshots = ck.snapshots;
     sum.restarts = ck.restarts + 1;
     diagnostics_rows = ck.diagnostics_rows;
+    snapshot_sha256 = ck.snapshot_sha256;
     if (ck.snapshots > 0)
       sum.last_snapshot = dir / io::snapshot_file_name(ck.snapshots - 1);
     // The last output step at or before the integrator's time on this run's cadence (the
@@ -319,6 +324,7 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     ck.neighbor_list_builds = sum.neighbor_list_builds;
     ck.neighbor_list_builds_grown = sum.neighbor_list_builds_grown;
     ck.integrator = integ.checkpoint();
+    ck.snapshot_sha256 = snapshot_sha256;
     io::write_checkpoint(checkpoint_file, ck);
     sum.checkpoint = checkpoint_file;
   };
@@ -385,7 +391,9 @@ RunSummary execute(const Case &c, const RunOptions &opt, const Restart *restart,
     }
     if (snapshot) {
       const fs::path file = dir / io::snapshot_file_name(sum.snapshots);
-      io::write_h5part(file, snap, sum.snapshots);
+      const std::string digest = io::write_h5part(file, snap, sum.snapshots);
+      if (snapshot_sha256)
+        snapshot_sha256->push_back(digest);
       if (c.output.splash)
         io::write_splash_ascii(fs::path(file).replace_extension(".ascii"), snap);
       sum.last_snapshot = file;
@@ -539,6 +547,38 @@ void check_checkpoint_belongs_to_folder(const Restart &r, const fs::path &dir) {
       "; nothing was written");
 }
 
+// The snapshots before the checkpoint are the ones this run wrote: a folder that mixes in
+// another run's snapshots (copied over, or left by a run whose checkpoint was replaced) would be
+// continued as one series. A snapshot that is missing is only reported: deleting old snapshots
+// to save space leaves the rest of the series intact. Returns the warning ("" when none).
+std::string check_earlier_snapshots(const Restart &r, const fs::path &dir) {
+  if (!r.checkpoint.snapshot_sha256)
+    return ""; // a version-2 checkpoint recorded none
+  const auto &digests = *r.checkpoint.snapshot_sha256;
+  std::vector<std::string> missing;
+  for (std::size_t k = 0; k < digests.size(); ++k) {
+    const fs::path file = dir / io::snapshot_file_name(static_cast<std::int64_t>(k));
+    std::error_code ec;
+    if (!fs::exists(file, ec)) {
+      missing.push_back(file.filename().string());
+      continue;
+    }
+    if (io::file_sha256(file) != digests[k])
+      throw CaseError("cannot continue the run: '" + file.string() +
+                      "' is not the snapshot this run wrote (its SHA-256 differs from the one "
+                      "the checkpoint '" +
+                      r.file.string() +
+                      "' recorded), so the folder holds another run's snapshots; nothing was "
+                      "written. Start the run anew in an empty folder");
+  }
+  if (missing.empty())
+    return "";
+  return std::to_string(missing.size()) + " of the " + std::to_string(digests.size()) +
+         " snapshots before the checkpoint are missing (" + missing.front() +
+         (missing.size() > 1 ? " ... " + missing.back() : "") +
+         "): the continued series has a gap there";
+}
+
 // Data rows of `<dir>/diagnostics.csv`, after checking its header.
 std::vector<std::string> diagnostics_rows(const fs::path &file) {
   std::ifstream in(file, std::ios::binary);
@@ -645,6 +685,7 @@ RunSummary resume_case(const Restart &r, const RunOptions &options) {
   const fs::path dir = r.file.has_parent_path() ? r.file.parent_path() : fs::path(".");
   const auto lock = std::make_shared<const FolderLock>(dir);
   check_checkpoint_belongs_to_folder(r, dir);
+  const std::string gap = check_earlier_snapshots(r, dir);
   const fs::path csv = dir / "diagnostics.csv";
   const std::int64_t keep = r.checkpoint.diagnostics_rows;
   std::vector<std::string> rows = diagnostics_rows(csv);
@@ -661,6 +702,8 @@ RunSummary resume_case(const Restart &r, const RunOptions &options) {
       *opt.log << "continuing from " << r.file.string() << " at t = " << r.checkpoint.integrator.t
                << " (next snapshot " << r.checkpoint.snapshots << ", restart "
                << r.checkpoint.restarts + 1 << ")" << std::endl;
+    if (!gap.empty())
+      (opt.log ? *opt.log : std::cerr) << "warning: " << gap << std::endl;
     rows.resize(static_cast<std::size_t>(keep));
     std::string text = io::diagnostics_csv_header() + "\n";
     for (const auto &row : rows)

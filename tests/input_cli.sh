@@ -87,6 +87,7 @@ expect 2 "fluid.kB" "finite number > 0" -- "$vdwsph" phase-diagram --set fluid.k
 expect 2 "box.L" "output.analyze = false and equilibrium.enabled = false" -- run --set box.L=7.7e8
 expect 2 "time.rtol" "in \\(0, 1\\)" -- run --set time.rtol=1e300
 expect 2 "unknown command 'frobnicate'" "run study sweep" -- "$vdwsph" frobnicate
+expect 2 "unknown option '--bogus'" "run study sweep" -- "$vdwsph" --bogus
 expect 2 "an empty name is not a folder" -- "$vdwsph" run "$case" -o ''
 expect 2 "an empty name is not a folder" -- "$vdwsph" sweep "$fix/dir.toml" -o ''
 expect 2 "an empty name is not a folder" -- "$vdwsph" study convergence -o ''

@@ -411,6 +411,56 @@ BOOST_AUTO_TEST_CASE(a_restart_changes_only_the_horizon_and_the_outputs) {
   BOOST_TEST(message({"time.t_end=0.4", "health.pair_floor=0"}).empty());
 }
 
+// The snapshots before the checkpoint must be the run's own. One of another run (the same drop
+// with another jitter seed) is refused before anything is written; a missing one is reported and
+// the run goes on; a version-2 checkpoint (no snapshot digests) still continues.
+BOOST_AUTO_TEST_CASE(a_restart_refuses_another_runs_snapshots_and_reports_a_missing_one) {
+  const fs::path dir = scratch("mixed");
+  fs::copy(reference(with_t_end({}, 0.4)), dir);
+  const io::Checkpoint ck = checkpoint_of(dir);
+  BOOST_TEST_REQUIRE(ck.snapshots == 3); // t = 0, 0.2, 0.4
+  BOOST_TEST_REQUIRE(ck.snapshot_sha256.has_value());
+  for (std::int64_t k = 0; k < ck.snapshots; ++k)
+    BOOST_TEST((*ck.snapshot_sha256)[k] == io::file_sha256(dir / io::snapshot_file_name(k)));
+
+  const fs::path other = scratch("mixed_other");
+  run_case(small_case({"time.t_end=0.4", "lattice.seed=7"}), options(other));
+  const fs::path snap1 = dir / io::snapshot_file_name(1);
+  for (const fs::path &f : {snap1, io::snapshot_checksum_path(snap1)})
+    fs::copy_file(other / f.filename(), f, fs::copy_options::overwrite_existing);
+  const std::string rows_before = file_text(dir / "diagnostics.csv");
+  std::string refusal;
+  try {
+    resume_case(load_restart(dir, {"time.t_end=0.8"}), RunOptions{});
+  } catch (const CaseError &e) {
+    refusal = e.what();
+  }
+  BOOST_TEST(refusal.find("snap_000001.h5part' is not the snapshot this run wrote") !=
+                 std::string::npos,
+             refusal);
+  BOOST_TEST(file_text(dir / "diagnostics.csv") == rows_before);
+  BOOST_TEST(!fs::exists(dir / io::snapshot_file_name(3)));
+
+  fs::remove(snap1);
+  fs::remove(io::snapshot_checksum_path(snap1));
+  std::ostringstream log;
+  RunOptions opt;
+  opt.log = &log;
+  resume_case(load_restart(dir, {"time.t_end=0.6"}), opt);
+  BOOST_TEST(log.str().find("warning: 1 of the 3 snapshots before the checkpoint are missing "
+                            "(snap_000001.h5part)") != std::string::npos,
+             log.str());
+  BOOST_TEST(checkpoint_of(dir).snapshot_sha256->size() == 4u);
+
+  io::Checkpoint v2 = checkpoint_of(dir);
+  v2.snapshot_sha256.reset();
+  io::write_checkpoint(dir / io::kCheckpointName, v2);
+  BOOST_TEST(!checkpoint_of(dir).snapshot_sha256.has_value());
+  resume_case(load_restart(dir, {"time.t_end=0.8"}), RunOptions{});
+  BOOST_TEST(checkpoint_of(dir).snapshots == 5);
+  BOOST_TEST(!checkpoint_of(dir).snapshot_sha256.has_value()); // it stays version 2
+}
+
 // List builds add up over a restart: the continued run reports the first part's builds (kept in
 // the checkpoint) plus its own, of which there is at least one (its RHS starts without a list).
 BOOST_AUTO_TEST_CASE(list_builds_add_up_over_a_restart) {

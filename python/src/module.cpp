@@ -177,6 +177,10 @@ py::dict checkpoint_dict(const vdw::io::Checkpoint &c) {
   d["neighbor_list_builds_grown"] = c.neighbor_list_builds_grown;
   d["stats"] = stats_dict(c.stats);
   d["integrator"] = integrator_checkpoint_dict(c.integrator);
+  if (c.snapshot_sha256)
+    d["snapshot_sha256"] = *c.snapshot_sha256;
+  else
+    d["snapshot_sha256"] = py::none();
   return d;
 }
 
@@ -198,6 +202,13 @@ vdw::io::Checkpoint checkpoint_from(const py::dict &d) {
       {"neighbor_list_builds_grown",
        [&](const py::handle &v) { c.neighbor_list_builds_grown = v.cast<std::int64_t>(); }},
       {"stats", [&](const py::handle &v) { c.stats = stats_from(v.cast<py::dict>()); }},
+      {"snapshot_sha256",
+       [&](const py::handle &v) {
+         if (v.is_none())
+           c.snapshot_sha256.reset();
+         else
+           c.snapshot_sha256 = v.cast<std::vector<std::string>>();
+       }},
       {"integrator",
        [&](const py::handle &v) {
          c.integrator = integrator_checkpoint_from(v.cast<py::dict>());

@@ -9,6 +9,7 @@
 #include <hdf5.h>
 
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
@@ -20,11 +21,19 @@ namespace vdw::io {
 namespace {
 
 constexpr const char *kFormat = "vdwsph-checkpoint";
-constexpr std::int64_t kFormatVersion = 2;
+constexpr std::int64_t kFormatVersion = 3;
+constexpr std::int64_t kFormatVersionWithoutSnapshots = 2; // no snapshot_sha256 (still read)
 constexpr const char *kVersion = "0.1.0";
 
 using hdf5::Handle;
 using hdf5::QuietHdf5;
+
+std::string joined_lines(const std::vector<std::string> &lines) {
+  std::string s;
+  for (const auto &l : lines)
+    s += l + "\n";
+  return s;
+}
 
 // SHA-256 of everything read_checkpoint returns, each item tagged with its name and numbers in
 // the machine's byte order (little-endian on every machine vdwsph builds for).
@@ -77,6 +86,8 @@ std::string content_digest(const Checkpoint &c) {
   i64("step_count", ic.step_count);
   doubles("y", ic.y);
   doubles("rates", ic.rates);
+  if (c.snapshot_sha256)
+    text("snapshot_sha256", joined_lines(*c.snapshot_sha256));
   return h.hex_digest();
 }
 
@@ -256,7 +267,8 @@ void write_file(const std::filesystem::path &file, const std::filesystem::path &
   {
     const hid_t root = fid.get();
     w.text(root, "format", kFormat);
-    w.integer(root, "format_version", kFormatVersion);
+    w.integer(root, "format_version",
+              c.snapshot_sha256 ? kFormatVersion : kFormatVersionWithoutSnapshots);
     w.text(root, "vdwsph_version", kVersion);
     w.text(root, "content_sha256", content_digest(c));
     w.text_dataset(root, "case_toml", c.case_toml);
@@ -270,6 +282,8 @@ void write_file(const std::filesystem::path &file, const std::filesystem::path &
     w.number(run.get(), "wall_seconds", c.wall_seconds);
     w.integer(run.get(), "neighbor_list_builds", c.neighbor_list_builds);
     w.integer(run.get(), "neighbor_list_builds_grown", c.neighbor_list_builds_grown);
+    if (c.snapshot_sha256)
+      w.text_dataset(run.get(), "snapshot_sha256", joined_lines(*c.snapshot_sha256));
 
     Handle st = w.group(root, "stats");
     const IntegratorStats &s = c.stats;
@@ -300,6 +314,17 @@ void write_file(const std::filesystem::path &file, const std::filesystem::path &
 } // namespace
 
 void write_checkpoint(const std::filesystem::path &file, const Checkpoint &c) {
+  if (c.snapshot_sha256) {
+    if (static_cast<std::int64_t>(c.snapshot_sha256->size()) != c.snapshots)
+      throw std::runtime_error("checkpoint '" + file.string() + "': cannot write " +
+                               std::to_string(c.snapshot_sha256->size()) +
+                               " snapshot digests for " + std::to_string(c.snapshots) +
+                               " snapshots");
+    for (const auto &d : *c.snapshot_sha256)
+      if (d.find('\n') != std::string::npos)
+        throw std::runtime_error("checkpoint '" + file.string() +
+                                 "': a snapshot digest holds a line break");
+  }
   const QuietHdf5 quiet;
   const std::filesystem::path tmp = temporary_path_for(file);
   try {
@@ -332,9 +357,10 @@ Checkpoint read_checkpoint(const std::filesystem::path &file) {
   if (r.text(root, "format") != kFormat)
     r.fail(std::string("attribute 'format' is not '") + kFormat + "'");
   const std::int64_t version = r.integer(root, "format_version");
-  if (version != kFormatVersion)
+  if (version != kFormatVersion && version != kFormatVersionWithoutSnapshots)
     throw std::runtime_error("checkpoint '" + file.string() + "': format version " +
-                             std::to_string(version) + "; this vdwsph reads version " +
+                             std::to_string(version) + "; this vdwsph reads versions " +
+                             std::to_string(kFormatVersionWithoutSnapshots) + " and " +
                              std::to_string(kFormatVersion) +
                              " (version 1 carries no content checksum): start the run anew");
   const std::string stored_digest = r.text(root, "content_sha256");
@@ -353,6 +379,16 @@ Checkpoint read_checkpoint(const std::filesystem::path &file) {
   c.neighbor_list_builds_grown = r.integer(run.get(), "neighbor_list_builds_grown");
   if (c.output_step < 0 || c.snapshots < 0 || c.diagnostics_rows < 0 || c.restarts < 0)
     r.fail("a negative counter in group 'run'");
+  if (version == kFormatVersion) {
+    std::vector<std::string> digests;
+    std::istringstream lines(r.text_dataset(run.get(), "snapshot_sha256"));
+    for (std::string line; std::getline(lines, line);)
+      digests.push_back(line);
+    if (static_cast<std::int64_t>(digests.size()) != c.snapshots)
+      r.fail("dataset 'run/snapshot_sha256' holds " + std::to_string(digests.size()) +
+             " digests for " + std::to_string(c.snapshots) + " snapshots");
+    c.snapshot_sha256 = std::move(digests);
+  }
 
   Handle st = r.group(root, "stats");
   IntegratorStats &s = c.stats;

@@ -370,7 +370,8 @@ bool parse_snapshot_index(const std::string &filename, std::int64_t &index) {
   return ec == std::errc() && ptr == digits.data() + digits.size();
 }
 
-// SHA-256 of a file's bytes ("" when it cannot be read).
+} // namespace
+
 std::string file_sha256(const std::filesystem::path &file) {
   std::ifstream in(file, std::ios::binary);
   if (!in)
@@ -381,8 +382,6 @@ std::string file_sha256(const std::filesystem::path &file) {
     h.update(buf.data(), static_cast<std::size_t>(in.gcount()));
   return h.hex_digest();
 }
-
-} // namespace
 
 // -----------------------------------------------------------------------------------------------
 
@@ -400,16 +399,18 @@ std::string snapshot_file_name(std::int64_t index) {
   return buf;
 }
 
-void write_h5part(const std::filesystem::path &file, const Snapshot &s, std::int64_t index) {
+std::string write_h5part(const std::filesystem::path &file, const Snapshot &s, std::int64_t index) {
   validate(s, index);
   const QuietHdf5 quiet;
   const std::filesystem::path tmp = temporary_path_for(file);
+  std::string digest;
   try {
     write_snapshot_file(file, tmp, s, index);
     // The checksum first, then the file: a reader finds either both or a mismatch, never a
     // damaged file that HDF5 has to parse (it can crash on corrupt metadata).
     const std::filesystem::path sum = snapshot_checksum_path(file);
-    write_text_atomically(sum, file_sha256(tmp) + "\n");
+    digest = file_sha256(tmp);
+    write_text_atomically(sum, digest + "\n");
     try {
       commit_temporary(tmp, file);
     } catch (...) {
@@ -432,6 +433,7 @@ void write_h5part(const std::filesystem::path &file, const Snapshot &s, std::int
     refresh_snapshot_series(file.has_parent_path() ? file.parent_path()
                                                    : std::filesystem::path("."));
   }
+  return digest;
 }
 
 Snapshot read_h5part(const std::filesystem::path &file) {

@@ -37,8 +37,8 @@ inline constexpr const char *kSnapshotSeriesName = "snapshots.h5part";
 // series file `snapshots.h5part` of that folder is then rebuilt from list_snapshots(folder).
 // Throws std::invalid_argument when the arrays of `s` differ in length (names the field), when a
 // case_echo key collides with a reserved root attribute or is empty, or when a key or value
-// contains a NUL byte.
-void write_h5part(const std::filesystem::path &file, const Snapshot &s, std::int64_t index);
+// contains a NUL byte. Returns the file's SHA-256 (hex), as its checksum file holds it.
+std::string write_h5part(const std::filesystem::path &file, const Snapshot &s, std::int64_t index);
 
 // Reads back everything write_h5part stores, case_echo included (z, vz and id are checked for
 // length but not returned). The file must hold exactly one group whose name begins "Step#".
@@ -46,6 +46,8 @@ Snapshot read_h5part(const std::filesystem::path &file);
 // `file`.sha256: the SHA-256 of the snapshot's bytes, written with it by write_h5part and checked
 // by read_h5part before HDF5 opens the file (a file without one is read unchecked).
 std::filesystem::path snapshot_checksum_path(const std::filesystem::path &file);
+// SHA-256 (hex) of a file's bytes; "" when it cannot be read.
+std::string file_sha256(const std::filesystem::path &file);
 
 // The `snap_<digits>.h5part` files in `dir`, sorted by their numeric index. Throws
 // std::runtime_error when `dir` is not a readable folder.
