@@ -226,7 +226,8 @@ Sweep parse_sweep(const std::string &text, const fs::path &file) {
       fail(file, where, "point '" + p.name + "' gives an invalid case: " + e.what());
     }
     p.case_toml = to_toml(echo);
-    // Values written two ways (0.3 and 0.30) name two folders for one drop.
+    // A key given at the value it has anyway (the template's own) names a second folder for one
+    // drop.
     echo.erase("case.name");
     echo.erase("case.description");
     const auto [twin, fresh] = drops.emplace(to_toml(echo), p.name);
