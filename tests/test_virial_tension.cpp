@@ -1,8 +1,8 @@
 // Tests of include/vdwsph/analysis/virial_tension.hpp: the mechanical route to the line tension.
 // The theory's D against its excess grand potential (D = 2 W in the planar limit, with an O(H/R)
 // departure for a curved interface of range H), the quadrature's convergence, and for particles
-// the frame invariance of the pair virial, the exact momentum-flux part and the refusal of a case
-// that does not describe the snapshot.
+// the frame invariance of the pair virial, the exact momentum-flux part, the cohesion part against
+// an all-pairs sum and the refusal of a case that does not describe the snapshot.
 #define BOOST_TEST_MODULE virial_tension
 #include <boost/test/unit_test.hpp>
 
@@ -118,4 +118,37 @@ BOOST_AUTO_TEST_CASE(a_case_that_does_not_describe_the_snapshot_is_refused) {
   // Its own case rebuilds the densities to rounding.
   const VirialTension v = virial_tension(s.c.model, snap, 30.0, 30.0, 10.0, 0.1);
   BOOST_TEST(v.max_rel_density_mismatch < 1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(cohesion_part_is_the_all_pairs_virial_of_the_pair_potential) {
+  // With H = H0 for every pair the cohesion's part of D depends on the positions alone:
+  // alpha sum_{i != j} m_i m_j W_H'(r) r [(s^.n)^2 - (s^.t)^2], n the midpoint's direction. An
+  // all-pairs loop with its own minimum image checks the neighbour list's part; the rounding
+  // bound is that of the frame-invariance test (sums of ~10^5 terms within 10^3 of |D|).
+  test::PerturbedScene s = test::perturbed_scene({"adke.scale_long_range=false"}, 0.3, 13);
+  const Snapshot snap = snapshot_of(s);
+  const double L = snap.box_length, c = 0.5 * L, H0 = s.c.model.H0;
+  const double alpha = s.c.model.eos.alpha;
+  auto wrap = [L](double d) { return d - L * std::round(d / L); };
+  double expected = 0.0;
+  for (std::size_t i = 0; i < snap.size(); ++i)
+    for (std::size_t j = 0; j < snap.size(); ++j) {
+      const double dx = wrap(snap.x[i] - snap.x[j]), dy = wrap(snap.y[i] - snap.y[j]);
+      const double r = std::hypot(dx, dy);
+      if (i == j || !(r < H0))
+        continue;
+      const double mx = wrap(snap.x[i] - c) - 0.5 * dx, my = wrap(snap.y[i] - c) - 0.5 * dy;
+      const double rm = std::hypot(mx, my), cs = (dx * mx + dy * my) / (r * rm);
+      expected += alpha * snap.mass[i] * snap.mass[j] * kernel_dw_dr(s.c.model.kernel, r, H0) * r *
+                  (2.0 * cs * cs - 1.0);
+    }
+  const VirialTension v = virial_tension(s.c.model, snap, c, c, 10.0, 0.1);
+  BOOST_TEST(expected != 0.0);
+  BOOST_TEST(std::abs(v.anisotropy_cohesion / expected - 1.0) < 1e-8);
+  // The parts are the whole: stress, Korteweg, cohesion and momentum flux.
+  const double parts =
+      v.anisotropy_stress + v.anisotropy_korteweg + v.anisotropy_cohesion + v.anisotropy_kinetic;
+  BOOST_TEST(v.anisotropy_stress != 0.0);
+  BOOST_TEST(v.anisotropy_korteweg != 0.0);
+  BOOST_TEST(std::abs(parts / v.anisotropy - 1.0) < 1e-12);
 }

@@ -85,7 +85,7 @@ VirialTension virial_tension(const Model &model, const Snapshot &snap, double cx
 
   const PeriodicBox &box = model.box;
   const double alpha = model.eos.alpha;
-  double D = 0.0, D_kin = 0.0;
+  double D_stress = 0.0, D_korteweg = 0.0, D_cohesion = 0.0, D_kin = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const double dxi = box.min_image(snap.x[i] - cx), dyi = box.min_image(snap.y[i] - cy);
     const double mi = snap.mass[i];
@@ -102,14 +102,18 @@ VirialTension virial_tension(const Model &model, const Snapshot &snap, double cx
       const double dx = list.dx[uk], dy = list.dy[uk], r = list.r[uk];
       if (!(r > 0.0))
         continue;
-      double fx = 0.0, fy = 0.0;
+      // The pair's midpoint, relative to the centre: x_i - x_ij / 2.
+      const double mx = dxi - 0.5 * dx, my = dyi - 0.5 * dy, rm = std::hypot(mx, my);
+      if (!(rm > 0.0))
+        continue;
+      const double nx = mx / rm, ny = my / rm, mm = 0.5 * mi * snap.mass[j];
       const double ws = kernel_dw_dr(model.kernel, r, 0.5 * (f.h[i] + f.h[j])) / r;
       if (ws != 0.0) {
         const double rj2 = f.rho[j] * f.rho[j];
         const double sxx = si_xx + f.sxx[j] / rj2, sxy = si_xy + f.sxy[j] / rj2,
                      syy = si_yy + f.syy[j] / rj2;
-        fx += ws * (sxx * dx + sxy * dy);
-        fy += ws * (sxy * dx + syy * dy);
+        D_stress += mm * radial_minus_tangential(dx, dy, ws * (sxx * dx + sxy * dy),
+                                                 ws * (sxy * dx + syy * dy), nx, ny);
       }
       if (model.needs_long_range()) {
         const double wl = kernel_dw_dr(model.kernel, r, 0.5 * (f.H[i] + f.H[j])) / r;
@@ -117,20 +121,20 @@ VirialTension virial_tension(const Model &model, const Snapshot &snap, double cx
           const double rHj2 = f.rho_long[j] * f.rho_long[j];
           const double kxx = ki_xx + f.kxx[j] / rHj2, kxy = ki_xy + f.kxy[j] / rHj2,
                        kyy = ki_yy + f.kyy[j] / rHj2;
-          fx += wl * (kxx * dx + kxy * dy);
-          fy += wl * (kxy * dx + kyy * dy);
+          D_korteweg += mm * radial_minus_tangential(dx, dy, wl * (kxx * dx + kxy * dy),
+                                                     wl * (kxy * dx + kyy * dy), nx, ny);
         }
         if (model.cohesion)
-          fx += 2.0 * alpha * wl * dx, fy += 2.0 * alpha * wl * dy;
+          D_cohesion += mm * radial_minus_tangential(dx, dy, 2.0 * alpha * wl * dx,
+                                                     2.0 * alpha * wl * dy, nx, ny);
       }
-      // The pair's midpoint, relative to the centre: x_i - x_ij / 2.
-      const double mx = dxi - 0.5 * dx, my = dyi - 0.5 * dy, rm = std::hypot(mx, my);
-      if (rm > 0.0)
-        D += 0.5 * mi * snap.mass[j] * radial_minus_tangential(dx, dy, fx, fy, mx / rm, my / rm);
     }
   }
   out.anisotropy_kinetic = D_kin;
-  out.anisotropy = D + D_kin;
+  out.anisotropy_stress = D_stress;
+  out.anisotropy_korteweg = D_korteweg;
+  out.anisotropy_cohesion = D_cohesion;
+  out.anisotropy = D_stress + D_korteweg + D_cohesion + D_kin;
   out.sigma_equimolar =
       R_equimolar > 0.0 ? out.anisotropy / (2.0 * std::numbers::pi * R_equimolar) : kNaN;
   if (out.anisotropy > 0.0 && delta_p > 0.0) {

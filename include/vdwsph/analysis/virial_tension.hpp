@@ -41,6 +41,9 @@ namespace vdw {
 struct VirialTension {
   double anisotropy = 0.0;               // D, all terms
   double anisotropy_kinetic = 0.0;       // its momentum-flux part
+  double anisotropy_stress = 0.0;        // its pair parts: the stress T' (short kernel),
+  double anisotropy_korteweg = 0.0;      // the Korteweg tensor and the cohesion (long kernel);
+  double anisotropy_cohesion = 0.0;      // the four parts sum to D
   double sigma_equimolar = 0.0;          // D / (2 pi R_e) with the given equimolar radius
   double R_tension = 0.0;                // sqrt(D / (2 pi dp)); NaN unless D > 0 and dp > 0
   double sigma_tension = 0.0;            // dp R_tension

@@ -87,6 +87,9 @@ nlohmann::json virial_comparison(const Snapshot &snap, const DropAnalysis &a) {
     j["R_virial_tension"] = jnum(v.R_tension);
     j["virial_anisotropy"] = jnum(v.anisotropy);
     j["virial_anisotropy_kinetic"] = jnum(v.anisotropy_kinetic);
+    j["virial_anisotropy_stress"] = jnum(v.anisotropy_stress);
+    j["virial_anisotropy_korteweg"] = jnum(v.anisotropy_korteweg);
+    j["virial_anisotropy_cohesion"] = jnum(v.anisotropy_cohesion);
   } catch (const std::exception &e) {
     j["sigma_virial"] = j["sigma_virial_tension"] = j["R_virial_tension"] = nullptr;
     j["virial_note"] = e.what();
@@ -215,11 +218,14 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
   // The virial estimator on the theory's profile, extrapolated like the other values; beside it
   // D / 2W, which the stationary profile makes 1 (virial_tension.hpp).
   const double alpha = thermo.eos().alpha;
-  const double D_fine = theory_anisotropy(t.fine, alpha).total;
-  const double D = (4.0 * D_fine - theory_anisotropy(t.coarse, alpha).total) / 3.0;
+  const TheoryAnisotropy D_fine = theory_anisotropy(t.fine, alpha),
+                         D_coarse = theory_anisotropy(t.coarse, alpha);
+  const double D = (4.0 * D_fine.total - D_coarse.total) / 3.0;
   const double sigma_virial = D / (2.0 * std::numbers::pi * R_e);
   j["sigma_virial"] = jnum(sigma_virial);
   j["virial_anisotropy"] = jnum(D);
+  j["virial_anisotropy_korteweg"] = jnum((4.0 * D_fine.korteweg - D_coarse.korteweg) / 3.0);
+  j["virial_anisotropy_cohesion"] = jnum((4.0 * D_fine.cohesion - D_coarse.cohesion) / 3.0);
   j["virial_over_2W"] = jnum(D / (2.0 * v.W));
   if (virial.contains("sigma_virial") && virial["sigma_virial"].is_number())
     j["rel_dev_sigma_virial"] = dev(virial["sigma_virial"].get<double>(), sigma_virial);
