@@ -4,6 +4,7 @@
 #include "theory_command.hpp"
 
 #include "vdwsph/analysis/finite_drop_theory.hpp"
+#include "vdwsph/analysis/virial_tension.hpp"
 #include "vdwsph/case.hpp"
 #include "vdwsph/thermo.hpp"
 
@@ -70,6 +71,9 @@ void add_theory_command(CLI::App &app, TheoryCommand &cmd) {
   fd->add_flag(
       "--korteweg-on-rhoH", cmd.korteweg_on_long_range,
       "Korteweg term on rho^H as the dynamics evaluates it (no sigma_s: not a free energy)");
+  fd->add_flag("--virial", cmd.virial,
+               "append the virial route: D, its Korteweg (K |grad rho|^2) and cohesion parts, "
+               "D/(2 pi R_e)");
   fd->add_option("--set", cmd.sets, "fluid.kB / fluid.alpha / fluid.beta overrides");
 }
 
@@ -90,9 +94,8 @@ int TheoryCommand::run() const {
     return R_box / (2.0 * std::max(8.0, std::round(R_box / dr))) >= H / 512.0;
   };
   if (dr != 0.0 && !(dr >= H / 256.0 && dr <= 0.25 * H && fine_ok()))
-    throw vdw::CaseError("--dr = " + num(dr) + " must be in [H/256, H/4] = [" +
-                         num(H / 256.0) + ", " + num(0.25 * H) +
-                         "] (0: H/32; H/128 takes minutes)");
+    throw vdw::CaseError("--dr = " + num(dr) + " must be in [H/256, H/4] = [" + num(H / 256.0) +
+                         ", " + num(0.25 * H) + "] (0: H/32; H/128 takes minutes)");
   if (!(R_box / (dr == 0.0 ? H / 32.0 : dr) <= 5e5))
     throw vdw::CaseError("--L = " + num(L) +
                          " is too large for the radial grid: R_box/dr (the fine grid twice that) "
@@ -103,12 +106,13 @@ int TheoryCommand::run() const {
                          "have a radius of at least 2 H = " +
                          std::to_string(2.0 * H));
   std::printf("N = %g, L = %g (R_box = %.4f), K = %g%s, H = %g, kB = %g, alpha = %g, beta = %g\n\n",
-              N, L, R_box, K,
-              korteweg_on_long_range ? " (on rho^H)" : "", H, c.model.eos.kB, c.model.eos.alpha,
-              c.model.eos.beta);
+              N, L, R_box, K, korteweg_on_long_range ? " (on rho^H)" : "", H, c.model.eos.kB,
+              c.model.eos.alpha, c.model.eos.beta);
   std::printf("| kernel | m | T | drop | rho_l | rho_l flat | rho_v | rho_v flat | rho_v/flat - 1 "
-              "| p_v | p_coex | R_e | sigma_s | sigma_laplace | note |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "| p_v | p_coex | R_e | sigma_s | sigma_laplace | note |%s\n",
+              virial ? " D | D_korteweg | D_cohesion | D/(2 pi R_e) |" : "");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|%s\n",
+              virial ? "---|---|---|---|" : "");
   for (const std::string &k : kernels) {
     vdw::FiniteDropOptions o;
     o.kernel = k == "lucy" ? vdw::KernelType::lucy : vdw::KernelType::wendland_c2;
@@ -129,19 +133,33 @@ int TheoryCommand::run() const {
         if (r.drop_exists) {
           const vdw::FiniteDropValues &v = r.value;
           std::printf("| %s | %g | %g | yes | %.5f | %.5f | %.6g | %.6g | %+.1f %% | %.6g | %.6g "
-                      "| %.3f | %.4f | %.4f | Richardson error sigma %.1e |\n",
+                      "| %.3f | %.4f | %.4f | Richardson error sigma %.1e |",
                       k.c_str(), m, T, v.rho_l, f.rho_l_flat, v.rho_v_bulk, f.rho_v_flat,
                       100.0 * (v.rho_v_bulk / f.rho_v_flat - 1.0), v.p_v_bulk, p_coex,
                       v.R_equimolar, v.sigma_tension, v.sigma_laplace,
                       std::isnan(v.sigma_tension) ? r.error.sigma_laplace : r.error.sigma_tension);
+          if (virial) {
+            // Richardson on the pair of grids, as the analysis' finite_drop_theory does.
+            const vdw::TheoryAnisotropy a = vdw::theory_anisotropy(r.fine, c.model.eos.alpha),
+                                        b = vdw::theory_anisotropy(r.coarse, c.model.eos.alpha);
+            const auto rich = [](double fine, double coarse) {
+              return (4.0 * fine - coarse) / 3.0;
+            };
+            const double D = rich(a.total, b.total);
+            std::printf(" %.4f | %.4f | %.4f | %.4f |", D, rich(a.korteweg, b.korteweg),
+                        rich(a.cohesion, b.cohesion),
+                        D / (2.0 * 3.141592653589793 * v.R_equimolar));
+          }
+          std::printf("\n");
         } else {
           std::string why = !r.fine.drop_exists ? f.no_drop_reason : r.coarse.no_drop_reason;
           if (f.converged && f.stable && std::isfinite(f.v.R_equimolar))
             why += " (R_e = " + std::to_string(f.v.R_equimolar).substr(0, 5) + ")";
-          std::printf("| %s | %g | %g | no | | %s | | %s | | | %s | | | | %s |\n", k.c_str(), m, T,
-                      tc ? std::to_string(f.rho_l_flat).c_str() : "",
+          std::printf("| %s | %g | %g | no | | %s | | %s | | | %s | | | | %s |%s\n", k.c_str(), m,
+                      T, tc ? std::to_string(f.rho_l_flat).c_str() : "",
                       tc ? std::to_string(f.rho_v_flat).c_str() : "",
-                      tc ? std::to_string(p_coex).c_str() : "", why.c_str());
+                      tc ? std::to_string(p_coex).c_str() : "", why.c_str(),
+                      virial ? " | | | |" : "");
         }
         std::fflush(stdout);
       }
