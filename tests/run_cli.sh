@@ -195,6 +195,30 @@ else:
 assert abs(t["sigma_laplace"] - t["R_equimolar"] * (t["p_liquid_mean"] - t["p_vapor_ring"])) < 1e-3 * t["sigma_laplace"]  # Richardson per scalar
 assert abs(t["sigma_laplace_centre"] - t["R_equimolar_centre"] * (t["p_liquid"] - t["p_vapor"])) < 1e-3 * t["sigma_laplace_centre"]
 assert t["rho_vapor"] < t["rho_liquid"] and t["sigma_laplace"] > 0.0
+# The virial D is the sum of its parts (the particles' four, the theory's two, each Richardson-
+# extrapolated on its own: a linear combination, so the sum holds to rounding).
+parts = sum(a["virial_anisotropy_" + k] for k in ("stress", "korteweg", "cohesion", "kinetic"))
+assert abs(parts - a["virial_anisotropy"]) <= 1e-12 * abs(a["virial_anisotropy"]), a
+tparts = t["virial_anisotropy_korteweg"] + t["virial_anisotropy_cohesion"]
+assert abs(tparts - t["virial_anisotropy"]) <= 1e-12 * abs(t["virial_anisotropy"]), t
+PY
+# theory finite-drop --virial prints the same theory's D and parts (4 decimals), and with K = 0
+# a Korteweg part of zero.
+read -r T_l D DK DC < <(python3 -c "import json,sys; t=json.load(open(sys.argv[1]))['finite_drop_theory']; print(repr(t['T']), t['virial_anisotropy'], t['virial_anisotropy_korteweg'], t['virial_anisotropy_cohesion'])" "$work/theory.json")
+for K in 0.1 0; do
+  "$vdwsph" theory finite-drop --N 256 --L 24 --K "$K" --masses 0.8 --T "$T_l" --kernel lucy \
+    --virial >"$work/theory_$K.md" || fail "theory finite-drop --virial --K $K"
+done
+python3 - "$work/theory_0.1.md" "$work/theory_0.md" "$D" "$DK" "$DC" <<'PY' || fail "theory --virial"
+import sys
+def row(path):
+    cells = [c.strip() for c in open(path).read().strip().splitlines()[-1].split("|")[1:-1]]
+    assert len(cells) == 19 and cells[3] == "yes", cells
+    return [float(c) for c in cells[15:19]]
+D, DK, DC = (float(v) for v in sys.argv[3:6])
+k01, k0 = row(sys.argv[1]), row(sys.argv[2])
+assert all(abs(x - y) <= 5e-5 for x, y in zip(k01[:3], (D, DK, DC))), (k01, D, DK, DC)
+assert k0[1] == 0.0 and k0[0] == k0[2] and k0[0] > 0.0, k0
 PY
 # equilibrium.stop = false: the run goes on past the criterion, and its log says when the criterion
 # was met (from the record), not that it never was.
