@@ -140,15 +140,9 @@ int TheoryCommand::run() const {
                       std::isnan(v.sigma_tension) ? r.error.sigma_laplace : r.error.sigma_tension);
           if (virial) {
             // Richardson on the pair of grids, as the analysis' finite_drop_theory does.
-            const vdw::TheoryAnisotropy a = vdw::theory_anisotropy(r.fine, c.model.eos.alpha),
-                                        b = vdw::theory_anisotropy(r.coarse, c.model.eos.alpha);
-            const auto rich = [](double fine, double coarse) {
-              return (4.0 * fine - coarse) / 3.0;
-            };
-            const double D = rich(a.total, b.total);
-            std::printf(" %.4f | %.4f | %.4f | %.4f |", D, rich(a.korteweg, b.korteweg),
-                        rich(a.cohesion, b.cohesion),
-                        D / (2.0 * 3.141592653589793 * v.R_equimolar));
+            const vdw::TheoryAnisotropy a = vdw::theory_anisotropy(r, c.model.eos.alpha);
+            std::printf(" %.4f | %.4f | %.4f | %.4f |", a.total, a.korteweg, a.cohesion,
+                        a.total / (2.0 * 3.141592653589793 * v.R_equimolar));
           }
           std::printf("\n");
         } else {

@@ -197,4 +197,11 @@ TheoryAnisotropy theory_anisotropy(const FiniteDrop &d, double alpha, int radial
   return a;
 }
 
+TheoryAnisotropy theory_anisotropy(const FiniteDropRichardson &pair, double alpha) {
+  const TheoryAnisotropy f = theory_anisotropy(pair.fine, alpha),
+                         c = theory_anisotropy(pair.coarse, alpha);
+  const auto rich = [](double fine, double coarse) { return (4.0 * fine - coarse) / 3.0; };
+  return {rich(f.total, c.total), rich(f.korteweg, c.korteweg), rich(f.cohesion, c.cohesion)};
+}
+
 } // namespace vdw

@@ -68,4 +68,8 @@ struct TheoryAnisotropy {
 TheoryAnisotropy theory_anisotropy(const FiniteDrop &drop, double alpha, int radial_nodes = 24,
                                    int angular_nodes = 96);
 
+// The same on both grids of a Richardson pair, extrapolated part by part: (4 fine - coarse) / 3,
+// the O(dr^2) extrapolation of finite_drop_richardson's scalars.
+TheoryAnisotropy theory_anisotropy(const FiniteDropRichardson &pair, double alpha);
+
 } // namespace vdw

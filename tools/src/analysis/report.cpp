@@ -218,14 +218,13 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
   // The virial estimator on the theory's profile, extrapolated like the other values; beside it
   // D / 2W, which the stationary profile makes 1 (virial_tension.hpp).
   const double alpha = thermo.eos().alpha;
-  const TheoryAnisotropy D_fine = theory_anisotropy(t.fine, alpha),
-                         D_coarse = theory_anisotropy(t.coarse, alpha);
-  const double D = (4.0 * D_fine.total - D_coarse.total) / 3.0;
+  const TheoryAnisotropy parts = theory_anisotropy(t, alpha);
+  const double D = parts.total;
   const double sigma_virial = D / (2.0 * std::numbers::pi * R_e);
   j["sigma_virial"] = jnum(sigma_virial);
   j["virial_anisotropy"] = jnum(D);
-  j["virial_anisotropy_korteweg"] = jnum((4.0 * D_fine.korteweg - D_coarse.korteweg) / 3.0);
-  j["virial_anisotropy_cohesion"] = jnum((4.0 * D_fine.cohesion - D_coarse.cohesion) / 3.0);
+  j["virial_anisotropy_korteweg"] = jnum(parts.korteweg);
+  j["virial_anisotropy_cohesion"] = jnum(parts.cohesion);
   j["virial_over_2W"] = jnum(D / (2.0 * v.W));
   if (virial.contains("sigma_virial") && virial["sigma_virial"].is_number())
     j["rel_dev_sigma_virial"] = dev(virial["sigma_virial"].get<double>(), sigma_virial);
