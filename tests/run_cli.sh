@@ -201,6 +201,15 @@ parts = sum(a["virial_anisotropy_" + k] for k in ("stress", "korteweg", "cohesio
 assert abs(parts - a["virial_anisotropy"]) <= 1e-12 * abs(a["virial_anisotropy"]), a
 tparts = t["virial_anisotropy_korteweg"] + t["virial_anisotropy_cohesion"]
 assert abs(tparts - t["virial_anisotropy"]) <= 1e-12 * abs(t["virial_anisotropy"]), t
+# The estimator on the theory's profile: its parts sum to its D, or (this box of 24 holds no flat
+# vapor one H inside its half-width) a note says why and there is no deviation.
+p = t["virial_on_profile"]
+if p["sigma_virial"] is None:
+    assert "too small" in p["note"] and "rel_dev_sigma_virial_on_profile" not in t, p
+else:
+    pparts = sum(p["virial_anisotropy_" + k] for k in ("stress", "korteweg", "cohesion"))
+    assert abs(pparts - p["virial_anisotropy"]) <= 1e-12 * abs(p["virial_anisotropy"]), p
+    assert t["rel_dev_sigma_virial_on_profile"] == a["sigma_virial"] / p["sigma_virial"] - 1.0
 PY
 # theory finite-drop --virial prints the same theory's D and parts (4 decimals), and with K = 0
 # a Korteweg part of zero.

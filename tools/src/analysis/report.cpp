@@ -3,6 +3,7 @@
 #include "vdwsph/analysis/drop_analysis.hpp"
 #include "vdwsph/analysis/finite_drop_theory.hpp"
 #include "vdwsph/analysis/plots.hpp"
+#include "vdwsph/analysis/profile_remap.hpp"
 #include "vdwsph/analysis/transmitted_pressure.hpp"
 #include "vdwsph/analysis/virial_tension.hpp"
 #include "vdwsph/case.hpp"
@@ -73,6 +74,15 @@ bool echo_false(const Snapshot &s, const char *key) {
 
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
+// sigma_virial, D and its three pair parts.
+void put_virial_parts(const VirialTension &v, nlohmann::json &j) {
+  j["sigma_virial"] = jnum(v.sigma_equimolar);
+  j["virial_anisotropy"] = jnum(v.anisotropy);
+  j["virial_anisotropy_stress"] = jnum(v.anisotropy_stress);
+  j["virial_anisotropy_korteweg"] = jnum(v.anisotropy_korteweg);
+  j["virial_anisotropy_cohesion"] = jnum(v.anisotropy_cohesion);
+}
+
 // The virial route (virial_tension.hpp) with the model of the snapshot's own case and the
 // dynamics' pressure difference. A snapshot whose case echo does not rebuild its densities gets
 // no virial values and a note saying why; the rest of its analysis stands on the snapshot alone.
@@ -82,17 +92,36 @@ nlohmann::json virial_comparison(const Snapshot &snap, const DropAnalysis &a) {
     const Case c = parse_case(to_toml(snap.case_echo), "the snapshot's case echo");
     const VirialTension v = virial_tension(c.model, snap, a.center_x, a.center_y, a.R_equimolar,
                                            a.p_liquid_dynamic - a.p_vapor_dynamic);
-    j["sigma_virial"] = jnum(v.sigma_equimolar);
+    put_virial_parts(v, j);
     j["sigma_virial_tension"] = jnum(v.sigma_tension);
     j["R_virial_tension"] = jnum(v.R_tension);
-    j["virial_anisotropy"] = jnum(v.anisotropy);
     j["virial_anisotropy_kinetic"] = jnum(v.anisotropy_kinetic);
-    j["virial_anisotropy_stress"] = jnum(v.anisotropy_stress);
-    j["virial_anisotropy_korteweg"] = jnum(v.anisotropy_korteweg);
-    j["virial_anisotropy_cohesion"] = jnum(v.anisotropy_cohesion);
   } catch (const std::exception &e) {
     j["sigma_virial"] = j["sigma_virial_tension"] = j["R_virial_tension"] = nullptr;
     j["virial_note"] = e.what();
+  }
+  return j;
+}
+
+// The virial estimator of the particles applied to the theory's profile (profile_remap.hpp): the
+// drop's own particles, model and resolution moved onto the theory's rho(r) at its T. Beside the
+// theory's own D it is the like-with-like reference: the stress and Korteweg parts that the SPH
+// operators give at this h and H on the theory's density. A profile the box cannot hold this way
+// gets a note instead.
+nlohmann::json virial_on_profile(const Snapshot &snap, const DropAnalysis &a,
+                                 const FiniteDrop &drop, double R_e) {
+  nlohmann::json j;
+  try {
+    const Case c = parse_case(to_toml(snap.case_echo), "the snapshot's case echo");
+    const ProfileRemap m = remap_to_profile(c, snap, a.center_x, a.center_y, drop);
+    const VirialTension v =
+        virial_tension(c.model, m.snapshot, a.center_x, a.center_y, R_e, drop.v.p_l - drop.v.p_v);
+    put_virial_parts(v, j);
+    j["max_shift"] = jnum(m.max_shift);
+    j["edge_mismatch"] = jnum(m.edge_mismatch);
+  } catch (const std::exception &e) {
+    j["sigma_virial"] = nullptr;
+    j["note"] = e.what();
   }
   return j;
 }
@@ -231,6 +260,13 @@ nlohmann::json finite_drop_comparison(const Snapshot &snap, const Thermodynamics
   if (virial.contains("sigma_virial_tension") && virial["sigma_virial_tension"].is_number())
     j["rel_dev_sigma_virial_tension"] =
         dev(virial["sigma_virial_tension"].get<double>(), v.sigma_tension);
+  // The same estimator on the fine grid's profile with the drop's particles (like with like).
+  const nlohmann::json on_profile = virial_on_profile(snap, a, t.fine, R_e);
+  j["virial_on_profile"] = on_profile;
+  if (virial.contains("sigma_virial") && virial["sigma_virial"].is_number() &&
+      on_profile["sigma_virial"].is_number())
+    j["rel_dev_sigma_virial_on_profile"] =
+        dev(virial["sigma_virial"].get<double>(), on_profile["sigma_virial"].get<double>());
   return j;
 }
 
