@@ -180,6 +180,36 @@ last=$(cd ref/$pt && ls snap_*.h5part | tail -1)
 h5diff ref/$pt/$last int/$pt/$last || fail "the continued point's $last differs"
 cmp ref/$pt/diagnostics.csv int/$pt/diagnostics.csv || fail "the continued diagnostics.csv differs"
 
+# 6. A finished point whose sweep now asks for a later t_end and another equilibrium key is
+# extended from its checkpoint, not rerun: it ends at the new t_end with the earlier rows kept,
+# its case.toml and record are the continued run's, and the gather takes it. An earlier t_end
+# than the folder's run is another case (refused, nothing changed).
+sed 's/"time.t_end" = 40.0/"time.t_end" = 41.0\n"equilibrium.window" = 20.0/' long.toml >longer.toml
+grep -q '"equilibrium.window" = 20.0' longer.toml || fail "the longer.toml edit did not apply"
+rows_before=$(wc -l <ref/$pt/diagnostics.csv)
+expect 0 "restart (continued from its checkpoint with equilibrium.window=20.0 time.t_end=41.0)" \
+  "1 ran" -- "$vdwsph" sweep longer.toml -o ref --point 1
+python3 - ref/$pt "$rows_before" <<'PY' || fail "the extended point"
+import csv, json, sys
+d, before = sys.argv[1], int(sys.argv[2])
+rows = list(csv.DictReader(open(d + "/diagnostics.csv")))
+assert float(rows[-1]["t"]) == 41.0 and len(rows) + 1 > before, (rows[-1]["t"], len(rows), before)
+rec = json.load(open(d + "/sweep_result.json"))
+assert rec["status"] == "ok" and rec["continued_from_checkpoint"] is True, rec
+case = open(d + "/case.toml").read()
+assert "t_end = 41.0" in case and "window = 20.0" in case, case
+PY
+expect 0 "1 of 2 points missing (no folder): T0_0.5-mass_0.8" -- \
+  "$vdwsph" sweep longer.toml -o ref --report-only
+python3 - ref/results.csv <<'PY' || fail "the gather lacks the extended point"
+import csv, sys
+rows = {r["name"]: r["status"] for r in csv.DictReader(open(sys.argv[1]))}
+assert rows == {"T0_0.5-mass_0.8": "missing", "T0_0.7-mass_0.8": "ok"}, rows
+PY
+before=$(state ref)
+expect 2 "sweep point '$pt'" "differs" "--force" -- "$vdwsph" sweep long.toml -o ref --point 1
+[[ $(state ref) == "$before" ]] || fail "a refused shorter t_end changed ref"
+
 # An interrupted sweep of several points stops once its running point has checkpointed: it
 # starts none of the others and exits 143.
 "$vdwsph" sweep long.toml -o multi -j 1 >multi.log 2>&1 &

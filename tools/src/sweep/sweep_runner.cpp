@@ -6,7 +6,10 @@
 //
 // A point is skipped when its folder holds sweep_result.json with status ok or failed and a
 // case.toml equal to the case the sweep generates now; it is continued with --restart when an
-// interrupted run left checkpoint.h5; a folder holding another case is refused unless --force.
+// interrupted run left checkpoint.h5, and when the sweep now asks only for a later time.t_end or
+// other equilibrium.* keys than the folder's run had (a finished run is extended from its last
+// checkpoint: a stricter criterion does not rerun the drops from t = 0); a folder holding another
+// case is refused unless --force.
 #include "vdwsph/case.hpp"
 #include "vdwsph/interrupt.hpp"
 #include "vdwsph/io/atomic_file.hpp"
@@ -21,6 +24,7 @@
 #include <fstream>
 #include <iomanip>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <sched.h>
 #include <spawn.h>
@@ -28,6 +32,7 @@
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
+#include <vector>
 
 extern char **environ;
 
@@ -46,7 +51,45 @@ struct Plan {
   fs::path dir;
   Action action;
   std::string note;
+  std::vector<std::string> restart_overrides; // --set of a run continued under new keys
 };
+
+// The --set list that continues the folder's run as the sweep's case, when the two differ only
+// in a later time.t_end and in equilibrium.* keys; nullopt when anything else differs (or the
+// echoes do not parse), and for an earlier or equal t_end.
+std::optional<std::vector<std::string>> continuation_overrides(const std::string &stored,
+                                                               const std::string &expected) {
+  std::map<std::string, std::string> a, b;
+  try {
+    a = parse_case(stored, "case.toml").echo;
+    b = parse_case(expected, "case.toml").echo;
+  } catch (const CaseError &) {
+    return std::nullopt;
+  }
+  std::vector<std::string> sets;
+  for (const auto &[key, value] : b) {
+    if (key == "case.name" || key == "case.description")
+      continue;
+    const auto it = a.find(key);
+    if (it != a.end() && it->second == value)
+      continue;
+    if (it == a.end())
+      return std::nullopt;
+    if (key == "time.t_end") {
+      if (!(std::stod(value) > std::stod(it->second)))
+        return std::nullopt;
+    } else if (key.rfind("equilibrium.", 0) != 0) {
+      return std::nullopt;
+    }
+    sets.push_back(key + "=" + value);
+  }
+  for (const auto &[key, value] : a)
+    if (!b.contains(key))
+      return std::nullopt;
+  if (sets.empty())
+    return std::nullopt;
+  return sets;
+}
 
 // A run that ended normally: run_stats.json neither interrupted nor stopped (simulation.cpp
 // writes those for a stop request and a physical failure), and the analysis that follows it.
@@ -57,7 +100,7 @@ bool finished_run(const fs::path &dir) {
 }
 
 Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool force) {
-  Plan plan{&p, out / p.name, Action::Fresh, ""};
+  Plan plan{&p, out / p.name, Action::Fresh, "", {}};
   const std::string expected =
       !p.case_toml.empty() ? p.case_toml : to_toml(load_case(sw.template_file, p.overrides));
   const fs::path case_file = plan.dir / "case.toml";
@@ -81,6 +124,16 @@ Plan plan_point(const Sweep &sw, const SweepPoint &p, const fs::path &out, bool 
   // and one whose case.name or case.description differ holds the same drop.
   const bool same_case =
       fs::exists(case_file) && same_physical_case(read_folder_file(case_file), expected);
+  if (!same_case && fs::exists(case_file) && fs::exists(plan.dir / "checkpoint.h5")) {
+    if (auto sets = continuation_overrides(read_folder_file(case_file), expected)) {
+      plan.action = Action::Restart;
+      plan.note = "continued from its checkpoint with";
+      for (const auto &set : *sets)
+        plan.note += " " + set;
+      plan.restart_overrides = std::move(*sets);
+      return plan;
+    }
+  }
   if (!same_case) {
     if (!force)
       throw CaseError("sweep point '" + p.name + "': folder '" + plan.dir.string() + "' " +
@@ -124,6 +177,8 @@ std::vector<std::string> child_args(const SweepOptions &opt, const Sweep &sw, co
   std::vector<std::string> a = {opt.executable.string(), "run"};
   if (plan.action == Action::Restart) {
     a.insert(a.end(), {"--restart", (plan.dir / "checkpoint.h5").string()});
+    for (const auto &o : plan.restart_overrides)
+      a.insert(a.end(), {"--set", o});
   } else {
     a.insert(a.end(), {sw.template_file.string(), "-o", plan.dir.string(), "--force"});
     for (const auto &o : plan.point->overrides)
@@ -284,8 +339,8 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
     if (opt.log && (opt.dry_run || pl.action == Action::Skip || !pl.note.empty()))
       *opt.log << "  " << std::left << std::setw(28) << pl.point->name << " "
                << (pl.action == Action::Skip || pl.action == Action::Record ? "skip"
-                   : pl.action == Action::Restart                       ? "restart"
-                                                                        : "run")
+                   : pl.action == Action::Restart                           ? "restart"
+                                                                            : "run")
                << (pl.note.empty() ? "" : " (" + pl.note + ")") << "\n";
   }
   if (opt.log)
@@ -309,14 +364,13 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
   for (const auto &pl : plans)
     if (pl.action == Action::Record) {
       const nlohmann::json stats = read_json(pl.dir / "run_stats.json");
-      const nlohmann::json rec = {
-          {"status", "ok"},
-          {"exit_code", 0},
-          {"wall_seconds", stats.value("wall_seconds", 0.0)},
-          {"log", (out / "logs" / (pl.point->name + ".log")).string()},
-          {"parameters", pl.point->parameters},
-          {"continued_from_checkpoint", stats.value("restarts", 0) > 0},
-          {"recorded_from", "run_stats.json"}};
+      const nlohmann::json rec = {{"status", "ok"},
+                                  {"exit_code", 0},
+                                  {"wall_seconds", stats.value("wall_seconds", 0.0)},
+                                  {"log", (out / "logs" / (pl.point->name + ".log")).string()},
+                                  {"parameters", pl.point->parameters},
+                                  {"continued_from_checkpoint", stats.value("restarts", 0) > 0},
+                                  {"recorded_from", "run_stats.json"}};
       io::write_text_atomically(pl.dir / kSweepResultName, rec.dump(2) + "\n");
     }
 
@@ -336,6 +390,9 @@ SweepSummary run_sweep(const Sweep &sw, const SweepOptions &opt) {
            static_cast<int>(running.size()) < jobs) {
       const Plan *pl = todo[next++];
       fs::create_directories(pl->dir);
+      // The finished run's record no longer describes the folder once its run goes on.
+      if (!pl->restart_overrides.empty())
+        fs::remove(pl->dir / kSweepResultName);
       const fs::path log_file = out / "logs" / (pl->point->name + ".log");
       const pid_t pid = spawn(child_args(opt, sw, *pl), log_file, threads.threads);
       running[pid] = {pl, Clock::now()};
