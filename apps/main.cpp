@@ -9,7 +9,7 @@
 //   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
 //   vdwsph study resolution [CASE] [-o DIR] [--levels 30,40,60] [--mode converging|paper]
 //                           [--set k=v ...] [--report-only]
-//   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots] [--theory]
+//   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots] [--theory] [-o OUT]
 //   vdwsph phase-diagram [--csv] [--T-min T] [-n N] [--set fluid.alpha=...]
 //   vdwsph theory finite-drop [--N N] [--L L] [--masses m ...] [--T T ...] [--kernel K ...]
 //
@@ -239,6 +239,10 @@ int main(int argc, char **argv) {
       "add the finite-drop theory of this drop at its T_l (docs/finite_drop_theory.md)");
   analyze->add_flag("--json", json, "print the analysis as JSON on stdout");
   analyze->add_flag("--no-plots", no_plots, "do not write PNG plots");
+  std::string analyze_out;
+  analyze->add_option("-o,--output", analyze_out,
+                      "write analysis.json, profiles.csv and the plots here (default: the "
+                      "snapshot's folder); for the earlier snapshots of a run");
 
   auto *phase = app.add_subcommand("phase-diagram", "binodal and spinodal of the vdW fluid");
   vdw::PhaseDiagramRequest phase_rq;
@@ -445,13 +449,23 @@ int main(int argc, char **argv) {
       vdw::ReportOptions ro;
       ro.plots = !no_plots;
       ro.theory = analyze_theory;
-      // analysis.json and the plots go into the run's folder: not while a run writes there.
+      ro.out_dir = analyze_out;
+      if (!analyze_out.empty()) {
+        std::error_code ec;
+        if (std::filesystem::exists(analyze_out, ec) &&
+            !std::filesystem::is_directory(analyze_out, ec))
+          throw vdw::CaseError("analyze -o '" + analyze_out +
+                               "': not a folder (allowed: a folder, or one to create); nothing "
+                               "was written");
+      }
       {
         std::error_code ec;
         const std::filesystem::path t(target);
         const std::filesystem::path dir =
             std::filesystem::is_directory(t, ec) ? t : t.parent_path();
-        vdw::refuse_if_locked(dir);
+        // analysis.json and the plots go into the run's folder: not while a run writes there.
+        if (analyze_out.empty())
+          vdw::refuse_if_locked(dir);
         // A run that stopped on a physical failure left snapshots up to it: say so beside them.
         std::ifstream stats_file(dir / "run_stats.json");
         const auto stats = nlohmann::json::parse(stats_file, nullptr, false);

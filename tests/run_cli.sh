@@ -229,6 +229,23 @@ k01, k0 = row(sys.argv[1]), row(sys.argv[2])
 assert all(abs(x - y) <= 5e-5 for x, y in zip(k01[:3], (D, DK, DC))), (k01, D, DK, DC)
 assert k0[1] == 0.0 and k0[0] == k0[2] and k0[0] > 0.0, k0
 PY
+# analyze -o: an earlier snapshot's analysis goes into the named folder, the run's own is left as
+# it was (the same analysis as in the run's folder: the same JSON but for "snapshot"); an -o that
+# is a file is refused with exit 2, nothing written.
+first=$(cd "$work/th" && ls snap_*.h5part | head -1)
+before=$(md5sum "$work/th/analysis.json")
+"$vdwsph" analyze "$work/th/$first" --json --no-plots --theory -o "$work/th_first" \
+  >"$work/first.json" || fail "analyze -o"
+[[ -f "$work/th_first/analysis.json" && -f "$work/th_first/profiles.csv" ]] ||
+  fail "analyze -o wrote no analysis.json/profiles.csv there"
+[[ $(md5sum "$work/th/analysis.json") == "$before" ]] || fail "analyze -o changed the run's analysis"
+python3 - "$work/first.json" "$work/th_first/analysis.json" <<'PY' || fail "analyze -o's JSON"
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:3])
+assert a == b and a["snapshot"].endswith("snap_000000.h5part") and a["time"] == 0.0, a["snapshot"]
+PY
+touch "$work/not_a_folder"
+expect 2 "not a folder" "$vdwsph" analyze "$work/th/$first" -o "$work/not_a_folder"
 # equilibrium.stop = false: the run goes on past the criterion, and its log says when the criterion
 # was met (from the record), not that it never was.
 "$vdwsph" run "$case_file" -o "$work/eq_go_on" --set equilibrium.enabled=true \
