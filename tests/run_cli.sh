@@ -244,6 +244,23 @@ import json, sys
 a, b = (json.load(open(f)) for f in sys.argv[1:3])
 assert a == b and a["snapshot"].endswith("snap_000000.h5part") and a["time"] == 0.0, a["snapshot"]
 PY
+# scripts/relaxation_series.py: one row per snapshot, the deviations those of analyze -o (the
+# last row's rho_l is the run's own analysis' deviation, to the 2 printed decimals), and the run's
+# folder unchanged.
+state_before=$(cd "$work/th" && find . -type f -print0 | sort -z | xargs -0 md5sum)
+python3 "$src/scripts/relaxation_series.py" "$work/th" --vdwsph "$vdwsph" --json \
+  >"$work/series.json" || fail "relaxation_series.py"
+[[ $(cd "$work/th" && find . -type f -print0 | sort -z | xargs -0 md5sum) == "$state_before" ]] ||
+  fail "relaxation_series.py changed the run's folder"
+python3 - "$work/series.json" "$work/theory.json" "$work/th" <<'PY' || fail "relaxation_series.py rows"
+import glob, json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+assert len(rows) == len(glob.glob(sys.argv[3] + "/snap_*.h5part")) >= 2, rows
+assert [r["t"] for r in rows] == sorted(r["t"] for r in rows), rows
+a = json.load(open(sys.argv[2]))
+assert rows[-1]["t"] == a["time"], (rows[-1], a["time"])
+assert rows[-1]["rho_l"] == 100.0 * a["finite_drop_theory"]["rel_dev_rho_liquid"], rows[-1]
+PY
 touch "$work/not_a_folder"
 expect 2 "not a folder" "$vdwsph" analyze "$work/th/$first" -o "$work/not_a_folder"
 # equilibrium.stop = false: the run goes on past the criterion, and its log says when the criterion
