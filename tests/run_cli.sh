@@ -261,6 +261,22 @@ a = json.load(open(sys.argv[2]))
 assert rows[-1]["t"] == a["time"], (rows[-1], a["time"])
 assert rows[-1]["rho_l"] == 100.0 * a["finite_drop_theory"]["rel_dev_rho_liquid"], rows[-1]
 PY
+# Its --fit recovers the limit and time constant of an exact exponential (rounding: 1e-6), and
+# leaves out a column with fewer than four values.
+python3 - "$src/scripts" <<'PY' || fail "relaxation_series.py --fit"
+import math, sys
+sys.path.insert(0, sys.argv[1])
+import relaxation_series as rs
+rows = [{"t": t, "T_l": 0.73 + 0.01 * math.exp(-t / 80.0)} for t in (250, 275, 300, 325, 350)]
+for r in rows:
+    r.update({n: None for n, _ in rs.COLUMNS})
+    r["ring"] = 3.0 - 4.0 * math.exp(-r["t"] / 80.0) * math.exp(250 / 80.0)
+rows[0]["R_e"] = 1.0
+f = rs.fit_limits(rows)
+assert set(f) == {"T_l", "ring"}, f
+assert abs(f["T_l"]["limit"] - 0.73) < 1e-6 and abs(f["T_l"]["tau"] - 80.0) < 1e-3, f
+assert abs(f["ring"]["limit"] - 3.0) < 1e-6 and abs(f["ring"]["tau"] - 80.0) < 1e-3, f
+PY
 touch "$work/not_a_folder"
 expect 2 "not a folder" "$vdwsph" analyze "$work/th/$first" -o "$work/not_a_folder"
 # equilibrium.stop = false: the run goes on past the criterion, and its log says when the criterion
