@@ -15,7 +15,9 @@ the equilibrium the comparison needs, whatever the equilibrium detector said
 `--fit` adds, for each column, the limit of x(t) = x_inf + A exp(-t / tau) fitted to the rows
 (at least four; scipy's curve_fit), with tau and the fit's one-sigma error of x_inf: an estimate
 of where the drop is going, not a measurement, and only as good as one exponential describes the
-rows. Exit 2 for a folder without snapshots or an analysis that fails.
+rows; a column whose fitted tau exceeds ten times the rows' span, or whose error exceeds the
+change still to come, is left out (n/a). Exit 2 for a folder without snapshots or an analysis
+that fails.
 """
 import argparse
 import glob
@@ -110,8 +112,12 @@ def fit_limits(rows):
             continue
         if not (p[2] > 0 and np.all(np.isfinite(cov))):
             continue
-        out[name] = {"limit": float(p[0]), "error": float(np.sqrt(cov[0, 0])),
-                     "tau": float(p[2])}
+        # A limit the rows do not determine: a time constant far beyond their span, or an error
+        # as large as the change still to come.
+        err = float(np.sqrt(cov[0, 0]))
+        if p[2] > 10.0 * (t[-1] - t0) or (err > abs(p[0] - x[-1]) and err > 1e-9 * abs(x[-1])):
+            continue
+        out[name] = {"limit": float(p[0]), "error": err, "tau": float(p[2])}
     return out
 
 

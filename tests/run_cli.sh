@@ -262,7 +262,7 @@ assert rows[-1]["t"] == a["time"], (rows[-1], a["time"])
 assert rows[-1]["rho_l"] == 100.0 * a["finite_drop_theory"]["rel_dev_rho_liquid"], rows[-1]
 PY
 # Its --fit recovers the limit and time constant of an exact exponential (rounding: 1e-6), and
-# leaves out a column with fewer than four values.
+# leaves out a column with fewer than four values and one without a limit in its rows (a ramp).
 python3 - "$src/scripts" <<'PY' || fail "relaxation_series.py --fit"
 import math, sys
 sys.path.insert(0, sys.argv[1])
@@ -271,6 +271,7 @@ rows = [{"t": t, "T_l": 0.73 + 0.01 * math.exp(-t / 80.0)} for t in (250, 275, 3
 for r in rows:
     r.update({n: None for n, _ in rs.COLUMNS})
     r["ring"] = 3.0 - 4.0 * math.exp(-r["t"] / 80.0) * math.exp(250 / 80.0)
+    r["count"] = 0.01 * r["t"]  # a ramp: no limit in the rows, left out
 rows[0]["R_e"] = 1.0
 f = rs.fit_limits(rows)
 assert set(f) == {"T_l", "ring"}, f
