@@ -247,8 +247,20 @@ PY
 # scripts/relaxation_series.py: one row per snapshot, the deviations those of analyze -o (the
 # last row's rho_l is the run's own analysis' deviation, to the 2 printed decimals), and the run's
 # folder unchanged.
+# The script needs h5py and SciPy: the first python3 on PATH that imports them, as the Python
+# module's build picks its interpreter (python/CMakeLists.txt); a pyenv python3 first on PATH
+# usually has neither.
+py=""
+IFS=: read -ra path_dirs <<<"$PATH"
+for d in "${path_dirs[@]}"; do
+  if [[ -x $d/python3 ]] && "$d/python3" -c "import h5py, scipy" 2>/dev/null; then
+    py=$d/python3
+    break
+  fi
+done
+[[ -n $py ]] || fail "no python3 on PATH imports h5py and scipy (Debian: python3-h5py python3-scipy)"
 state_before=$(cd "$work/th" && find . -type f -print0 | sort -z | xargs -0 md5sum)
-python3 "$src/scripts/relaxation_series.py" "$work/th" --vdwsph "$vdwsph" --json \
+"$py" "$src/scripts/relaxation_series.py" "$work/th" --vdwsph "$vdwsph" --json \
   >"$work/series.json" || fail "relaxation_series.py"
 [[ $(cd "$work/th" && find . -type f -print0 | sort -z | xargs -0 md5sum) == "$state_before" ]] ||
   fail "relaxation_series.py changed the run's folder"
@@ -263,7 +275,7 @@ assert rows[-1]["rho_l"] == 100.0 * a["finite_drop_theory"]["rel_dev_rho_liquid"
 PY
 # Its --fit recovers the limit and time constant of an exact exponential (rounding: 1e-6), and
 # leaves out a column with fewer than four values and one without a limit in its rows (a ramp).
-python3 - "$src/scripts" <<'PY' || fail "relaxation_series.py --fit"
+"$py" - "$src/scripts" <<'PY' || fail "relaxation_series.py --fit"
 import math, sys
 sys.path.insert(0, sys.argv[1])
 import relaxation_series as rs
