@@ -7,7 +7,7 @@
 //   vdwsph sweep SWEEP.toml --list [--json]
 //   vdwsph sweep SWEEP.toml --point K|NAME|--shard I/N [-o DIR] [-j JOBS] [--force] [--dry-run]
 //   vdwsph study NAME [--case C] [-o DIR] [--set k=v ...] [--quick] [--reanalyze]
-//   vdwsph study resolution [CASE] [-o DIR] [--levels 30,40,60] [--mode converging|paper]
+//   vdwsph study resolution [CASE] [-o DIR] [--levels 30,40,60] [--mode converging|local-h|paper]
 //                           [--set k=v ...] [--report-only]
 //   vdwsph analyze DIR|SNAPSHOT [--json] [--no-plots] [--theory] [-o OUT]
 //   vdwsph phase-diagram [--csv] [--T-min T] [-n N] [--set fluid.alpha=...]
@@ -184,8 +184,8 @@ int main(int argc, char **argv) {
   study->add_option("--levels", study_levels, "resolution: lattice sizes nx (nx^2 particles)")
       ->delimiter(',')
       ->capture_default_str();
-  study->add_option("--mode", study_mode, "resolution: converging | paper")
-      ->check(CLI::IsMember({"converging", "paper"}))
+  study->add_option("--mode", study_mode, "resolution: converging | local-h | paper")
+      ->check(CLI::IsMember({"converging", "local-h", "paper"}))
       ->capture_default_str();
   study->add_flag("--report-only", study_report_only,
                   "resolution: tabulate the levels that exist, run nothing");
@@ -309,8 +309,9 @@ int main(int argc, char **argv) {
         ro.out_dir = study_out.empty() ? "studies/resolution" : study_out;
         ro.executable = std::filesystem::read_symlink("/proc/self/exe");
         ro.levels = study_levels;
-        ro.mode =
-            study_mode == "paper" ? vdw::ResolutionMode::paper : vdw::ResolutionMode::converging;
+        ro.mode = study_mode == "paper"     ? vdw::ResolutionMode::paper
+                  : study_mode == "local-h" ? vdw::ResolutionMode::local_h
+                                            : vdw::ResolutionMode::converging;
         ro.report_only = study_report_only;
         ro.log = &std::cerr;
         // A level that failed in this call makes the exit status 1, as a failed point does a

@@ -61,6 +61,16 @@ expect 2 "--report-only" "'r1' does not exist" -- study -o r1 --report-only
 
 study -o S >S.log 2>&1 || { cat S.log >&2; fail "the tiny study did not run"; }
 study -o B --set fluid.T0=0.7 >B.log 2>&1 || { cat B.log >&2; fail "the T0 = 0.7 study"; }
+# --mode local-h: converging's keys, h tied to the local spacing (epsilon 0.5, pilot sum over H0),
+# the strict liquid-temperature criterion; a --set of one of them takes precedence.
+study -o L --mode local-h --set health.pair_dwell=5 >L.log 2>&1 ||
+  { cat L.log >&2; fail "the local-h study did not run"; }
+for key in '"adke.epsilon" = 0.5' '"adke.pilot_h" = 6.24' '"adke.scale_long_range" = false' \
+  '"equilibrium.drift_T" = 0.0005' '"lattice.jitter" = 0.01' '"health.pair_dwell" = 5' \
+  '"adke.lambda_max" = 1'; do
+  grep -qF "$key" L/resolution.toml || fail "local-h: resolution.toml lacks $key"
+done
+grep -q 'mode `local-h`' L/resolution.md || fail "local-h: resolution.md does not name its mode"
 before=$(state S)
 # The study's --set or --mode changed since it ran: its folders hold another case, or none.
 expect 2 "holds a result of another case" -- study -o S --report-only --set fluid.T0=0.9

@@ -201,10 +201,16 @@ assert "t_end = 41.0" in case and "window = 20.0" in case, case
 PY
 expect 0 "1 of 2 points missing (no folder): T0_0.5-mass_0.8" -- \
   "$vdwsph" sweep longer.toml -o ref --report-only
-python3 - ref/results.csv <<'PY' || fail "the gather lacks the extended point"
-import csv, sys
-rows = {r["name"]: r["status"] for r in csv.DictReader(open(sys.argv[1]))}
-assert rows == {"T0_0.5-mass_0.8": "missing", "T0_0.7-mass_0.8": "ok"}, rows
+# Its wall time is the run's own, summed over both segments (run_stats.json), not the last call's.
+python3 - ref/results.csv ref/$pt <<'PY' || fail "the gather lacks the extended point"
+import csv, json, sys
+rows = {r["name"]: r for r in csv.DictReader(open(sys.argv[1]))}
+assert {k: r["status"] for k, r in rows.items()} == {"T0_0.5-mass_0.8": "missing",
+                                                   "T0_0.7-mass_0.8": "ok"}, rows
+wall = float(rows["T0_0.7-mass_0.8"]["wall_seconds"])
+run = json.load(open(sys.argv[2] + "/run_stats.json"))["wall_seconds"]
+assert run > 0 and abs(wall - run) <= 1e-6 * run, (wall, run)
+assert json.load(open(sys.argv[2] + "/run_stats.json"))["restarts"] >= 1
 PY
 before=$(state ref)
 expect 2 "sweep point '$pt'" "differs" "--force" -- "$vdwsph" sweep long.toml -o ref --point 1

@@ -16,8 +16,8 @@
 #include <iterator>
 #include <limits>
 #include <map>
-#include <set>
 #include <ostream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -99,7 +99,7 @@ std::vector<Level> make_levels(const Case &base, const ResolutionStudyOptions &o
     l.keys["lattice.spacing"] = g10(dx0 * s);
     l.keys["fluid.mass"] = g10(m0 * s * s);
     l.keys["kernel.h0"] = g10(h00 * s);
-    if (o.mode == ResolutionMode::converging)
+    if (o.mode != ResolutionMode::paper)
       l.keys["adke.lambda_max"] = g10(H0 / std::stod(g10(h00 * s)));
     out.push_back(l);
   }
@@ -121,11 +121,23 @@ std::map<std::string, std::string> common_keys(const Case &base, const Resolutio
                       "allowed: any other case key");
     common[s.substr(0, eq)] = toml_value(s.substr(eq + 1));
   }
-  if (o.mode == ResolutionMode::converging) {
+  if (o.mode != ResolutionMode::paper) {
     common.try_emplace("adke.scale_long_range", "false");
     common.try_emplace("adke.reference_density",
                        g10(base.mass / (base.lattice.spacing * base.lattice.spacing)));
     common.try_emplace("transport.conduction_form", "\"pairwise\"");
+  }
+  if (o.mode == ResolutionMode::local_h) {
+    // h = 3.6 dx in every phase below the cap H0 (docs/resolution_study.md, "h tied to the local
+    // spacing"); the jitter breaks the perfect lattice's symmetric collapse and the dwell lets
+    // the close pairs that part again within a few time units pass (docs/pairing.md); the drops
+    // relax with tau ~ 90-180 after the default criterion stops them ("The drops are still
+    // relaxing when the detector stops them").
+    common.try_emplace("adke.epsilon", "0.5");
+    common.try_emplace("adke.pilot_h", g10(base.model.H0));
+    common.try_emplace("lattice.jitter", "0.01");
+    common.try_emplace("health.pair_dwell", "10");
+    common.try_emplace("equilibrium.drift_T", "0.0005");
   }
   return common;
 }
@@ -254,6 +266,18 @@ nlohmann::json read_json_file(const fs::path &p) {
 
 } // namespace
 
+const char *resolution_mode_name(ResolutionMode mode) {
+  switch (mode) {
+  case ResolutionMode::converging:
+    return "converging";
+  case ResolutionMode::local_h:
+    return "local-h";
+  case ResolutionMode::paper:
+    break;
+  }
+  return "paper";
+}
+
 nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   std::ostream *log = o.log;
   const Case base = load_case(o.case_file, o.sets);
@@ -359,6 +383,12 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
         continue;
       }
     }
+    // The level's cost is its run's wall time summed over restarts (run_stats.json); the
+    // sweep's record holds the last call's alone.
+    nlohmann::json stats = nlohmann::json::object();
+    if (fs::exists(d / "run_stats.json"))
+      if (const nlohmann::json s = read_json_file(d / "run_stats.json"); s.is_object())
+        stats = s;
     ReportOptions ro;
     ro.theory = true;
     ro.plots = false;
@@ -374,42 +404,43 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
       continue;
     }
     const nlohmann::json th = a.value("finite_drop_theory", nlohmann::json::object());
-    nlohmann::json r = {{"nx", levels[k].nx},
-                        {"N", levels[k].nx * levels[k].nx},
-                        {"dx", levels[k].dx},
-                        {"status", res.contains("status") && res["status"].is_string()
-                                       ? res["status"].get<std::string>()
-                                       : std::string("unknown")},
-                        {"equilibrium", eq.contains("reached") && eq["reached"].is_boolean() &&
-                                            eq["reached"].get<bool>()},
-                        {"t", number(a, "time")},
-                        {"wall_s", number(res, "wall_seconds")},
-                        {"T_l", number(a, "T_liquid")},
-                        {"rho_l", number(a, "rho_liquid")},
-                        {"rho_v", number(a, "rho_vapor")},
-                        {"rho_v_count", number(a, "rho_vapor_count")},
-                        {"R", number(a, "R_equimolar")},
-                        {"sigma_dynamic", number(a, "sigma_dynamic")},
-                        {"sigma_transmitted", number(a, "sigma_transmitted")},
-                        {"sigma_virial", number(a, "sigma_virial")},
-                        {"theory_drop", th.value("drop_exists", false)},
-                        {"theory_note", th.value("note", nlohmann::json("")).is_string()
-                                            ? th.value("note", std::string())
-                                            : std::string()},
-                        {"theory_rho_l", number(th, "rho_liquid")},
-                        {"theory_rho_v", number(th, "rho_vapor")},
-                        {"theory_R", number(th, "R_equimolar")},
-                        {"theory_sigma_laplace", number(th, "sigma_laplace")},
-                        {"theory_sigma_virial", number(th, "sigma_virial")},
-                        {"dev_rho_l", number(th, "rel_dev_rho_liquid")},
-                        {"dev_rho_v", number(th, "rel_dev_rho_vapor")},
-                        {"dev_rho_v_count", number(th, "rel_dev_rho_vapor_count")},
-                        {"dev_R", number(th, "rel_dev_R")},
-                        {"dev_sigma_transmitted", number(th, "rel_dev_sigma_transmitted")},
-                        {"dev_sigma", number(th, "rel_dev_sigma_dynamic")},
-                        {"dev_sigma_virial", number(th, "rel_dev_sigma_virial")},
-                        {"dev_p_v_transmitted", number(th, "rel_dev_p_vapor_transmitted")},
-                        {"dev_rho_v_floor", number(th, "rel_dev_rho_vapor_pressure_factor")}};
+    nlohmann::json r = {
+        {"nx", levels[k].nx},
+        {"N", levels[k].nx * levels[k].nx},
+        {"dx", levels[k].dx},
+        {"status", res.contains("status") && res["status"].is_string()
+                       ? res["status"].get<std::string>()
+                       : std::string("unknown")},
+        {"equilibrium",
+         eq.contains("reached") && eq["reached"].is_boolean() && eq["reached"].get<bool>()},
+        {"t", number(a, "time")},
+        {"wall_s", number(stats.contains("wall_seconds") ? stats : res, "wall_seconds")},
+        {"T_l", number(a, "T_liquid")},
+        {"rho_l", number(a, "rho_liquid")},
+        {"rho_v", number(a, "rho_vapor")},
+        {"rho_v_count", number(a, "rho_vapor_count")},
+        {"R", number(a, "R_equimolar")},
+        {"sigma_dynamic", number(a, "sigma_dynamic")},
+        {"sigma_transmitted", number(a, "sigma_transmitted")},
+        {"sigma_virial", number(a, "sigma_virial")},
+        {"theory_drop", th.value("drop_exists", false)},
+        {"theory_note", th.value("note", nlohmann::json("")).is_string()
+                            ? th.value("note", std::string())
+                            : std::string()},
+        {"theory_rho_l", number(th, "rho_liquid")},
+        {"theory_rho_v", number(th, "rho_vapor")},
+        {"theory_R", number(th, "R_equimolar")},
+        {"theory_sigma_laplace", number(th, "sigma_laplace")},
+        {"theory_sigma_virial", number(th, "sigma_virial")},
+        {"dev_rho_l", number(th, "rel_dev_rho_liquid")},
+        {"dev_rho_v", number(th, "rel_dev_rho_vapor")},
+        {"dev_rho_v_count", number(th, "rel_dev_rho_vapor_count")},
+        {"dev_R", number(th, "rel_dev_R")},
+        {"dev_sigma_transmitted", number(th, "rel_dev_sigma_transmitted")},
+        {"dev_sigma", number(th, "rel_dev_sigma_dynamic")},
+        {"dev_sigma_virial", number(th, "rel_dev_sigma_virial")},
+        {"dev_p_v_transmitted", number(th, "rel_dev_p_vapor_transmitted")},
+        {"dev_rho_v_floor", number(th, "rel_dev_rho_vapor_pressure_factor")}};
     rows.push_back(r);
   }
   // The fits, the targets and the plot read the levels whose run ended (status ok) in equilibrium
@@ -427,7 +458,7 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
 
   std::ostringstream md;
   md << "# Resolution study\n\ncase `" << o.case_file.string() << "`, mode `"
-     << (o.mode == ResolutionMode::converging ? "converging" : "paper") << "`, overrides";
+     << resolution_mode_name(o.mode) << "`, overrides";
   for (const auto &s : o.sets)
     md << " `" << s << "`";
   md << "\n\n| N | Δx | eq. | t | wall s | T_l | ρ_l (theory) | ρ_v ring (theory) | ρ_v count | "

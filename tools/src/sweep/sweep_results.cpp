@@ -14,8 +14,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <iostream>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <limits>
 #include <set>
@@ -209,7 +209,12 @@ nlohmann::json collect_sweep_results(const Sweep &sw, const fs::path &out) {
     for (const auto &c : value_columns())
       v[c] = nan_v;
     v["t_end"] = number(stats, "t_end");
-    v["wall_seconds"] = rec.is_object() ? number(rec, "wall_seconds") : nan_v;
+    // The run's own wall time, summed over its restarts (run_stats.json); the record's is the
+    // last sweep call's alone, which for a point continued from its checkpoint is one segment.
+    v["wall_seconds"] = stats.is_object() && stats.contains("wall_seconds")
+                            ? number(stats, "wall_seconds")
+                        : rec.is_object() ? number(rec, "wall_seconds")
+                                          : nan_v;
     std::string source = "none";
     if (eq.is_object() && eq.contains("window_statistics")) {
       const auto &w = eq["window_statistics"];

@@ -34,9 +34,13 @@ void stability_study(const StudyOptions &options);
 // equilibrium through the sweep runner (resumable: finished levels are skipped), analyzed with the
 // finite-drop theory of that drop, tabulated with the observed order and limit of each deviation.
 // converging: fixed cohesive range, ADKE reference m0/dx0^2, h <= H0 (adke.lambda_max = H0/h0),
-// the pairwise heat conduction (each of these unless --set gives the key); paper: the paper's
-// ADKE and conduction. Writes resolution.{toml,md,json,dat,gp,png} and runs/ into out_dir.
-enum class ResolutionMode { converging, paper };
+// the pairwise heat conduction (each of these unless --set gives the key); local_h: converging's
+// keys with h tied to the local spacing (ADKE's epsilon 0.5, pilot sum over H0), a 1 % lattice
+// jitter, a close-pair dwell of 10 and a liquid temperature stationary to 5e-4 over the window;
+// paper: the paper's ADKE and conduction. Writes resolution.{toml,md,json,dat,gp,png} and runs/
+// into out_dir.
+enum class ResolutionMode { converging, local_h, paper };
+const char *resolution_mode_name(ResolutionMode mode);
 struct ResolutionStudyOptions {
   std::filesystem::path case_file, out_dir;
   std::filesystem::path executable; // the vdwsph binary that runs each level
