@@ -40,6 +40,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <new>
 #include <string>
 
@@ -180,12 +181,16 @@ int main(int argc, char **argv) {
   study_case_pos->excludes(study_case_opt);
   std::vector<int> study_levels{30, 40, 60};
   std::string study_mode = "converging";
+  std::map<std::string, vdw::ResolutionMode> study_modes;
+  for (auto m :
+       {vdw::ResolutionMode::converging, vdw::ResolutionMode::local_h, vdw::ResolutionMode::paper})
+    study_modes.emplace(vdw::resolution_mode_name(m), m);
   bool study_report_only = false;
   study->add_option("--levels", study_levels, "resolution: lattice sizes nx (nx^2 particles)")
       ->delimiter(',')
       ->capture_default_str();
   study->add_option("--mode", study_mode, "resolution: converging | local-h | paper")
-      ->check(CLI::IsMember({"converging", "local-h", "paper"}))
+      ->check(CLI::IsMember(study_modes))
       ->capture_default_str();
   study->add_flag("--report-only", study_report_only,
                   "resolution: tabulate the levels that exist, run nothing");
@@ -309,9 +314,7 @@ int main(int argc, char **argv) {
         ro.out_dir = study_out.empty() ? "studies/resolution" : study_out;
         ro.executable = std::filesystem::read_symlink("/proc/self/exe");
         ro.levels = study_levels;
-        ro.mode = study_mode == "paper"     ? vdw::ResolutionMode::paper
-                  : study_mode == "local-h" ? vdw::ResolutionMode::local_h
-                                            : vdw::ResolutionMode::converging;
+        ro.mode = study_modes.at(study_mode);
         ro.report_only = study_report_only;
         ro.log = &std::cerr;
         // A level that failed in this call makes the exit status 1, as a failed point does a
