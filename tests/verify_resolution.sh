@@ -22,27 +22,6 @@ export OMP_NUM_THREADS=1
   --set time.integrator=cvode-adams --set time.rtol=1e-5 --set time.atol_position=1e-5 \
   --set time.atol_velocity=1e-5 --set time.atol_energy=1e-5 --set time.t_end=800 \
   --set output.snapshot_every=25
-python3 - "$out/resolution.json" <<'PY'
-import json, sys
-rows = json.load(open(sys.argv[1]))["levels"]
-assert len(rows) == 2, f"{len(rows)} levels analyzed, expected 2"
-coarse, fine = rows
-bad = []
-for r in rows:
-    if not (r["equilibrium"] and r["theory_drop"]):
-        bad.append(f"N = {r['N']}: equilibrium {r['equilibrium']}, theory drop {r['theory_drop']}")
-for k in ("dev_rho_v", "dev_rho_v_count", "dev_R", "dev_sigma_transmitted"):
-    a, b = abs(coarse[k]), abs(fine[k])
-    ok = a - b > 0.01
-    print(("PASS  " if ok else "FAIL  ") + f"|{k}| falls from {100 * a:.2f} % to {100 * b:.2f} %")
-    if not ok:
-        bad.append(k)
-for k, target in (("dev_rho_l", 0.003), ("dev_rho_v", 0.05), ("dev_sigma_transmitted", 0.10),
-                  ("dev_sigma_virial", 0.10)):
-    met = abs(fine[k]) < target
-    print(("MET   " if met else "UNMET ") + f"{k} = {100 * fine[k]:+.2f} % (target {100 * target:g} %)")
-print(f"INFO  dev_sigma (EOS pressure) = {100 * coarse['dev_sigma']:+.2f} -> {100 * fine['dev_sigma']:+.2f} %")
-if bad:
-    sys.exit("verify_resolution: " + "; ".join(bad))
-PY
+python3 "$src/tests/check_resolution.py" "$out/resolution.json" verify_resolution \
+  dev_rho_v:0.01 dev_rho_v_count:0.01 dev_R:0.01 dev_sigma_transmitted:0.01
 echo "verify_resolution: ok"
