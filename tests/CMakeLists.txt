@@ -84,7 +84,7 @@ add_test(NAME verify_resolution
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_resolution.sh $<TARGET_FILE:vdwsph>
     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/verification/resolution)
 set_tests_properties(verify_resolution PROPERTIES LABELS verification TIMEOUT 3600)
-# The same for the local-h settings, one hot and one cold drop (about 40 minutes on 2 cores).
+# The same for the local-h settings, one hot and one cold drop (46 minutes on the loaded box).
 add_test(NAME verify_local_h
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_local_h.sh $<TARGET_FILE:vdwsph>
     ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/verification/local_h)

@@ -13,7 +13,8 @@
 # rounded up: rho_v 4 points, count 5, R 0.7, sigma_transmitted 1.5 (measured falls: hot 13.3,
 # 12.5, 3.9 and 5.7; cold 17.0, 15.4 and 1.1). The cold sigma_transmitted is within 5 % at every
 # level and does not fall at these sizes (-4.34 -> -4.79 %, within the scatter): not asserted.
-# About 35 minutes on 2 cores. Usage: verify_local_h.sh VDWSPH SOURCE_DIR OUT_DIR
+# 46 minutes on the 2-core box beside other jobs (the cold drop, 618 s and 2,165 s, is the
+# critical path). Usage: verify_local_h.sh VDWSPH SOURCE_DIR OUT_DIR
 set -euo pipefail
 vdwsph=$1 src=$2 out=$3
 rm -rf "$out"
