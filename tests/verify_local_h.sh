@@ -30,7 +30,11 @@ study() { # T0 DIR
 # The two drops run side by side, one core each.
 study 1.1 "$out/hot" &
 hot=$!
-study 0.3 "$out/cold" || { cat "$out/cold.log"; exit 1; }
+if ! study 0.3 "$out/cold"; then
+  cat "$out/cold.log"
+  pkill -TERM -P "$hot" || true # the hot study's vdwsph checkpoints and stops
+  exit 1
+fi
 wait "$hot" || { cat "$out/hot.log"; exit 1; }
 check="$src/tests/check_resolution.py"
 status=0
