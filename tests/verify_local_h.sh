@@ -4,9 +4,11 @@
 # (T0 = 0.3), each at N = 1,600 and 2,500 with `study resolution --mode local-h` to the strict
 # criterion (drift_T 5e-4), beside its finite-drop theory: the N = 1,600 and 2,500 columns of that
 # section's tables, to the digit. Asserts that the deviations fall from the coarser level to the
-# finer one by more than twice the realization scatter, and prints the targets as MET or UNMET
-# without failing on them (these sizes do not reach the vapor's: measured, rho_v ring
-# +29.3 -> +15.9 % hot, +51.2 -> +34.2 % cold).
+# finer one by more than twice the realization scatter, and that the finer level meets the
+# targets it reached when measured: sigma_virial hot (-1.55 %), rho_l, sigma_transmitted and
+# sigma_virial cold (+0.01, -4.79, +0.08 %), each more than twice its scatter inside. The others
+# are printed as UNMET without failing (these sizes do not reach them: rho_v ring
+# +29.3 -> +15.9 % hot, +51.2 -> +34.2 % cold; hot rho_l -0.40 %, sigma_transmitted -18.9 %).
 # The scatter: three realizations of N = 1,600 (lattice.jitter 0.01, seeds 2-4) spread, hot, by
 # 0.21 points in rho_v ring, 0.79 in the mass count, 0.11 in R and 0.73 in sigma_transmitted; cold
 # by 1.81, 2.20 and 0.33 (sigma_transmitted 0.50). The margins are twice the larger spread,
@@ -39,8 +41,8 @@ wait "$hot" || { cat "$out/hot.log"; exit 1; }
 check="$src/tests/check_resolution.py"
 status=0
 python3 "$check" "$out/hot/resolution.json" "local-h hot" dev_rho_v:0.04 dev_rho_v_count:0.05 \
-  dev_R:0.007 dev_sigma_transmitted:0.015 || status=1
+  dev_R:0.007 dev_sigma_transmitted:0.015 target:dev_sigma_virial || status=1
 python3 "$check" "$out/cold/resolution.json" "local-h cold" dev_rho_v:0.04 dev_rho_v_count:0.05 \
-  dev_R:0.007 || status=1
+  dev_R:0.007 target:dev_rho_l target:dev_sigma_transmitted target:dev_sigma_virial || status=1
 [ "$status" = 0 ] && echo "verify_local_h: ok"
 exit "$status"

@@ -3,8 +3,9 @@
 # converging settings, pairwise conduction) at N = 2,500 and 3,600, each beside its finite-drop
 # theory. Asserts that the deviations of rho_v (ring and mass count), R and the Young-Laplace sigma
 # of the transmitted pressure fall from the coarser level to the finer one by more than the
-# realization scatter, and reports the targets (rho_v within 5 %, sigma within 10 % by both
-# routes, rho_l within 0.3 %) without failing on them: they are not all met at these sizes
+# realization scatter, and requires at N = 3,600 the targets it met when measured (rho_l within
+# 0.3 %, sigma within 10 % by both routes: +0.03, -8.77 and +1.99 %; the closest, sigma
+# transmitted, 1.23 points inside, 2.7 times its scatter); the vapor's are printed without failing, these sizes do not reach them
 # (measured: rho_v +21.8 -> +12.6 %, count +20.8 -> +12.0 %, sigma_transmitted -15.5 -> -8.8 %,
 # R -5.7 -> -3.3 %, rho_l -0.09 -> +0.03 %). The Young-Laplace sigma of the EOS pressure
 # (dev_sigma, +11.8 -> +20.0 %) is printed, not asserted: it carries the liquid's pressure-factor
@@ -23,5 +24,6 @@ export OMP_NUM_THREADS=1
   --set time.atol_velocity=1e-5 --set time.atol_energy=1e-5 --set time.t_end=800 \
   --set output.snapshot_every=25
 python3 "$src/tests/check_resolution.py" "$out/resolution.json" verify_resolution \
-  dev_rho_v:0.01 dev_rho_v_count:0.01 dev_R:0.01 dev_sigma_transmitted:0.01
+  dev_rho_v:0.01 dev_rho_v_count:0.01 dev_R:0.01 dev_sigma_transmitted:0.01 \
+  target:dev_rho_l target:dev_sigma_transmitted target:dev_sigma_virial
 echo "verify_resolution: ok"
