@@ -196,7 +196,8 @@ double number(const nlohmann::json &j, const char *key) {
 }
 
 // e = e_inf + C dx^p through the three finest levels: {p, e_inf}, NaN where no p in [1/2, 8]
-// fits (a deviation that is not monotone in dx has no asymptotic order yet).
+// fits (a deviation not monotone in dx, or whose steps grow as dx falls, has no asymptotic order
+// yet).
 std::pair<double, double> observed_order(const std::vector<double> &dx,
                                          const std::vector<double> &e) {
   const std::pair<double, double> none{kNaN, kNaN};
@@ -509,8 +510,9 @@ nlohmann::json resolution_study(const ResolutionStudyOptions &o) {
   if (settled.size() >= 3) {
     md << "\nEach deviation fitted as e_inf + C Δx^p through the three finest levels in "
           "equilibrium: the "
-          "observed order p and the limit e_inf (— where the deviation is not monotone in Δx, "
-          "so that no order can be read off yet):\n\n| deviation | order p | limit e_inf |\n"
+          "observed order p and the limit e_inf (— where the deviation is not monotone in Δx "
+          "or no order in [1/2, 8] fits, so that none can be read off yet):\n\n"
+          "| deviation | order p | limit e_inf |\n"
           "|---|---|---|\n";
     for (const auto &d : kDeviations) {
       const auto [p, lim] = observed_order(col("dx"), col(d.key));
